@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.24)
+project(lsc VERSION 0.1 LANGUAGES CXX)
+
+# Release with -O3 unless the user asks otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LSC_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(LSC_BUILD_TESTS "Build the doctest unit tests" ON)
+option(LSC_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(LSC_SANITIZE "Build with ASan+UBSan" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(LSC_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(LSC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+# Each source tree is one library; files are globbed so that adding a plugin
+# is adding a file (plugins register themselves by scene-file name).
+file(GLOB_RECURSE LSC_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+add_library(lsc_core STATIC ${LSC_CORE_SOURCES})
+target_include_directories(lsc_core PUBLIC src)
+target_link_libraries(lsc_core PUBLIC embree OpenImageIO::OpenImageIO TBB::tbb ZLIB::ZLIB Threads::Threads)
+
+file(GLOB_RECURSE LSC_INTEGRATOR_SOURCES CONFIGURE_DEPENDS src/integrators/*.cpp)
+add_library(lsc_integrators STATIC ${LSC_INTEGRATOR_SOURCES})
+target_link_libraries(lsc_integrators PUBLIC lsc_core)
+
+file(GLOB_RECURSE LSC_LSC_SOURCES CONFIGURE_DEPENDS src/lsc/*.cpp)
+add_library(lsc_lsc STATIC ${LSC_LSC_SOURCES})
+target_link_libraries(lsc_lsc PUBLIC lsc_core)
+
+# Plugins register from static initialisers, so every object file must be
+# linked even when nothing references it by symbol.
+add_library(lsc_all INTERFACE)
+target_link_libraries(lsc_all INTERFACE
+  "$<LINK_LIBRARY:WHOLE_ARCHIVE,lsc_core,lsc_integrators,lsc_lsc>")
+
+file(GLOB LSC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+add_executable(lsc-pbrt ${LSC_APP_SOURCES})
+target_link_libraries(lsc-pbrt PRIVATE lsc_all)
+
+if(LSC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LSC_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+file(GLOB LSC_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${LSC_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE lsc_all)
+endforeach()

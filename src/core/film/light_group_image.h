@@ -1,0 +1,69 @@
+// LightGroupImage: the per-light-group radiance a render produces, and the
+// one data structure the film, the EXR writer/reader and the LSC share.
+//
+// Light transport is linear in emitted power, so the image for any light
+// scales s is sum_g s_g * group_g. The beauty is the sum of all groups.
+//
+// Storage keeps unnormalised filter-weighted sums plus the filter-weight sum
+// per pixel, so that independent renders (or the two half-sample sets used for
+// noise estimation) merge exactly: value = sum / weight.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lsc {
+
+struct LightGroup {
+  std::string name;          // channel-safe: used as EXR layer name "<name>.R"
+  std::vector<int> lights;   // indices into SceneDescription::lights; empty for
+                             // contributions not caused by a light (e.g. "ao")
+};
+
+class LightGroupImage {
+ public:
+  LightGroupImage() = default;
+  // halves: 1, or 2 to keep two independent half-sample estimates
+  // (even / odd sample index) for noise-aware fitting.
+  LightGroupImage(int width, int height, std::vector<LightGroup> groups, int halves = 1);
+
+  int Width() const { return width_; }
+  int Height() const { return height_; }
+  int NumPixels() const { return width_ * height_; }
+  int NumGroups() const { return int(groups_.size()); }
+  int NumHalves() const { return halves_; }
+  const std::vector<LightGroup> &Groups() const { return groups_; }
+  std::vector<LightGroup> &MutableGroups() { return groups_; }
+
+  // Display window (full frame) and the data window's origin inside it
+  // (crop windows render a sub-rectangle).
+  int fullWidth = 0, fullHeight = 0, originX = 0, originY = 0;
+  // Samples per pixel actually taken (all halves together), for merging.
+  int64_t samplesPerPixel = 0;
+  uint64_t seed = 0;
+
+  // Unnormalised accumulators. sums: [half][group][pixel][3]; weights: [half][pixel].
+  float *Sum(int half, int group) { return &sums_[(size_t(half) * groups_.size() + size_t(group)) * size_t(NumPixels()) * 3]; }
+  const float *Sum(int half, int group) const { return &sums_[(size_t(half) * groups_.size() + size_t(group)) * size_t(NumPixels()) * 3]; }
+  float *Weight(int half) { return &weights_[size_t(half) * size_t(NumPixels())]; }
+  const float *Weight(int half) const { return &weights_[size_t(half) * size_t(NumPixels())]; }
+
+  // Normalised RGB of one group (half = -1: all halves merged), width*height*3.
+  std::vector<float> GroupRGB(int group, int half = -1) const;
+  // The beauty for scales s (s.size() == NumGroups(); empty = all 1).
+  std::vector<float> Combine(const std::vector<float> &scales = {}, int half = -1) const;
+  // Replaces the contents by normalised values with unit weight (used when
+  // reading an EXR that stores normalised layers).
+  void SetNormalized(int half, int group, const std::vector<float> &rgb);
+  void SetUnitWeights(int half);
+
+  size_t MemoryBytes() const { return (sums_.size() + weights_.size()) * sizeof(float); }
+
+ private:
+  int width_ = 0, height_ = 0, halves_ = 1;
+  std::vector<LightGroup> groups_;
+  std::vector<float> sums_;
+  std::vector<float> weights_;
+};
+
+}  // namespace lsc

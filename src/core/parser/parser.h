@@ -1,0 +1,45 @@
+// pbrt-v3 scene parsing: tokenizer + directive parser + graphics state.
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "parser/scene_description.h"
+
+namespace lsc {
+
+// Thrown for malformed input. what() is the full message,
+// "file:line:col: error: <what> (got '<token>')".
+class ParseError : public std::runtime_error {
+ public:
+  ParseError(const std::string &fullMessage, SourceSpan span)
+      : std::runtime_error(fullMessage), span_(span) {}
+  const SourceSpan &Span() const { return span_; }
+
+ private:
+  SourceSpan span_;
+};
+
+struct ParseOptions {
+  // Limits that keep malformed or hostile input from exhausting memory.
+  size_t maxIncludeDepth = 64;
+  size_t maxFileBytes = size_t(4) << 30;
+};
+
+// Parses one or more top-level files in order into one scene (as pbrt-v3 does
+// with several files on its command line). path "-" reads standard input.
+std::unique_ptr<SceneDescription> ParseFiles(const std::vector<std::string> &paths,
+                                             const ParseOptions &opts = {});
+// Parses text held in memory; displayName is used in messages and
+// searchDirectory resolves Include and asset paths.
+std::unique_ptr<SceneDescription> ParseString(const std::string &text,
+                                              const std::string &displayName,
+                                              const std::string &searchDirectory,
+                                              const ParseOptions &opts = {});
+
+// Prints the scene back in normalized pbrt-v3 syntax (--cat): one directive
+// per line, Include expanded, numbers printed so they re-parse exactly.
+std::string FormatScene(const SceneDescription &scene);
+
+}  // namespace lsc
