@@ -1,0 +1,68 @@
+// Sampler interface with pbrt-v3's semantics: per-pixel sample vectors of 1D
+// and 2D dimensions consumed in order, plus arrays requested up front.
+// Every sampler is deterministic given (seed, pixel, sample index).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "math/vecmath.h"
+#include "parser/paramset.h"
+#include "util/registry.h"
+
+namespace lsc {
+
+struct Point2i { int x = 0, y = 0; };
+struct Bounds2i {
+  Point2i pMin, pMax;  // pMax exclusive
+  int Width() const { return pMax.x - pMin.x; }
+  int Height() const { return pMax.y - pMin.y; }
+  int64_t Area() const { return int64_t(Width()) * Height(); }
+};
+
+class Sampler {
+ public:
+  explicit Sampler(int64_t samplesPerPixel) : samplesPerPixel(samplesPerPixel) {}
+  virtual ~Sampler() = default;
+
+  // A copy for one tile / thread; `seed` decorrelates random samplers.
+  virtual std::unique_ptr<Sampler> Clone(uint64_t seed) const = 0;
+
+  virtual void StartPixel(const Point2i &p);
+  virtual bool StartNextSample();
+  virtual bool SetSampleNumber(int64_t sampleNum);
+  virtual float Get1D() = 0;
+  virtual Vec2f Get2D() = 0;
+
+  // Arrays must be requested before the first StartPixel; counts may be
+  // rounded (RoundCount) as pbrt-v3's samplers do.
+  void Request1DArray(int n);
+  void Request2DArray(int n);
+  virtual int RoundCount(int n) const { return n; }
+  const float *Get1DArray(int n);
+  const Vec2f *Get2DArray(int n);
+
+  int64_t CurrentSampleNumber() const { return currentPixelSampleIndex_; }
+  const Point2i &CurrentPixel() const { return currentPixel_; }
+
+  const int64_t samplesPerPixel;
+
+ protected:
+  Point2i currentPixel_;
+  int64_t currentPixelSampleIndex_ = 0;
+  std::vector<int> samples1DArraySizes_, samples2DArraySizes_;
+  std::vector<std::vector<float>> sampleArray1D_;
+  std::vector<std::vector<Vec2f>> sampleArray2D_;
+  size_t array1DOffset_ = 0, array2DOffset_ = 0;
+};
+
+struct SamplerContext {
+  Bounds2i sampleBounds;     // pixels the film will ask for (halton/sobol need it)
+  int sppOverride = -1;      // --spp (or --quick) replaces "pixelsamples" when > 0
+  uint64_t seed = 0;         // --seed
+};
+using SamplerFactory =
+    std::unique_ptr<Sampler> (*)(const ParamSet &params, const SamplerContext &ctx);
+using SamplerRegistry = Registry<SamplerFactory, struct SamplerTag>;
+
+}  // namespace lsc
