@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Configures and builds lsc (Release, -O3) into build/ (or $LSC_BUILD_DIR).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${LSC_BUILD_DIR:-$root/build}
+jobs=${LSC_JOBS:-$(nproc)}
+# CI builds for a generic x86-64 so results do not depend on the build host's CPU flags.
+native=ON
+[ "${CI:-}" = true ] && native=OFF
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DLSC_NATIVE=$native >/dev/null
+cmake --build "$build" -j "$jobs"
