@@ -1,0 +1,173 @@
+#include "app/command_line.h"
+
+#include <cerrno>
+#include <cstdlib>
+
+namespace lsc {
+namespace {
+
+bool ParseInt(const std::string &s, long long lo, long long hi, long long *v) {
+  if (s.empty()) return false;
+  char *end = nullptr;
+  errno = 0;
+  long long x = std::strtoll(s.c_str(), &end, 10);
+  if (errno || *end || x < lo || x > hi) return false;
+  *v = x;
+  return true;
+}
+
+bool ParseFloat(const std::string &s, float *v) {
+  if (s.empty()) return false;
+  char *end = nullptr;
+  errno = 0;
+  float x = std::strtof(s.c_str(), &end);
+  if (errno || *end) return false;
+  *v = x;
+  return true;
+}
+
+// --lsc-* flags that take no value.
+bool IsLscSwitch(const std::string &name) { return name == "in-place"; }
+
+}  // namespace
+
+std::string UsageText() {
+  return R"(usage: lsc-pbrt [<options>] <filename.pbrt...>
+Rendering options (as pbrt-v3):
+  --help               Print this help text.
+  --nthreads <num>     Use specified number of threads for rendering.
+  --outfile <filename> Write the final image to the given filename.
+  --quick              Automatically reduce a number of quality settings to
+                       render more quickly.
+  --quiet              Suppress all text output other than error messages.
+  --verbose            Print more information while rendering.
+  --cropwindow <x0> <x1> <y0> <y1>
+                       Render only the given crop window of the image
+                       (fractions of the image, as Film "cropwindow").
+  --spp <n>            Override the sampler's pixel samples.
+  --seed <n>           Seed for every random choice (default 0).
+Reformatting options:
+  --cat                Print a reformatted version of the input file(s) to
+                       standard output. Does not render an image.
+  --toply              Print a reformatted version of the input file(s) to
+                       standard output and convert all triangle meshes to PLY
+                       files. Does not render an image.
+Light groups:
+  --list-lights        List the scene's lights (id, type, group, file:line,
+                       power estimate) and exit.
+  --lightgroups on|off With an EXR output, write each light group as a layer
+                       "<group>.R/G/B" (default on).
+Light Source Cleaner:
+  --lsc                Render the light groups, find the fewest lights (with
+                       scales) that leave the image perceptually unchanged,
+                       and write <scene>.lsc.pbrt plus a report.
+  --lsc-out <path>     Output scene file (default <scene>.lsc.pbrt).
+  --lsc-buffers <exr>  Skip rendering: optimise over the light-group layers of
+                       an EXR written by an earlier render of the same scene.
+  --lsc-optimizer sparse|ga     (default sparse)
+  --lsc-max-mean-deltae <v>     Mean CIELAB deltaE76 bound (default 1.0).
+  --lsc-max-p99-deltae <v>      99th-percentile deltaE76 bound (default 2.3).
+  --lsc-max-rel-l1 <v>          HDR relative L1 bound (default 0.02).
+  --lsc-exposure <v>            Exposure before tone mapping (default 1).
+  --lsc-tile-factor <v>         No 16x16 tile's mean deltaE may exceed v times
+                                the mean bound (default off).
+  --lsc-mask <image>            Per-pixel weights of regions to keep exact.
+  --lsc-verify on|off           Re-render and verify the result (default on).
+  --lsc-in-place                Overwrite the input scene files.
+  --lsc-ga-population <n>, --lsc-ga-generations <n>, --lsc-ga-mode binary|float,
+  --lsc-ga-seed <n>, ...        Genetic algorithm settings (see README).
+)";
+}
+
+bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error) {
+  auto need = [&](int &i, int n, const std::string &opt) -> bool {
+    if (i + n >= argc) {
+      *error = "option " + opt + " expects " + std::to_string(n) + " value" + (n > 1 ? "s" : "");
+      return false;
+    }
+    return true;
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    // pbrt-v3 accepts both --opt value and --opt=value.
+    std::string inlineValue;
+    bool hasInline = false;
+    if (a.rfind("--", 0) == 0) {
+      size_t eq = a.find('=');
+      if (eq != std::string::npos) {
+        inlineValue = a.substr(eq + 1);
+        a = a.substr(0, eq);
+        hasInline = true;
+      }
+    }
+    auto value = [&](std::string *v) -> bool {
+      if (hasInline) { *v = inlineValue; return true; }
+      if (!need(i, 1, a)) return false;
+      *v = argv[++i];
+      return true;
+    };
+    std::string v;
+    long long n;
+    if (a == "--help" || a == "-h") cl->help = true;
+    else if (a == "--quick") cl->quick = true;
+    else if (a == "--quiet") cl->quiet = true;
+    else if (a == "--verbose" || a == "-v") cl->verbose = true;
+    else if (a == "--cat") cl->cat = true;
+    else if (a == "--toply") cl->toPly = true;
+    else if (a == "--list-lights") cl->listLights = true;
+    else if (a == "--lsc") cl->lsc = true;
+    else if (a == "--nthreads" || a == "--outfile" || a == "--spp" || a == "--seed" ||
+             a == "--lightgroups" || a == "--lsc-buffers") {
+      if (!value(&v)) return false;
+      if (a == "--nthreads") {
+        if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
+        cl->nThreads = int(n);
+      } else if (a == "--outfile") {
+        cl->outFile = v;
+      } else if (a == "--spp") {
+        if (!ParseInt(v, 1, 1 << 24, &n)) { *error = "--spp expects a positive sample count, got '" + v + "'"; return false; }
+        cl->spp = int(n);
+      } else if (a == "--seed") {
+        if (!ParseInt(v, 0, (1LL << 62), &n)) { *error = "--seed expects a non-negative integer, got '" + v + "'"; return false; }
+        cl->seed = uint64_t(n);
+      } else if (a == "--lightgroups") {
+        if (v != "on" && v != "off") { *error = "--lightgroups expects on or off, got '" + v + "'"; return false; }
+        cl->lightGroups = v == "on";
+      } else {
+        cl->lscBuffers = v;
+        cl->lsc = true;
+      }
+    } else if (a == "--cropwindow") {
+      if (!need(i, 4, a)) return false;
+      for (int k = 0; k < 4; ++k) {
+        std::string s = argv[++i];
+        if (!ParseFloat(s, &cl->crop[k]) || cl->crop[k] < 0 || cl->crop[k] > 1) {
+          *error = "--cropwindow expects four numbers in [0,1], got '" + s + "'";
+          return false;
+        }
+      }
+      if (cl->crop[0] >= cl->crop[1] || cl->crop[2] >= cl->crop[3]) {
+        *error = "--cropwindow expects x0 < x1 and y0 < y1";
+        return false;
+      }
+      cl->haveCrop = true;
+    } else if (a.rfind("--lsc-", 0) == 0) {
+      std::string name = a.substr(6);
+      if (IsLscSwitch(name)) {
+        cl->lscSettings[name] = "true";
+      } else {
+        if (!value(&v)) return false;
+        cl->lscSettings[name] = v;
+      }
+      cl->lsc = true;
+    } else if (a.size() > 1 && a[0] == '-') {
+      *error = "unknown option '" + a + "' (see --help)";
+      return false;
+    } else {
+      cl->files.push_back(a);
+    }
+  }
+  return true;
+}
+
+}  // namespace lsc

@@ -1,0 +1,33 @@
+// lsc-pbrt's command line: pbrt-v3's options plus lsc's own (--spp, --seed,
+// light groups and the Light Source Cleaner's --lsc-* flags).
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lsc {
+
+struct CommandLine {
+  std::vector<std::string> files;   // empty: read the scene from standard input
+  int nThreads = 0;                 // 0: all cores
+  std::string outFile;
+  bool quick = false, quiet = false, verbose = false;
+  bool cat = false, toPly = false, help = false, listLights = false;
+  int spp = -1;
+  uint64_t seed = 0;
+  bool haveCrop = false;
+  float crop[4] = {0, 1, 0, 1};
+  bool lightGroups = true;
+
+  // Light Source Cleaner.
+  bool lsc = false;
+  std::string lscBuffers;           // optimise over an existing EXR instead of rendering
+  std::map<std::string, std::string> lscSettings;  // "--lsc-foo V" -> {"foo", "V"}
+};
+
+// Parses argv; on error returns false with a message naming the option.
+bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error);
+std::string UsageText();
+
+}  // namespace lsc
