@@ -1,0 +1,104 @@
+// Light-group EXR: one multi-layer OpenEXR file holding the beauty and every
+// light group of a render, so the LSC can be re-run without re-rendering and
+// independent renders of the same scene can be merged.
+//
+// Channels (all scanline, one part):
+//   R, G, B                    beauty = sum of all groups (normalised)
+//   <group>.R, .G, .B          each group's normalised radiance
+//   halfA.<group>.R ...        optional: the two independent half-sample
+//   halfB.<group>.R ...        estimates (even / odd sample index)
+// OpenEXR keeps channels sorted by name inside the file; readers (OIIO, Nuke)
+// regroup them by the prefix before the last '.', so each group appears as
+// a layer "<group>" (Nuke, OIIO) or as a pass "<group>" of an unnamed layer
+// (Blender). ReadLightGroupExr never relies on channel order: it looks
+// channels up by name and takes the group order from "lsc:groups".
+//
+// Metadata:
+//   lsc:format      "lightgroups-1"
+//   lsc:spp         int       samples per pixel of the whole render
+//   lsc:halfSpp     int[2]    samples per pixel of halfA and halfB
+//   lsc:seed        string    the render seed (decimal; EXR has no 64-bit int)
+//   lsc:groups      string[]  group names, in group-index order
+//   lsc:groupLights string[]  per group, the light indices ("0 4 7")
+//   lsc:halves      int       1 or 2 (2 when halfA/halfB layers are present)
+//   lsc:sceneHash   string    identifies the scene (ExrWriteOptions::sceneHash)
+//
+// Pixel types: float by default for groups, halves and beauty. The LSC fits
+// scales to differences between nearly equal images, and group values span
+// many orders of magnitude (a dim group next to the sun); half float's 11-bit
+// mantissa (~1e-3 relative) is at the level of the LSC's 2% relL1 budget
+// summed over hundreds of groups, so half is an explicit opt-in for storage.
+//
+// Windows: data window = the LightGroupImage (crop), placed at
+// (originX, originY) inside the display window fullWidth x fullHeight.
+//
+// Merging independent renders (same scene, same groups): for every channel
+//   value = sum_i(v_i * w_i) / sum_i(w_i),   w_i = lsc:spp of render i
+// (for halfA/halfB channels w_i = that half's lsc:halfSpp). This is exact for
+// a box filter and the standard approximation otherwise (the per-pixel
+// filter-weight sums are proportional to spp up to noise).
+//
+// Memory: writing streams row chunks: the only extra memory is one chunk of
+// interleaved float rows (at most ~64 MiB, at least one row) plus the
+// OpenEXR library's own compression buffers; no second full-size copy.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "film/light_group_image.h"
+
+namespace lsc {
+
+struct ExrWriteOptions {
+  bool writeGroups = true;       // false: beauty only (--lightgroups off)
+  bool writeHalves = true;       // write halfA/halfB layers if the image has 2 halves
+  bool halfFloatGroups = false;  // store group and half layers as half float
+  bool halfFloatBeauty = false;  // store R, G, B as half float
+  std::string compression = "zip";  // any OpenEXR compression name OIIO knows
+  std::string sceneHash;            // written as lsc:sceneHash when non-empty
+  // Samples per pixel of each half. Empty: halfA = ceil(spp/2),
+  // halfB = floor(spp/2) (even/odd sample indices).
+  std::vector<int64_t> halfSamples;
+};
+
+struct ExrReadOptions {
+  bool readHalves = true;         // false: ignore halfA/halfB, read the full groups only
+  bool replaceNonFinite = false;  // false: NaN/Inf in a layer is an error; true: set to 0 and count
+};
+
+// What a file said beyond the pixels.
+struct LightGroupExrInfo {
+  bool writtenByLsc = false;      // lsc:format present
+  std::string sceneHash;
+  std::vector<int64_t> halfSamples;  // per half read (empty if unknown)
+  int64_t nonFiniteReplaced = 0;     // with replaceNonFinite
+};
+
+bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, std::string *error,
+                        const ExrWriteOptions &options = {});
+
+// Reads what WriteLightGroupExr wrote (groups in order, halves, metadata), or
+// any multi-layer EXR: then every layer with R, G and B channels is a group,
+// in the order OpenImageIO lists them. Data window -> image, display window
+// -> fullWidth/fullHeight/originX/originY.
+//
+// Accumulators: a file stores normalised values, so each half h gets
+// sums = v * w_h, weights = w_h with w_h = that half's spp; when all halves
+// have equal (or unknown) spp, w_h = 1, which keeps values bit-exact.
+// With halves present the full groups are reconstructed from them
+// (GroupRGB(g, -1) = spp-weighted mean of the halves); readHalves = false
+// reads the file's full-group layers instead.
+bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::string *error);
+bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::string *error,
+                       const ExrReadOptions &options, LightGroupExrInfo *info);
+
+// Merges independent renders of one scene into `output` (rule above).
+// All inputs must have the same channels, windows, groups and, when they
+// have one, the same lsc:sceneHash. Streams row chunks of all inputs at once.
+// Output metadata: lsc:spp and lsc:halfSpp are the sums; lsc:seed lists the
+// inputs' seeds ("a+b+..."). Pixel types follow the first input.
+bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output,
+                         std::string *error, const std::string &compression = "zip");
+
+}  // namespace lsc
