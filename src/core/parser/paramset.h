@@ -1,7 +1,9 @@
 // Typed parameter lists ("float fov" [45] ...) exactly as written, with spans.
 // Lookups are typed like pbrt-v3's: a parameter declared with another type is
 // not found (and is later reported as unused). Later duplicates of a name
-// replace earlier ones.
+// replace earlier ones of the same kind (pbrt-v3 keeps one list per kind:
+// all spectrum forms rgb/xyz/blackbody/spectrum are one kind; "float Kd"
+// and "rgb Kd" coexist and one of them ends up unused).
 #pragma once
 #include <string>
 #include <string_view>
@@ -34,12 +36,17 @@ struct Param {
   SourceSpan declSpan;   // the quoted "type name"
   SourceSpan valueSpan;  // the value list, brackets included when present
   int texture = -1;      // for type Texture: index into SceneDescription::textures (-1: unresolved)
+  // pbrt-v3 keeps float and spectrum textures in two maps and looks the name
+  // up in the one the consumer wants. The parser resolves both against the
+  // texture scope current at the directive; `texture` is the spectrum one
+  // when it exists, else the float one. Use SceneDescription::FindTexture.
+  int floatTexture = -1, spectrumTexture = -1;
   mutable bool lookedUp = false;
 };
 
 class ParamSet {
  public:
-  // Adds p; a parameter of the same name replaces the earlier one (pbrt-v3).
+  // Adds p; a parameter of the same name and kind replaces the earlier one (pbrt-v3).
   void Add(Param p);
   bool Empty() const { return params_.empty(); }
   const std::vector<Param> &Items() const { return params_; }

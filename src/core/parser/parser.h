@@ -24,7 +24,12 @@ class ParseError : public std::runtime_error {
 struct ParseOptions {
   // Limits that keep malformed or hostile input from exhausting memory.
   size_t maxIncludeDepth = 64;
-  size_t maxFileBytes = size_t(4) << 30;
+  size_t maxFileBytes = size_t(4) << 30;   // per file (spans are 32-bit: capped at 4 GiB - 1)
+  size_t maxTotalBytes = size_t(16) << 30; // all files together (a file Included many times counts each time)
+  // pbrt-v3 (mmp/pbrt-v3 at 13d871f) keeps the named-material map in the
+  // graphics state, so a MakeNamedMaterial inside AttributeBegin/End is
+  // forgotten at AttributeEnd. false keeps named materials global instead.
+  bool scopedNamedMaterials = true;
 };
 
 // Parses one or more top-level files in order into one scene (as pbrt-v3 does

@@ -43,6 +43,11 @@ struct Directive {
   ParamSet params;
   int fileIndex = -1;                    // file the statement is in (== span.file)
   int includedFile = -1;                 // for Include: index of the file it pulled in
+  // pbrt-v3 reads one token stream across Include boundaries, so a
+  // statement can start at the end of an Included file and take more
+  // parameters after the Include (the corpus cloud scene does). Then span
+  // covers only the part in the keyword's file and this is true.
+  bool crossesFiles = false;
 };
 
 // pbrt-v3 keeps two CTMs (shutter open and close); they differ only when
@@ -81,8 +86,14 @@ struct TextureEntity : Entity {    // type = texture class ("checkerboard", ...)
 struct MaterialEntity : Entity {   // type = material name ("matte"); for MakeNamedMaterial from "string type"
   std::string name;                // MakeNamedMaterial name; "" for Material
   // Texture-typed params have Param::texture resolved against the texture
-  // scope pbrt-v3 uses (at the Shape for Material, immediately for MakeNamedMaterial).
+  // scope current at the Material / MakeNamedMaterial directive (pbrt-v3
+  // creates the material right there; a Shape's own texture parameters are
+  // resolved at the Shape).
   int namedMaterial1 = -1, namedMaterial2 = -1;  // mix material inputs, resolved
+  // Shapes that come before any Material statement use pbrt-v3's default
+  // "matte" material: the parser then adds one synthetic entry with
+  // directive == -1, type "matte" and no parameters.
+  bool IsSyntheticDefault() const { return directive < 0; }
 };
 
 struct MediumEntity : Entity {     // type from "string type"
@@ -157,7 +168,20 @@ struct SceneDescription {
   // Resolves a file name from the scene against searchDirectory (absolute
   // names are kept).
   std::string ResolvePath(const std::string &name) const;
+  // The texture a "texture" parameter names, from the map the consumer
+  // wants (pbrt-v3 keeps float and spectrum textures apart): index into
+  // textures, or -1 when no texture of that kind and name was in scope.
+  int FindTexture(const Param &p, bool wantFloat) const {
+    return wantFloat ? p.floatTexture : p.spectrumTexture;
+  }
   std::string Location(const SourceSpan &s) const { return files.Location(s); }
 };
+
+// True when two parses describe the same scene: the same directives (Include
+// statements skipped, since --cat expands them) with equal kinds, arguments
+// and parameters (type, name, values), and equal entity tables (types,
+// names, parameters, transforms, indices, media, light groups). Spans and
+// file tables are not compared. On a difference, *why (if given) says where.
+bool EquivalentScenes(const SceneDescription &a, const SceneDescription &b, std::string *why);
 
 }  // namespace lsc
