@@ -30,27 +30,43 @@ find_package(OpenImageIO REQUIRED)
 find_package(TBB REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
+# Debian's OpenImageIO config names /usr/include/opencv4 even when OpenCV is
+# not installed; drop include directories that do not exist.
+get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+if(_oiio_inc)
+  set(_oiio_inc_ok)
+  foreach(d ${_oiio_inc})
+    if(EXISTS "${d}")
+      list(APPEND _oiio_inc_ok "${d}")
+    endif()
+  endforeach()
+  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_inc_ok}")
+endif()
 
 # Each source tree is one library; files are globbed so that adding a plugin
 # is adding a file (plugins register themselves by scene-file name).
+# An empty translation unit keeps a library valid while its folder is empty.
+file(WRITE ${CMAKE_BINARY_DIR}/lsc_empty.cpp "// intentionally empty\n")
 file(GLOB_RECURSE LSC_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
-add_library(lsc_core STATIC ${LSC_CORE_SOURCES})
+add_library(lsc_core OBJECT ${LSC_CORE_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
 target_include_directories(lsc_core PUBLIC src)
 target_link_libraries(lsc_core PUBLIC embree OpenImageIO::OpenImageIO TBB::tbb ZLIB::ZLIB Threads::Threads)
 
 file(GLOB_RECURSE LSC_INTEGRATOR_SOURCES CONFIGURE_DEPENDS src/integrators/*.cpp)
-add_library(lsc_integrators STATIC ${LSC_INTEGRATOR_SOURCES})
+add_library(lsc_integrators OBJECT ${LSC_INTEGRATOR_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
 target_link_libraries(lsc_integrators PUBLIC lsc_core)
 
 file(GLOB_RECURSE LSC_LSC_SOURCES CONFIGURE_DEPENDS src/lsc/*.cpp)
-add_library(lsc_lsc STATIC ${LSC_LSC_SOURCES})
+add_library(lsc_lsc OBJECT ${LSC_LSC_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
 target_link_libraries(lsc_lsc PUBLIC lsc_core)
 
 # Plugins register from static initialisers, so every object file must be
-# linked even when nothing references it by symbol.
+# linked even when nothing references it by symbol: the libraries are object
+# libraries whose objects go into every program (compiled once, shared).
 add_library(lsc_all INTERFACE)
-target_link_libraries(lsc_all INTERFACE
-  "$<LINK_LIBRARY:WHOLE_ARCHIVE,lsc_core,lsc_integrators,lsc_lsc>")
+target_link_libraries(lsc_all INTERFACE lsc_core lsc_integrators lsc_lsc)
+target_sources(lsc_all INTERFACE $<TARGET_OBJECTS:lsc_core>
+  $<TARGET_OBJECTS:lsc_integrators> $<TARGET_OBJECTS:lsc_lsc>)
 
 file(GLOB LSC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(lsc-pbrt ${LSC_APP_SOURCES})
