@@ -1,0 +1,290 @@
+#include "lsc/metrics.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace lsc {
+
+namespace {
+
+// sRGB primaries, D65 (IEC 61966-2-1).
+constexpr float kM[3][3] = {{0.4124564f, 0.3575761f, 0.1804375f},
+                            {0.2126729f, 0.7151522f, 0.0721750f},
+                            {0.0193339f, 0.1191920f, 0.9503041f}};
+// White = XYZ of RGB (1,1,1): the row sums, so that white is exactly L=100, a=b=0.
+constexpr float kXn = kM[0][0] + kM[0][1] + kM[0][2];
+constexpr float kYn = kM[1][0] + kM[1][1] + kM[1][2];
+constexpr float kZn = kM[2][0] + kM[2][1] + kM[2][2];
+
+// Cube root for x >= 0: exponent trick + 3 Newton steps (rel. error ~1e-7),
+// several times faster than std::cbrt and vectorisable.
+inline float FastCbrt(float x) {
+  if (x <= 0) return 0;
+  uint32_t i;
+  std::memcpy(&i, &x, 4);
+  i = i / 3 + 709921077u;
+  float y;
+  std::memcpy(&y, &i, 4);
+  for (int k = 0; k < 3; ++k) y = (2.f * y + x / (y * y)) * (1.f / 3.f);
+  return y;
+}
+
+inline float LabF(float t) {
+  constexpr float d = 6.f / 29.f;
+  return t > d * d * d ? FastCbrt(t) : t * (1.f / (3.f * d * d)) + 4.f / 29.f;
+}
+
+inline float Clamp01(float v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
+
+// Display-space Lab of a linear pixel.
+inline Lab PixelLab(const float *rgb, float exposure) {
+  float r = Clamp01(rgb[0] * exposure), g = Clamp01(rgb[1] * exposure), b = Clamp01(rgb[2] * exposure);
+  // NaN compares false everywhere above and stays NaN: map it to black so
+  // that the metric stays defined (callers reject NaN inputs up front).
+  if (r != r) r = 0;
+  if (g != g) g = 0;
+  if (b != b) b = 0;
+  return LinearSrgbToLab(r, g, b);
+}
+
+constexpr int kHistBins = 16384;          // deltaE76 in [0, 256) at 1/64
+constexpr float kHistScale = 64.f;
+
+struct SrgbTable {
+  static constexpr int N = 4096;
+  float v[N + 2];
+  SrgbTable() {
+    for (int i = 0; i <= N; ++i) v[i] = SrgbEncode(float(i) / N);
+    v[N + 1] = v[N];
+  }
+};
+const SrgbTable &Table() {
+  static const SrgbTable t;
+  return t;
+}
+
+}  // namespace
+
+Lab LinearSrgbToLab(float r, float g, float b) {
+  float X = kM[0][0] * r + kM[0][1] * g + kM[0][2] * b;
+  float Y = kM[1][0] * r + kM[1][1] * g + kM[1][2] * b;
+  float Z = kM[2][0] * r + kM[2][1] * g + kM[2][2] * b;
+  float fx = LabF(X / kXn), fy = LabF(Y / kYn), fz = LabF(Z / kZn);
+  return {116.f * fy - 16.f, 500.f * (fx - fy), 200.f * (fy - fz)};
+}
+
+float SrgbEncodeFast(float v) {
+  const SrgbTable &t = Table();
+  v = Clamp01(v);
+  if (v < 0.0031308f) return 12.92f * v;  // the linear toe, exactly
+  float x = v * SrgbTable::N;
+  int i = int(x);
+  float f = x - float(i);
+  return t.v[i] + f * (t.v[i + 1] - t.v[i]);
+}
+
+void Bounds::Validate() const {
+  auto check = [](bool on, float v, const char *name) {
+    if (on && !(v > 0 && std::isfinite(v)))
+      throw std::invalid_argument(std::string("LSC bound ") + name + " must be a finite value > 0 (got " +
+                                  std::to_string(v) + ")");
+  };
+  check(useMeanDeltaE, maxMeanDeltaE, "max mean deltaE");
+  check(useP99DeltaE, maxP99DeltaE, "max p99 deltaE");
+  check(useRelL1, maxRelL1, "max relative L1");
+  check(useTileBound, tileFactor, "tile factor");
+  check(true, maxMaskDeltaE, "max mask deltaE");
+  check(useSimpleDifference, maxSimpleDifference, "max simple difference");
+  check(useLuminanceMSE, maxLuminanceMSE, "max luminance MSE");
+  if (useTileBound && tileSize < 1) throw std::invalid_argument("LSC tile size must be >= 1");
+}
+
+namespace {
+struct Check {
+  const char *name;
+  double value, bound;
+};
+template <typename F>
+void ForEachCheck(const MetricValues &m, const Bounds &b, F &&f) {
+  if (b.useMeanDeltaE) f(Check{"mean deltaE", m.meanDeltaE, b.maxMeanDeltaE});
+  if (b.useP99DeltaE) f(Check{"p99 deltaE", m.p99DeltaE, b.maxP99DeltaE});
+  if (b.useRelL1) f(Check{"relative L1", m.relL1, b.maxRelL1});
+  if (b.useTileBound) f(Check{"tile mean deltaE", m.maxTileMeanDeltaE, double(b.tileFactor) * b.maxMeanDeltaE});
+  if (m.hasMask) f(Check{"mask weighted deltaE", m.maskMaxWeightedDeltaE, b.maxMaskDeltaE});
+  if (b.useSimpleDifference) f(Check{"simple difference", m.simpleDifference, b.maxSimpleDifference});
+  if (b.useLuminanceMSE) f(Check{"luminance MSE", m.luminanceMSE, b.maxLuminanceMSE});
+}
+double ValueOf(const MetricValues &m, const char *name) {
+  double v = 0;
+  ForEachCheck(m, Bounds{.useTileBound = true, .useSimpleDifference = true, .useLuminanceMSE = true},
+               [&](const Check &c) {
+                 if (std::strcmp(c.name, name) == 0) v = c.value;
+               });
+  return v;
+}
+}  // namespace
+
+bool MetricValues::Within(const Bounds &b) const {
+  bool ok = true;
+  ForEachCheck(*this, b, [&](const Check &c) { ok = ok && c.value <= c.bound; });
+  return ok;
+}
+
+bool MetricValues::WithinWithSlack(const Bounds &b, const MetricValues &slack) const {
+  bool ok = true;
+  ForEachCheck(*this, b, [&](const Check &c) { ok = ok && c.value <= c.bound + ValueOf(slack, c.name); });
+  return ok;
+}
+
+std::string MetricValues::Violations(const Bounds &b) const {
+  std::ostringstream os;
+  ForEachCheck(*this, b, [&](const Check &c) {
+    if (!(c.value <= c.bound)) {
+      if (os.tellp() > 0) os << "; ";
+      os << c.name << " " << c.value << " > " << c.bound;
+    }
+  });
+  return os.str();
+}
+
+PerceptualMetrics::PerceptualMetrics(int width, int height, const float *target, float exposure,
+                                     std::vector<float> mask, int tileSize)
+    : width_(width), height_(height), tileSize_(std::max(1, tileSize)), exposure_(exposure), target_(target),
+      mask_(std::move(mask)) {
+  size_t n = size_t(width) * size_t(height);
+  if (!mask_.empty() && mask_.size() != n)
+    throw std::invalid_argument("LSC mask has " + std::to_string(mask_.size()) + " pixels, image has " +
+                                std::to_string(n));
+  targetLab_.resize(n);
+  targetY_.resize(n);
+  double sum = 0;
+  for (size_t p = 0; p < n; ++p) {
+    const float *t = target + 3 * p;
+    targetLab_[p] = PixelLab(t, exposure);
+    float y = Clamp01(exposure * Rec709Luminance(t[0], t[1], t[2]));
+    targetY_[p] = SrgbEncodeFast(y != y ? 0.f : y);
+    sum += double(std::fabs(t[0])) + std::fabs(t[1]) + std::fabs(t[2]);
+  }
+  targetSumAbs_ = sum;
+}
+
+namespace {
+struct Accum {
+  double sumDE = 0, sumAbs = 0, sumY = 0, sumY2 = 0, maskSum = 0, maskW = 0;
+  float maxDE = 0, maskMax = 0, maxTile = 0;
+  std::vector<uint32_t> hist;
+  std::vector<float> tileSum;  // scratch for one band
+  Accum() : hist(kHistBins, 0) {}
+  void Join(const Accum &o) {
+    sumDE += o.sumDE; sumAbs += o.sumAbs; sumY += o.sumY; sumY2 += o.sumY2;
+    maskSum += o.maskSum; maskW += o.maskW;
+    maxDE = std::max(maxDE, o.maxDE); maskMax = std::max(maskMax, o.maskMax); maxTile = std::max(maxTile, o.maxTile);
+    for (int i = 0; i < kHistBins; ++i) hist[size_t(i)] += o.hist[size_t(i)];
+  }
+};
+}  // namespace
+
+MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
+  MetricValues out;
+  const int W = width_, H = height_, T = tileSize_;
+  const size_t n = size_t(W) * size_t(H);
+  if (n == 0) return out;
+  const int bands = (H + T - 1) / T, tilesX = (W + T - 1) / T;
+  const bool hasMask = !mask_.empty();
+
+  struct Body {
+    const PerceptualMetrics *m;
+    const float *cand;
+    int W, H, T, tilesX;
+    bool hasMask;
+    Accum acc;
+    Body(const PerceptualMetrics *m_, const float *c, int W_, int H_, int T_, int tx, bool hm)
+        : m(m_), cand(c), W(W_), H(H_), T(T_), tilesX(tx), hasMask(hm) {}
+    Body(Body &o, tbb::split) : m(o.m), cand(o.cand), W(o.W), H(o.H), T(o.T), tilesX(o.tilesX), hasMask(o.hasMask) {}
+    void join(const Body &o) { acc.Join(o.acc); }
+    void operator()(const tbb::blocked_range<int> &r) {
+      const float e = m->exposure_;
+      acc.tileSum.assign(size_t(tilesX), 0.f);
+      for (int band = r.begin(); band < r.end(); ++band) {
+        std::fill(acc.tileSum.begin(), acc.tileSum.end(), 0.f);
+        int y0 = band * T, y1 = std::min(H, y0 + T);
+        for (int y = y0; y < y1; ++y) {
+          for (int x = 0; x < W; ++x) {
+            size_t p = size_t(y) * size_t(W) + size_t(x);
+            const float *c = cand + 3 * p;
+            const float *t = m->target_ + 3 * p;
+            Lab lc = PixelLab(c, e);
+            float de = DeltaE76(m->targetLab_[p], lc);
+            if (!(de == de)) de = 1e30f;
+            acc.sumDE += de;
+            acc.maxDE = std::max(acc.maxDE, de);
+            int bin = de < 256.f ? int(de * kHistScale) : kHistBins - 1;
+            acc.hist[size_t(bin)]++;
+            acc.tileSum[size_t(x / T)] += de;
+            acc.sumAbs += double(std::fabs(t[0] - c[0])) + std::fabs(t[1] - c[1]) + std::fabs(t[2] - c[2]);
+            float yc = Clamp01(e * Rec709Luminance(c[0], c[1], c[2]));
+            float dy = m->targetY_[p] - SrgbEncodeFast(yc != yc ? 0.f : yc);
+            acc.sumY += std::fabs(dy);
+            acc.sumY2 += double(dy) * dy;
+            if (hasMask) {
+              float w = m->mask_[p];
+              if (w > 0) {
+                acc.maskMax = std::max(acc.maskMax, w * de);
+                acc.maskSum += double(w) * de;
+                acc.maskW += w;
+              }
+            }
+          }
+        }
+        for (int tx = 0; tx < tilesX; ++tx) {
+          int w = std::min(W, (tx + 1) * T) - tx * T;
+          acc.maxTile = std::max(acc.maxTile, acc.tileSum[size_t(tx)] / float(w * (y1 - y0)));
+        }
+      }
+    }
+  };
+  Body body(this, candidate, W, H, T, tilesX, hasMask);
+  tbb::parallel_deterministic_reduce(tbb::blocked_range<int>(0, bands, 1), body);
+  const Accum &a = body.acc;
+
+  out.meanDeltaE = a.sumDE / double(n);
+  out.maxDeltaE = a.maxDE;
+  out.maxTileMeanDeltaE = a.maxTile;
+  // Nearest-rank 99th percentile, interpolated inside its histogram bin.
+  uint64_t rank = uint64_t(std::ceil(0.99 * double(n)));
+  uint64_t cum = 0;
+  for (int i = 0; i < kHistBins; ++i) {
+    uint32_t c = a.hist[size_t(i)];
+    if (cum + c >= rank) {
+      double frac = c ? double(rank - cum) / double(c) : 0;
+      out.p99DeltaE = std::min(double(a.maxDE), (i + frac) / kHistScale);
+      break;
+    }
+    cum += c;
+  }
+  if (targetSumAbs_ > 0) out.relL1 = a.sumAbs / targetSumAbs_;
+  else out.relL1 = a.sumAbs > 0 ? 1e30 : 0;
+  out.simpleDifference = a.sumY / double(n);
+  out.luminanceMSE = a.sumY2 / double(n);
+  out.hasMask = hasMask;
+  if (hasMask) {
+    out.maskMaxWeightedDeltaE = a.maskMax;
+    out.maskMeanDeltaE = a.maskW > 0 ? a.maskSum / a.maskW : 0;
+  }
+  return out;
+}
+
+MetricValues EvaluateImages(int width, int height, const float *target, const float *candidate, float exposure,
+                            const std::vector<float> &mask, int tileSize) {
+  PerceptualMetrics m(width, height, target, exposure, mask, tileSize);
+  return m.Evaluate(candidate);
+}
+
+}  // namespace lsc

@@ -1,0 +1,54 @@
+#include "lsc/scale_problem.h"
+
+#include <cmath>
+
+namespace lsc {
+
+BoundsChecker::BoundsChecker(const ScaleProblem &problem)
+    : problem_(&problem),
+      checkView_(*problem.buffers, problem.CheckHalf()),
+      fullView_(*problem.buffers, -1),
+      twoHalves_(problem.buffers->NumHalves() >= 2) {
+  const int W = problem.buffers->Width(), H = problem.buffers->Height();
+  const int tile = problem.bounds.tileSize;
+  checkTarget_ = checkView_.Beauty();
+  checkMetrics_ = PerceptualMetrics(W, H, checkTarget_.data(), problem.exposure, problem.mask, tile);
+  if (twoHalves_) {
+    fullTarget_ = fullView_.Beauty();
+    fullMetrics_ = PerceptualMetrics(W, H, fullTarget_.data(), problem.exposure, problem.mask, tile);
+  }
+  scratch_.resize(size_t(problem.buffers->NumPixels()) * 3);
+}
+
+BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, bool stopEarly) {
+  Result r;
+  checkView_.Combine(scales.data(), scratch_.data());
+  r.check = checkMetrics_.Evaluate(scratch_.data());
+  ++evaluations_;
+  bool ok = r.check.Within(problem_->bounds);
+  if (!twoHalves_) {
+    r.full = r.check;
+    r.fullEvaluated = true;
+    r.within = ok;
+    return r;
+  }
+  if (ok || !stopEarly) {
+    fullView_.Combine(scales.data(), scratch_.data());
+    r.full = fullMetrics_.Evaluate(scratch_.data());
+    r.fullEvaluated = true;
+    ++evaluations_;
+    ok = ok && r.full.Within(problem_->bounds);
+  }
+  r.within = ok;
+  return r;
+}
+
+float RoundScale(float s) {
+  if (!(s > 0)) return 0.f;
+  if (std::fabs(s - 1.f) <= 2e-4f) return 1.f;
+  double e = std::floor(std::log10(double(s)));
+  double q = std::pow(10.0, 4 - e);
+  return float(std::round(double(s) * q) / q);
+}
+
+}  // namespace lsc

@@ -1,0 +1,102 @@
+// The problem every LSC optimizer solves, its answer, and the exact check of
+// the bounds on the pixels.
+//
+// Given per-group images B_g (a LightGroupImage) find scales s_g >= 0, as
+// many of them 0 as possible, such that the image sum_g s_g B_g stays within
+// the Bounds of the target T = sum_g B_g (all scales 1).
+//
+// Noise: with two half-sample sets the optimizers FIT on half A (index 0)
+// and CHECK the bounds on half B (index 1) and on the merged image, so that
+// a solution that only fits half A's noise is rejected. With one half, fit
+// and check use the same data.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "film/light_group_image.h"
+#include "lsc/group_basis.h"
+#include "lsc/metrics.h"
+
+namespace lsc {
+
+struct ScaleProblem {
+  const LightGroupImage *buffers = nullptr;
+  // Per group: true = the scale is fixed at 1 (contains a light the rewriter
+  // cannot edit, or contributions not caused by a light). Empty = none fixed.
+  std::vector<bool> fixedGroups;
+  Bounds bounds;
+  float exposure = 1.f;
+  std::vector<float> mask;  // empty or one weight per pixel (see Bounds::maxMaskDeltaE)
+
+  bool IsFixed(int g) const { return !fixedGroups.empty() && fixedGroups[size_t(g)]; }
+  int FitHalf() const { return buffers && buffers->NumHalves() >= 2 ? 0 : -1; }
+  int CheckHalf() const { return buffers && buffers->NumHalves() >= 2 ? 1 : -1; }
+  int NumGroups() const { return buffers ? buffers->NumGroups() : 0; }
+};
+
+// One line of an optimizer's trace (GA: one per generation; sparse: one per
+// elimination step).
+struct TraceEntry {
+  int iteration = 0;
+  double fitness = 0;     // GA fitness of the best individual; sparse: surrogate RMS error
+  int lightsOn = 0;       // groups with a non-zero scale
+  double difference = 0;  // GA: the thesis difference; sparse: same as fitness
+};
+
+// Called after each generation / step; returning false cancels the run.
+using ProgressCallback = std::function<bool(int iteration, int total, double bestFitness, int lightsOn)>;
+
+struct ScaleSolution {
+  std::vector<float> scales;           // per group
+  bool withinBounds = false;           // true bounds on the check data
+  MetricValues checkMetrics;           // check half (or the only image)
+  MetricValues fullMetrics;            // merged halves (== check with one half)
+  std::vector<TraceEntry> trace;
+  std::vector<int> essentialGroups;    // never removable (skipped by the search)
+  int trueEvaluations = 0;             // full-resolution metric evaluations
+  double seconds = 0;
+  std::string notes;                   // human-readable remarks (cancelled, fell back, ...)
+
+  int GroupsOn() const {
+    int n = 0;
+    for (float s : scales) n += s != 0;
+    return n;
+  }
+};
+
+// Full-resolution check of the true bounds. Holds the check targets and the
+// scratch images, so repeated checks allocate nothing.
+class BoundsChecker {
+ public:
+  explicit BoundsChecker(const ScaleProblem &problem);
+  struct Result {
+    bool within = false;
+    MetricValues check, full;
+    bool fullEvaluated = false;
+  };
+  // Check half first; the merged image only when the check half passes (and
+  // there are two halves). stopEarly = false evaluates both anyway.
+  Result Check(const std::vector<float> &scales, bool stopEarly = true);
+  int Evaluations() const { return evaluations_; }
+  const GroupImageView &CheckView() const { return checkView_; }
+  const GroupImageView &FullView() const { return fullView_; }
+  const std::vector<float> &CheckTarget() const { return checkTarget_; }
+  const std::vector<float> &FullTarget() const { return fullTarget_; }
+
+ private:
+  const ScaleProblem *problem_;
+  GroupImageView checkView_, fullView_;
+  std::vector<float> checkTarget_, fullTarget_, scratch_;
+  PerceptualMetrics checkMetrics_, fullMetrics_;
+  bool twoHalves_ = false;
+  int evaluations_ = 0;
+};
+
+// Rounds scales for the rewritten scene: within 2e-4 of 1 -> exactly 1 (the
+// light's statement stays untouched); otherwise 5 significant digits (a
+// relative change <= 5e-5, far below any bound).
+float RoundScale(float s);
+
+}  // namespace lsc

@@ -1,0 +1,263 @@
+#include "lsc/sparse_solver.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "lsc/gram.h"
+#include "lsc/nnls.h"
+
+namespace lsc {
+
+namespace {
+
+struct PathState {
+  std::vector<double> x;  // per free group (local index)
+  double error = 0;
+  int removed = -1;       // local index removed at this step (-1: initial fit)
+};
+
+std::vector<int> Support(const std::vector<double> &x) {
+  std::vector<int> s;
+  for (int i = 0; i < int(x.size()); ++i)
+    if (x[size_t(i)] > 0) s.push_back(i);
+  return s;
+}
+
+// Exact NNLS refit on support \ {j}, warm-started from x.
+double RefitWithout(const GramSystem &sys, const std::vector<double> &x, const std::vector<int> &support, int j,
+                    std::vector<double> &out) {
+  std::vector<int> allowed;
+  allowed.reserve(support.size());
+  for (int i : support)
+    if (i != j) allowed.push_back(i);
+  out = x;
+  out[size_t(j)] = 0;
+  return SolveNNLS(sys, allowed, out);
+}
+
+// Best single removal from x's support (excluding `exclude`), by the cheap
+// downdate score then exact refits of the best `exact` candidates.
+bool BestRemoval(const GramSystem &sys, const std::vector<double> &x, int exact, int exclude,
+                 std::vector<double> &bestX, double &bestErr, int &bestJ) {
+  std::vector<int> P = Support(x);
+  if (P.empty()) return false;
+  const int k = int(P.size());
+  // Inverse of G_PP (ridge-guarded) for the downdate scores x_j^2 / Ginv_jj.
+  std::vector<double> L(size_t(k) * k);
+  double maxDiag = 0;
+  for (int i : P) maxDiag = std::max(maxDiag, sys.At(i, i));
+  double ridge = 1e-12 * std::max(maxDiag, 1e-300);
+  bool ok = false;
+  for (int attempt = 0; attempt < 8 && !ok; ++attempt, ridge *= 100) {
+    for (int r = 0; r < k; ++r)
+      for (int c = 0; c <= r; ++c) L[size_t(r) * k + c] = sys.At(P[size_t(r)], P[size_t(c)]) + (r == c ? ridge : 0);
+    ok = CholeskyFactor(L, k);
+  }
+  std::vector<std::pair<double, int>> scores;
+  std::vector<double> e(static_cast<size_t>(k));
+  for (int r = 0; r < k; ++r) {
+    if (P[size_t(r)] == exclude) continue;
+    double inv = 1;
+    if (ok) {
+      std::fill(e.begin(), e.end(), 0.0);
+      e[size_t(r)] = 1;
+      CholeskySolve(L, k, e);
+      inv = e[size_t(r)];
+    }
+    double xj = x[size_t(P[size_t(r)])];
+    scores.push_back({inv > 0 ? xj * xj / inv : 0.0, P[size_t(r)]});
+  }
+  if (scores.empty()) return false;
+  std::sort(scores.begin(), scores.end());
+  bestErr = INFINITY;
+  bestJ = -1;
+  std::vector<double> trial;
+  for (int c = 0; c < std::min<int>(exact, int(scores.size())); ++c) {
+    int j = scores[size_t(c)].second;
+    double err = RefitWithout(sys, x, P, j, trial);
+    if (err < bestErr || (err == bestErr && j < bestJ)) {
+      bestErr = err;
+      bestJ = j;
+      bestX = trial;
+    }
+  }
+  return bestJ >= 0;
+}
+
+}  // namespace
+
+ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
+  auto t0 = std::chrono::steady_clock::now();
+  ScaleSolution sol;
+  const int G = problem.NumGroups();
+  sol.scales.assign(size_t(G), 1.f);
+  BoundsChecker checker(problem);
+
+  std::vector<int> freeGroups;
+  for (int g = 0; g < G; ++g)
+    if (!problem.IsFixed(g)) freeGroups.push_back(g);
+  const int n = int(freeGroups.size());
+
+  auto toScales = [&](const std::vector<double> &x) {
+    std::vector<float> s(size_t(G), 1.f);
+    for (int i = 0; i < n; ++i) s[size_t(freeGroups[size_t(i)])] = RoundScale(float(x[size_t(i)]));
+    return s;
+  };
+  auto finish = [&](const std::vector<float> &scales) {
+    sol.scales = scales;
+    BoundsChecker::Result r = checker.Check(scales, false);
+    sol.withinBounds = r.within;
+    sol.checkMetrics = r.check;
+    sol.fullMetrics = r.full;
+    sol.trueEvaluations = checker.Evaluations();
+    sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return sol;
+  };
+  if (n == 0) {
+    sol.notes = "no removable light group";
+    return finish(sol.scales);
+  }
+
+  // ---- surrogate ----
+  GroupImageView fitView(*problem.buffers, problem.FitHalf());
+  int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), options_.gramMaxPixels);
+  DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
+  GramSystem sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
+  const double entries = double(basis.Stride());
+  auto rms = [&](double err) { return std::sqrt(std::max(0.0, err) / entries); };
+
+  // ---- elimination path ----
+  std::vector<PathState> path;
+  {
+    PathState s0;
+    s0.x.assign(size_t(n), 0.0);
+    std::vector<int> all(static_cast<size_t>(n));
+    std::iota(all.begin(), all.end(), 0);
+    s0.error = SolveNNLS(sys, all, s0.x);
+    path.push_back(s0);
+  }
+  sol.trace.push_back({0, rms(path[0].error), int(Support(path[0].x).size()) + (G - n), rms(path[0].error)});
+  const double stopRms = 50.0;  // far beyond any acceptable state (50 dL* RMS)
+  for (int step = 1; step <= n; ++step) {
+    PathState next;
+    int j = -1;
+    if (!BestRemoval(sys, path.back().x, options_.exactRefitsPerStep, -1, next.x, next.error, j)) break;
+    next.removed = j;
+    path.push_back(next);
+    int on = int(Support(next.x).size()) + (G - n);
+    sol.trace.push_back({step, rms(next.error), on, rms(next.error)});
+    if (options_.progress && !options_.progress(step, n, rms(next.error), on)) {
+      sol.notes += "cancelled; ";
+      break;
+    }
+    if (rms(next.error) > stopRms) break;
+  }
+
+  // ---- true bounds along the path ----
+  std::vector<char> tested(path.size(), 0), passed(path.size(), 0);
+  auto test = [&](int i) {
+    if (!tested[size_t(i)]) {
+      tested[size_t(i)] = 1;
+      passed[size_t(i)] = checker.Check(toScales(path[size_t(i)].x)).within;
+    }
+    return bool(passed[size_t(i)]);
+  };
+  int best = -1;
+  if (test(0)) {
+    int lo = 0, hi = int(path.size()) - 1;  // invariant: lo passes
+    while (lo < hi) {
+      int mid = (lo + hi + 1) / 2;
+      if (test(mid)) lo = mid;
+      else hi = mid - 1;
+    }
+    best = lo;
+    // Probe a little past the first failure in case the error is not monotone.
+    for (int probe = best + 1; probe < int(path.size()) && probe <= best + 3; ++probe)
+      if (test(probe)) best = probe;
+  }
+  std::vector<double> x;
+  if (best >= 0) {
+    x = path[size_t(best)].x;
+  } else {
+    // Even the full refit fails (e.g. the fit half's noise): start from the
+    // original scales and remove with true checks only.
+    x.assign(size_t(n), 1.0);
+    sol.notes += "initial refit failed the bounds, started from the original scales; ";
+  }
+
+  // ---- greedy continuation with true checks ----
+  std::vector<char> notRemovable(size_t(n), 0);
+  for (;;) {
+    std::vector<int> P = Support(x);
+    std::vector<std::pair<double, int>> cand;
+    std::vector<std::vector<double>> xs(static_cast<size_t>(n));
+    for (int j : P) {
+      if (notRemovable[size_t(j)]) continue;
+      double err = RefitWithout(sys, x, P, j, xs[size_t(j)]);
+      cand.push_back({err, j});
+    }
+    std::sort(cand.begin(), cand.end());
+    bool accepted = false;
+    for (int c = 0; c < std::min<int>(options_.trueChecksPerStep, int(cand.size())); ++c) {
+      int j = cand[size_t(c)].second;
+      if (checker.Check(toScales(xs[size_t(j)])).within) {
+        x = xs[size_t(j)];
+        accepted = true;
+        break;
+      }
+      notRemovable[size_t(j)] = 1;
+    }
+    if (!accepted) break;
+  }
+
+  // ---- swap refinement: +1 removed group, -2 kept groups ----
+  for (int round = 0; round < options_.swapRounds; ++round) {
+    std::vector<int> K = Support(x);
+    if (K.size() < 2) break;
+    std::vector<std::pair<double, int>> grad;
+    for (int j = 0; j < n; ++j) {
+      if (x[size_t(j)] > 0) continue;
+      double w = sys.b[size_t(j)];
+      for (int i : K) w -= sys.At(j, i) * x[size_t(i)];
+      if (w > 0) grad.push_back({-w, j});
+    }
+    std::sort(grad.begin(), grad.end());
+    bool improved = false;
+    for (int c = 0; c < std::min<int>(options_.swapCandidates, int(grad.size())) && !improved; ++c) {
+      int j = grad[size_t(c)].second;
+      std::vector<int> allowed = K;
+      allowed.push_back(j);
+      std::vector<double> y = x;
+      SolveNNLS(sys, allowed, y);
+      if (!(y[size_t(j)] > 0)) continue;
+      double err;
+      int r1, r2;
+      std::vector<double> y1, y2;
+      if (!BestRemoval(sys, y, options_.exactRefitsPerStep, j, y1, err, r1)) continue;
+      if (!BestRemoval(sys, y1, options_.exactRefitsPerStep, j, y2, err, r2)) continue;
+      if (Support(y2).size() >= K.size()) continue;
+      if (checker.Check(toScales(y2)).within) {
+        x = y2;
+        improved = true;
+      }
+    }
+    if (!improved) break;
+  }
+
+  std::vector<float> scales = toScales(x);
+  ScaleSolution out = finish(scales);
+  if (!out.withinBounds && best < 0) {
+    // Nothing removable passes: the original scales are the trivial answer.
+    out.notes += "no removal keeps the bounds; ";
+  }
+  return out;
+}
+
+}  // namespace lsc
