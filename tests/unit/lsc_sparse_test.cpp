@@ -1,0 +1,109 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+
+#include "lsc/sparse_solver.h"
+#include "lsc_synthetic.h"
+
+using namespace lsc;
+using namespace lsc::testing;
+
+namespace {
+ScaleProblem Problem(const LightGroupImage &img) {
+  ScaleProblem p;
+  p.buffers = &img;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("lsc sparse: coincident duplicates and zero lights give the exact optimum") {
+  const int W = 64, H = 48;
+  std::vector<std::vector<float>> g;
+  g.push_back(SmoothImage(W, H, 1, 0.20f));                 // 0: A
+  g.push_back(g[0]);                                        // 1: duplicate of A
+  g.push_back(SmoothImage(W, H, 2, 0.15f, 1.f, 0.6f, 0.3f)); // 2: orange B
+  g.push_back(std::vector<float>(size_t(W) * H * 3, 0.f));  // 3: contributes nothing
+  g.push_back(SmoothImage(W, H, 3, 0.15f, 0.3f, 0.5f, 1.f)); // 4: blue C
+  g.push_back(std::vector<float>(size_t(W) * H * 3, 0.f));  // 5: nothing
+  LightGroupImage img = MakeLightGroupImage(W, H, g);
+  ScaleProblem p = Problem(img);
+  ScaleSolution s = SparseScaleSolver().Solve(p);
+  REQUIRE(s.scales.size() == 6);
+  CHECK(s.withinBounds);
+  CHECK(s.GroupsOn() == 3);
+  // Exactly one of the pair, at scale 2; the others untouched.
+  CHECK(((s.scales[0] == 2.f && s.scales[1] == 0.f) || (s.scales[0] == 0.f && s.scales[1] == 2.f)));
+  CHECK(s.scales[2] == 1.f);
+  CHECK(s.scales[4] == 1.f);
+  CHECK(s.scales[3] == 0.f);
+  CHECK(s.scales[5] == 0.f);
+  CHECK(s.checkMetrics.meanDeltaE < 1e-3);
+  // Deterministic.
+  ScaleSolution s2 = SparseScaleSolver().Solve(p);
+  CHECK(s2.scales == s.scales);
+}
+
+TEST_CASE("lsc sparse: only zero lights removed, the rest keep exactly 1") {
+  const int W = 40, H = 30;
+  std::vector<std::vector<float>> g;
+  for (int i = 0; i < 5; ++i) g.push_back(SmoothImage(W, H, 10 + i, 0.2f, 1.f, 0.5f + 0.1f * i, 0.2f));
+  g.insert(g.begin() + 2, std::vector<float>(size_t(W) * H * 3, 0.f));
+  LightGroupImage img = MakeLightGroupImage(W, H, g);
+  ScaleSolution s = SparseScaleSolver().Solve(Problem(img));
+  CHECK(s.withinBounds);
+  CHECK(s.scales[2] == 0.f);
+  for (int i : {0, 1, 3, 4, 5}) CHECK(s.scales[size_t(i)] == 1.f);
+}
+
+TEST_CASE("lsc sparse: faint lights removed, fixed groups untouched, trivial cases") {
+  const int W = 40, H = 30;
+  std::vector<std::vector<float>> g;
+  g.push_back(SmoothImage(W, H, 21, 0.3f));
+  g.push_back(SmoothImage(W, H, 22, 0.3f, 0.4f, 0.8f, 1.f));
+  g.push_back(SmoothImage(W, H, 23, 0.0005f));  // far below a JND
+  g.push_back(SmoothImage(W, H, 24, 0.0005f));
+  LightGroupImage img = MakeLightGroupImage(W, H, g);
+  ScaleProblem p = Problem(img);
+  ScaleSolution s = SparseScaleSolver().Solve(p);
+  CHECK(s.withinBounds);
+  CHECK(s.scales[2] == 0.f);
+  CHECK(s.scales[3] == 0.f);
+  CHECK(s.scales[0] > 0.f);
+  CHECK(s.scales[1] > 0.f);
+  // A fixed faint group stays at 1.
+  p.fixedGroups = {false, false, true, false};
+  s = SparseScaleSolver().Solve(p);
+  CHECK(s.scales[2] == 1.f);
+  CHECK(s.scales[3] == 0.f);
+  // All fixed: trivial answer.
+  p.fixedGroups = {true, true, true, true};
+  s = SparseScaleSolver().Solve(p);
+  CHECK(s.scales == std::vector<float>{1, 1, 1, 1});
+  CHECK(s.withinBounds);
+  // One light, essential.
+  LightGroupImage one = MakeLightGroupImage(W, H, {SmoothImage(W, H, 5, 0.3f)});
+  s = SparseScaleSolver().Solve(Problem(one));
+  CHECK(s.scales == std::vector<float>{1});
+  CHECK(s.withinBounds);
+  // No groups at all.
+  LightGroupImage none(W, H, {}, 1);
+  none.SetUnitWeights(0);
+  s = SparseScaleSolver().Solve(Problem(none));
+  CHECK(s.scales.empty());
+}
+
+TEST_CASE("lsc sparse: two noisy halves, fit on A and check on B") {
+  const int W = 48, H = 32;
+  std::vector<std::vector<float>> g;
+  g.push_back(SmoothImage(W, H, 31, 0.25f));
+  g.push_back(g[0]);
+  g.push_back(SmoothImage(W, H, 32, 0.25f, 1.f, 0.7f, 0.5f));
+  g.push_back(SmoothImage(W, H, 33, 0.0003f));
+  LightGroupImage img = MakeLightGroupImage(W, H, g, 2, 0.01f);
+  ScaleSolution s = SparseScaleSolver().Solve(Problem(img));
+  CHECK(s.withinBounds);
+  CHECK(s.GroupsOn() == 2);
+  CHECK(s.scales[2] > 0.95f);
+  CHECK(s.scales[3] == 0.f);
+  CHECK(s.scales[0] + s.scales[1] == doctest::Approx(2).epsilon(0.02));
+}
