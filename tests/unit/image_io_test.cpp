@@ -18,6 +18,12 @@
 namespace fs = std::filesystem;
 using namespace lsc;
 
+#if defined(__SANITIZE_ADDRESS__)
+// OpenImageIO 2.4's PNG reader leaks its error string when libpng longjmps
+// out of a truncated file (PNGInput::PngReadCallback); not ours to fix.
+extern "C" const char *__lsan_default_suppressions() { return "leak:PNGInput::PngReadCallback\n"; }
+#endif
+
 namespace {
 
 struct TempDir {

@@ -70,7 +70,13 @@ bool ReadImage(const std::string &path, Image *out, std::string *error, bool srg
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
       return fail("image has no pixels (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")");
     if (spec.depth > 1) return fail("volume images are not supported");
-    int channels = std::min(spec.nchannels, 4);
+    // Multi-layer files (e.g. light-group EXRs): keep the leading unlayered
+    // channels (OIIO lists R, G, B, A first), at most four.
+    int channels = 0;
+    while (channels < std::min(spec.nchannels, 4) &&
+           spec.channelnames[size_t(channels)].find('.') == std::string::npos)
+      ++channels;
+    if (channels == 0) channels = std::min(spec.nchannels, 4);
     size_t values = size_t(spec.width) * size_t(spec.height) * size_t(channels);
     if (values > kMaxImageValues)
       return fail("image too large (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")");

@@ -50,8 +50,9 @@ float SrgbToLinear(float v);
 bool DefaultTextureGamma(const std::string &path);
 
 // Reads an image. The file's channels are kept (1 grey, 2 grey+alpha, 3 RGB,
-// 4 RGBA; files with more channels keep their first four, which OIIO orders
-// R, G, B, A first). Integer formats are normalised to [0, 1].
+// 4 RGBA). Multi-layer files keep their leading channels without a layer
+// prefix (at most four; OIIO lists R, G, B, A first), so a light-group EXR
+// reads as its beauty. Integer formats are normalised to [0, 1].
 bool ReadImage(const std::string &path, Image *out, std::string *error, bool srgbToLinear);
 
 // Writes an image; the format is chosen by extension (anything OpenImageIO
