@@ -17,6 +17,10 @@ class Filter {
   const Vec2f radius;
 };
 
+// The "xwidth"/"ywidth" parameters (pbrt-v3 names; they are radii), with a
+// warning on stderr and `def` for values that are not positive and finite.
+Vec2f FilterRadiusParam(const ParamSet &params, const char *filterName, float def);
+
 using FilterFactory = std::unique_ptr<Filter> (*)(const ParamSet &params);
 using FilterRegistry = Registry<FilterFactory, struct FilterTag>;
 

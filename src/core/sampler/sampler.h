@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "math/vecmath.h"
@@ -60,7 +61,23 @@ struct SamplerContext {
   Bounds2i sampleBounds;     // pixels the film will ask for (halton/sobol need it)
   int sppOverride = -1;      // --spp (or --quick) replaces "pixelsamples" when > 0
   uint64_t seed = 0;         // --seed
+  // Factories append pbrt-v3-style warnings here ("Pixel samples being
+  // rounded up ..."); when null they are printed to stderr as "Warning: ...".
+  std::vector<std::string> *warnings = nullptr;
 };
+// Reports a warning from a sampler factory through ctx.warnings.
+void SamplerWarning(const SamplerContext &ctx, const std::string &message);
+// The requested samples per pixel: ctx.sppOverride when > 0, otherwise the
+// "integer pixelsamples" parameter, otherwise `def` (pbrt-v3's default).
+int SamplerPixelSamples(const ParamSet &params, const SamplerContext &ctx, int def);
+// Clone(seed) semantics shared by all samplers: seed 0 keeps the parent's
+// streams (so tiles cloned with 0 render exactly as one sampler would),
+// any other value derives new, decorrelated streams from (parent seed, seed).
+inline uint64_t CloneSeed(uint64_t parentSeed, uint64_t seed) {
+  return seed == 0 ? parentSeed
+                   : ((parentSeed + 1) * 0xff51afd7ed558ccdULL) ^
+                         (seed * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL);
+}
 using SamplerFactory =
     std::unique_ptr<Sampler> (*)(const ParamSet &params, const SamplerContext &ctx);
 using SamplerRegistry = Registry<SamplerFactory, struct SamplerTag>;

@@ -1,0 +1,34 @@
+// Base for samplers defined by one sequence over the whole image (pbrt-v3's
+// GlobalSampler: halton, sobol). A subclass maps (pixel, sample number) to a
+// global sequence index and evaluates any dimension of any index; this class
+// hands out dimensions in order, skipping the block [5, 5 + arrays) that is
+// reserved for the requested sample arrays (precomputed in StartPixel).
+#pragma once
+#include "sampler/sampler.h"
+
+namespace lsc {
+
+class GlobalSampler : public Sampler {
+ public:
+  explicit GlobalSampler(int64_t samplesPerPixel) : Sampler(samplesPerPixel) {}
+
+  void StartPixel(const Point2i &p) override;
+  bool StartNextSample() override;
+  bool SetSampleNumber(int64_t sampleNum) override;
+  float Get1D() override;
+  Vec2f Get2D() override;
+
+  // Global index of the current pixel's sampleNum-th sample.
+  virtual int64_t GetIndexForSample(int64_t sampleNum) const = 0;
+  // Dimension `dimension` of global sample `index`; dimensions 0 and 1 are
+  // returned relative to the current pixel (in [0, 1)).
+  virtual float SampleDimension(int64_t index, int dimension) const = 0;
+
+ private:
+  static constexpr int kArrayStartDim = 5;  // camera sample dims come first
+  int dimension_ = 0;
+  int64_t intervalSampleIndex_ = 0;
+  int arrayEndDim_ = kArrayStartDim;
+};
+
+}  // namespace lsc

@@ -1,0 +1,80 @@
+// Low-discrepancy building blocks shared by the halton, sobol, 02sequence and
+// maxmindist samplers: radical inverses (optionally with digit
+// permutations), Sobol' generator matrices, Gray-code (0,2)-sequence
+// generation with random digital scrambling, and the inverse mapping from a
+// pixel + sample number to a global Sobol' index. Semantics follow pbrt-v3.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "math/vecmath.h"
+#include "sampler/rng.h"
+
+namespace lsc {
+
+// ---- Radical inverse (Halton) ----------------------------------------------
+inline constexpr int kPrimeTableSize = 1000;
+int Prime(int index);      // Prime(0) == 2
+int PrimeSum(int index);   // sum of the primes before Prime(index)
+
+// Digits of `a` in base Prime(baseIndex) mirrored about the radix point.
+float RadicalInverse(int baseIndex, uint64_t a);
+// Same with every digit d replaced by perm[d] (also the infinitely many
+// trailing zero digits, which contribute perm[0] / (base - 1) ulps).
+float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm);
+// The inverse of the radical inverse for `nDigits` digits: maps the digit
+// reversal back to an integer.
+uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits);
+// One random permutation of {0..b-1} per prime base b, concatenated (use
+// PrimeSum(i) as the offset of dimension i's table), drawn as pbrt-v3 does.
+std::vector<uint16_t> ComputeRadicalInversePermutations(RNG &rng);
+
+// ---- Sobol' ------------------------------------------------------------------
+inline constexpr int kNumSobolDimensions = 1024;  // as pbrt-v3
+inline constexpr int kSobolMatrixSize = 52;       // columns: indices < 2^52
+// The 32-bit generator matrix of a dimension, column c = contribution of
+// index bit c. Dimension 0 is van der Corput (bit reversal).
+const uint32_t *SobolMatrix(int dimension);
+// The Sobol' sample of `index` in `dimension`, XOR-scrambled.
+float SobolSampleFloat(uint64_t index, int dimension, uint32_t scramble = 0);
+
+// Enumerates the Sobol' points that fall into one pixel of a 2^m x 2^m grid
+// (the first two dimensions scaled by 2^m): Index(frame, p) is the global
+// index of the frame-th such point. This is the linear-algebra construction of
+// Gruenschloss et al. ("Enumerating quasi-Monte Carlo point sequences in
+// elementary intervals", 2012) that pbrt-v3's SobolIntervalToIndex tables
+// encode; here the GF(2) matrices are derived at construction.
+class SobolIntervalMapping {
+ public:
+  explicit SobolIntervalMapping(int log2Resolution = 0);
+  uint64_t Index(uint64_t frame, int px, int py) const;
+  int Log2Resolution() const { return m_; }
+
+ private:
+  int m_ = 0;
+  uint64_t frameColumns_[64] = {};  // pixel bits flipped by each frame bit
+  uint64_t inverseColumns_[64] = {};  // index bits that produce one pixel bit
+};
+
+// ---- (0,2)-sequence for pixel samplers ------------------------------------
+// Generates n points of a Gray-code enumerated (0,1)/(0,2)-sequence with
+// generator matrices C, XOR-scrambled.
+void GrayCodeSample(const uint32_t *C, uint32_t n, uint32_t scramble, float *p);
+void GrayCodeSample(const uint32_t *C0, const uint32_t *C1, uint32_t n, uint32_t scramble0,
+                    uint32_t scramble1, Vec2f *p);
+// nPixelSamples groups of nSamplesPerPixelSample scrambled van der Corput
+// (1D) / Sobol' (2D) points with randomised order inside and across groups,
+// drawn from rng as pbrt-v3's VanDerCorput / Sobol2D do.
+void VanDerCorput(int nSamplesPerPixelSample, int nPixelSamples, float *samples, RNG &rng);
+void Sobol2D(int nSamplesPerPixelSample, int nPixelSamples, Vec2f *samples, RNG &rng);
+
+inline bool IsPowerOf2(int64_t v) { return v > 0 && (v & (v - 1)) == 0; }
+inline int64_t RoundUpPow2(int64_t v) {
+  if (v <= 1) return 1;
+  int64_t p = 1;
+  while (p < v) p <<= 1;
+  return p;
+}
+inline int Log2Int(uint64_t v) { return v == 0 ? -1 : 63 - __builtin_clzll(v); }
+
+}  // namespace lsc

@@ -1,0 +1,382 @@
+// Samplers: registry names, pbrt-v3 sample counts, determinism per seed,
+// stratification of the low-discrepancy patterns, uniformity.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "sampler/lowdiscrepancy.h"
+#include "sampler/sampler.h"
+
+using namespace lsc;
+
+namespace {
+
+Param IntParam(const std::string &name, int v) {
+  Param p;
+  p.type = ParamType::Integer;
+  p.typeName = "integer";
+  p.name = name;
+  p.numbers = {double(v)};
+  return p;
+}
+
+struct Made {
+  std::unique_ptr<Sampler> sampler;
+  std::vector<std::string> warnings;
+};
+
+Made Make(const std::string &name, const ParamSet &ps, uint64_t seed = 0, int sppOverride = -1,
+          Bounds2i bounds = {{0, 0}, {32, 24}}) {
+  Made m;
+  const SamplerFactory *f = SamplerRegistry::Instance().Find(name);
+  REQUIRE_MESSAGE(f != nullptr, "sampler " << name << " not registered");
+  SamplerContext ctx;
+  ctx.sampleBounds = bounds;
+  ctx.seed = seed;
+  ctx.sppOverride = sppOverride;
+  ctx.warnings = &m.warnings;
+  m.sampler = (*f)(ps, ctx);
+  REQUIRE(m.sampler != nullptr);
+  return m;
+}
+Made Make(const std::string &name, int spp, uint64_t seed = 0) {
+  ParamSet ps;
+  if (spp > 0) ps.Add(IntParam("pixelsamples", spp));
+  return Make(name, ps, seed);
+}
+
+// The values a typical integrator draws for one sample: camera (2D), time
+// (1D), lens (2D), then a mix that runs past the precomputed dimensions.
+std::vector<float> DrawSample(Sampler &s) {
+  std::vector<float> v;
+  for (int k = 0; k < 8; ++k) {
+    Vec2f a = s.Get2D();
+    v.push_back(a.x);
+    v.push_back(a.y);
+    v.push_back(s.Get1D());
+  }
+  return v;
+}
+
+std::vector<float> DrawPixel(Sampler &s, Point2i p) {
+  std::vector<float> all;
+  s.StartPixel(p);
+  do {
+    auto v = DrawSample(s);
+    all.insert(all.end(), v.begin(), v.end());
+  } while (s.StartNextSample());
+  return all;
+}
+
+const char *const kAllSamplers[] = {"random", "stratified", "halton", "sobol", "02sequence",
+                                    "lowdiscrepancy", "maxmindist"};
+
+}  // namespace
+
+TEST_CASE("sampler: every pbrt-v3 sampler name is registered") {
+  for (const char *n : kAllSamplers) CHECK_MESSAGE(SamplerRegistry::Instance().Find(n) != nullptr, n);
+  CHECK(SamplerRegistry::Instance().Find("zerotwosequence") == nullptr);  // behaviour 8
+}
+
+TEST_CASE("sampler: pixelsamples defaults and rounding follow pbrt-v3") {
+  CHECK(Make("random", 0).sampler->samplesPerPixel == 4);
+  CHECK(Make("halton", 0).sampler->samplesPerPixel == 16);
+  CHECK(Make("sobol", 0).sampler->samplesPerPixel == 16);
+  CHECK(Make("02sequence", 0).sampler->samplesPerPixel == 16);
+  CHECK(Make("maxmindist", 0).sampler->samplesPerPixel == 16);
+  CHECK(Make("stratified", 0).sampler->samplesPerPixel == 16);  // 4 x 4
+
+  // halton keeps any count; sobol/02sequence/maxmindist round up with a warning.
+  auto h = Make("halton", 10);
+  CHECK(h.sampler->samplesPerPixel == 10);
+  CHECK(h.warnings.empty());
+  auto so = Make("sobol", 10);
+  CHECK(so.sampler->samplesPerPixel == 16);
+  REQUIRE(so.warnings.size() == 1);
+  CHECK(so.warnings[0].find("16") != std::string::npos);
+  auto z = Make("02sequence", 9);
+  CHECK(z.sampler->samplesPerPixel == 16);
+  REQUIRE(z.warnings.size() == 1);
+  CHECK(z.warnings[0].find("from 9 to 16") != std::string::npos);
+  auto z8 = Make("lowdiscrepancy", 8);
+  CHECK(z8.sampler->samplesPerPixel == 8);
+  CHECK(z8.warnings.empty());
+  auto mm = Make("maxmindist", 5);
+  CHECK(mm.sampler->samplesPerPixel == 8);
+  CHECK(mm.warnings.size() == 2);  // rounding + "differs from pbrt-v3"
+
+  ParamSet st;
+  st.Add(IntParam("xsamples", 3));
+  st.Add(IntParam("ysamples", 5));
+  CHECK(Make("stratified", st).sampler->samplesPerPixel == 15);
+
+  // --spp replaces pixelsamples (and stratified's grid).
+  CHECK(Make("halton", ParamSet(), 0, 7).sampler->samplesPerPixel == 7);
+  CHECK(Make("stratified", st, 0, 8).sampler->samplesPerPixel == 8);
+  CHECK(Make("sobol", ParamSet(), 0, 32).sampler->samplesPerPixel == 32);
+  ParamSet neg;
+  neg.Add(IntParam("pixelsamples", -3));
+  auto bad = Make("random", neg);
+  CHECK(bad.sampler->samplesPerPixel == 1);
+  CHECK(bad.warnings.size() == 1);
+}
+
+TEST_CASE("sampler: deterministic per seed, pixel and sample index") {
+  for (const char *name : kAllSamplers) {
+    CAPTURE(name);
+    auto a = Make(name, 8, 42), b = Make(name, 8, 42);
+    // Same pixel, different visiting history.
+    DrawPixel(*a.sampler, {1, 1});
+    DrawPixel(*a.sampler, {7, 2});
+    auto va = DrawPixel(*a.sampler, {5, 3});
+    auto vb = DrawPixel(*b.sampler, {5, 3});
+    CHECK(va == vb);
+    // A clone with seed 0 reproduces its parent.
+    auto c = b.sampler->Clone(0);
+    CHECK(DrawPixel(*c, {5, 3}) == va);
+    // SetSampleNumber(k) yields the same values as stepping to sample k.
+    b.sampler->StartPixel({5, 3});
+    REQUIRE(b.sampler->SetSampleNumber(5));
+    auto s5 = DrawSample(*b.sampler);
+    const size_t per = s5.size();
+    CHECK(std::equal(s5.begin(), s5.end(), va.begin() + long(5 * per)));
+    // Values are in [0, 1).
+    for (float v : va) {
+      CHECK(v >= 0.f);
+      CHECK(v < 1.f);
+    }
+  }
+}
+
+TEST_CASE("sampler: different seeds give different values") {
+  for (const char *name : kAllSamplers) {
+    CAPTURE(name);
+    auto a = Make(name, 16, 1), b = Make(name, 16, 2);
+    auto va = DrawPixel(*a.sampler, {3, 4}), vb = DrawPixel(*b.sampler, {3, 4});
+    size_t same = 0;
+    for (size_t i = 0; i < va.size(); ++i) same += va[i] == vb[i];
+    CHECK(same < va.size() / 4);
+    // Pixel samplers: Clone(k != 0) decorrelates too.
+    std::string n = name;
+    if (n != "halton" && n != "sobol") {
+      auto c = a.sampler->Clone(77);
+      CHECK(DrawPixel(*c, {3, 4}) != va);
+    }
+  }
+  // halton and sobol: seed 0 is pbrt-v3's fixed pattern, seeds change it
+  // (scrambles), but the pixel-placement dimensions stay in the pixel.
+  auto h0 = Make("halton", 16, 0), h0b = Make("halton", 16, 0);
+  CHECK(DrawPixel(*h0.sampler, {2, 2}) == DrawPixel(*h0b.sampler, {2, 2}));
+}
+
+// Counts how many of `points` fall into each of nx x ny cells; true when
+// every cell holds exactly one.
+static bool OnePerCell(const std::vector<Vec2f> &points, int nx, int ny) {
+  std::vector<int> count(size_t(nx * ny), 0);
+  for (Vec2f p : points) {
+    int x = std::min(int(p.x * float(nx)), nx - 1), y = std::min(int(p.y * float(ny)), ny - 1);
+    ++count[size_t(y * nx + x)];
+  }
+  return std::all_of(count.begin(), count.end(), [](int c) { return c == 1; });
+}
+static bool OnePerStratum(const std::vector<float> &v, int n) {
+  std::vector<int> count(size_t(n), 0);
+  for (float x : v) ++count[size_t(std::min(int(x * float(n)), n - 1))];
+  return std::all_of(count.begin(), count.end(), [](int c) { return c == 1; });
+}
+
+TEST_CASE("sampler: camera samples of a pixel are stratified (power-of-2 counts)") {
+  const int n = 16;
+  for (const char *name : {"stratified", "02sequence", "sobol", "maxmindist"}) {
+    for (uint64_t seed : {uint64_t(0), uint64_t(9)}) {
+      CAPTURE(name);
+      CAPTURE(seed);
+      auto m = Make(name, n, seed);
+      if (std::string(name) == "stratified") {
+        ParamSet ps;  // default 4 x 4
+        m = Make(name, ps, seed);
+      }
+      for (Point2i px : {Point2i{0, 0}, Point2i{13, 7}, Point2i{31, 23}}) {
+        std::vector<Vec2f> cam;
+        std::vector<float> time;
+        m.sampler->StartPixel(px);
+        do {
+          cam.push_back(m.sampler->Get2D());
+          time.push_back(m.sampler->Get1D());
+        } while (m.sampler->StartNextSample());
+        REQUIRE(cam.size() == size_t(n));
+        CHECK(OnePerCell(cam, 4, 4));
+        std::vector<float> xs, ys;
+        for (Vec2f p : cam) { xs.push_back(p.x); ys.push_back(p.y); }
+        if (std::string(name) != "stratified") {
+          // (0,2)-nets: also 16 x 1, 1 x 16, 8 x 2 and 2 x 8 cells.
+          CHECK(OnePerStratum(xs, n));
+          CHECK(OnePerStratum(ys, n));
+          CHECK(OnePerCell(cam, 8, 2));
+          CHECK(OnePerCell(cam, 2, 8));
+        }
+        if (std::string(name) != "sobol") CHECK(OnePerStratum(time, n));
+      }
+    }
+  }
+}
+
+TEST_CASE("sampler: halton pixel samples are stratified in bases 2 and 3") {
+  auto m = Make("halton", 18, 0);
+  for (Point2i px : {Point2i{0, 0}, Point2i{5, 17}, Point2i{31, 23}}) {
+    std::vector<Vec2f> cam;
+    m.sampler->StartPixel(px);
+    do cam.push_back(m.sampler->Get2D());
+    while (m.sampler->StartNextSample());
+    std::vector<float> xs, ys;
+    for (int i = 0; i < 16; ++i) xs.push_back(cam[size_t(i)].x);
+    for (int i = 0; i < 9; ++i) ys.push_back(cam[size_t(i)].y);
+    CHECK(OnePerStratum(xs, 16));
+    CHECK(OnePerStratum(ys, 9));
+    CHECK(OnePerCell(std::vector<Vec2f>(cam.begin(), cam.begin() + 6), 2, 3));
+    CHECK(OnePerCell(std::vector<Vec2f>(cam.begin(), cam.begin() + 18), 2, 9));
+  }
+}
+
+TEST_CASE("sampler: sample arrays (02sequence) are stratified per sample and per pixel") {
+  auto m = Make("02sequence", 16, 3);
+  REQUIRE(m.sampler->RoundCount(3) == 4);
+  m.sampler->Request2DArray(4);
+  m.sampler->Request1DArray(4);
+  m.sampler->StartPixel({4, 4});
+  std::vector<Vec2f> all2;
+  std::vector<float> all1;
+  do {
+    const Vec2f *a = m.sampler->Get2DArray(4);
+    const float *b = m.sampler->Get1DArray(4);
+    REQUIRE(a != nullptr);
+    REQUIRE(b != nullptr);
+    CHECK(m.sampler->Get2DArray(4) == nullptr);  // only one was requested
+    std::vector<Vec2f> mine(a, a + 4);
+    CHECK(OnePerCell(mine, 2, 2));
+    CHECK(OnePerStratum(std::vector<float>(b, b + 4), 4));
+    all2.insert(all2.end(), a, a + 4);
+    all1.insert(all1.end(), b, b + 4);
+  } while (m.sampler->StartNextSample());
+  CHECK(OnePerCell(all2, 8, 8));
+  CHECK(OnePerStratum(all1, 64));
+}
+
+TEST_CASE("sampler: global samplers serve arrays and skip their dimensions") {
+  for (const char *name : {"halton", "sobol"}) {
+    CAPTURE(name);
+    auto m = Make(name, 4, 0);
+    m.sampler->Request1DArray(3);
+    m.sampler->StartPixel({2, 3});
+    int count = 0;
+    do {
+      const float *a = m.sampler->Get1DArray(3);
+      REQUIRE(a != nullptr);
+      for (int i = 0; i < 3; ++i) {
+        CHECK(a[i] >= 0.f);
+        CHECK(a[i] < 1.f);
+      }
+      ++count;
+    } while (m.sampler->StartNextSample());
+    CHECK(count == 4);
+  }
+}
+
+TEST_CASE("sampler: sample means are ~0.5 in every dimension") {
+  for (const char *name : kAllSamplers) {
+    CAPTURE(name);
+    auto m = Make(name, 16, 5);
+    const int dims = 3 * 8;
+    std::vector<double> sum(size_t(dims), 0.0);
+    int n = 0;
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 8; ++x) {
+        auto v = DrawPixel(*m.sampler, {x, y});
+        for (size_t i = 0; i < v.size(); ++i) sum[i % size_t(dims)] += v[i];
+        n += int(v.size() / size_t(dims));
+      }
+    for (int d = 0; d < dims; ++d) {
+      CAPTURE(d);
+      // 1024 samples: the standard error of a uniform mean is 0.009.
+      CHECK(std::abs(sum[size_t(d)] / n - 0.5) < 0.04);
+    }
+  }
+}
+
+TEST_CASE("lowdiscrepancy: Sobol' matrices match pbrt-v3's (Joe-Kuo) columns") {
+  // Spot checks of pbrt-v3's SobolMatrices32, including columns >= 32 whose
+  // high bits are not zero.
+  CHECK(SobolMatrix(0)[0] == 0x80000000u);
+  CHECK(SobolMatrix(0)[31] == 1u);
+  CHECK(SobolMatrix(0)[32] == 0u);
+  CHECK(SobolMatrix(1)[3] == 0xf0000000u);
+  CHECK(SobolMatrix(1)[31] == 0xffffffffu);
+  CHECK(SobolMatrix(1)[51] == 0xf000f000u);
+  CHECK(SobolMatrix(2)[5] == 0x5c000000u);
+  CHECK(SobolMatrix(2)[31] == 0xc5005555u);
+  CHECK(SobolMatrix(2)[32] == 0x68808000u);
+  CHECK(SobolMatrix(2)[51] == 0x90000000u);
+  CHECK(SobolMatrix(3)[4] == 0xf8000000u);
+  // Every dimension is a (0,1)-sequence: 2^k points, one per 1/2^k stratum.
+  for (int d = 0; d < kNumSobolDimensions; d += 7) {
+    std::vector<float> v;
+    for (int i = 0; i < 64; ++i) v.push_back(SobolSampleFloat(uint64_t(i), d));
+    CHECK_MESSAGE(OnePerStratum(v, 64), "dimension " << d);
+  }
+}
+
+TEST_CASE("lowdiscrepancy: interval mapping finds the points of each pixel") {
+  for (int m : {1, 3, 5}) {
+    SobolIntervalMapping map(m);
+    const int res = 1 << m;
+    for (int px = 0; px < res; px += std::max(1, res / 4))
+      for (int py = 0; py < res; py += std::max(1, res / 3)) {
+        std::set<uint64_t> seen;
+        for (uint64_t f = 0; f < 8; ++f) {
+          uint64_t idx = map.Index(f, px, py);
+          CHECK((idx >> (2 * m)) == f);  // the frame-th block of 2^2m points
+          CHECK(int(SobolSampleFloat(idx, 0) * float(res)) == px);
+          CHECK(int(SobolSampleFloat(idx, 1) * float(res)) == py);
+          seen.insert(idx);
+        }
+        CHECK(seen.size() == 8);
+      }
+  }
+}
+
+TEST_CASE("lowdiscrepancy: radical inverses and pbrt-v3's default permutations") {
+  CHECK(RadicalInverse(0, 1) == doctest::Approx(0.5));
+  CHECK(RadicalInverse(0, 3) == doctest::Approx(0.75));
+  CHECK(RadicalInverse(1, 1) == doctest::Approx(1.0 / 3));
+  CHECK(RadicalInverse(1, 5) == doctest::Approx(2.0 / 3 + 1.0 / 9));  // 5 = 12_3
+  CHECK(InverseRadicalInverse(2, 3, 2) == 6);  // digits "20" reversed: 02_3 -> 20_3
+  CHECK(Prime(999) == 7919);
+  RNG rng;
+  auto perms = ComputeRadicalInversePermutations(rng);
+  for (int i : {0, 1, 10, 999}) {
+    std::vector<uint16_t> p(perms.begin() + PrimeSum(i), perms.begin() + PrimeSum(i) + Prime(i));
+    std::sort(p.begin(), p.end());
+    for (int j = 0; j < Prime(i); ++j) CHECK(p[size_t(j)] == j);
+  }
+  // A permutation that swaps digits 0 and 1 in base 2: 0 -> 0.111... = 1.
+  uint16_t swap01[2] = {1, 0};
+  CHECK(ScrambledRadicalInverse(0, 0, swap01) == doctest::Approx(1.0).epsilon(1e-6));
+}
+
+TEST_CASE("rng: PCG32 matches the reference sequence of pbrt-v3's default RNG") {
+  // The PCG reference demo (pcg32_srandom(42, 54)) prints 0xa15c02b7 0x7b47f409 ...
+  RNG rng;
+  rng.SetSequence(54u, 42u);
+  CHECK(rng.UniformUInt32() == 0xa15c02b7u);
+  CHECK(rng.UniformUInt32() == 0x7b47f409u);
+  CHECK(rng.UniformUInt32() == 0xba1d3330u);
+  // Advance(k) skips exactly k outputs.
+  RNG a(7), b(7);
+  for (int i = 0; i < 1000; ++i) a.UniformUInt32();
+  b.Advance(1000);
+  CHECK(a.UniformUInt32() == b.UniformUInt32());
+}
