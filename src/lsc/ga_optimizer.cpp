@@ -122,7 +122,7 @@ ScaleSolution GeneticScaleOptimizer::Solve(const ScaleProblem &problem) const {
   std::vector<std::vector<float>> scratch(size_t(N) + 1, std::vector<float>(fit.Entries()));
 
   // ---- the thesis's speed-up: genes that can never be switched off ----
-  std::vector<char> essential(size_t(n), 0);
+  std::vector<char> essential(static_cast<size_t>(n), 0);
   if (o.skipEssentialLights) {
     GramSystem sys;
     if (!binary) {

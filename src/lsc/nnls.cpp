@@ -73,7 +73,7 @@ void SolvePassive(const GramSystem &sys, const std::vector<int> &P, std::vector<
 double SolveNNLS(const GramSystem &sys, const std::vector<int> &allowed, std::vector<double> &x) {
   const int n = sys.n;
   x.resize(size_t(n), 0.0);
-  std::vector<char> ok(size_t(n), 0), inP(size_t(n), 0), blocked(size_t(n), 0);
+  std::vector<char> ok(static_cast<size_t>(n), 0), inP(size_t(n), 0), blocked(size_t(n), 0);
   for (int i : allowed) ok[size_t(i)] = 1;
   double maxB = 0, maxDiag = 0;
   for (int i = 0; i < n; ++i) {

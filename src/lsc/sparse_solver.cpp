@@ -193,7 +193,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
   }
 
   // ---- greedy continuation with true checks ----
-  std::vector<char> notRemovable(size_t(n), 0);
+  std::vector<char> notRemovable(static_cast<size_t>(n), 0);
   for (;;) {
     std::vector<int> P = Support(x);
     std::vector<std::pair<double, int>> cand;

@@ -1,0 +1,99 @@
+// SceneRewriter: turns the LSC's answer (one scale per light) into pbrt-v3
+// scene text, editing only light statements and keeping every other byte.
+//
+// Edits (decided so that colour can never change, for every light type and
+// every way of giving the intensity, including blackbody and sampled
+// spectra):
+//  * scale 1: the statement is untouched.
+//  * scale 0, LightSource: the statement is deleted (with its line when the
+//    line holds nothing else).
+//  * scale 0, AreaLightSource: the statement is deleted; the Shapes after it
+//    stay as ordinary, non-emitting geometry. Only allowed when no other area
+//    light of an enclosing scope would take over those shapes (otherwise the
+//    light is reported as not removable).
+//  * other scales: the light's spectrum "scale" parameter (pbrt-v3 multiplies
+//    L or I by it for every light type) is multiplied by s: rgb/xyz values
+//    are multiplied, blackbody (temperature, scale) pairs get their scale
+//    multiplied, sampled spectra (lambda, value) get their values
+//    multiplied. Without a "scale", `"rgb scale" [s s s]` is inserted right
+//    after the type string; a "scale" of a non-spectrum type (which pbrt-v3
+//    ignores) is replaced by it. A "scale" read from an .spd file cannot be
+//    multiplied in the text: such a light is not scalable.
+// Lights inside ObjectBegin blocks, statements that continue across an
+// Include boundary and lights without a source span are not editable: the
+// driver fixes their groups at scale 1; asking to change them is an error.
+//
+// Files: the top-level file is written to the output path. An Include file
+// with changed lights (or an including file of one) is written as
+// "<stem>.lsc.pbrt" beside the output, and its Include statement in the
+// (rewritten) including file names the new file. Unchanged Include files are
+// used as they are. pbrt-v3 resolves relative paths against the top-level
+// file's directory: when the output lives elsewhere, relative Include and
+// asset paths ("filename" of shapes/textures, "mapname", "bsdffile",
+// "lensfile", spectrum files) in rewritten files are rewritten to paths
+// relative to the output directory, and every file containing such a path is
+// rewritten too (so that every path still resolves).
+// In-place mode writes the changed files over the originals instead.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "parser/scene_description.h"
+
+namespace lsc {
+
+class RewriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LightEditability {
+  bool removable = false;
+  bool scalable = false;
+  std::string reason;  // why not, when either is false
+};
+
+struct RewriteOptions {
+  std::string outputPath;  // the new top-level file (ignored in place)
+  bool inPlace = false;    // overwrite the input files
+};
+
+struct RewrittenFile {
+  int sourceFile = -1;     // index into SceneDescription::files
+  std::string path;        // where it goes
+  std::string text;
+};
+
+struct RewriteResult {
+  std::vector<RewrittenFile> files;  // files[0] is the top-level output (unless in place)
+  int removedLights = 0, scaledLights = 0;
+  std::vector<std::string> notes;
+};
+
+class SceneRewriter {
+ public:
+  explicit SceneRewriter(const SceneDescription &scene);
+
+  // One entry per SceneDescription::lights index.
+  const std::vector<LightEditability> &Editability() const { return edit_; }
+
+  // lightScales: one per light (>= 0, finite). Throws RewriteError when a
+  // non-removable light gets 0, a non-scalable light gets s != 1, the sizes
+  // differ, or an output would overwrite an input outside in-place mode.
+  RewriteResult Rewrite(const std::vector<float> &lightScales, const RewriteOptions &options) const;
+
+  // Writes every file atomically: all temporaries first, renamed only when
+  // all were written (a failure leaves no partial or new file). Throws
+  // RewriteError naming the path (e.g. a read-only folder).
+  static void Write(const RewriteResult &result);
+
+ private:
+  const SceneDescription &scene_;
+  std::vector<LightEditability> edit_;
+};
+
+// Shortest text that reads back as exactly this float.
+std::string FormatSceneNumber(double v);
+
+}  // namespace lsc
