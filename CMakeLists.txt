@@ -49,7 +49,9 @@ endif()
 file(WRITE ${CMAKE_BINARY_DIR}/lsc_empty.cpp "// intentionally empty\n")
 file(GLOB_RECURSE LSC_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(lsc_core OBJECT ${LSC_CORE_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
-target_include_directories(lsc_core PUBLIC src)
+# Core headers are included relative to src/core ("math/vecmath.h"), the
+# others relative to src ("lsc/metrics.h", "app/command_line.h").
+target_include_directories(lsc_core PUBLIC src/core src)
 target_link_libraries(lsc_core PUBLIC embree OpenImageIO::OpenImageIO TBB::tbb ZLIB::ZLIB Threads::Threads)
 
 file(GLOB_RECURSE LSC_INTEGRATOR_SOURCES CONFIGURE_DEPENDS src/integrators/*.cpp)
