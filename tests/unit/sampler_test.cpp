@@ -380,3 +380,23 @@ TEST_CASE("rng: PCG32 matches the reference sequence of pbrt-v3's default RNG") 
   b.Advance(1000);
   CHECK(a.UniformUInt32() == b.UniformUInt32());
 }
+
+TEST_CASE("sampler: hostile parameters are clamped with warnings, never crash") {
+  ParamSet huge;
+  huge.Add(IntParam("pixelsamples", 1 << 30));
+  auto r = Make("random", huge);
+  CHECK(r.sampler->samplesPerPixel == kMaxSamplesPerPixel);
+  CHECK(r.warnings.size() == 1);
+  for (const char *name : kAllSamplers) {
+    CAPTURE(name);
+    ParamSet ps;
+    ps.Add(IntParam("pixelsamples", 0));
+    ps.Add(IntParam("dimensions", -5));
+    ps.Add(IntParam("xsamples", 0));
+    ps.Add(IntParam("ysamples", -2));
+    auto m = Make(name, ps, 0, -1, Bounds2i{{0, 0}, {0, 0}});
+    CHECK(m.sampler->samplesPerPixel >= 1);
+    auto v = DrawPixel(*m.sampler, {0, 0});
+    CHECK(!v.empty());
+  }
+}

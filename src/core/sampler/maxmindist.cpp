@@ -58,7 +58,7 @@ class MaxMinDistSampler final : public PixelSampler {
 
 std::unique_ptr<Sampler> CreateMaxMinDistSampler(const ParamSet &params, const SamplerContext &ctx) {
   int64_t ns = SamplerPixelSamples(params, ctx, 16);
-  int dims = std::max(0, params.GetInt("dimensions", 4));
+  int dims = std::clamp(params.GetInt("dimensions", 4), 0, 1024);
   // pbrt-v3 tabulates C_n up to n = 2^16.
   if (ns > (int64_t(1) << 16)) {
     SamplerWarning(ctx, "No more than 65536 samples per pixel are supported with "

@@ -1,5 +1,7 @@
 #include "sampler/pixel_sampler.h"
 
+#include <algorithm>
+
 namespace lsc {
 
 namespace {
@@ -12,6 +14,11 @@ inline uint64_t PixelKey(const Point2i &p) {
 
 PixelSampler::PixelSampler(int64_t samplesPerPixel, int nSampledDimensions, uint64_t seed)
     : Sampler(samplesPerPixel), seed_(seed) {
+  // Bound the precomputed table (about 12 bytes per dimension and sample);
+  // dimensions past it fall back to uniform random values.
+  constexpr int64_t kMaxTableEntries = int64_t(1) << 26;
+  if (int64_t(nSampledDimensions) * samplesPerPixel > kMaxTableEntries)
+    nSampledDimensions = int(std::max<int64_t>(1, kMaxTableEntries / std::max<int64_t>(samplesPerPixel, 1)));
   for (int i = 0; i < nSampledDimensions; ++i) {
     samples1D_.emplace_back(size_t(samplesPerPixel));
     samples2D_.emplace_back(size_t(samplesPerPixel));

@@ -69,6 +69,13 @@ int SamplerPixelSamples(const ParamSet &params, const SamplerContext &ctx, int d
                             "); using 1.");
     n = 1;
   }
+  // Pixel samplers hold all of a pixel's samples in memory: keep absurd
+  // counts from exhausting it (pbrt-v3 would try and fail).
+  if (n > kMaxSamplesPerPixel) {
+    SamplerWarning(ctx, "\"pixelsamples\" " + std::to_string(n) + " is more than lsc supports; using " +
+                            std::to_string(kMaxSamplesPerPixel) + ".");
+    n = kMaxSamplesPerPixel;
+  }
   return n;
 }
 

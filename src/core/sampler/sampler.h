@@ -69,6 +69,8 @@ struct SamplerContext {
 void SamplerWarning(const SamplerContext &ctx, const std::string &message);
 // The requested samples per pixel: ctx.sppOverride when > 0, otherwise the
 // "integer pixelsamples" parameter, otherwise `def` (pbrt-v3's default).
+// Counts above kMaxSamplesPerPixel are clamped with a warning.
+inline constexpr int kMaxSamplesPerPixel = 1 << 22;
 int SamplerPixelSamples(const ParamSet &params, const SamplerContext &ctx, int def);
 // Clone(seed) semantics shared by all samplers: seed 0 keeps the parent's
 // streams (so tiles cloned with 0 render exactly as one sampler would),

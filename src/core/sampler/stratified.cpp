@@ -1,6 +1,7 @@
 // "stratified": jittered xsamples x ysamples grid per pixel for the first
 // `dimensions` 1D/2D dimensions, randomly paired across dimensions; arrays
 // are stratified (1D) or Latin hypercube (2D) (pbrt-v3's StratifiedSampler).
+#include <algorithm>
 #include <cmath>
 
 #include "sampler/pixel_sampler.h"
@@ -71,7 +72,13 @@ std::unique_ptr<Sampler> CreateStratifiedSampler(const ParamSet &params, const S
     xs = std::max(xs, 1);
     ys = std::max(ys, 1);
   }
-  if (dims < 0) dims = 0;
+  if (int64_t(xs) * ys > kMaxSamplesPerPixel) {
+    SamplerWarning(ctx, "stratified sampler: " + std::to_string(xs) + " x " + std::to_string(ys) +
+                            " samples is more than lsc supports; using 2048 x 2048.");
+    xs = std::min(xs, 2048);
+    ys = std::min(ys, 2048);
+  }
+  dims = std::clamp(dims, 0, 1024);
   return std::make_unique<StratifiedSampler>(xs, ys, jitter, dims, ctx.seed);
 }
 

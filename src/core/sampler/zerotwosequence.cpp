@@ -38,7 +38,7 @@ class ZeroTwoSequenceSampler final : public PixelSampler {
 std::unique_ptr<Sampler> CreateZeroTwoSequenceSampler(const ParamSet &params,
                                                       const SamplerContext &ctx) {
   int ns = SamplerPixelSamples(params, ctx, 16);
-  int dims = std::max(0, params.GetInt("dimensions", 4));
+  int dims = std::clamp(params.GetInt("dimensions", 4), 0, 1024);
   int64_t rounded = RoundUpPow2(ns);
   if (rounded != ns)
     SamplerWarning(ctx, "Pixel samples being rounded up to power of 2 (from " + std::to_string(ns) +
