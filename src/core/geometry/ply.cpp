@@ -110,7 +110,7 @@ class MemSource : public Source {
 // Buffered byte stream over a Source.
 class Stream {
  public:
-  explicit Stream(Source *src) : src_(src), buf_(size_t(1) << 20) {}
+  Stream(Source *src, size_t bufferSize) : src_(src), buf_(std::max<size_t>(bufferSize, 64)) {}
 
   // Makes at least n bytes available at Ptr(); false at end of input.
   bool Ensure(size_t n) {
@@ -530,7 +530,7 @@ class Parser {
 bool RunParser(const std::string &name, Source *src, uint64_t bound, bool exact, TriangleMeshData *out,
                std::string *error, std::vector<std::string> *warnings) {
   TriangleMeshData mesh;
-  Stream in(src);
+  Stream in(src, size_t(std::min<uint64_t>(bound + 1, uint64_t(1) << 20)));
   Parser parser(name, &in, bound, exact, &mesh, warnings);
   if (!parser.Run()) {
     if (error) *error = parser.Error();
