@@ -1,10 +1,16 @@
 // lsc-pbrt: pbrt-v3's command line, rendering with light groups, and the
 // Light Source Cleaner.
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "app/command_line.h"
+#include "app/lsc_command.h"
+#include "app/outputs.h"
 #include "parser/parser.h"
+#include "render/render.h"
+#include "scene/scene_builder.h"
 
 using namespace lsc;
 
@@ -20,9 +26,32 @@ void PrintDiagnostics(const SceneDescription &scene, bool quiet) {
   }
 }
 
+// --list-lights: id, type, group, file:line, power estimate (the light's
+// total emitted power Phi as pbrt-v3's Light::Power() defines it, summed
+// over the triangles of an area light; luminance of the RGB power).
+int ListLights(const SceneDescription &desc, const CommandLine &cl) {
+  BuildOptions bo;
+  bo.quiet = cl.quiet;
+  std::unique_ptr<Scene> scene = BuildScene(desc, bo);
+  std::vector<Spectrum> power(desc.lights.size());
+  for (const auto &l : scene->lights)
+    if (l->descIndex >= 0 && size_t(l->descIndex) < power.size()) power[size_t(l->descIndex)] += l->Power();
+  std::vector<int> groupOf = LightGroupIndexOfLights(scene->lightGroups, desc.lights.size());
+  std::printf("%-5s %-10s %-36s %-28s %12s\n", "id", "type", "group", "location", "power");
+  for (size_t i = 0; i < desc.lights.size(); ++i) {
+    const LightEntity &l = desc.lights[i];
+    std::string type = l.isArea ? "area:" + l.type : l.type;
+    std::string group = groupOf[i] >= 0 ? scene->lightGroups[size_t(groupOf[i])].name : "-";
+    std::printf("%-5zu %-10s %-36s %-28s %12.5g\n", i, type.c_str(), group.c_str(),
+                desc.Location(l.span).c_str(), double(power[i].Luminance()));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
+  auto wallStart = std::chrono::steady_clock::now();
   CommandLine cl;
   std::string error;
   if (!ParseCommandLine(argc, argv, &cl, &error)) {
@@ -48,10 +77,34 @@ int main(int argc, char **argv) {
   }
   PrintDiagnostics(*scene, cl.quiet);
 
-  if (cl.cat) {
-    std::fputs(FormatScene(*scene).c_str(), stdout);
-    return 0;
+  try {
+    if (cl.cat) {
+      std::fputs(FormatScene(*scene).c_str(), stdout);
+      return 0;
+    }
+    if (cl.toPly) {
+      std::fprintf(stderr, "lsc-pbrt: error: --toply is not implemented yet\n");
+      return 1;
+    }
+    if (cl.listLights) return ListLights(*scene, cl);
+
+    // The scene may ask for the LSC itself: Integrator "lsc".
+    if (cl.lsc || scene->integrator.type == "lsc") return RunLscCommand(*scene, cl);
+
+    RenderOptions ro = MakeRenderOptions(cl);
+    RenderStats stats;
+    LightGroupImage image = Render(*scene, ro, &stats);
+    if (stats.errors > 0 && image.NumPixels() == 0) return 1;
+    std::string outFile = OutputFileName(*scene, cl);
+    if (!WriteRenderOutput(outFile, image, cl, &error)) {
+      std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
+      return 1;
+    }
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    if (!cl.quiet) PrintRenderStats(stats, wall);
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "lsc-pbrt: error: %s\n", e.what());
+    return 1;
   }
-  std::fprintf(stderr, "lsc-pbrt: rendering is not available in this build yet\n");
-  return 1;
+  return 0;
 }

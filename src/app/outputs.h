@@ -1,0 +1,22 @@
+// Writing what a render produced: the beauty in any format OpenImageIO
+// writes, and with EXR the light groups as layers of the same file.
+#pragma once
+#include <string>
+
+#include "app/command_line.h"
+#include "film/light_group_image.h"
+#include "parser/scene_description.h"
+#include "render/render.h"
+
+namespace lsc {
+
+RenderOptions MakeRenderOptions(const CommandLine &cl);
+// --outfile, else Film "filename", else pbrt-v3's default "pbrt.exr".
+std::string OutputFileName(const SceneDescription &scene, const CommandLine &cl);
+bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
+                       std::string *error);
+// One line that bench/render.sh reads:
+// "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB".
+void PrintRenderStats(const RenderStats &stats, double wallSeconds);
+
+}  // namespace lsc
