@@ -1,5 +1,7 @@
 #include "app/command_line.h"
 
+#include "lsc/lsc_settings.h"
+
 #include <cerrno>
 #include <cstdlib>
 
@@ -64,19 +66,8 @@ Light Source Cleaner:
   --lsc-out <path>     Output scene file (default <scene>.lsc.pbrt).
   --lsc-buffers <exr>  Skip rendering: optimise over the light-group layers of
                        an EXR written by an earlier render of the same scene.
-  --lsc-optimizer sparse|ga     (default sparse)
-  --lsc-max-mean-deltae <v>     Mean CIELAB deltaE76 bound (default 1.0).
-  --lsc-max-p99-deltae <v>      99th-percentile deltaE76 bound (default 2.3).
-  --lsc-max-rel-l1 <v>          HDR relative L1 bound (default 0.02).
-  --lsc-exposure <v>            Exposure before tone mapping (default 1).
-  --lsc-tile-factor <v>         No 16x16 tile's mean deltaE may exceed v times
-                                the mean bound (default off).
-  --lsc-mask <image>            Per-pixel weights of regions to keep exact.
-  --lsc-verify on|off           Re-render and verify the result (default on).
-  --lsc-in-place                Overwrite the input scene files.
-  --lsc-ga-population <n>, --lsc-ga-generations <n>, --lsc-ga-mode binary|float,
-  --lsc-ga-seed <n>, ...        Genetic algorithm settings (see README).
-)";
+  --lsc-<setting> <v>  Any Light Source Cleaner setting (list below).
+)" + LscSettingsHelp();
 }
 
 bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error) {
