@@ -199,6 +199,8 @@ class TokenStream {
     return false;
   }
 
+  size_t CountWordsAhead() const { return havePushed_ ? 0 : frames_.back().tok.CountWordsAhead(); }
+
   Token Next() {
     if (havePushed_) {
       havePushed_ = false;
@@ -477,6 +479,10 @@ class Parser {
     };
 
     if (bracketed) {
+      if (p->type != ParamType::String && p->type != ParamType::Texture && p->type != ParamType::Bool) {
+        size_t ahead = tok.CountWordsAhead();
+        if (ahead > 16) p->numbers.reserve(ahead);
+      }
       for (;;) {
         Token t = tok.Next();
         if (t.kind == Token::Kind::RBracket) {

@@ -29,7 +29,9 @@ bool SpanEditor::Apply(std::map<int, std::string> *result, std::string *error) c
     if (e.begin > e.end || e.end > t.size()) return fail("edit span out of range in " + files_.Get(e.file).displayName);
     perFile[e.file].push_back(e);
   }
-  for (auto &[file, edits] : perFile) {
+  for (auto &entry : perFile) {
+    const int file = entry.first;
+    std::vector<Edit> &edits = entry.second;
     const std::string &text = files_.Get(file).text;
     std::stable_sort(edits.begin(), edits.end(), [](const Edit &a, const Edit &b) {
       if (a.begin != b.begin) return a.begin < b.begin;

@@ -65,6 +65,19 @@ void Tokenizer::Rebind(std::string_view text) {
     pushedBack_.text = text_.substr(pushedBack_.span.begin, pushedBack_.span.end - pushedBack_.span.begin);
 }
 
+size_t Tokenizer::CountWordsAhead() const {
+  size_t count = 0;
+  bool inWord = false;
+  for (size_t p = pos_; p < text_.size(); ++p) {
+    char c = text_[p];
+    if (c == ']' || c == '"' || c == '#' || c == '[') break;
+    bool ws = IsSpace(c);
+    if (!ws && !inWord) ++count;
+    inWord = !ws;
+  }
+  return count;
+}
+
 void Tokenizer::Unget(const Token &t) {
   pushedBack_ = t;
   havePushedBack_ = true;

@@ -54,6 +54,10 @@ class Tokenizer {
   // it); the scan position is kept.
   void Rebind(std::string_view text);
   int File() const { return file_; }
+  // Number of bare words between the current position and the next ']'
+  // (stops early at a quote or comment): a cheap look-ahead so that long
+  // numeric value lists are allocated once.
+  size_t CountWordsAhead() const;
   // Span of the end of the input (for "got 'end of file'").
   SourceSpan EndSpan() const;
 
