@@ -1,0 +1,201 @@
+// perspective, orthographic and environment cameras (pbrt-v3).
+#include "camera/camera.h"
+#include "math/warp.h"
+
+namespace lsc {
+namespace {
+
+struct ScreenWindow {
+  float xmin, xmax, ymin, ymax;
+};
+
+// Shared parameters of pbrt-v3's projective cameras.
+struct ProjectiveParams {
+  float shutterOpen, shutterClose, lensRadius, focalDistance;
+  ScreenWindow screen;
+};
+
+ProjectiveParams ReadProjective(const TextureParams &tp, const FilmGeometry &film) {
+  ProjectiveParams p;
+  p.shutterOpen = tp.GetFloat("shutteropen", 0.f);
+  p.shutterClose = tp.GetFloat("shutterclose", 1.f);
+  if (p.shutterClose < p.shutterOpen) {
+    tp.Warning("Shutter close time < shutter open; swapping them");
+    std::swap(p.shutterOpen, p.shutterClose);
+  }
+  p.lensRadius = tp.GetFloat("lensradius", 0.f);
+  p.focalDistance = tp.GetFloat("focaldistance", 1e6f);
+  float frame = tp.GetFloat("frameaspectratio", float(film.xResolution) / float(film.yResolution));
+  if (frame > 1.f) p.screen = {-frame, frame, -1.f, 1.f};
+  else p.screen = {-1.f, 1.f, -1.f / frame, 1.f / frame};
+  std::vector<float> sw = tp.params.GetFloats("screenwindow");
+  if (sw.size() == 4) p.screen = {sw[0], sw[1], sw[2], sw[3]};
+  else if (!sw.empty()) tp.Error("\"screenwindow\" should have four values");
+  return p;
+}
+
+Transform ScreenToRaster(const ScreenWindow &s, const FilmGeometry &film) {
+  return Scale(float(film.xResolution), float(film.yResolution), 1) *
+         Scale(1 / (s.xmax - s.xmin), 1 / (s.ymin - s.ymax), 1) * Translate(Vec3f(-s.xmin, -s.ymax, 0));
+}
+
+class PerspectiveCamera : public Camera {
+ public:
+  PerspectiveCamera(const Transform &c2w, const ProjectiveParams &pp, float fov, const FilmGeometry &film)
+      : Camera(c2w, pp.shutterOpen, pp.shutterClose), lensRadius(pp.lensRadius), focalDistance(pp.focalDistance) {
+    Transform cameraToScreen = Perspective(fov, 1e-2f, 1000.f);
+    Transform rasterToScreen = Inverse(ScreenToRaster(pp.screen, film));
+    rasterToCamera = Inverse(cameraToScreen) * rasterToScreen;
+    dxCamera = rasterToCamera.ApplyPoint(Vec3f(1, 0, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
+    dyCamera = rasterToCamera.ApplyPoint(Vec3f(0, 1, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
+  }
+  float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
+    Vec3f pCamera = rasterToCamera.ApplyPoint(Vec3f(sample.pFilm.x, sample.pFilm.y, 0));
+    Vec3f dir = Normalize(pCamera);
+    Vec3f o(0, 0, 0);
+    Vec2f pLens;
+    if (lensRadius > 0) {
+      pLens = ConcentricSampleDisk(sample.pLens) * lensRadius;
+      float ft = focalDistance / dir.z;
+      Vec3f pFocus = dir * ft;
+      o = Vec3f(pLens.x, pLens.y, 0);
+      dir = Normalize(pFocus - o);
+    }
+    RayDifferential r;
+    r.o = o;
+    r.d = dir;
+    r.tMax = INFINITY;
+    if (lensRadius > 0) {
+      Vec3f dx = Normalize(pCamera + dxCamera);
+      Vec3f pFocus = dx * (focalDistance / dx.z);
+      r.rxOrigin = Vec3f(pLens.x, pLens.y, 0);
+      r.rxDirection = Normalize(pFocus - r.rxOrigin);
+      Vec3f dy = Normalize(pCamera + dyCamera);
+      pFocus = dy * (focalDistance / dy.z);
+      r.ryOrigin = Vec3f(pLens.x, pLens.y, 0);
+      r.ryDirection = Normalize(pFocus - r.ryOrigin);
+    } else {
+      r.rxOrigin = r.ryOrigin = r.o;
+      r.rxDirection = Normalize(pCamera + dxCamera);
+      r.ryDirection = Normalize(pCamera + dyCamera);
+    }
+    r.hasDifferentials = true;
+    r.time = Lerp(sample.time, shutterOpen, shutterClose);
+    ToWorld(&r);
+    *ray = r;
+    return 1;
+  }
+  void ToWorld(RayDifferential *r) const {
+    r->o = cameraToWorld.ApplyPoint(r->o);
+    r->d = cameraToWorld.ApplyVector(r->d);
+    r->rxOrigin = cameraToWorld.ApplyPoint(r->rxOrigin);
+    r->ryOrigin = cameraToWorld.ApplyPoint(r->ryOrigin);
+    r->rxDirection = cameraToWorld.ApplyVector(r->rxDirection);
+    r->ryDirection = cameraToWorld.ApplyVector(r->ryDirection);
+  }
+  Transform rasterToCamera;
+  Vec3f dxCamera, dyCamera;
+  float lensRadius, focalDistance;
+};
+
+std::unique_ptr<Camera> CreatePerspective(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+  ProjectiveParams pp = ReadProjective(tp, film);
+  float fov = tp.GetFloat("fov", 90.f);
+  float halffov = tp.GetFloat("halffov", -1.f);
+  if (halffov > 0.f) fov = 2.f * halffov;
+  return std::make_unique<PerspectiveCamera>(c2w, pp, fov, film);
+}
+
+class OrthographicCamera : public Camera {
+ public:
+  OrthographicCamera(const Transform &c2w, const ProjectiveParams &pp, const FilmGeometry &film)
+      : Camera(c2w, pp.shutterOpen, pp.shutterClose), lensRadius(pp.lensRadius), focalDistance(pp.focalDistance) {
+    Transform cameraToScreen = Orthographic(0, 1);
+    Transform rasterToScreen = Inverse(ScreenToRaster(pp.screen, film));
+    rasterToCamera = Inverse(cameraToScreen) * rasterToScreen;
+    dxCamera = rasterToCamera.ApplyVector(Vec3f(1, 0, 0));
+    dyCamera = rasterToCamera.ApplyVector(Vec3f(0, 1, 0));
+  }
+  float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
+    Vec3f pCamera = rasterToCamera.ApplyPoint(Vec3f(sample.pFilm.x, sample.pFilm.y, 0));
+    RayDifferential r;
+    r.o = pCamera;
+    r.d = Vec3f(0, 0, 1);
+    r.tMax = INFINITY;
+    if (lensRadius > 0) {
+      Vec2f pLens = ConcentricSampleDisk(sample.pLens) * lensRadius;
+      float ft = focalDistance / r.d.z;
+      Vec3f pFocus = r.o + r.d * ft;
+      r.o = Vec3f(pLens.x, pLens.y, 0);
+      r.d = Normalize(pFocus - r.o);
+      Vec3f pFx = pCamera + dxCamera + Vec3f(0, 0, 1) * ft, pFy = pCamera + dyCamera + Vec3f(0, 0, 1) * ft;
+      r.rxOrigin = r.ryOrigin = r.o;
+      r.rxDirection = Normalize(pFx - r.rxOrigin);
+      r.ryDirection = Normalize(pFy - r.ryOrigin);
+    } else {
+      r.rxOrigin = r.o + dxCamera;
+      r.ryOrigin = r.o + dyCamera;
+      r.rxDirection = r.ryDirection = r.d;
+    }
+    r.hasDifferentials = true;
+    r.time = Lerp(sample.time, shutterOpen, shutterClose);
+    r.o = cameraToWorld.ApplyPoint(r.o);
+    r.d = cameraToWorld.ApplyVector(r.d);
+    r.rxOrigin = cameraToWorld.ApplyPoint(r.rxOrigin);
+    r.ryOrigin = cameraToWorld.ApplyPoint(r.ryOrigin);
+    r.rxDirection = cameraToWorld.ApplyVector(r.rxDirection);
+    r.ryDirection = cameraToWorld.ApplyVector(r.ryDirection);
+    *ray = r;
+    return 1;
+  }
+  Transform rasterToCamera;
+  Vec3f dxCamera, dyCamera;
+  float lensRadius, focalDistance;
+};
+
+std::unique_ptr<Camera> CreateOrthographic(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+  return std::make_unique<OrthographicCamera>(c2w, ReadProjective(tp, film), film);
+}
+
+// Lat-long environment camera (behaviour 13).
+class EnvironmentCamera : public Camera {
+ public:
+  EnvironmentCamera(const Transform &c2w, float so, float sc, const FilmGeometry &film)
+      : Camera(c2w, so, sc), film(film) {}
+  Vec3f Direction(Vec2f pFilm) const {
+    float theta = Pi * pFilm.y / float(film.yResolution);
+    float phi = 2 * Pi * pFilm.x / float(film.xResolution);
+    return cameraToWorld.ApplyVector(
+        Vec3f(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)));
+  }
+  float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
+    RayDifferential r;
+    r.o = cameraToWorld.ApplyPoint(Vec3f(0, 0, 0));
+    r.d = Direction(sample.pFilm);
+    r.tMax = INFINITY;
+    r.time = Lerp(sample.time, shutterOpen, shutterClose);
+    // Differentials by finite differences, as pbrt-v3's generic
+    // Camera::GenerateRayDifferential does.
+    const float eps = .05f;
+    r.rxOrigin = r.ryOrigin = r.o;
+    r.rxDirection = r.d + (Direction(sample.pFilm + Vec2f(eps, 0)) - r.d) * (1 / eps);
+    r.ryDirection = r.d + (Direction(sample.pFilm + Vec2f(0, eps)) - r.d) * (1 / eps);
+    r.hasDifferentials = true;
+    *ray = r;
+    return 1;
+  }
+  FilmGeometry film;
+};
+
+std::unique_ptr<Camera> CreateEnvironment(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+  // pbrt-v3 reads (and so marks used) the projective parameters, then ignores them.
+  ProjectiveParams pp = ReadProjective(tp, film);
+  return std::make_unique<EnvironmentCamera>(c2w, pp.shutterOpen, pp.shutterClose, film);
+}
+
+LSC_REGISTER_PLUGIN(CameraRegistry, "perspective", CreatePerspective);
+LSC_REGISTER_PLUGIN(CameraRegistry, "orthographic", CreateOrthographic);
+LSC_REGISTER_PLUGIN(CameraRegistry, "environment", CreateEnvironment);
+
+}  // namespace
+}  // namespace lsc

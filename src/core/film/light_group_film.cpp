@@ -1,0 +1,163 @@
+#include "film/light_group_film.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace lsc {
+
+LightGroupFilm::LightGroupFilm(const FilmParams &params, const Filter &filter, std::vector<LightGroup> groups,
+                               int halves)
+    : params_(params), filterRadius_(filter.radius),
+      invFilterRadius_(1 / filter.radius.x, 1 / filter.radius.y) {
+  cropped_.pMin = {int(std::ceil(float(params.xResolution) * params.crop[0])),
+                   int(std::ceil(float(params.yResolution) * params.crop[2]))};
+  cropped_.pMax = {int(std::ceil(float(params.xResolution) * params.crop[1])),
+                   int(std::ceil(float(params.yResolution) * params.crop[3]))};
+  cropped_.pMax.x = std::max(cropped_.pMax.x, cropped_.pMin.x);
+  cropped_.pMax.y = std::max(cropped_.pMax.y, cropped_.pMin.y);
+  for (int y = 0, o = 0; y < FilterTableWidth; ++y)
+    for (int x = 0; x < FilterTableWidth; ++x, ++o) {
+      Vec2f p((float(x) + 0.5f) * filter.radius.x / FilterTableWidth,
+              (float(y) + 0.5f) * filter.radius.y / FilterTableWidth);
+      filterTable_[o] = filter.Evaluate(p);
+    }
+  image_ = LightGroupImage(cropped_.Width(), cropped_.Height(), std::move(groups), halves);
+  image_.fullWidth = params.xResolution;
+  image_.fullHeight = params.yResolution;
+  image_.originX = cropped_.pMin.x;
+  image_.originY = cropped_.pMin.y;
+}
+
+Bounds2i LightGroupFilm::SampleBounds() const {
+  Bounds2i b;
+  b.pMin = {int(std::floor(float(cropped_.pMin.x) + 0.5f - filterRadius_.x)),
+            int(std::floor(float(cropped_.pMin.y) + 0.5f - filterRadius_.y))};
+  b.pMax = {int(std::ceil(float(cropped_.pMax.x) - 0.5f + filterRadius_.x)),
+            int(std::ceil(float(cropped_.pMax.y) - 0.5f + filterRadius_.y))};
+  return b;
+}
+
+void LightGroupFilm::InitTile(const Bounds2i &sb, Tile *tile) const {
+  Bounds2i b;
+  b.pMin = {int(std::ceil(float(sb.pMin.x) - 0.5f - filterRadius_.x)),
+            int(std::ceil(float(sb.pMin.y) - 0.5f - filterRadius_.y))};
+  b.pMax = {int(std::floor(float(sb.pMax.x) - 0.5f + filterRadius_.x)) + 1,
+            int(std::floor(float(sb.pMax.y) - 0.5f + filterRadius_.y)) + 1};
+  b.pMin.x = std::max(b.pMin.x, cropped_.pMin.x);
+  b.pMin.y = std::max(b.pMin.y, cropped_.pMin.y);
+  b.pMax.x = std::max(b.pMin.x, std::min(b.pMax.x, cropped_.pMax.x));
+  b.pMax.y = std::max(b.pMin.y, std::min(b.pMax.y, cropped_.pMax.y));
+  tile->film_ = this;
+  tile->bounds_ = b;
+  tile->nGroups_ = image_.NumGroups();
+  tile->halves_ = image_.NumHalves();
+  size_t np = size_t(b.Area());
+  tile->sums_.assign(size_t(tile->halves_) * size_t(tile->nGroups_) * np * 3, 0.f);
+  tile->weights_.assign(size_t(tile->halves_) * np, 0.f);
+}
+
+void LightGroupFilm::Tile::AddSample(Vec2f pFilm, const GroupRadiance &Lin, int half) {
+  const LightGroupFilm &f = *film_;
+  // Film scale and pbrt-v3's maxsampleluminance clamp (on the sample's total).
+  float scale = f.params_.scale;
+  if (std::isfinite(f.params_.maxSampleLuminance)) {
+    float y = Lin.Total().Luminance();
+    if (y > f.params_.maxSampleLuminance) scale *= f.params_.maxSampleLuminance / y;
+  }
+  scratch_.clear();
+  for (auto &e : Lin.entries)
+    if (e.group >= 0 && e.group < nGroups_) scratch_.push_back({e.group, e.L * scale});
+
+  float dx = pFilm.x - 0.5f, dy = pFilm.y - 0.5f;
+  int x0 = int(std::ceil(dx - f.filterRadius_.x)), y0 = int(std::ceil(dy - f.filterRadius_.y));
+  int x1 = int(std::floor(dx + f.filterRadius_.x)) + 1, y1 = int(std::floor(dy + f.filterRadius_.y)) + 1;
+  x0 = std::max(x0, bounds_.pMin.x);
+  y0 = std::max(y0, bounds_.pMin.y);
+  x1 = std::min(x1, bounds_.pMax.x);
+  y1 = std::min(y1, bounds_.pMax.y);
+  if (x0 >= x1 || y0 >= y1) return;
+  int ifx[64], ify[64];
+  int nx = std::min(x1 - x0, 64), ny = std::min(y1 - y0, 64);
+  for (int x = 0; x < nx; ++x) {
+    float fx = std::abs((float(x0 + x) - dx) * f.invFilterRadius_.x * FilterTableWidth);
+    ifx[x] = std::min(int(std::floor(fx)), FilterTableWidth - 1);
+  }
+  for (int y = 0; y < ny; ++y) {
+    float fy = std::abs((float(y0 + y) - dy) * f.invFilterRadius_.y * FilterTableWidth);
+    ify[y] = std::min(int(std::floor(fy)), FilterTableWidth - 1);
+  }
+  const int w = bounds_.Width();
+  const size_t np = size_t(bounds_.Area());
+  float *wts = &weights_[size_t(half) * np];
+  float *sums = &sums_[size_t(half) * size_t(nGroups_) * np * 3];
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      float wgt = f.filterTable_[ify[y] * FilterTableWidth + ifx[x]];
+      size_t pix = size_t(y0 + y - bounds_.pMin.y) * size_t(w) + size_t(x0 + x - bounds_.pMin.x);
+      wts[pix] += wgt;
+      for (auto &e : scratch_) {
+        float *s = sums + (size_t(e.group) * np + pix) * 3;
+        s[0] += e.L.r * wgt;
+        s[1] += e.L.g * wgt;
+        s[2] += e.L.b * wgt;
+      }
+    }
+}
+
+void LightGroupFilm::MergeTile(const Tile &t) {
+  const Bounds2i &b = t.bounds_;
+  if (b.Area() == 0) return;
+  const size_t np = size_t(b.Area());
+  const int W = image_.Width();
+  for (int h = 0; h < t.halves_; ++h) {
+    float *wDst = image_.Weight(h);
+    const float *wSrc = &t.weights_[size_t(h) * np];
+    for (int y = b.pMin.y; y < b.pMax.y; ++y)
+      for (int x = b.pMin.x; x < b.pMax.x; ++x) {
+        size_t src = size_t(y - b.pMin.y) * size_t(b.Width()) + size_t(x - b.pMin.x);
+        size_t dst = size_t(y - cropped_.pMin.y) * size_t(W) + size_t(x - cropped_.pMin.x);
+        wDst[dst] += wSrc[src];
+      }
+    for (int g = 0; g < t.nGroups_; ++g) {
+      float *sDst = image_.Sum(h, g);
+      const float *sSrc = &t.sums_[(size_t(h) * size_t(t.nGroups_) + size_t(g)) * np * 3];
+      for (int y = b.pMin.y; y < b.pMax.y; ++y) {
+        size_t src = (size_t(y - b.pMin.y) * size_t(b.Width())) * 3;
+        size_t dst = (size_t(y - cropped_.pMin.y) * size_t(W) + size_t(b.pMin.x - cropped_.pMin.x)) * 3;
+        for (int i = 0; i < b.Width() * 3; ++i) sDst[dst + size_t(i)] += sSrc[src + size_t(i)];
+      }
+    }
+  }
+}
+
+void LightGroupFilm::AddSplat(Vec2f p, int group, const Spectrum &v) {
+  if (v.HasNaN() || group < 0 || group >= image_.NumGroups()) return;
+  int x = int(std::floor(p.x)), y = int(std::floor(p.y));
+  if (x < cropped_.pMin.x || x >= cropped_.pMax.x || y < cropped_.pMin.y || y >= cropped_.pMax.y) return;
+  std::lock_guard<std::mutex> lock(splatMutex_);
+  if (splats_.empty()) splats_.assign(size_t(image_.NumGroups()) * size_t(image_.NumPixels()) * 3, 0.f);
+  size_t pix = size_t(y - cropped_.pMin.y) * size_t(image_.Width()) + size_t(x - cropped_.pMin.x);
+  float *s = &splats_[(size_t(group) * size_t(image_.NumPixels()) + pix) * 3];
+  s[0] += v.r;
+  s[1] += v.g;
+  s[2] += v.b;
+}
+
+void LightGroupFilm::FinishSplats(float splatScale) {
+  if (splats_.empty()) return;
+  const size_t np = size_t(image_.NumPixels());
+  for (int h = 0; h < image_.NumHalves(); ++h) {
+    // Each half gets the full splat estimate (both halves stay unbiased).
+    const float *w = image_.Weight(h);
+    for (int g = 0; g < image_.NumGroups(); ++g) {
+      float *s = image_.Sum(h, g);
+      const float *sp = &splats_[size_t(g) * np * 3];
+      for (size_t p = 0; p < np; ++p)
+        for (int c = 0; c < 3; ++c) s[p * 3 + size_t(c)] += w[p] * sp[p * 3 + size_t(c)] * splatScale * params_.scale;
+    }
+  }
+  splats_.clear();
+}
+
+}  // namespace lsc

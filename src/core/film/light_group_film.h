@@ -1,0 +1,87 @@
+// LightGroupFilm: pbrt-v3's ImageFilm ("image") with one accumulation buffer
+// per light group (and optionally two half-sample sets).
+//
+// Each camera sample is splatted with the reconstruction filter (via a
+// precomputed 16x16 table, as pbrt-v3) over the pixels within the filter
+// radius, into a FilmTile owned by one worker. Tiles are merged into the
+// LightGroupImage by MergeTile(); the renderer schedules tiles so that tiles
+// that are merged concurrently never overlap (see render.cpp), which keeps
+// the result bit-identical for any thread count.
+//
+// Light-tracing integrators (BDPT, later): contributions that land on
+// arbitrary pixels should go through AddSplat(), which accumulates into a
+// per-group splat buffer (locked, pbrt-v3 style); FinishSplats(splatScale)
+// folds them into the sums at the end (sum += weight * splat * splatScale,
+// so that sum/weight gains exactly splat * splatScale as in pbrt-v3).
+#pragma once
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "film/group_radiance.h"
+#include "film/light_group_image.h"
+#include "filter/filter.h"
+#include "sampler/sampler.h"
+
+namespace lsc {
+
+struct FilmParams {
+  int xResolution = 640, yResolution = 480;  // full frame
+  float crop[4] = {0, 1, 0, 1};              // xmin, xmax, ymin, ymax in NDC
+  std::string filename;
+  float scale = 1;
+  float maxSampleLuminance = INFINITY;
+  float diagonal = 35;                       // mm; only for the realistic camera (unused)
+};
+
+class LightGroupFilm {
+ public:
+  static constexpr int FilterTableWidth = 16;
+
+  LightGroupFilm(const FilmParams &params, const Filter &filter, std::vector<LightGroup> groups, int halves);
+
+  const FilmParams &Params() const { return params_; }
+  const Bounds2i &CroppedPixelBounds() const { return cropped_; }
+  // Pixels whose samples can reach the cropped image through the filter.
+  Bounds2i SampleBounds() const;
+  int NumGroups() const { return image_.NumGroups(); }
+  int NumHalves() const { return image_.NumHalves(); }
+
+  class Tile {
+   public:
+    // pFilm in full-frame raster coordinates.
+    void AddSample(Vec2f pFilm, const GroupRadiance &L, int half);
+    const Bounds2i &PixelBounds() const { return bounds_; }
+
+   private:
+    friend class LightGroupFilm;
+    const LightGroupFilm *film_ = nullptr;
+    Bounds2i bounds_;
+    int nGroups_ = 0, halves_ = 1;
+    std::vector<float> sums_;     // [half][group][pixel][3]
+    std::vector<float> weights_;  // [half][pixel]
+    std::vector<GroupRadiance::Entry> scratch_;
+  };
+  // A tile buffer for samples taken in sampleBounds (reused: pass the
+  // previous tile to avoid reallocations).
+  void InitTile(const Bounds2i &sampleBounds, Tile *tile) const;
+  void MergeTile(const Tile &tile);
+
+  void AddSplat(Vec2f pFilm, int group, const Spectrum &v);
+  void FinishSplats(float splatScale);
+
+  LightGroupImage &Image() { return image_; }
+  LightGroupImage TakeImage() { return std::move(image_); }
+
+ private:
+  FilmParams params_;
+  Vec2f filterRadius_, invFilterRadius_;
+  float filterTable_[FilterTableWidth * FilterTableWidth];
+  Bounds2i cropped_;
+  LightGroupImage image_;
+  std::mutex splatMutex_;
+  std::vector<float> splats_;  // [group][pixel][3], allocated on first splat
+};
+
+}  // namespace lsc

@@ -1,0 +1,97 @@
+// Shapes. Two kinds reach Embree:
+//  * TriangleMesh: native Embree triangles (vertices already transformed to
+//    the space of the Embree scene they live in, as pbrt-v3 does);
+//  * AnalyticShape (sphere, disk, cylinder, ...): Embree USER geometry with
+//    exact analytic intersection computed in double precision.
+// Both expose per-primitive `Shape` objects for area-light sampling
+// (Triangle wraps one triangle of a mesh).
+//
+// Adding a shape: write a factory with the ShapeFactory signature returning
+// either a mesh (for tessellated shapes: loopsubdiv, heightfield, ...) or an
+// AnalyticShape, and register it by name:
+//   LSC_REGISTER_PLUGIN(ShapeRegistry, "sphere", CreateSphere);
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "geometry/interaction.h"
+#include "math/transform.h"
+#include "texture/texture.h"
+#include "util/registry.h"
+
+namespace lsc {
+
+// Transforms p with its error bound pError by t (pbrt-v3's Transform with error).
+Vec3f TransformPoint(const Transform &t, const Vec3f &p, const Vec3f &pError, Vec3f *pErrorOut);
+// Transforms a whole SurfaceInteraction (p with error, normals, derivatives).
+void TransformInteraction(const Transform &t, SurfaceInteraction *si);
+
+class Shape {
+ public:
+  Shape(bool reverseOrientation, bool transformSwapsHandedness)
+      : reverseOrientation(reverseOrientation), transformSwapsHandedness(transformSwapsHandedness) {}
+  virtual ~Shape() = default;
+  virtual Bounds3f WorldBound() const = 0;
+  virtual float Area() const = 0;
+  // Uniform by area; *pdf w.r.t. area.
+  virtual Interaction Sample(Vec2f u, float *pdf) const = 0;
+  // A point as seen from ref; *pdf w.r.t. solid angle at ref.p.
+  virtual Interaction Sample(const Interaction &ref, Vec2f u, float *pdf) const;
+  // Solid-angle density of Sample(ref, ...) producing the point `onShape`
+  // reached from ref along direction wi (onShape comes from the ray hit, so
+  // no second intersection is needed).
+  virtual float Pdf(const Interaction &ref, const Vec3f &wi, const Interaction &onShape) const;
+
+  const bool reverseOrientation, transformSwapsHandedness;
+};
+
+struct TriangleMesh {
+  std::vector<Vec3f> p;       // in the space of the Embree scene holding the mesh
+  std::vector<Vec3f> n, s;    // optional per-vertex normals / tangents (same space)
+  std::vector<Vec2f> uv;      // optional
+  std::vector<int> indices;   // 3 per triangle
+  std::vector<int> faceIndices;
+  bool reverseOrientation = false, transformSwapsHandedness = false;
+  std::shared_ptr<FloatTexture> alphaMask, shadowAlphaMask;
+  int NumTriangles() const { return int(indices.size() / 3); }
+  // Fills si for triangle `tri` at barycentrics (b0, b1, b2) (pbrt-v3's Triangle::Intersect).
+  void ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
+                          SurfaceInteraction *si) const;
+};
+
+class Triangle : public Shape {
+ public:
+  Triangle(const TriangleMesh *mesh, int tri)
+      : Shape(mesh->reverseOrientation, mesh->transformSwapsHandedness), mesh(mesh), tri(tri) {}
+  Bounds3f WorldBound() const override;
+  float Area() const override;
+  Interaction Sample(Vec2f u, float *pdf) const override;
+  using Shape::Sample;
+  const TriangleMesh *mesh;
+  int tri;
+};
+
+class AnalyticShape : public Shape {
+ public:
+  AnalyticShape(const Transform &objectToWorld, bool reverseOrientation)
+      : Shape(reverseOrientation, objectToWorld.SwapsHandedness()), objectToWorld(objectToWorld),
+        worldToObject(Inverse(objectToWorld)) {}
+  virtual Bounds3f ObjectBound() const = 0;
+  Bounds3f WorldBound() const override { return objectToWorld.ApplyBounds(ObjectBound()); }
+  // Closest hit with t in (tMin, r.tMax); r in the space of the Embree scene
+  // holding the shape ("world" here).
+  virtual bool Intersect(const Ray &r, float *tHit) const = 0;
+  virtual void ComputeInteraction(const Ray &r, float tHit, SurfaceInteraction *si) const = 0;
+
+  Transform objectToWorld, worldToObject;
+};
+
+struct ShapeBuildResult {
+  std::shared_ptr<TriangleMesh> mesh;        // tessellated shapes
+  std::shared_ptr<AnalyticShape> analytic;   // quadrics
+};
+using ShapeFactory = ShapeBuildResult (*)(const Transform &objectToWorld, bool reverseOrientation,
+                                          const TextureParams &tp);
+using ShapeRegistry = Registry<ShapeFactory, struct ShapeTag>;
+
+}  // namespace lsc

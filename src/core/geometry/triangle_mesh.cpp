@@ -1,0 +1,252 @@
+// Triangle meshes: pbrt-v3's "trianglemesh" shape, its hit-point
+// reconstruction (normal convention of refs/README.md behaviour 5) and area
+// sampling.
+#include "geometry/shape.h"
+#include "math/warp.h"
+#include "scene/build_context.h"
+
+namespace lsc {
+
+Vec3f TransformPoint(const Transform &t, const Vec3f &p, const Vec3f &pError, Vec3f *pErrorOut) {
+  const auto &m = t.Matrix().m;
+  Vec3f r = t.ApplyPoint(p);
+  Vec3f err;
+  for (int i = 0; i < 3; ++i) {
+    err[i] = (Gamma(3) + 1) * (std::abs(m[i][0]) * pError.x + std::abs(m[i][1]) * pError.y +
+                               std::abs(m[i][2]) * pError.z) +
+             Gamma(3) * (std::abs(m[i][0] * p.x) + std::abs(m[i][1] * p.y) + std::abs(m[i][2] * p.z) +
+                         std::abs(m[i][3]));
+  }
+  *pErrorOut = err;
+  return r;
+}
+
+void TransformInteraction(const Transform &t, SurfaceInteraction *si) {
+  Vec3f err;
+  si->p = TransformPoint(t, si->p, si->pError, &err);
+  si->pError = err;
+  si->n = Normalize(t.ApplyNormal(si->n));
+  si->wo = Normalize(t.ApplyVector(si->wo));
+  si->dpdu = t.ApplyVector(si->dpdu);
+  si->dpdv = t.ApplyVector(si->dpdv);
+  si->dndu = t.ApplyNormal(si->dndu);
+  si->dndv = t.ApplyNormal(si->dndv);
+  si->shading.n = FaceForward(Normalize(t.ApplyNormal(si->shading.n)), si->n);
+  si->shading.dpdu = t.ApplyVector(si->shading.dpdu);
+  si->shading.dpdv = t.ApplyVector(si->shading.dpdv);
+  si->shading.dndu = t.ApplyNormal(si->shading.dndu);
+  si->shading.dndv = t.ApplyNormal(si->shading.dndv);
+}
+
+Interaction Shape::Sample(const Interaction &ref, Vec2f u, float *pdf) const {
+  Interaction intr = Sample(u, pdf);
+  Vec3f wi = intr.p - ref.p;
+  if (LengthSquared(wi) == 0) {
+    *pdf = 0;
+    return intr;
+  }
+  wi = Normalize(wi);
+  *pdf *= DistanceSquared(ref.p, intr.p) / AbsDot(intr.n, -wi);
+  if (std::isinf(*pdf)) *pdf = 0;
+  return intr;
+}
+
+float Shape::Pdf(const Interaction &ref, const Vec3f &wi, const Interaction &onShape) const {
+  float pdf = DistanceSquared(ref.p, onShape.p) / (AbsDot(onShape.n, -wi) * Area());
+  return std::isinf(pdf) ? 0.f : pdf;
+}
+
+// ---------------------------------------------------------------- triangles
+
+static void TriangleUVs(const TriangleMesh &m, const int *v, Vec2f uv[3]) {
+  if (!m.uv.empty()) {
+    uv[0] = m.uv[size_t(v[0])]; uv[1] = m.uv[size_t(v[1])]; uv[2] = m.uv[size_t(v[2])];
+  } else {
+    uv[0] = Vec2f(0, 0); uv[1] = Vec2f(1, 0); uv[2] = Vec2f(1, 1);
+  }
+}
+
+void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
+                                      SurfaceInteraction *si) const {
+  const int *v = &indices[size_t(tri) * 3];
+  const Vec3f &p0 = p[size_t(v[0])], &p1 = p[size_t(v[1])], &p2 = p[size_t(v[2])];
+  Vec2f uv[3];
+  TriangleUVs(*this, v, uv);
+  Vec2f duv02 = uv[0] - uv[2], duv12 = uv[1] - uv[2];
+  Vec3f dp02 = p0 - p2, dp12 = p1 - p2;
+  float det = duv02.x * duv12.y - duv02.y * duv12.x;
+  bool degenerateUV = std::abs(det) < 1e-8f;
+  Vec3f dpdu, dpdv;
+  if (!degenerateUV) {
+    float invdet = 1 / det;
+    dpdu = (duv12.y * dp02 - duv02.y * dp12) * invdet;
+    dpdv = (-duv12.x * dp02 + duv02.x * dp12) * invdet;
+  }
+  if (degenerateUV || LengthSquared(Cross(dpdu, dpdv)) == 0) {
+    Vec3f ng = Cross(p2 - p0, p1 - p0);
+    CoordinateSystem(Normalize(ng), &dpdu, &dpdv);
+  }
+  Vec3f pAbsSum = Abs(b0 * p0) + Abs(b1 * p1) + Abs(b2 * p2);
+  Vec3f pError = Gamma(7) * pAbsSum;
+  Vec3f pHit = b0 * p0 + b1 * p1 + b2 * p2;
+  Vec2f uvHit = uv[0] * b0 + uv[1] * b1 + uv[2] * b2;
+  si->Set(pHit, pError, uvHit, wo, dpdu, dpdv, Vec3f(), Vec3f(), time, false);
+  si->n = si->shading.n = Normalize(Cross(dp02, dp12));
+  si->faceIndex = faceIndices.empty() ? 0 : faceIndices[size_t(tri)];
+  if (!n.empty() || !s.empty()) {
+    Vec3f ns;
+    if (!n.empty()) {
+      ns = b0 * n[size_t(v[0])] + b1 * n[size_t(v[1])] + b2 * n[size_t(v[2])];
+      ns = LengthSquared(ns) > 0 ? Normalize(ns) : si->n;
+    } else {
+      ns = si->n;
+    }
+    Vec3f ss;
+    if (!s.empty()) {
+      ss = b0 * s[size_t(v[0])] + b1 * s[size_t(v[1])] + b2 * s[size_t(v[2])];
+      if (LengthSquared(ss) == 0) ss = si->dpdu;
+    } else {
+      ss = si->dpdu;
+    }
+    Vec3f ts = Cross(ss, ns);
+    if (LengthSquared(ts) > 0) {
+      ts = Normalize(ts);
+      ss = Cross(ts, ns);
+    } else {
+      CoordinateSystem(ns, &ss, &ts);
+    }
+    Vec3f dndu, dndv;
+    if (!n.empty()) {
+      Vec3f dn1 = n[size_t(v[0])] - n[size_t(v[2])], dn2 = n[size_t(v[1])] - n[size_t(v[2])];
+      if (std::abs(det) < 1e-8f) {
+        Vec3f dn = Cross(n[size_t(v[2])] - n[size_t(v[0])], n[size_t(v[1])] - n[size_t(v[0])]);
+        if (LengthSquared(dn) != 0) CoordinateSystem(Normalize(dn), &dndu, &dndv);
+      } else {
+        float invDet = 1 / det;
+        dndu = (duv12.y * dn1 - duv02.y * dn2) * invDet;
+        dndv = (-duv12.x * dn1 + duv02.x * dn2) * invDet;
+      }
+    }
+    si->SetShadingGeometry(ss, ts, dndu, dndv, true);
+  }
+  if (!n.empty()) si->n = FaceForward(si->n, si->shading.n);
+  else if (reverseOrientation ^ transformSwapsHandedness) si->n = si->shading.n = -si->n;
+}
+
+Bounds3f Triangle::WorldBound() const {
+  Bounds3f b;
+  for (int i = 0; i < 3; ++i) b.Expand(mesh->p[size_t(mesh->indices[size_t(tri) * 3 + size_t(i)])]);
+  return b;
+}
+
+float Triangle::Area() const {
+  const int *v = &mesh->indices[size_t(tri) * 3];
+  const Vec3f &p0 = mesh->p[size_t(v[0])], &p1 = mesh->p[size_t(v[1])], &p2 = mesh->p[size_t(v[2])];
+  return 0.5f * Length(Cross(p1 - p0, p2 - p0));
+}
+
+Interaction Triangle::Sample(Vec2f u, float *pdf) const {
+  const int *v = &mesh->indices[size_t(tri) * 3];
+  const Vec3f &p0 = mesh->p[size_t(v[0])], &p1 = mesh->p[size_t(v[1])], &p2 = mesh->p[size_t(v[2])];
+  Vec2f b = UniformSampleTriangle(u);
+  float b2 = 1 - b.x - b.y;
+  Interaction it;
+  it.p = b.x * p0 + b.y * p1 + b2 * p2;
+  it.n = Normalize(Cross(p1 - p0, p2 - p0));
+  if (!mesh->n.empty()) {
+    Vec3f ns = b.x * mesh->n[size_t(v[0])] + b.y * mesh->n[size_t(v[1])] + b2 * mesh->n[size_t(v[2])];
+    it.n = FaceForward(it.n, ns);
+  } else if (reverseOrientation ^ transformSwapsHandedness) {
+    it.n = -it.n;
+  }
+  it.pError = Gamma(6) * (Abs(b.x * p0) + Abs(b.y * p1) + Abs(b2 * p2));
+  *pdf = 1 / Area();
+  return it;
+}
+
+// ---------------------------------------------------------------- "trianglemesh"
+
+namespace {
+
+ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientation, const TextureParams &tp) {
+  const ParamSet &ps = tp.params;
+  std::vector<int> vi = ps.GetInts("indices");
+  std::vector<Vec3f> P = ps.GetPoint3s("P");
+  std::vector<Vec2f> uvs = ps.GetPoint2s("uv");
+  if (uvs.empty()) uvs = ps.GetPoint2s("st");
+  if (uvs.empty()) {
+    std::vector<float> f = ps.GetFloats("uv");
+    if (f.empty()) f = ps.GetFloats("st");
+    for (size_t i = 0; i + 1 < f.size(); i += 2) uvs.emplace_back(f[i], f[i + 1]);
+  }
+  ps.GetBool("discarddegenerateUVs", false);
+  if (P.empty()) {
+    tp.Error("Vertex positions \"P\" not provided for triangle mesh shape");
+    return {};
+  }
+  if (vi.empty()) {
+    if (P.size() == 3) {
+      vi = {0, 1, 2};
+    } else {
+      tp.Error("Vertex indices \"indices\" not provided with triangle mesh shape");
+      return {};
+    }
+  }
+  if (vi.size() % 3 != 0) {
+    tp.Error("Number of vertex indices " + std::to_string(vi.size()) +
+             " not a multiple of 3. Discarding " + std::to_string(vi.size() % 3) + " excess.");
+    vi.resize(vi.size() - vi.size() % 3);
+  }
+  if (!uvs.empty() && uvs.size() < P.size()) {
+    tp.Error("Not enough \"uv\"s for triangle mesh. Expected " + std::to_string(P.size()) + ", found " +
+             std::to_string(uvs.size()) + ". Discarding.");
+    uvs.clear();
+  } else if (uvs.size() > P.size()) {
+    tp.Warning("More \"uv\"s provided than will be used for triangle mesh.");
+  }
+  for (int i : vi)
+    if (i < 0 || size_t(i) >= P.size()) {
+      tp.Error("trianglemesh has out of-bounds vertex index " + std::to_string(i) + " (" +
+               std::to_string(P.size()) + " \"P\" values were given)");
+      return {};
+    }
+  std::vector<Vec3f> S = ps.GetVector3s("S");
+  if (!S.empty() && S.size() != P.size()) {
+    tp.Error("Number of \"S\"s for triangle mesh must match \"P\"s");
+    S.clear();
+  }
+  std::vector<Vec3f> N = ps.GetNormal3s("N");
+  if (!N.empty() && N.size() != P.size()) {
+    tp.Error("Number of \"N\"s for triangle mesh must match \"P\"s");
+    N.clear();
+  }
+  std::vector<int> faceIndices = ps.GetInts("faceIndices");
+  if (!faceIndices.empty() && faceIndices.size() != vi.size() / 3) {
+    tp.Error("Number of face indices does not match number of triangles. Discarding face indices.");
+    faceIndices.clear();
+  }
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->indices = std::move(vi);
+  mesh->p.reserve(P.size());
+  for (auto &p : P) mesh->p.push_back(o2w.ApplyPoint(p));
+  for (auto &n : N) mesh->n.push_back(o2w.ApplyNormal(n));
+  for (auto &s : S) mesh->s.push_back(o2w.ApplyVector(s));
+  mesh->uv = std::move(uvs);
+  mesh->faceIndices = std::move(faceIndices);
+  mesh->reverseOrientation = reverseOrientation;
+  mesh->transformSwapsHandedness = o2w.SwapsHandedness();
+  // Alpha cut-outs: a float texture, or a constant 0 ("float alpha" 0).
+  mesh->alphaMask = tp.GetFloatTextureOrNull("alpha");
+  if (auto *a = ps.Find("alpha", ParamType::Float); a && !a->numbers.empty() && a->numbers[0] != 0) mesh->alphaMask = nullptr;
+  mesh->shadowAlphaMask = tp.GetFloatTextureOrNull("shadowalpha");
+  if (auto *a = ps.Find("shadowalpha", ParamType::Float); a && !a->numbers.empty() && a->numbers[0] != 0)
+    mesh->shadowAlphaMask = nullptr;
+  ShapeBuildResult r;
+  r.mesh = std::move(mesh);
+  return r;
+}
+
+LSC_REGISTER_PLUGIN(ShapeRegistry, "trianglemesh", CreateTriangleMesh);
+
+}  // namespace
+}  // namespace lsc

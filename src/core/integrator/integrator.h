@@ -1,0 +1,89 @@
+// Integrators. Most are "sampler integrators" (pbrt-v3's SamplerIntegrator):
+// Li() returns the radiance along one camera ray, split by light group
+// (GroupRadiance), and the render driver (render/render.cpp) owns the tile
+// loop, sampler clones and film.
+//
+// Every contribution must be attributed to the group of the light that
+// emitted it: next-event estimation -> the sampled light's group; a
+// BSDF-sampled ray that hits an area light or escapes to an infinite light
+// -> that light's group. Contributions not caused by any light (AO) go to
+// group 0 of a film whose groups the integrator chose (see
+// Integrator::FilmGroups).
+//
+// Integrators that do not fit the one-camera-ray model (BDPT, MLT, SPPM)
+// override HasCustomRender()/Render(): they receive the film and may use
+// LightGroupFilm::InitTile/MergeTile for camera-side samples and
+// LightGroupFilm::AddSplat(pFilm, group, value) + FinishSplats(scale) for
+// light-tracing contributions, which land on arbitrary pixels.
+//
+// Adding an integrator: a class deriving from Integrator and a factory
+//   LSC_REGISTER_PLUGIN(IntegratorRegistry, "path", CreatePathIntegrator);
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "film/group_radiance.h"
+#include "film/light_group_film.h"
+#include "math/warp.h"
+#include "scene/scene.h"
+#include "util/memory_arena.h"
+
+namespace lsc {
+
+struct RenderOptions;
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  // Once, before any sampler is cloned: request sample arrays, build light
+  // distributions.
+  virtual void Preprocess(const Scene &, Sampler &) {}
+  // Radiance along `ray` added to *L by light group.
+  virtual void Li(const RayDifferential &ray, const Scene &scene, Sampler &sampler, MemoryArena &arena,
+                  GroupRadiance *L, int depth = 0) const = 0;
+  // Film light groups: the scene's by default; integrators whose output is
+  // not light transport (AO) return their own (one group).
+  virtual std::vector<LightGroup> FilmGroups(const Scene &scene) const { return scene.lightGroups; }
+  virtual bool HasCustomRender() const { return false; }
+  virtual void Render(const Scene &, LightGroupFilm &, const RenderOptions &) {}
+};
+
+using IntegratorFactory = std::unique_ptr<Integrator> (*)(const TextureParams &tp, const Scene &scene);
+using IntegratorRegistry = Registry<IntegratorFactory, struct IntegratorTag>;
+
+// ---------------------------------------------------------------- shared helpers
+
+// Le at a surface hit (area light emission towards w).
+Spectrum SurfaceLe(const SurfaceInteraction &si, const Vec3f &w);
+
+// Material -> BSDF, computing ray differentials first (pbrt-v3's
+// SurfaceInteraction::ComputeScatteringFunctions).
+void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &ray, MemoryArena &arena,
+                                bool allowMultipleLobes, TransportMode mode = TransportMode::Radiance);
+
+// Light selection distribution (pbrt-v3's lightsamplestrategy). "spatial"
+// is currently served by "power" (a note is printed).
+class LightDistribution {
+ public:
+  LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
+                    const SourceSpan &where);
+  const Distribution1D &Lookup(const Vec3f &) const { return distrib_; }
+
+ private:
+  Distribution1D distrib_;
+};
+
+// pbrt-v3's EstimateDirect: MIS of light sampling and BSDF sampling for one
+// light. Returns the unweighted-by-selection contribution (of light.group).
+Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const Light &light, Vec2f uLight,
+                        const Scene &scene, bool specular = false);
+// One light chosen by `distrib` (uniform when null); adds beta * Ld / pdf to
+// the chosen light's group.
+void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                           const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L);
+// Every light with nLightSamples[j] samples each (arrays requested in
+// Preprocess); adds beta * Ld to each light's group.
+void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                            const std::vector<int> &nLightSamples, const Spectrum &beta, GroupRadiance *L);
+
+}  // namespace lsc

@@ -1,0 +1,78 @@
+// Lights with pbrt-v3's models and sampling. Every renderable light carries
+// the index of its light group (film buffer) and of the SceneDescription
+// light it came from (an area light on a mesh becomes one Light per
+// triangle, all with the same group and description index).
+//
+// Adding a light: derive from Light (or AreaLight), write a factory with the
+// LightFactory (AreaLightFactory) signature and register it by name:
+//   LSC_REGISTER_PLUGIN(LightRegistry, "point", CreatePointLight);
+// Factories must multiply their emission by `powerScale` (verification
+// renders scale single lights; 1 normally).
+#pragma once
+#include <memory>
+
+#include "geometry/interaction.h"
+#include "geometry/shape.h"
+#include "math/transform.h"
+#include "spectrum/spectrum.h"
+#include "texture/texture.h"
+#include "util/registry.h"
+
+namespace lsc {
+
+class Scene;
+
+enum LightFlags : int {
+  LIGHT_DELTA_POSITION = 1,
+  LIGHT_DELTA_DIRECTION = 2,
+  LIGHT_AREA = 4,
+  LIGHT_INFINITE = 8,
+};
+inline bool IsDeltaLight(int flags) { return flags & (LIGHT_DELTA_POSITION | LIGHT_DELTA_DIRECTION); }
+
+// A shadow ray between two points.
+struct VisibilityTester {
+  Interaction p0, p1;
+  bool Unoccluded(const Scene &scene) const;
+};
+
+class Light {
+ public:
+  Light(int flags, const Transform &lightToWorld, int nSamples = 1)
+      : flags(flags), nSamples(std::max(1, nSamples)), lightToWorld(lightToWorld),
+        worldToLight(Inverse(lightToWorld)) {}
+  virtual ~Light() = default;
+  // Incident radiance at ref from a sampled point on the light; *pdf is
+  // w.r.t. solid angle (1 for delta lights).
+  virtual Spectrum Sample_Li(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf,
+                             VisibilityTester *vis) const = 0;
+  // Density of Sample_Li choosing direction wi; `hit` is the point where a
+  // ray from ref along wi met this light (nullptr for infinite lights).
+  virtual float Pdf_Li(const Interaction &ref, const Vec3f &wi, const Interaction *hit) const = 0;
+  virtual Spectrum Power() const = 0;
+  // Radiance arriving along an escaped ray (infinite lights).
+  virtual Spectrum Le(const RayDifferential &) const { return Spectrum(0.f); }
+  virtual void Preprocess(const Scene &) {}
+
+  const int flags;
+  const int nSamples;
+  int group = 0;           // light-group (film buffer) index
+  int descIndex = -1;      // index into SceneDescription::lights
+  Transform lightToWorld, worldToLight;
+};
+
+class AreaLight : public Light {
+ public:
+  using Light::Light;
+  // Emitted radiance at a point on the light towards w.
+  virtual Spectrum L(const Interaction &it, const Vec3f &w) const = 0;
+};
+
+using LightFactory = std::shared_ptr<Light> (*)(const LightEntity &light, const TextureParams &tp,
+                                               float powerScale);
+using LightRegistry = Registry<LightFactory, struct LightTag>;
+using AreaLightFactory = std::shared_ptr<AreaLight> (*)(const LightEntity &light, const TextureParams &tp,
+                                                       std::shared_ptr<Shape> shape, float powerScale);
+using AreaLightRegistry = Registry<AreaLightFactory, struct AreaLightTag>;
+
+}  // namespace lsc

@@ -1,0 +1,157 @@
+// Sample warps (uniform square -> disk, hemisphere, sphere, cone, triangle)
+// and piecewise-constant 1D/2D distributions, with pbrt-v3's conventions so
+// that the same uniform samples land on the same directions.
+#pragma once
+#include <vector>
+
+#include "math/vecmath.h"
+
+namespace lsc {
+
+inline constexpr float OneMinusEpsilon = 0x1.fffffep-1f;
+
+inline float SafeSqrt(float x) { return std::sqrt(std::max(0.f, x)); }
+inline float SafeACos(float x) { return std::acos(Clamp(x, -1.f, 1.f)); }
+inline float SafeASin(float x) { return std::asin(Clamp(x, -1.f, 1.f)); }
+inline float Sqr(float x) { return x * x; }
+
+inline Vec2f ConcentricSampleDisk(Vec2f u) {
+  Vec2f o(2 * u.x - 1, 2 * u.y - 1);
+  if (o.x == 0 && o.y == 0) return {0, 0};
+  float r, theta;
+  if (std::abs(o.x) > std::abs(o.y)) {
+    r = o.x;
+    theta = PiOver4 * (o.y / o.x);
+  } else {
+    r = o.y;
+    theta = PiOver2 - PiOver4 * (o.x / o.y);
+  }
+  return {r * std::cos(theta), r * std::sin(theta)};
+}
+inline Vec3f CosineSampleHemisphere(Vec2f u) {
+  Vec2f d = ConcentricSampleDisk(u);
+  float z = SafeSqrt(1 - d.x * d.x - d.y * d.y);
+  return {d.x, d.y, z};
+}
+inline float CosineHemispherePdf(float cosTheta) { return cosTheta * InvPi; }
+inline Vec3f UniformSampleHemisphere(Vec2f u) {
+  float z = u.x, r = SafeSqrt(1 - z * z), phi = 2 * Pi * u.y;
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+inline float UniformHemispherePdf() { return Inv2Pi; }
+inline Vec3f UniformSampleSphere(Vec2f u) {
+  float z = 1 - 2 * u.x, r = SafeSqrt(1 - z * z), phi = 2 * Pi * u.y;
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+inline float UniformSpherePdf() { return Inv4Pi; }
+inline Vec3f UniformSampleCone(Vec2f u, float cosThetaMax) {
+  float cosTheta = (1 - u.x) + u.x * cosThetaMax;
+  float sinTheta = SafeSqrt(1 - cosTheta * cosTheta), phi = u.y * 2 * Pi;
+  return {std::cos(phi) * sinTheta, std::sin(phi) * sinTheta, cosTheta};
+}
+inline float UniformConePdf(float cosThetaMax) { return 1 / (2 * Pi * (1 - cosThetaMax)); }
+// Barycentrics (b0, b1) of a uniformly distributed point on a triangle.
+inline Vec2f UniformSampleTriangle(Vec2f u) {
+  float su0 = std::sqrt(u.x);
+  return {1 - su0, u.y * su0};
+}
+inline Vec3f SphericalDirection(float sinTheta, float cosTheta, float phi) {
+  return {Clamp(sinTheta, -1.f, 1.f) * std::cos(phi), Clamp(sinTheta, -1.f, 1.f) * std::sin(phi),
+          Clamp(cosTheta, -1.f, 1.f)};
+}
+inline Vec3f SphericalDirection(float sinTheta, float cosTheta, float phi, const Vec3f &x,
+                                const Vec3f &y, const Vec3f &z) {
+  return sinTheta * std::cos(phi) * x + sinTheta * std::sin(phi) * y + cosTheta * z;
+}
+inline float SphericalTheta(const Vec3f &v) { return SafeACos(v.z); }
+inline float SphericalPhi(const Vec3f &v) {
+  float p = std::atan2(v.y, v.x);
+  return p < 0 ? p + 2 * Pi : p;
+}
+inline float PowerHeuristic(int nf, float fPdf, int ng, float gPdf) {
+  float f = nf * fPdf, g = ng * gPdf;
+  if (std::isinf(f * f)) return 1.f;
+  return (f * f) / (f * f + g * g);
+}
+
+// Piecewise-constant 1D distribution (pbrt-v3's Distribution1D).
+struct Distribution1D {
+  std::vector<float> func, cdf;
+  float funcInt = 0;
+  Distribution1D() = default;
+  Distribution1D(const float *f, int n) : func(f, f + n), cdf(size_t(n) + 1) {
+    cdf[0] = 0;
+    for (int i = 1; i < n + 1; ++i) cdf[size_t(i)] = cdf[size_t(i) - 1] + func[size_t(i) - 1] / float(n);
+    funcInt = cdf[size_t(n)];
+    if (funcInt == 0) {
+      for (int i = 1; i < n + 1; ++i) cdf[size_t(i)] = float(i) / float(n);
+    } else {
+      for (int i = 1; i < n + 1; ++i) cdf[size_t(i)] /= funcInt;
+    }
+  }
+  int Count() const { return int(func.size()); }
+  // Index of the last cdf entry <= u, clamped to [0, n-1].
+  int FindInterval(float u) const {
+    int lo = 0, hi = int(cdf.size()) - 2;
+    // Binary search for the largest index with cdf[i] <= u.
+    int first = 0, len = int(cdf.size());
+    while (len > 0) {
+      int half = len >> 1, middle = first + half;
+      if (cdf[size_t(middle)] <= u) {
+        first = middle + 1;
+        len -= half + 1;
+      } else {
+        len = half;
+      }
+    }
+    return Clamp(first - 1, lo, hi);
+  }
+  float SampleContinuous(float u, float *pdf, int *off = nullptr) const {
+    int offset = FindInterval(u);
+    if (off) *off = offset;
+    float du = u - cdf[size_t(offset)];
+    if (cdf[size_t(offset) + 1] - cdf[size_t(offset)] > 0) du /= cdf[size_t(offset) + 1] - cdf[size_t(offset)];
+    if (pdf) *pdf = funcInt > 0 ? func[size_t(offset)] / funcInt : 0;
+    return (float(offset) + du) / float(Count());
+  }
+  int SampleDiscrete(float u, float *pdf = nullptr, float *uRemapped = nullptr) const {
+    int offset = FindInterval(u);
+    if (pdf) *pdf = funcInt > 0 ? func[size_t(offset)] / (funcInt * float(Count())) : 0;
+    if (uRemapped && cdf[size_t(offset) + 1] > cdf[size_t(offset)])
+      *uRemapped = (u - cdf[size_t(offset)]) / (cdf[size_t(offset) + 1] - cdf[size_t(offset)]);
+    return offset;
+  }
+  float DiscretePDF(int index) const {
+    return funcInt > 0 ? func[size_t(index)] / (funcInt * float(Count())) : 0;
+  }
+};
+
+// Piecewise-constant 2D distribution over [0,1]^2 (rows = v).
+struct Distribution2D {
+  std::vector<Distribution1D> conditional;
+  Distribution1D marginal;
+  Distribution2D() = default;
+  Distribution2D(const float *f, int nu, int nv) {
+    conditional.reserve(size_t(nv));
+    for (int v = 0; v < nv; ++v) conditional.emplace_back(&f[size_t(v) * size_t(nu)], nu);
+    std::vector<float> m(static_cast<size_t>(nv), 0.f);
+    for (int v = 0; v < nv; ++v) m[size_t(v)] = conditional[size_t(v)].funcInt;
+    marginal = Distribution1D(m.data(), nv);
+  }
+  Vec2f SampleContinuous(Vec2f u, float *pdf) const {
+    float pdfs[2];
+    int v;
+    float d1 = marginal.SampleContinuous(u.y, &pdfs[1], &v);
+    float d0 = conditional[size_t(v)].SampleContinuous(u.x, &pdfs[0]);
+    *pdf = pdfs[0] * pdfs[1];
+    return {d0, d1};
+  }
+  float Pdf(Vec2f p) const {
+    int nu = conditional[0].Count(), nv = marginal.Count();
+    int iu = Clamp(int(p.x * float(nu)), 0, nu - 1), iv = Clamp(int(p.y * float(nv)), 0, nv - 1);
+    if (marginal.funcInt == 0) return 0;
+    return conditional[size_t(iv)].func[size_t(iu)] / marginal.funcInt;
+  }
+};
+
+}  // namespace lsc

@@ -1,0 +1,20 @@
+// Light groups: lights with the same "string lightgroup" share a group; any
+// other light gets a group of its own, named
+// light<ordinal>_<file-stem>_L<line> (ordinal = index in
+// SceneDescription::lights), so the LSC can scale every light on its own.
+// Names only contain [A-Za-z0-9_-] (they become EXR layer names).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "film/light_group_image.h"
+#include "parser/scene_description.h"
+
+namespace lsc {
+
+std::vector<LightGroup> BuildLightGroups(const SceneDescription &desc);
+// For each SceneDescription light index, its group index.
+std::vector<int> LightGroupIndexOfLights(const std::vector<LightGroup> &groups, size_t numLights);
+std::string ChannelSafeName(const std::string &s);
+
+}  // namespace lsc

@@ -1,0 +1,78 @@
+// The renderable scene: Embree BVH over all shapes (meshes as native
+// triangles, quadrics as user geometry, ObjectInstance as Embree instances),
+// materials, lights (each with its light-group index), camera, sampler
+// prototype, filter and film settings.
+#pragma once
+#include <embree3/rtcore.h>
+#include <tbb/enumerable_thread_specific.h>
+
+#include <memory>
+#include <vector>
+
+#include "camera/camera.h"
+#include "film/light_group_film.h"
+#include "filter/filter.h"
+#include "geometry/shape.h"
+#include "light/light.h"
+#include "material/material.h"
+#include "sampler/sampler.h"
+#include "scene/build_context.h"
+
+namespace lsc {
+
+// What one Embree geometry is, so a hit can be turned into an interaction.
+struct GeometryRecord {
+  enum class Kind : uint8_t { Mesh, Analytic, Instance } kind = Kind::Mesh;
+  const TriangleMesh *mesh = nullptr;
+  const AnalyticShape *analytic = nullptr;
+  const Material *material = nullptr;
+  // Area lights: lights[firstLight + primID] (meshes), lights[firstLight] (analytic); -1 = none.
+  int firstLight = -1;
+  // Instances: the object's records and the instance-to-world transform.
+  int object = -1;
+  Transform instanceToWorld, worldToInstance;
+};
+
+struct ObjectScene {
+  RTCScene scene = nullptr;
+  std::vector<GeometryRecord> geoms;
+};
+
+class Scene {
+ public:
+  Scene() = default;
+  ~Scene();
+  Scene(const Scene &) = delete;
+  Scene &operator=(const Scene &) = delete;
+
+  // Closest hit; fills si (with material and area light). Counts a ray.
+  bool Intersect(const Ray &ray, SurfaceInteraction *si) const;
+  // Any hit (shadow rays). Counts a ray.
+  bool IntersectP(const Ray &ray) const;
+  void WorldBound(Vec3f *center, float *radius) const;
+  int64_t RayCount() const;
+
+  const SceneDescription *desc = nullptr;
+  Bounds3f bounds;
+  std::vector<std::shared_ptr<Light>> lights;
+  std::vector<const Light *> infiniteLights;
+  std::vector<const AreaLight *> areaLightTable;   // indexed by GeometryRecord::firstLight + prim
+  std::vector<LightGroup> lightGroups;
+  std::unique_ptr<Camera> camera;
+  std::unique_ptr<Sampler> sampler;
+  std::unique_ptr<Filter> filter;
+  FilmParams filmParams;
+  std::unique_ptr<SceneBuildContext> ctx;           // diagnostics, textures, materials
+
+  // Embree
+  RTCDevice device = nullptr;
+  RTCScene root = nullptr;
+  std::vector<GeometryRecord> rootGeoms;
+  std::vector<ObjectScene> objects;
+  std::vector<std::shared_ptr<TriangleMesh>> meshes;
+  std::vector<std::shared_ptr<AnalyticShape>> analyticShapes;
+
+  mutable tbb::enumerable_thread_specific<int64_t> rayCounter{int64_t(0)};
+};
+
+}  // namespace lsc

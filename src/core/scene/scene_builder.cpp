@@ -1,0 +1,618 @@
+#include "scene/scene_builder.h"
+
+#include <cstdio>
+#include <set>
+
+#include "scene/light_groups.h"
+#include "spectrum/spectrum_conversion.h"
+#if __has_include("geometry/ply.h")
+#include "geometry/ply.h"
+#define LSC_HAVE_PLY 1
+#endif
+
+namespace lsc {
+
+// ---------------------------------------------------------------- SceneBuildContext
+
+void SceneBuildContext::Emit(Diagnostic::Severity sev, const SourceSpan &where, const std::string &msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  diagnostics.push_back({sev, where, msg});
+  if (options.quiet) return;
+  const char *kind = sev == Diagnostic::Severity::Error ? "error" : sev == Diagnostic::Severity::Warning ? "warning" : "note";
+  if (where.Valid()) std::fprintf(stderr, "%s: %s: %s\n", desc.Location(where).c_str(), kind, msg.c_str());
+  else std::fprintf(stderr, "%s: %s\n", kind, msg.c_str());
+}
+void SceneBuildContext::Warning(const SourceSpan &w, const std::string &m) { Emit(Diagnostic::Severity::Warning, w, m); }
+void SceneBuildContext::Error(const SourceSpan &w, const std::string &m) { Emit(Diagnostic::Severity::Error, w, m); }
+void SceneBuildContext::Note(const SourceSpan &w, const std::string &m) { Emit(Diagnostic::Severity::Note, w, m); }
+
+bool SceneBuildContext::LookupSpectrum(const ParamSet &ps, const std::string &name, Spectrum *out) {
+  std::string err;
+  if (ParamSpectrum(ps, name, out, desc.searchDirectory, &err)) return true;
+  if (!err.empty()) {
+    const Param *p = ps.FindAnyType(name);
+    Error(p ? p->span : SourceSpan{}, err);
+  }
+  return false;
+}
+
+std::shared_ptr<Material> SceneBuildContext::GetMaterial(int index) {
+  if (index < 0 || size_t(index) >= desc.materials.size()) return nullptr;
+  if (materials.size() < desc.materials.size()) {
+    materials.resize(desc.materials.size());
+    materialBuilt.resize(desc.materials.size(), 0);
+  }
+  if (materialBuilt[size_t(index)]) return materials[size_t(index)];
+  materialBuilt[size_t(index)] = 1;  // also guards against mix cycles
+  const MaterialEntity &m = desc.materials[size_t(index)];
+  TextureParams tp(m.params, *this, m.span);
+  const MaterialFactory *f = MaterialRegistry::Instance().Find(m.type);
+  if (!f) {
+    Warning(m.span, "material \"" + m.type + "\" unknown or not supported; using \"matte\"");
+    f = MaterialRegistry::Instance().Find("matte");
+    ParamSet empty;
+    TextureParams tpe(empty, *this, m.span);
+    materials[size_t(index)] = (*f)(m, tpe);
+    m.params.MarkAllUsed();
+    return materials[size_t(index)];
+  }
+  materials[size_t(index)] = (*f)(m, tp);
+  return materials[size_t(index)];
+}
+
+void WarnUnusedParameters(const ParamSet &params, SceneBuildContext &ctx) {
+  for (const Param *p : params.Unused()) ctx.Warning(p->span, "parameter \"" + p->name + "\" not used");
+}
+
+// ---------------------------------------------------------------- Scene
+
+Scene::~Scene() {
+  for (auto &o : objects)
+    if (o.scene) rtcReleaseScene(o.scene);
+  if (root) rtcReleaseScene(root);
+  if (device) rtcReleaseDevice(device);
+}
+
+int64_t Scene::RayCount() const {
+  int64_t n = 0;
+  for (auto v : rayCounter) n += v;
+  return n;
+}
+
+void Scene::WorldBound(Vec3f *center, float *radius) const {
+  if (bounds.Empty()) {
+    *center = Vec3f(0, 0, 0);
+    *radius = 0;
+    return;
+  }
+  *center = bounds.Center();
+  *radius = Distance(*center, bounds.pMax);
+}
+
+static inline void FillRay(const Ray &r, RTCRay *ray) {
+  ray->org_x = r.o.x; ray->org_y = r.o.y; ray->org_z = r.o.z;
+  ray->dir_x = r.d.x; ray->dir_y = r.d.y; ray->dir_z = r.d.z;
+  ray->tnear = 0.f;
+  ray->tfar = r.tMax;
+  ray->time = 0.f;
+  ray->mask = 0xffffffffu;
+  ray->id = 0;
+  ray->flags = 0;
+}
+
+bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
+  ++rayCounter.local();
+  RTCIntersectContext ictx;
+  rtcInitIntersectContext(&ictx);
+  RTCRayHit rh;
+  FillRay(r, &rh.ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(root, &ictx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  const GeometryRecord *g;
+  const GeometryRecord *inst = nullptr;
+  if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
+    inst = &rootGeoms[rh.hit.instID[0]];
+    g = &objects[size_t(inst->object)].geoms[rh.hit.geomID];
+  } else {
+    g = &rootGeoms[rh.hit.geomID];
+  }
+  Ray local = inst ? inst->worldToInstance.ApplyRay(r) : r;
+  float tHit = rh.ray.tfar;
+  *si = SurfaceInteraction();
+  if (g->kind == GeometryRecord::Kind::Mesh) {
+    float u = rh.hit.u, v = rh.hit.v;
+    g->mesh->ComputeInteraction(int(rh.hit.primID), 1 - u - v, u, v, -local.d, r.time, si);
+  } else {
+    g->analytic->ComputeInteraction(local, tHit, si);
+  }
+  if (inst) TransformInteraction(inst->instanceToWorld, si);
+  si->wo = -r.d;  // pbrt-v3 keeps wo unnormalised
+  si->material = g->material;
+  si->areaLight = nullptr;
+  if (g->firstLight >= 0) {
+    size_t li = size_t(g->firstLight) + (g->kind == GeometryRecord::Kind::Mesh ? rh.hit.primID : 0);
+    if (li < areaLightTable.size()) si->areaLight = areaLightTable[li];
+  }
+  return true;
+}
+
+bool Scene::IntersectP(const Ray &r) const {
+  ++rayCounter.local();
+  RTCIntersectContext ictx;
+  rtcInitIntersectContext(&ictx);
+  RTCRay ray;
+  FillRay(r, &ray);
+  rtcOccluded1(root, &ictx, &ray);
+  return ray.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+// ---------------------------------------------------------------- Embree callbacks
+
+namespace {
+
+void AnalyticBounds(const RTCBoundsFunctionArguments *args) {
+  auto *shape = static_cast<const AnalyticShape *>(args->geometryUserPtr);
+  Bounds3f b = shape->WorldBound();
+  // Pad by a relative epsilon: Embree's traversal is not conservative for
+  // exactly tight boxes.
+  Vec3f pad = (Abs(b.pMin) + Abs(b.pMax)) * 1e-6f + Vec3f(1e-7f, 1e-7f, 1e-7f);
+  args->bounds_o->lower_x = b.pMin.x - pad.x; args->bounds_o->lower_y = b.pMin.y - pad.y;
+  args->bounds_o->lower_z = b.pMin.z - pad.z;
+  args->bounds_o->upper_x = b.pMax.x + pad.x; args->bounds_o->upper_y = b.pMax.y + pad.y;
+  args->bounds_o->upper_z = b.pMax.z + pad.z;
+}
+
+void AnalyticIntersect(const RTCIntersectFunctionNArguments *args) {
+  if (!args->valid[0]) return;
+  auto *shape = static_cast<const AnalyticShape *>(args->geometryUserPtr);
+  RTCRayHit *rh = reinterpret_cast<RTCRayHit *>(args->rayhit);
+  Ray r(Vec3f(rh->ray.org_x, rh->ray.org_y, rh->ray.org_z), Vec3f(rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z),
+        rh->ray.tfar);
+  float t;
+  if (!shape->Intersect(r, &t) || t <= rh->ray.tnear) return;
+  rh->ray.tfar = t;
+  rh->hit.u = 0;
+  rh->hit.v = 0;
+  rh->hit.Ng_x = 0; rh->hit.Ng_y = 0; rh->hit.Ng_z = 1;
+  rh->hit.primID = args->primID;
+  rh->hit.geomID = args->geomID;
+  rh->hit.instID[0] = args->context->instID[0];
+}
+
+void AnalyticOccluded(const RTCOccludedFunctionNArguments *args) {
+  if (!args->valid[0]) return;
+  auto *shape = static_cast<const AnalyticShape *>(args->geometryUserPtr);
+  RTCRay *ray = reinterpret_cast<RTCRay *>(args->ray);
+  Ray r(Vec3f(ray->org_x, ray->org_y, ray->org_z), Vec3f(ray->dir_x, ray->dir_y, ray->dir_z), ray->tfar);
+  float t;
+  if (shape->Intersect(r, &t) && t > ray->tnear) ray->tfar = -INFINITY;
+}
+
+// Alpha cut-outs (pbrt-v3: a hit where the alpha texture is 0 is ignored).
+void AlphaFilter(const RTCFilterFunctionNArguments *args) {
+  if (!args->valid[0]) return;
+  auto *mesh = static_cast<const TriangleMesh *>(args->geometryUserPtr);
+  RTCHit *hit = reinterpret_cast<RTCHit *>(args->hit);
+  RTCRay *ray = reinterpret_cast<RTCRay *>(args->ray);
+  SurfaceInteraction si;
+  float u = hit->u, v = hit->v;
+  mesh->ComputeInteraction(int(hit->primID), 1 - u - v, u, v, Vec3f(-ray->dir_x, -ray->dir_y, -ray->dir_z), 0, &si);
+  if (mesh->alphaMask->Evaluate(si) == 0) args->valid[0] = 0;
+}
+
+void EmbreeError(void *, RTCError code, const char *str) {
+  std::fprintf(stderr, "error: Embree: %d: %s\n", int(code), str ? str : "");
+}
+
+// ---------------------------------------------------------------- builder
+
+class Builder {
+ public:
+  Builder(const SceneDescription &desc, const BuildOptions &opts) : desc_(desc), opts_(opts) {}
+
+  std::unique_ptr<Scene> Build() {
+    scene_ = std::make_unique<Scene>();
+    Scene &s = *scene_;
+    s.desc = &desc_;
+    s.ctx = std::make_unique<SceneBuildContext>(desc_, opts_);
+    ctx_ = s.ctx.get();
+    s.device = rtcNewDevice("threads=0,isa=avx2,verbose=0");
+    if (!s.device) s.device = rtcNewDevice(nullptr);
+    rtcSetDeviceErrorFunction(s.device, EmbreeError, nullptr);
+    s.root = NewScene();
+
+    s.lightGroups = BuildLightGroups(desc_);
+    lightToGroup_ = LightGroupIndexOfLights(s.lightGroups, desc_.lights.size());
+
+    BuildFilmAndFilter();
+    BuildCamera();
+    BuildSampler();
+    BuildTextures();
+    BuildNamedMaterials();
+    BuildShapes();
+    BuildInstances();
+    BuildLights();
+
+    rtcCommitScene(s.root);
+    RTCBounds rb;
+    rtcGetSceneBounds(s.root, &rb);
+    if (rb.lower_x <= rb.upper_x) {
+      s.bounds.Expand(Vec3f(rb.lower_x, rb.lower_y, rb.lower_z));
+      s.bounds.Expand(Vec3f(rb.upper_x, rb.upper_y, rb.upper_z));
+    }
+    for (auto &l : s.lights) {
+      l->Preprocess(s);
+      if (l->flags & LIGHT_INFINITE) s.infiniteLights.push_back(l.get());
+    }
+    ReportUnused();
+    return std::move(scene_);
+  }
+
+ private:
+  RTCScene NewScene() {
+    RTCScene sc = rtcNewScene(scene_->device);
+    rtcSetSceneFlags(sc, RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_HIGH);
+    return sc;
+  }
+
+  void BuildFilmAndFilter() {
+    Scene &s = *scene_;
+    const Entity &f = desc_.film;
+    if (!f.type.empty() && f.type != "image" && f.type != "rgb" && f.type != "gbuffer")
+      ctx_->Warning(f.span, "film \"" + f.type + "\" unknown; using \"image\"");
+    TextureParams tp(f.params, *ctx_, f.span);
+    FilmParams fp;
+    fp.xResolution = tp.GetInt("xresolution", 1280);
+    fp.yResolution = tp.GetInt("yresolution", 720);
+    if (opts_.quick) {
+      fp.xResolution = std::max(1, fp.xResolution / 4);
+      fp.yResolution = std::max(1, fp.yResolution / 4);
+    }
+    if (fp.xResolution <= 0 || fp.yResolution <= 0) {
+      ctx_->Error(f.span, "film resolution must be positive; using 1280x720");
+      fp.xResolution = 1280;
+      fp.yResolution = 720;
+    }
+    std::vector<float> cr = f.params.GetFloats("cropwindow");
+    if (cr.size() == 4) {
+      fp.crop[0] = Clamp(std::min(cr[0], cr[1]), 0.f, 1.f);
+      fp.crop[1] = Clamp(std::max(cr[0], cr[1]), 0.f, 1.f);
+      fp.crop[2] = Clamp(std::min(cr[2], cr[3]), 0.f, 1.f);
+      fp.crop[3] = Clamp(std::max(cr[2], cr[3]), 0.f, 1.f);
+    } else if (!cr.empty()) {
+      ctx_->Error(f.span, std::to_string(cr.size()) + " values supplied for \"cropwindow\". Expected 4.");
+    }
+    if (opts_.haveCrop)
+      for (int i = 0; i < 4; ++i) fp.crop[i] = Clamp(opts_.crop[i], 0.f, 1.f);
+    fp.filename = tp.GetString("filename", "");
+    fp.scale = tp.GetFloat("scale", 1.f);
+    fp.diagonal = tp.GetFloat("diagonal", 35.f);
+    fp.maxSampleLuminance = tp.GetFloat("maxsampleluminance", INFINITY);
+    s.filmParams = fp;
+
+    const Entity &pf = desc_.filter;
+    std::string ftype = pf.type.empty() ? "box" : pf.type;
+    const FilterFactory *ff = FilterRegistry::Instance().Find(ftype);
+    if (!ff) {
+      ctx_->Error(pf.span, "filter \"" + ftype + "\" unknown; using \"box\"");
+      ff = FilterRegistry::Instance().Find("box");
+      pf.params.MarkAllUsed();
+    }
+    if (ff) {
+      ParamSet empty;
+      s.filter = (*ff)(ff == FilterRegistry::Instance().Find(ftype) ? pf.params : empty);
+    }
+    if (!s.filter) {
+      struct Box : Filter {
+        Box() : Filter(Vec2f(0.5f, 0.5f)) {}
+        float Evaluate(Vec2f) const override { return 1; }
+      };
+      s.filter = std::make_unique<Box>();
+    }
+  }
+
+  void BuildCamera() {
+    Scene &s = *scene_;
+    const CameraEntity &c = desc_.camera;
+    std::string type = c.type.empty() ? "perspective" : c.type;
+    const CameraFactory *f = CameraRegistry::Instance().Find(type);
+    if (!f) {
+      ctx_->Error(c.span, "camera \"" + type + "\" unknown or not supported; using \"perspective\"");
+      f = CameraRegistry::Instance().Find("perspective");
+      c.params.MarkAllUsed();
+    }
+    if (c.cameraToWorld.IsAnimated())
+      ctx_->Warning(c.span, "animated camera transforms are not supported; using the start transform");
+    FilmGeometry fg{s.filmParams.xResolution, s.filmParams.yResolution};
+    ParamSet empty;
+    bool known = CameraRegistry::Instance().Find(type) != nullptr;
+    TextureParams tp(known ? c.params : empty, *ctx_, c.span);
+    s.camera = (*f)(c.cameraToWorld.start, tp, fg);
+  }
+
+  void BuildSampler() {
+    Scene &s = *scene_;
+    const Entity &e = desc_.sampler;
+    std::string type = e.type.empty() ? "halton" : e.type;
+    const SamplerFactory *f = SamplerRegistry::Instance().Find(type);
+    if (!f) {
+      // pbrt-v3 stops here without an image (behaviour 8); lsc goes on with its default.
+      ctx_->Error(e.span, "sampler \"" + type + "\" unknown; using \"halton\"");
+      f = SamplerRegistry::Instance().Find("halton");
+      e.params.MarkAllUsed();
+    }
+    if (!f) return;
+    // The film knows the sample bounds.
+    LightGroupFilm film(s.filmParams, *s.filter, {}, 1);
+    SamplerContext sc;
+    sc.sampleBounds = film.SampleBounds();
+    sc.sppOverride = samplerSppOverride;
+    sc.seed = samplerSeed;
+    std::vector<std::string> warnings;
+    sc.warnings = &warnings;
+    ParamSet empty;
+    bool known = SamplerRegistry::Instance().Find(type) != nullptr;
+    s.sampler = (*f)(known ? e.params : empty, sc);
+    for (auto &w : warnings) ctx_->Warning(e.span, w);
+  }
+
+  void BuildTextures() {
+    SceneBuildContext &c = *ctx_;
+    c.floatTextures.resize(desc_.textures.size());
+    c.spectrumTextures.resize(desc_.textures.size());
+    for (size_t i = 0; i < desc_.textures.size(); ++i) {
+      const TextureEntity &t = desc_.textures[i];
+      TextureParams tp(t.params, c, t.span);
+      if (t.isFloat) {
+        const FloatTextureFactory *f = FloatTextureRegistry::Instance().Find(t.type);
+        if (!f) {
+          c.Error(t.span, "float texture type \"" + t.type + "\" unknown or not supported");
+          t.params.MarkAllUsed();
+          continue;
+        }
+        c.floatTextures[i] = (*f)(t.textureToWorld, tp);
+      } else {
+        const SpectrumTextureFactory *f = SpectrumTextureRegistry::Instance().Find(t.type);
+        if (!f) {
+          c.Error(t.span, "spectrum texture type \"" + t.type + "\" unknown or not supported");
+          t.params.MarkAllUsed();
+          continue;
+        }
+        c.spectrumTextures[i] = (*f)(t.textureToWorld, tp);
+      }
+    }
+  }
+
+  void BuildNamedMaterials() {
+    // pbrt-v3 creates named materials at MakeNamedMaterial (so their
+    // parameters are checked even when unused by any shape).
+    for (size_t i = 0; i < desc_.materials.size(); ++i)
+      if (!desc_.materials[i].name.empty()) ctx_->GetMaterial(int(i));
+  }
+
+  // Adds one shape to an Embree scene; returns false when skipped.
+  bool AddShape(int shapeIndex, RTCScene target, std::vector<GeometryRecord> *records, bool allowAreaLight) {
+    Scene &s = *scene_;
+    const ShapeEntity &sh = desc_.shapes[size_t(shapeIndex)];
+    const ShapeFactory *f = ShapeRegistry::Instance().Find(sh.type);
+    if (!f) {
+      ctx_->Warning(sh.span, "shape \"" + sh.type + "\" unknown or not supported yet; skipping it");
+      sh.params.MarkAllUsed();
+      return false;
+    }
+    if (sh.objectToWorld.IsAnimated())
+      ctx_->Warning(sh.span, "animated shape transforms are not supported; using the start transform");
+    TextureParams tp(sh.params, *ctx_, sh.span);
+    ShapeBuildResult r = (*f)(sh.objectToWorld.start, sh.reverseOrientation, tp);
+    if (!r.mesh && !r.analytic) return false;
+    GeometryRecord rec;
+    auto material = ctx_->GetMaterial(sh.material);
+    rec.material = material.get();
+
+    RTCGeometry geom;
+    std::vector<std::shared_ptr<Shape>> prims;
+    if (r.mesh) {
+      const TriangleMesh &m = *r.mesh;
+      if (m.NumTriangles() == 0) return false;
+      geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      float *vb = static_cast<float *>(
+          rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.p.size()));
+      for (size_t i = 0; i < m.p.size(); ++i) {
+        vb[3 * i] = m.p[i].x; vb[3 * i + 1] = m.p[i].y; vb[3 * i + 2] = m.p[i].z;
+      }
+      unsigned *ib = static_cast<unsigned *>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), size_t(m.NumTriangles())));
+      for (size_t i = 0; i < m.indices.size(); ++i) ib[i] = unsigned(m.indices[i]);
+      if (m.alphaMask) {
+        rtcSetGeometryUserData(geom, r.mesh.get());
+        rtcSetGeometryIntersectFilterFunction(geom, AlphaFilter);
+        rtcSetGeometryOccludedFilterFunction(geom, AlphaFilter);
+      }
+      rec.kind = GeometryRecord::Kind::Mesh;
+      rec.mesh = r.mesh.get();
+      s.meshes.push_back(r.mesh);
+      if (sh.areaLight >= 0)
+        for (int t = 0; t < m.NumTriangles(); ++t) prims.push_back(std::make_shared<Triangle>(r.mesh.get(), t));
+    } else {
+      geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(geom, 1);
+      rtcSetGeometryUserData(geom, r.analytic.get());
+      rtcSetGeometryBoundsFunction(geom, AnalyticBounds, nullptr);
+      rtcSetGeometryIntersectFunction(geom, AnalyticIntersect);
+      rtcSetGeometryOccludedFunction(geom, AnalyticOccluded);
+      rec.kind = GeometryRecord::Kind::Analytic;
+      rec.analytic = r.analytic.get();
+      s.analyticShapes.push_back(r.analytic);
+      if (sh.areaLight >= 0) prims.push_back(r.analytic);
+    }
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    rtcCommitGeometry(geom);
+    unsigned id = rtcAttachGeometry(target, geom);
+    rtcReleaseGeometry(geom);
+
+    if (sh.areaLight >= 0) {
+      if (!allowAreaLight) {
+        ctx_->Warning(sh.span, "area lights not supported with object instancing; the shape does not emit");
+      } else {
+        AddAreaLights(sh, prims, &rec);
+      }
+    }
+    if (records->size() <= id) records->resize(id + 1);
+    (*records)[id] = rec;
+    return true;
+  }
+
+  void AddAreaLights(const ShapeEntity &sh, const std::vector<std::shared_ptr<Shape>> &prims, GeometryRecord *rec) {
+    Scene &s = *scene_;
+    const LightEntity &le = desc_.lights[size_t(sh.areaLight)];
+    float scale = LightScale(sh.areaLight);
+    const AreaLightFactory *f = AreaLightRegistry::Instance().Find(le.type);
+    if (!f) {
+      WarnOnce(le, "area light \"" + le.type + "\" unknown or not supported; the shape does not emit");
+      le.params.MarkAllUsed();
+      return;
+    }
+    if (scale == 0) {
+      le.params.MarkAllUsed();
+      return;
+    }
+    TextureParams tp(le.params, *ctx_, le.span);
+    rec->firstLight = int(s.areaLightTable.size());
+    for (auto &p : prims) {
+      std::shared_ptr<AreaLight> l = (*f)(le, tp, p, scale);
+      if (!l) {
+        s.areaLightTable.push_back(nullptr);
+        continue;
+      }
+      l->group = lightToGroup_[size_t(sh.areaLight)];
+      l->descIndex = sh.areaLight;
+      s.areaLightTable.push_back(l.get());
+      s.lights.push_back(l);
+    }
+  }
+
+  void WarnOnce(const LightEntity &le, const std::string &msg) {
+    if (warnedLights_.insert(&le).second) ctx_->Warning(le.span, msg);
+  }
+
+  float LightScale(int lightIndex) const {
+    if (opts_.lightScale.empty()) return 1.f;
+    if (lightIndex < 0 || size_t(lightIndex) >= opts_.lightScale.size()) return 1.f;
+    return opts_.lightScale[size_t(lightIndex)];
+  }
+
+  void BuildShapes() {
+    Scene &s = *scene_;
+    s.objects.resize(desc_.objects.size());
+    for (size_t i = 0; i < desc_.shapes.size(); ++i) {
+      const ShapeEntity &sh = desc_.shapes[i];
+      if (sh.object >= 0) continue;  // built with its object, when instanced
+      AddShape(int(i), s.root, &s.rootGeoms, true);
+    }
+  }
+
+  void BuildInstances() {
+    Scene &s = *scene_;
+    for (const InstanceEntity &in : desc_.instances) {
+      if (in.object < 0 || size_t(in.object) >= desc_.objects.size()) continue;  // parser warned
+      ObjectScene &os = s.objects[size_t(in.object)];
+      if (!os.scene) {
+        os.scene = NewScene();
+        for (int sh : desc_.objects[size_t(in.object)].shapes) AddShape(sh, os.scene, &os.geoms, false);
+        rtcCommitScene(os.scene);
+      }
+      if (os.geoms.empty()) continue;
+      if (in.instanceToWorld.IsAnimated())
+        ctx_->Warning(in.span, "animated instance transforms are not supported; using the start transform");
+      RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(g, os.scene);
+      const Matrix4 &m = in.instanceToWorld.start.Matrix();
+      float xfm[12] = {m.m[0][0], m.m[1][0], m.m[2][0], m.m[0][1], m.m[1][1], m.m[2][1],
+                       m.m[0][2], m.m[1][2], m.m[2][2], m.m[0][3], m.m[1][3], m.m[2][3]};
+      rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+      rtcCommitGeometry(g);
+      unsigned id = rtcAttachGeometry(s.root, g);
+      rtcReleaseGeometry(g);
+      GeometryRecord rec;
+      rec.kind = GeometryRecord::Kind::Instance;
+      rec.object = in.object;
+      rec.instanceToWorld = in.instanceToWorld.start;
+      rec.worldToInstance = Inverse(in.instanceToWorld.start);
+      if (s.rootGeoms.size() <= id) s.rootGeoms.resize(id + 1);
+      s.rootGeoms[id] = rec;
+    }
+  }
+
+  void BuildLights() {
+    Scene &s = *scene_;
+    for (size_t i = 0; i < desc_.lights.size(); ++i) {
+      const LightEntity &le = desc_.lights[i];
+      if (le.isArea) {
+        if (le.shapes.empty()) le.params.MarkAllUsed();  // AreaLightSource with no shape after it
+        continue;
+      }
+      if (le.object >= 0) {
+        ctx_->Warning(le.span, "lights inside ObjectBegin/ObjectEnd are not supported; ignoring it");
+        le.params.MarkAllUsed();
+        continue;
+      }
+      const LightFactory *f = LightRegistry::Instance().Find(le.type);
+      if (!f) {
+        ctx_->Warning(le.span, "light \"" + le.type + "\" unknown or not supported yet; ignoring it");
+        le.params.MarkAllUsed();
+        continue;
+      }
+      if (le.lightToWorld.IsAnimated())
+        ctx_->Warning(le.span, "animated light transforms are not supported; using the start transform");
+      float scale = LightScale(int(i));
+      TextureParams tp(le.params, *ctx_, le.span);
+      std::shared_ptr<Light> l = (*f)(le, tp, scale);
+      if (!l || scale == 0) continue;
+      l->group = lightToGroup_[i];
+      l->descIndex = int(i);
+      s.lights.push_back(l);
+    }
+  }
+
+  void ReportUnused() {
+    WarnUnusedParameters(desc_.camera.params, *ctx_);
+    WarnUnusedParameters(desc_.sampler.params, *ctx_);
+    WarnUnusedParameters(desc_.film.params, *ctx_);
+    WarnUnusedParameters(desc_.filter.params, *ctx_);
+    for (auto &t : desc_.textures) WarnUnusedParameters(t.params, *ctx_);
+    for (size_t i = 0; i < desc_.materials.size(); ++i)
+      if (i < ctx_->materialBuilt.size() && ctx_->materialBuilt[i]) WarnUnusedParameters(desc_.materials[i].params, *ctx_);
+    for (auto &sh : desc_.shapes)
+      if (sh.object < 0 || objectUsed(sh.object)) WarnUnusedParameters(sh.params, *ctx_);
+    for (auto &l : desc_.lights) WarnUnusedParameters(l.params, *ctx_);
+  }
+  bool objectUsed(int o) const {
+    return size_t(o) < scene_->objects.size() && scene_->objects[size_t(o)].scene != nullptr;
+  }
+
+ public:
+  int samplerSppOverride = -1;
+  uint64_t samplerSeed = 0;
+
+ private:
+  const SceneDescription &desc_;
+  const BuildOptions &opts_;
+  std::unique_ptr<Scene> scene_;
+  SceneBuildContext *ctx_ = nullptr;
+  std::vector<int> lightToGroup_;
+  std::set<const LightEntity *> warnedLights_;
+};
+
+}  // namespace
+
+std::unique_ptr<Scene> BuildScene(const SceneDescription &desc, const BuildOptions &options) {
+  Builder b(desc, options);
+  b.samplerSppOverride = options.sppOverride;
+  b.samplerSeed = options.seed;
+  return b.Build();
+}
+
+}  // namespace lsc
