@@ -17,7 +17,7 @@ namespace OIIO = OIIO_NAMESPACE;
 namespace {
 
 constexpr const char *kFormatTag = "lightgroups-1";
-constexpr size_t kChunkBytes = size_t(64) << 20;  // target size of one row chunk
+constexpr size_t kChunkBytes = size_t(8) << 20;  // target size of one row chunk
 const char *const kHalfPrefix[2] = {"halfA.", "halfB."};
 const char *const kRGB[3] = {"R", "G", "B"};
 
