@@ -51,6 +51,35 @@ void GroupImageView::Combine(const float *scales, float *out) const {
   });
 }
 
+void GroupImageView::CombineDelta(const float *base, const float *delta, float *out) const {
+  if (!img_) return;
+  const size_t n = size_t(NumPixels());
+  const int G = NumGroups();
+  constexpr size_t kChunk = 2048;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kChunk - 1) / kChunk), [&](const tbb::blocked_range<size_t> &r) {
+    for (size_t chunk = r.begin(); chunk < r.end(); ++chunk) {
+      size_t p0 = chunk * kChunk, p1 = std::min(n, p0 + kChunk);
+      float *o = out + 3 * p0;
+      const size_t len = 3 * (p1 - p0);
+      std::fill(o, o + len, 0.f);
+      for (int g = 0; g < G; ++g) {
+        const float d = delta[g];
+        if (d == 0) continue;
+        for (int h = h0_; h < h1_; ++h) {
+          const float *src = img_->Sum(h, g) + 3 * p0;
+          for (size_t i = 0; i < len; ++i) o[i] += d * src[i];
+        }
+      }
+      for (size_t p = p0; p < p1; ++p) {
+        float iw = invWeight_[p];
+        float *q = out + 3 * p;
+        const float *b = base + 3 * p;
+        q[0] = b[0] + q[0] * iw; q[1] = b[1] + q[1] * iw; q[2] = b[2] + q[2] * iw;
+      }
+    }
+  });
+}
+
 std::vector<float> GroupImageView::Combine(const std::vector<float> &scales) const {
   std::vector<float> out(size_t(NumPixels()) * 3);
   Combine(scales.data(), out.data());
@@ -73,6 +102,21 @@ float GroupImageView::At(int g, size_t i) const {
   return v * invWeight_[i / 3];
 }
 
+void GroupImageView::GroupSpan(int g, size_t p0, size_t p1, float *out) const {
+  const size_t len = 3 * (p1 - p0);
+  const float *a = img_->Sum(h0_, g) + 3 * p0;
+  for (size_t i = 0; i < len; ++i) out[i] = a[i];
+  for (int h = h0_ + 1; h < h1_; ++h) {
+    const float *b = img_->Sum(h, g) + 3 * p0;
+    for (size_t i = 0; i < len; ++i) out[i] += b[i];
+  }
+  for (size_t p = p0; p < p1; ++p) {
+    float iw = invWeight_[p];
+    float *q = out + 3 * (p - p0);
+    q[0] *= iw; q[1] *= iw; q[2] *= iw;
+  }
+}
+
 int DownsampledBasis::FactorFor(int width, int height, size_t maxPixels) {
   int f = 1;
   while (size_t((width + f - 1) / f) * size_t((height + f - 1) / f) > std::max<size_t>(1, maxPixels)) ++f;
@@ -89,11 +133,13 @@ DownsampledBasis::DownsampledBasis(const GroupImageView &view, int factor, Chann
   data_.assign(stride_ * size_t(groups_), 0.f);
   tbb::parallel_for(0, groups_, [&](int g) {
     float *dst = data_.data() + size_t(g) * stride_;
+    std::vector<float> row(size_t(W) * 3);
     for (int y = 0; y < H; ++y) {
       int oy = y / f;
+      view.GroupSpan(g, size_t(y) * size_t(W), size_t(y + 1) * size_t(W), row.data());
       for (int x = 0; x < W; ++x) {
-        size_t i = (size_t(y) * size_t(W) + size_t(x)) * 3;
-        float r = view.At(g, i), gg = view.At(g, i + 1), b = view.At(g, i + 2);
+        const float *v = &row[size_t(x) * 3];
+        float r = v[0], gg = v[1], b = v[2];
         float *o = dst + (size_t(oy) * size_t(w_) + size_t(x / f)) * size_t(C);
         if (C == 3) { o[0] += r; o[1] += gg; o[2] += b; }
         else o[0] += Rec709Luminance(r, gg, b);

@@ -35,12 +35,18 @@ class GroupImageView {
   // not read, so the cost is O(pixels * nonzero scales). Parallel.
   void Combine(const float *scales, float *out) const;
   std::vector<float> Combine(const std::vector<float> &scales) const;
+  // out = base + sum_g delta[g] * group_g (groups with delta 0 not read):
+  // with base = the beauty and delta = s - 1 this costs O(pixels * groups
+  // whose scale changed), cheaper than Combine when most scales stay 1.
+  void CombineDelta(const float *base, const float *delta, float *out) const;
   // All scales 1: the beauty.
   std::vector<float> Beauty() const;
   // One group, normalised.
   std::vector<float> Group(int g) const;
   // Normalised value of one channel entry i (= 3 * pixel + c) of group g.
   float At(int g, size_t i) const;
+  // Normalised RGB of pixels [p0, p1) of group g into out[3 * (p1 - p0)].
+  void GroupSpan(int g, size_t p0, size_t p1, float *out) const;
 
  private:
   const LightGroupImage *img_ = nullptr;

@@ -20,9 +20,22 @@ BoundsChecker::BoundsChecker(const ScaleProblem &problem)
   scratch_.resize(size_t(problem.buffers->NumPixels()) * 3);
 }
 
-BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, bool stopEarly) {
+void BoundsChecker::CombineInto(const GroupImageView &view, const std::vector<float> &target,
+                                const std::vector<float> &scales) {
+  size_t nonzero = 0, changed = 0;
+  delta_.resize(scales.size());
+  for (size_t g = 0; g < scales.size(); ++g) {
+    nonzero += scales[g] != 0;
+    delta_[g] = scales[g] - 1.f;
+    changed += delta_[g] != 0;
+  }
+  if (changed < nonzero) view.CombineDelta(target.data(), delta_.data(), scratch_.data());
+  else view.Combine(scales.data(), scratch_.data());
+}
+
+BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, bool stopEarly, bool checkFull) {
   Result r;
-  checkView_.Combine(scales.data(), scratch_.data());
+  CombineInto(checkView_, checkTarget_, scales);
   r.check = checkMetrics_.Evaluate(scratch_.data());
   ++evaluations_;
   bool ok = r.check.Within(problem_->bounds);
@@ -32,8 +45,8 @@ BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, boo
     r.within = ok;
     return r;
   }
-  if (ok || !stopEarly) {
-    fullView_.Combine(scales.data(), scratch_.data());
+  if (checkFull && (ok || !stopEarly)) {
+    CombineInto(fullView_, fullTarget_, scales);
     r.full = fullMetrics_.Evaluate(scratch_.data());
     r.fullEvaluated = true;
     ++evaluations_;

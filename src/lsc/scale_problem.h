@@ -77,8 +77,10 @@ class BoundsChecker {
     bool fullEvaluated = false;
   };
   // Check half first; the merged image only when the check half passes (and
-  // there are two halves). stopEarly = false evaluates both anyway.
-  Result Check(const std::vector<float> &scales, bool stopEarly = true);
+  // there are two halves). stopEarly = false evaluates both anyway;
+  // checkFull = false skips the merged image (the optimizers' searches accept
+  // on the independent half alone and check the merged image at the end).
+  Result Check(const std::vector<float> &scales, bool stopEarly = true, bool checkFull = true);
   int Evaluations() const { return evaluations_; }
   const GroupImageView &CheckView() const { return checkView_; }
   const GroupImageView &FullView() const { return fullView_; }
@@ -88,7 +90,8 @@ class BoundsChecker {
  private:
   const ScaleProblem *problem_;
   GroupImageView checkView_, fullView_;
-  std::vector<float> checkTarget_, fullTarget_, scratch_;
+  void CombineInto(const GroupImageView &view, const std::vector<float> &target, const std::vector<float> &scales);
+  std::vector<float> checkTarget_, fullTarget_, scratch_, delta_;
   PerceptualMetrics checkMetrics_, fullMetrics_;
   bool twoHalves_ = false;
   int evaluations_ = 0;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numeric>
 
@@ -130,6 +131,14 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
   int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), options_.gramMaxPixels);
   DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
   GramSystem sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
+  auto since = [&](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "surrogate %dx%d (1/%d) ready after %.2f s; ", basis.Width(), basis.Height(),
+                factor, since(t0));
+  sol.notes += buf;
+  auto tPath = std::chrono::steady_clock::now();
   const double entries = double(basis.Stride());
   auto rms = [&](double err) { return std::sqrt(std::max(0.0, err) / entries); };
 
@@ -160,12 +169,15 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     if (rms(next.error) > stopRms) break;
   }
 
+  std::snprintf(buf, sizeof(buf), "path of %zu states in %.2f s; ", path.size(), since(tPath));
+  sol.notes += buf;
+  auto tChecks = std::chrono::steady_clock::now();
   // ---- true bounds along the path ----
   std::vector<char> tested(path.size(), 0), passed(path.size(), 0);
   auto test = [&](int i) {
     if (!tested[size_t(i)]) {
       tested[size_t(i)] = 1;
-      passed[size_t(i)] = checker.Check(toScales(path[size_t(i)].x)).within;
+      passed[size_t(i)] = checker.Check(toScales(path[size_t(i)].x), true, false).within;
     }
     return bool(passed[size_t(i)]);
   };
@@ -207,7 +219,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     bool accepted = false;
     for (int c = 0; c < std::min<int>(options_.trueChecksPerStep, int(cand.size())); ++c) {
       int j = cand[size_t(c)].second;
-      if (checker.Check(toScales(xs[size_t(j)])).within) {
+      if (checker.Check(toScales(xs[size_t(j)]), true, false).within) {
         x = xs[size_t(j)];
         accepted = true;
         break;
@@ -243,7 +255,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
       if (!BestRemoval(sys, y, options_.exactRefitsPerStep, j, y1, err, r1)) continue;
       if (!BestRemoval(sys, y1, options_.exactRefitsPerStep, j, y2, err, r2)) continue;
       if (Support(y2).size() >= K.size()) continue;
-      if (checker.Check(toScales(y2)).within) {
+      if (checker.Check(toScales(y2), true, false).within) {
         x = y2;
         improved = true;
       }
@@ -251,6 +263,8 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     if (!improved) break;
   }
 
+  std::snprintf(buf, sizeof(buf), "%d true evaluations in %.2f s; ", checker.Evaluations(), since(tChecks));
+  sol.notes += buf;
   std::vector<float> scales = toScales(x);
   ScaleSolution out = finish(scales);
   if (!out.withinBounds && best < 0) {

@@ -21,7 +21,8 @@
 //    closed-form downdate x_j^2 / [G_PP^-1]_jj and the best few refit
 //    exactly. This gives a path of ever sparser solutions.
 // 3. True bounds. The path is checked against the real metrics on the check
-//    data (half B and the merged image, full resolution) by binary search for
+//    data (half B during the search, full resolution; the final answer also
+//    on the merged image) by binary search for
 //    the sparsest passing state (the error grows along the path), then a few
 //    states past it are probed in case it is not monotone.
 // 4. Greedy continuation with true checks: from the accepted state, try the
@@ -43,7 +44,7 @@
 namespace lsc {
 
 struct SparseSolverOptions {
-  size_t gramMaxPixels = size_t(1) << 17;  // surrogate resolution (box downsampling)
+  size_t gramMaxPixels = 40000;  // surrogate resolution (box downsampling; 640x480 -> 214x160)
   int exactRefitsPerStep = 8;   // candidates per elimination step refit by exact NNLS
   int trueChecksPerStep = 4;    // greedy continuation: true checks tried per step
   int swapRounds = 6;           // swap refinement: rounds (each removes one light net)

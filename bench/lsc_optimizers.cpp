@@ -1,0 +1,99 @@
+// Benchmark: the LSC's optimizers on a synthetic many-light problem.
+//
+// 100 light groups at 640x480 (2 half-sample sets with 1 % noise): 30
+// distinct coloured lights, 30 exact duplicates of them, 40 faint lights.
+// Prints lights kept, metric values and optimizer time for "sparse" and for
+// "ga" at the thesis's settings (15 chromosomes; 100, 500, 1000 generations).
+// Targets (issue 4): sparse < 2 s, ga 15 x 1000 < 30 s.
+//
+//   bench_lsc_optimizers [--width W --height H --lights N --seed S]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "../tests/unit/lsc_synthetic.h"
+#include "lsc/ga_optimizer.h"
+#include "lsc/sparse_solver.h"
+
+using namespace lsc;
+
+// A localised light footprint (one Gaussian, sigma 4-10 % of the image) on a
+// dim ambient floor, so that no other light can stand in for it.
+static std::vector<float> Footprint(int W, int H, uint64_t seed, float intensity, float r, float g, float b) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  float cx = u(rng) * W, cy = u(rng) * H, sig = (0.04f + 0.06f * u(rng)) * float(std::max(W, H));
+  std::vector<float> img(size_t(W) * H * 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float d2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * sig * sig);
+      float v = intensity * (std::exp(-d2) + 0.02f);
+      float *p = &img[(size_t(y) * W + x) * 3];
+      p[0] = v * r; p[1] = v * g; p[2] = v * b;
+    }
+  return img;
+}
+
+int main(int argc, char **argv) {
+  int W = 640, H = 480, N = 100;
+  uint64_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--width")) W = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--height")) H = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--lights")) N = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<float>> g;
+  int distinct = N * 3 / 10, faint = N - 2 * distinct;
+  for (int i = 0; i < distinct; ++i)
+    g.push_back(Footprint(W, H, seed * 1000 + i, 0.15f, 0.6f + 0.01f * i, 0.8f, 1.f - 0.01f * i));
+  for (int i = 0; i < distinct; ++i) g.push_back(g[size_t(i)]);
+  for (int i = 0; i < faint; ++i) g.push_back(lsc::testing::SmoothImage(W, H, seed * 1000 + 500 + i, 0.0004f));
+  LightGroupImage img = lsc::testing::MakeLightGroupImage(W, H, g, 2, 0.01f, seed);
+  g.clear();
+  double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("synthetic problem: %d lights (%d distinct, %d duplicates, %d faint) at %dx%d, 2 halves; setup %.1f s\n",
+              N, distinct, distinct, faint, W, H, setup);
+  std::printf("known optimum: <= %d lights\n\n", distinct);
+  ScaleProblem p;
+  p.buffers = &img;
+  std::printf("%-22s %7s %9s %9s %9s %11s %9s %9s\n", "optimizer", "lights", "meanDE", "p99DE", "relL1", "simpleDiff",
+              "bounds", "time[s]");
+  auto row = [&](const char *name, const ScaleSolution &s) {
+    std::printf("%-22s %3d/%-3d %9.4f %9.4f %9.5f %11.6f %9s %9.3f\n", name, s.GroupsOn(), N,
+                s.fullMetrics.meanDeltaE, s.fullMetrics.p99DeltaE, s.fullMetrics.relL1,
+                s.fullMetrics.simpleDifference, s.withinBounds ? "ok" : "FAIL", s.seconds);
+    if (!s.notes.empty()) std::printf("    %s\n", s.notes.c_str());
+    std::fflush(stdout);
+  };
+  {
+    auto c0 = std::chrono::steady_clock::now();
+    BoundsChecker checker(p);
+    auto c1 = std::chrono::steady_clock::now();
+    std::vector<float> ones(size_t(N), 1.f), half(size_t(N), 0.f);
+    for (int i = 0; i < N / 2; ++i) half[size_t(i)] = 1.f;
+    checker.Check(ones, false);
+    auto c2 = std::chrono::steady_clock::now();
+    checker.Check(half, false);
+    auto c3 = std::chrono::steady_clock::now();
+    std::printf("bounds checker setup %.3f s; one check (half B + full) with %d groups %.3f s, with %d groups %.3f s\n\n",
+                std::chrono::duration<double>(c1 - c0).count(), N, std::chrono::duration<double>(c2 - c1).count(),
+                N / 2, std::chrono::duration<double>(c3 - c2).count());
+  }
+  row("sparse", SparseScaleSolver().Solve(p));
+  for (int gens : {100, 500, 1000}) {
+    GeneticOptions o;
+    o.generations = gens;
+    o.seed = seed;
+    std::string name = "ga float 15x" + std::to_string(gens);
+    row(name.c_str(), GeneticScaleOptimizer(o).Solve(p));
+  }
+  GeneticOptions ob;
+  ob.mode = GeneticOptions::Mode::Binary;
+  ob.seed = seed;
+  row("ga binary 15x1000", GeneticScaleOptimizer(ob).Solve(p));
+  return 0;
+}

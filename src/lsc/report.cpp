@@ -1,0 +1,348 @@
+#include "lsc/report.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "lsc/light_source_cleaner.h"
+#include "lsc/metrics.h"
+#include "util/atomic_file.h"
+
+namespace lsc {
+
+std::string Base64Encode(const std::vector<unsigned char> &in) {
+  static const char *tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    uint32_t v = (uint32_t(in[i]) << 16) | (uint32_t(in[i + 1]) << 8) | in[i + 2];
+    out += tbl[(v >> 18) & 63]; out += tbl[(v >> 12) & 63]; out += tbl[(v >> 6) & 63]; out += tbl[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    uint32_t v = uint32_t(in[i]) << 16;
+    out += tbl[(v >> 18) & 63]; out += tbl[(v >> 12) & 63]; out += "==";
+  } else if (i + 2 == in.size()) {
+    uint32_t v = (uint32_t(in[i]) << 16) | (uint32_t(in[i + 1]) << 8);
+    out += tbl[(v >> 18) & 63]; out += tbl[(v >> 12) & 63]; out += tbl[(v >> 6) & 63]; out += '=';
+  }
+  return out;
+}
+
+std::vector<unsigned char> EncodePng(int width, int height, const std::vector<unsigned char> &rgb) {
+  std::vector<unsigned char> buf;
+  if (width <= 0 || height <= 0 || rgb.size() != size_t(width) * size_t(height) * 3) return buf;
+  OIIO::Filesystem::IOVecOutput vec(buf);
+  auto out = OIIO::ImageOutput::create("png", &vec);
+  if (!out) return {};
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  if (!out->open("memory.png", spec)) return {};
+  bool ok = out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
+  ok = out->close() && ok;
+  out.reset();
+  if (!ok) return {};
+  return buf;
+}
+
+std::vector<unsigned char> ToDisplayBytes(const std::vector<float> &rgb, float exposure) {
+  std::vector<unsigned char> out(rgb.size());
+  for (size_t i = 0; i < rgb.size(); ++i) {
+    float v = rgb[i] * exposure;
+    v = std::isfinite(v) ? std::min(1.f, std::max(0.f, v)) : 0.f;
+    out[i] = (unsigned char)std::lround(255.f * SrgbEncode(v));
+  }
+  return out;
+}
+
+std::vector<unsigned char> DeltaEHeatMap(const std::vector<float> &t, const std::vector<float> &c, float exposure,
+                                         float maxDeltaE) {
+  std::vector<unsigned char> out(t.size());
+  auto cl = [&](float v) {
+    v *= exposure;
+    return std::isfinite(v) ? std::min(1.f, std::max(0.f, v)) : 0.f;
+  };
+  for (size_t p = 0; p + 2 < t.size(); p += 3) {
+    Lab a = LinearSrgbToLab(cl(t[p]), cl(t[p + 1]), cl(t[p + 2]));
+    Lab b = LinearSrgbToLab(cl(c[p]), cl(c[p + 1]), cl(c[p + 2]));
+    float x = std::min(1.f, DeltaE76(a, b) / std::max(1e-6f, maxDeltaE));
+    // black -> red -> yellow -> white
+    float r = std::min(1.f, 3 * x), g = std::min(1.f, std::max(0.f, 3 * x - 1)), bl = std::max(0.f, 3 * x - 2);
+    out[p] = (unsigned char)std::lround(255 * r);
+    out[p + 1] = (unsigned char)std::lround(255 * g);
+    out[p + 2] = (unsigned char)std::lround(255 * bl);
+  }
+  return out;
+}
+
+namespace {
+
+std::string Esc(const std::string &s, bool html) {
+  std::string o;
+  for (char ch : s) {
+    unsigned char c = (unsigned char)ch;
+    if (html) {
+      if (c == '<') o += "&lt;";
+      else if (c == '>') o += "&gt;";
+      else if (c == '&') o += "&amp;";
+      else if (c == '"') o += "&quot;";
+      else o += ch;
+    } else {
+      if (c == '"') o += "\\\"";
+      else if (c == '\\') o += "\\\\";
+      else if (c == '\n') o += "\\n";
+      else if (c == '\t') o += "\\t";
+      else if (c < 0x20) {
+        char b[8];
+        std::snprintf(b, sizeof(b), "\\u%04x", c);
+        o += b;
+      } else o += ch;
+    }
+  }
+  return o;
+}
+std::string J(const std::string &s) {
+  std::string q(1, '"');
+  q += Esc(s, false);
+  q += '"';
+  return q;
+}
+std::string N(double v) {
+  if (!std::isfinite(v) || std::fabs(v) >= 1e300) return "null";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
+}
+std::string F(double v, int prec = 4) {
+  if (!std::isfinite(v) || std::fabs(v) >= 1e300) return "&infin;";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.*f", prec, v);
+  return b;
+}
+
+std::string MetricsJson(const MetricValues &m) {
+  std::ostringstream o;
+  o << "{\"meanDeltaE\": " << N(m.meanDeltaE) << ", \"p99DeltaE\": " << N(m.p99DeltaE)
+    << ", \"maxDeltaE\": " << N(m.maxDeltaE) << ", \"relL1\": " << N(m.relL1)
+    << ", \"maxTileMeanDeltaE\": " << N(m.maxTileMeanDeltaE) << ", \"simpleDifference\": " << N(m.simpleDifference)
+    << ", \"luminanceMSE\": " << N(m.luminanceMSE);
+  if (m.hasMask)
+    o << ", \"maskMaxWeightedDeltaE\": " << N(m.maskMaxWeightedDeltaE) << ", \"maskMeanDeltaE\": " << N(m.maskMeanDeltaE);
+  o << "}";
+  return o.str();
+}
+
+}  // namespace
+
+std::string LscReportJson(const LscResult &r) {
+  std::ostringstream o;
+  const Bounds &b = r.bounds;
+  o << "{\n  \"format\": \"lsc-report-1\",\n  \"optimizer\": " << J(r.optimizer) << ",\n";
+  o << "  \"output\": " << J(r.outputPath) << ",\n";
+  o << "  \"lightsBefore\": " << r.lightsBefore << ", \"lightsAfter\": " << r.lightsAfter
+    << ", \"groupsBefore\": " << r.groupsBefore << ", \"groupsAfter\": " << r.groupsAfter << ",\n";
+  o << "  \"withinBounds\": " << (r.withinBounds ? "true" : "false") << ",\n";
+  o << "  \"bounds\": {\"exposure\": " << N(r.exposure) << ", \"maxMeanDeltaE\": " << (b.useMeanDeltaE ? N(b.maxMeanDeltaE) : "null")
+    << ", \"maxP99DeltaE\": " << (b.useP99DeltaE ? N(b.maxP99DeltaE) : "null")
+    << ", \"maxRelL1\": " << (b.useRelL1 ? N(b.maxRelL1) : "null")
+    << ", \"tileFactor\": " << (b.useTileBound ? N(b.tileFactor) : "null") << ", \"tileSize\": " << b.tileSize
+    << ", \"maxMaskDeltaE\": " << N(b.maxMaskDeltaE)
+    << ", \"maxSimpleDifference\": " << (b.useSimpleDifference ? N(b.maxSimpleDifference) : "null")
+    << ", \"maxLuminanceMSE\": " << (b.useLuminanceMSE ? N(b.maxLuminanceMSE) : "null") << "},\n";
+  o << "  \"metrics\": {\"fit\": " << MetricsJson(r.fitMetrics) << ",\n    \"check\": " << MetricsJson(r.checkMetrics)
+    << ",\n    \"full\": " << MetricsJson(r.fullMetrics);
+  if (r.hasNoiseFloor) o << ",\n    \"noiseFloor\": " << MetricsJson(r.noiseFloor);
+  o << "},\n";
+  o << "  \"estimatedSaving\": {\"uniform\": " << N(r.estimatedSavingUniform) << ", \"power\": "
+    << N(r.estimatedSavingPower) << "},\n";
+  o << "  \"verification\": {\"performed\": " << (r.verified ? "true" : "false");
+  if (r.verified)
+    o << ", \"passed\": " << (r.verifyPassed ? "true" : "false") << ", \"metrics\": " << MetricsJson(r.verifyMetrics)
+      << ", \"noiseFloor\": " << MetricsJson(r.verifyNoiseFloor) << ", \"originalSeconds\": " << N(r.originalRenderSeconds)
+      << ", \"reducedSeconds\": " << N(r.reducedRenderSeconds) << ", \"measuredSaving\": " << N(r.measuredSaving);
+  o << ", \"message\": " << J(r.verifyMessage) << "},\n";
+  o << "  \"timings\": {\"optimize\": " << N(r.optimizeSeconds) << ", \"rewrite\": " << N(r.rewriteSeconds)
+    << ", \"verify\": " << N(r.verifySeconds) << ", \"total\": " << N(r.totalSeconds) << "},\n";
+  o << "  \"warnings\": [";
+  for (size_t i = 0; i < r.warnings.size(); ++i) o << (i ? ", " : "") << J(r.warnings[i]);
+  o << "],\n  \"optimizerNotes\": " << J(r.optimizerNotes) << ",\n";
+  o << "  \"essentialGroups\": [";
+  for (size_t i = 0; i < r.essentialGroups.size(); ++i) o << (i ? ", " : "") << r.essentialGroups[i];
+  o << "],\n  \"groupScales\": [";
+  for (size_t i = 0; i < r.groupScales.size(); ++i) o << (i ? ", " : "") << N(r.groupScales[i]);
+  o << "],\n  \"lights\": [\n";
+  for (size_t i = 0; i < r.lights.size(); ++i) {
+    const LightReport &l = r.lights[i];
+    o << "    {\"id\": " << l.light << ", \"location\": " << J(l.location) << ", \"type\": " << J(l.type)
+      << ", \"area\": " << (l.isArea ? "true" : "false") << ", \"group\": " << l.group << ", \"groupName\": "
+      << J(l.groupName) << ", \"kept\": " << (l.kept ? "true" : "false") << ", \"scale\": " << N(l.scale)
+      << ", \"contributionShare\": " << N(l.contributionShare) << ", \"editable\": " << (l.editable ? "true" : "false");
+    if (!l.note.empty()) o << ", \"note\": " << J(l.note);
+    o << "}" << (i + 1 < r.lights.size() ? "," : "") << "\n";
+  }
+  o << "  ],\n  \"trace\": [";
+  for (size_t i = 0; i < r.trace.size(); ++i)
+    o << (i ? ", " : "") << "[" << r.trace[i].iteration << ", " << N(r.trace[i].fitness) << ", " << r.trace[i].lightsOn
+      << ", " << N(r.trace[i].difference) << "]";
+  o << "],\n  \"files\": [";
+  for (size_t i = 0; i < r.writtenFiles.size(); ++i) o << (i ? ", " : "") << J(r.writtenFiles[i]);
+  o << "]\n}\n";
+  return o.str();
+}
+
+namespace {
+
+std::string TraceSvg(const LscResult &r) {
+  if (r.trace.empty()) return "<p>No optimizer trace.</p>";
+  const double W = 640, H = 240, ml = 50, mr = 50, mt = 10, mb = 30;
+  int it0 = r.trace.front().iteration, it1 = std::max(it0 + 1, r.trace.back().iteration);
+  int lmax = 1;
+  double fmin = 1e300, fmax = -1e300;
+  for (const TraceEntry &t : r.trace) {
+    lmax = std::max(lmax, t.lightsOn);
+    if (std::isfinite(t.fitness) && t.fitness < 1e300) {
+      fmin = std::min(fmin, t.fitness);
+      fmax = std::max(fmax, t.fitness);
+    }
+  }
+  if (!(fmax > fmin)) { fmax = fmin + 1; }
+  auto X = [&](int it) { return ml + (W - ml - mr) * double(it - it0) / double(it1 - it0); };
+  auto YL = [&](int l) { return mt + (H - mt - mb) * (1.0 - double(l) / lmax); };
+  auto YF = [&](double f) { return mt + (H - mt - mb) * (1.0 - (f - fmin) / (fmax - fmin)); };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" class=\"trace\">";
+  o << "<rect x=\"" << ml << "\" y=\"" << mt << "\" width=\"" << W - ml - mr << "\" height=\"" << H - mt - mb
+    << "\" fill=\"#fafafa\" stroke=\"#999\"/>";
+  std::ostringstream pl, pf;
+  size_t stride = std::max<size_t>(1, r.trace.size() / 800);
+  for (size_t i = 0; i < r.trace.size(); i += stride) {
+    const TraceEntry &t = r.trace[i];
+    pl << F(X(t.iteration), 1) << "," << F(YL(t.lightsOn), 1) << " ";
+    if (std::isfinite(t.fitness) && t.fitness < 1e300) pf << F(X(t.iteration), 1) << "," << F(YF(t.fitness), 1) << " ";
+  }
+  o << "<polyline fill=\"none\" stroke=\"#c33\" stroke-width=\"1.5\" points=\"" << pf.str() << "\"/>";
+  o << "<polyline fill=\"none\" stroke=\"#36c\" stroke-width=\"1.5\" points=\"" << pl.str() << "\"/>";
+  o << "<text x=\"" << ml << "\" y=\"" << H - 8 << "\" font-size=\"11\">" << it0 << "</text>";
+  o << "<text x=\"" << W - mr - 30 << "\" y=\"" << H - 8 << "\" font-size=\"11\">" << it1 << "</text>";
+  o << "<text x=\"" << W / 2 - 40 << "\" y=\"" << H - 8 << "\" font-size=\"11\">"
+    << (r.optimizer == "ga" ? "generation" : "elimination step") << "</text>";
+  o << "<text x=\"4\" y=\"" << mt + 10 << "\" font-size=\"11\" fill=\"#36c\">" << lmax << " lights</text>";
+  o << "<text x=\"4\" y=\"" << H - mb << "\" font-size=\"11\" fill=\"#36c\">0</text>";
+  o << "<text x=\"" << W - mr + 4 << "\" y=\"" << mt + 10 << "\" font-size=\"11\" fill=\"#c33\">" << F(fmax, 3) << "</text>";
+  o << "<text x=\"" << W - mr + 4 << "\" y=\"" << H - mb << "\" font-size=\"11\" fill=\"#c33\">" << F(fmin, 3) << "</text>";
+  o << "</svg><p class=\"legend\"><span style=\"color:#36c\">&#9632; lights on</span> &nbsp; "
+    << "<span style=\"color:#c33\">&#9632; " << (r.optimizer == "ga" ? "best fitness" : "surrogate RMS error (dL*)")
+    << "</span></p>";
+  return o.str();
+}
+
+std::string MetricRow(const char *name, const MetricValues &m) {
+  std::ostringstream o;
+  o << "<tr><td>" << name << "</td><td>" << F(m.meanDeltaE) << "</td><td>" << F(m.p99DeltaE) << "</td><td>"
+    << F(m.maxDeltaE, 2) << "</td><td>" << F(m.relL1, 5) << "</td><td>" << F(m.maxTileMeanDeltaE) << "</td><td>"
+    << F(m.simpleDifference, 6) << "</td><td>" << F(m.luminanceMSE, 8) << "</td></tr>";
+  return o.str();
+}
+
+}  // namespace
+
+std::string LscReportHtml(const LscResult &r) {
+  std::ostringstream o;
+  const Bounds &b = r.bounds;
+  o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>LSC report: " << Esc(r.outputPath, true)
+    << "</title>\n<style>body{font-family:sans-serif;margin:20px;color:#222}table{border-collapse:collapse;margin:8px 0}"
+       "td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}th{background:#eee}"
+       "td:first-child,th:first-child{text-align:left}.imgs{display:flex;gap:12px;flex-wrap:wrap}"
+       ".imgs figure{margin:0}.imgs img{max-width:420px;border:1px solid #999;image-rendering:pixelated}"
+       ".removed{color:#999}.warn{color:#a40}.ok{color:#070}.fail{color:#c00;font-weight:bold}</style></head><body>\n";
+  o << "<h1>Light Source Cleaner</h1>\n<p><b>" << r.lightsBefore << "</b> lights &rarr; <b>" << r.lightsAfter
+    << "</b> (" << r.groupsBefore << " &rarr; " << r.groupsAfter << " light groups), optimizer <b>" << Esc(r.optimizer, true)
+    << "</b>, output <code>" << Esc(r.outputPath, true) << "</code>. Bounds "
+    << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">FAIL</span>") << ".</p>\n";
+  for (const std::string &w : r.warnings) o << "<p class=\"warn\">&#9888; " << Esc(w, true) << "</p>\n";
+  if (!r.verifyMessage.empty())
+    o << "<p class=\"" << (!r.verified ? "warn" : (r.verifyPassed ? "ok" : "fail")) << "\">" << Esc(r.verifyMessage, true)
+      << "</p>\n";
+
+  // Images.
+  if (r.width > 0 && r.originalImage.size() == size_t(r.width) * size_t(r.height) * 3) {
+    float hm = b.useP99DeltaE ? 2 * b.maxP99DeltaE : 4.6f;
+    auto img = [&](const std::vector<unsigned char> &bytes, const char *alt, const std::string &cap) {
+      std::vector<unsigned char> png = EncodePng(r.width, r.height, bytes);
+      o << "<figure><img alt=\"" << alt << "\" src=\"data:image/png;base64," << Base64Encode(png) << "\"><figcaption>"
+        << cap << "</figcaption></figure>";
+    };
+    o << "<h2>Images</h2><div class=\"imgs\">";
+    img(ToDisplayBytes(r.originalImage, r.exposure), "original", "original (all lights)");
+    img(ToDisplayBytes(r.reducedImage, r.exposure), "reduced", "reduced (" + std::to_string(r.lightsAfter) + " lights)");
+    img(DeltaEHeatMap(r.originalImage, r.reducedImage, r.exposure, hm), "error",
+        "&Delta;E76 heat map (white = " + F(hm, 1) + ")");
+    o << "</div>\n";
+  }
+
+  o << "<h2>Metrics</h2><table><tr><th></th><th>mean &Delta;E</th><th>p99 &Delta;E</th><th>max &Delta;E</th>"
+       "<th>relL1</th><th>max tile mean &Delta;E</th><th>simple diff.</th><th>lum. MSE</th></tr>";
+  o << "<tr><td><i>bound</i></td><td>" << (b.useMeanDeltaE ? F(b.maxMeanDeltaE) : "&ndash;") << "</td><td>"
+    << (b.useP99DeltaE ? F(b.maxP99DeltaE) : "&ndash;") << "</td><td>&ndash;</td><td>"
+    << (b.useRelL1 ? F(b.maxRelL1, 5) : "&ndash;") << "</td><td>"
+    << (b.useTileBound ? F(b.tileFactor * b.maxMeanDeltaE) : "&ndash;") << "</td><td>"
+    << (b.useSimpleDifference ? F(b.maxSimpleDifference, 6) : "&ndash;") << "</td><td>"
+    << (b.useLuminanceMSE ? F(b.maxLuminanceMSE, 8) : "&ndash;") << "</td></tr>";
+  o << MetricRow("fit (half A)", r.fitMetrics) << MetricRow("check (half B)", r.checkMetrics)
+    << MetricRow("merged image", r.fullMetrics);
+  if (r.hasNoiseFloor) o << MetricRow("noise floor (A vs B)", r.noiseFloor);
+  if (r.verified)
+    o << MetricRow("verification (independent renders)", r.verifyMetrics)
+      << MetricRow("verification noise floor", r.verifyNoiseFloor);
+  o << "</table>\n<p>Estimated light-sampling work removed: " << F(100 * r.estimatedSavingUniform, 1)
+    << " % (uniform light selection), " << F(100 * r.estimatedSavingPower, 1) << " % (power-proportional).";
+  if (r.verified)
+    o << " Measured render time: " << F(r.originalRenderSeconds, 2) << " s &rarr; " << F(r.reducedRenderSeconds, 2)
+      << " s (" << F(100 * r.measuredSaving, 1) << " % saved).";
+  o << "</p>\n";
+
+  o << "<h2>Optimizer trace</h2>" << TraceSvg(r) << "\n";
+  if (!r.optimizerNotes.empty()) o << "<p>" << Esc(r.optimizerNotes, true) << "</p>\n";
+
+  o << "<h2>Lights</h2><table><tr><th>id</th><th>location</th><th>type</th><th>group</th><th>kept</th>"
+       "<th>scale</th><th>contribution</th><th>note</th></tr>\n";
+  for (const LightReport &l : r.lights) {
+    o << "<tr" << (l.kept ? "" : " class=\"removed\"") << "><td>" << l.light << "</td><td>" << Esc(l.location, true)
+      << "</td><td>" << Esc(l.isArea ? "area (" + l.type + ")" : l.type, true) << "</td><td>" << Esc(l.groupName, true)
+      << "</td><td>" << (l.kept ? "kept" : "removed") << "</td><td>" << F(l.scale, 4) << "</td><td>"
+      << F(100 * l.contributionShare, 2) << " %</td><td>" << Esc(l.note, true) << "</td></tr>\n";
+  }
+  o << "</table>\n";
+  o << "<h2>Timings</h2><table><tr><th>phase</th><th>seconds</th></tr><tr><td>optimize</td><td>"
+    << F(r.optimizeSeconds, 3) << "</td></tr><tr><td>rewrite</td><td>" << F(r.rewriteSeconds, 3)
+    << "</td></tr><tr><td>verify</td><td>" << F(r.verifySeconds, 3) << "</td></tr><tr><td>total</td><td>"
+    << F(r.totalSeconds, 3) << "</td></tr></table>\n";
+  o << "<h2>Files</h2><ul>";
+  for (const std::string &f : r.writtenFiles) o << "<li><code>" << Esc(f, true) << "</code></li>";
+  o << "</ul>\n</body></html>\n";
+  return o.str();
+}
+
+bool WriteLscReport(const LscResult &r, const std::string &jsonPath, const std::string &htmlPath,
+                    std::string *error) {
+  auto write = [&](const std::string &path, const std::string &text, AtomicFile &af) {
+    std::ofstream os(af.TempPath(), std::ios::binary | std::ios::trunc);
+    os.write(text.data(), std::streamsize(text.size()));
+    os.close();
+    if (!os) {
+      if (error) *error = path + ": cannot write";
+      return false;
+    }
+    return true;
+  };
+  AtomicFile aj(jsonPath), ah(htmlPath);
+  if (!write(jsonPath, LscReportJson(r), aj)) return false;
+  if (!write(htmlPath, LscReportHtml(r), ah)) return false;
+  return aj.Commit(error) && ah.Commit(error);
+}
+
+}  // namespace lsc

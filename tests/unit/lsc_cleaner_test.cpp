@@ -1,0 +1,189 @@
+#include <doctest/doctest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "lsc/light_source_cleaner.h"
+#include "lsc/report.h"
+#include "lsc_synthetic.h"
+#include "parser/parser.h"
+#include "scene/light_groups.h"
+
+using namespace lsc;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string ReadText(const fs::path &p) {
+  std::ifstream is(p, std::ios::binary);
+  std::stringstream ss;
+  ss << is.rdbuf();
+  return ss.str();
+}
+
+// A toy "renderer" that really reads the scene: every light's image is a
+// footprint chosen by its position ("point from" x, or 9 for area lights)
+// times its intensity (I or L, times "scale"). Linear in the lights like the
+// real one, so rewritten scenes render as the optimizer predicted.
+VerifyRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2) {
+  const int W = 48, H = 32;
+  std::vector<LightGroup> groups = BuildLightGroups(s);
+  std::vector<int> groupOf = LightGroupIndexOfLights(groups, s.lights.size());
+  std::vector<std::vector<float>> imgs(groups.size(), std::vector<float>(size_t(W) * H * 3, 0.f));
+  for (size_t i = 0; i < s.lights.size(); ++i) {
+    const LightEntity &l = s.lights[i];
+    const Param *I = l.params.FindSpectrum(l.isArea ? "L" : "I");
+    const Param *sc = l.params.FindSpectrum("scale");
+    double key = l.isArea ? 9 : l.params.GetPoint3("from", Vec3f{0, 0, 0}).x;
+    std::vector<float> fp = lsc::testing::SmoothImage(W, H, uint64_t(100 + key * 10), 0.1f);
+    double k = scale.empty() ? 1.0 : scale[i];
+    for (size_t p = 0; p < fp.size(); ++p) {
+      double v = fp[p] * k * (I ? I->numbers[p % 3] : 1.0) * (sc ? sc->numbers[p % 3] : 1.0);
+      imgs[size_t(groupOf[i])][p] += float(v);
+    }
+  }
+  VerifyRender r;
+  r.image = lsc::testing::MakeLightGroupImage(W, H, imgs, halves, 0.002f, seed);
+  for (size_t g = 0; g < groups.size(); ++g) r.image.MutableGroups()[g] = groups[g];
+  r.seconds = 0.01 * double(s.lights.size());
+  return r;
+}
+
+const char *kScene =
+    "LookAt 0 0 5 0 0 0 0 1 0\nCamera \"perspective\"\nWorldBegin\n"
+    "LightSource \"point\" \"point from\" [1 0 0] \"rgb I\" [1 0.8 0.6]  # A\n"
+    "LightSource \"point\" \"point from\" [1 0 0] \"rgb I\" [1 0.8 0.6]  # A again\n"
+    "LightSource \"point\" \"point from\" [2 0 0] \"rgb I\" [0 0 0]      # dark\n"
+    "AttributeBegin\n  AreaLightSource \"diffuse\" \"rgb L\" [0.3 0.5 1]\n  Shape \"sphere\"\nAttributeEnd\n"
+    "WorldEnd\n";
+
+fs::path TempDir(const std::string &tag) {
+  fs::path d = fs::temp_directory_path() / ("lsc_cleaner_" + tag + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
+  fs::path dir = TempDir("e2e");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  REQUIRE(scene->lights.size() == 4);
+  VerifyRender first = FakeRender(*scene, {}, 1);
+  LscOptions o;
+  RenderCallback cb = [](const SceneDescription &s, const std::vector<float> &sc, uint64_t seed) {
+    return FakeRender(s, sc, seed);
+  };
+  LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  CHECK(r.withinBounds);
+  CHECK(r.lightsBefore == 4);
+  CHECK(r.lightsAfter == 2);
+  CHECK(r.lightScales[2] == 0.f);
+  CHECK(r.lightScales[3] == 1.f);
+  CHECK(r.lightScales[0] + r.lightScales[1] == 2.f);
+  CHECK(r.hasNoiseFloor);
+  CHECK(r.verified);
+  CHECK(r.verifyPassed);
+  CHECK(r.estimatedSavingUniform == doctest::Approx(0.5));
+  CHECK(r.outputPath == (dir / "scene.lsc.pbrt").string());
+  CHECK(fs::exists(dir / "scene.lsc.json"));
+  CHECK(fs::exists(dir / "scene.lsc.html"));
+  std::string json = ReadText(dir / "scene.lsc.json"), html = ReadText(dir / "scene.lsc.html");
+  CHECK(json.find("\"lightsAfter\": 2") != std::string::npos);
+  CHECK(html.find("data:image/png;base64,iVBOR") != std::string::npos);  // PNG signature in base64
+  CHECK(html.find("<svg") != std::string::npos);
+  auto out = ParseFiles({r.outputPath});
+  CHECK(out->lights.size() == 2);
+  CHECK(ReadText(r.outputPath).find("\"rgb scale\" [2 2 2]") != std::string::npos);
+
+  // The GA through the same driver, binary mode: removes the dark light.
+  o.optimizer = "ga";
+  o.ga.mode = GeneticOptions::Mode::Binary;
+  o.ga.generations = 60;
+  o.outputPath = (dir / "ga.pbrt").string();
+  LscResult g = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  CHECK(g.lightScales[2] == 0.f);
+  CHECK(g.trace.size() == 60);
+  CHECK(fs::exists(dir / "ga.html"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lsc cleaner: bad input gives clear errors, trivial inputs trivial answers") {
+  fs::path dir = TempDir("bad");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LightGroupImage img = FakeRender(*scene, {}, 1).image;
+  LscOptions o;
+  o.verify = false;
+  o.writeReport = false;
+
+  // NaN in a group.
+  LightGroupImage nan = img;
+  nan.Sum(1, 3)[7] = NAN;
+  nan.Sum(1, 3)[100] = INFINITY;
+  CHECK_THROWS_WITH_AS(LightSourceCleaner(o).Run(*scene, nan), doctest::Contains("2 NaN/Inf values"), LscError);
+  CHECK_THROWS_WITH_AS(LightSourceCleaner(o).Run(*scene, nan), doctest::Contains(img.Groups()[3].name.c_str()), LscError);
+  // Buffers of another scene.
+  LightGroupImage other = img;
+  other.MutableGroups()[1].name = "somethingelse";
+  CHECK_THROWS_WITH_AS(LightSourceCleaner(o).Run(*scene, other), doctest::Contains("do not match the scene"), LscError);
+  auto three = ParseString("WorldBegin\nLightSource \"point\"\nWorldEnd\n", "three.pbrt", dir.string());
+  CHECK_THROWS_AS(LightSourceCleaner(o).Run(*three, img), LscError);
+  // Bounds <= 0.
+  LscOptions b = o;
+  b.bounds.maxP99DeltaE = 0;
+  CHECK_THROWS_WITH_AS(LightSourceCleaner(b).Run(*scene, img), doctest::Contains("p99"), LscError);
+  b = o;
+  b.optimizer = "annealing";
+  CHECK_THROWS_AS(LightSourceCleaner(b).Run(*scene, img), LscError);
+  // Read-only output folder: clear error, nothing written.
+  if (geteuid() != 0) {
+    fs::create_directories(dir / "ro");
+    chmod((dir / "ro").c_str(), 0555);
+    b = o;
+    b.outputPath = (dir / "ro" / "x.pbrt").string();
+    CHECK_THROWS_WITH_AS(LightSourceCleaner(b).Run(*scene, img), doctest::Contains("not writable"), LscError);
+    CHECK(fs::is_empty(dir / "ro"));
+    chmod((dir / "ro").c_str(), 0755);
+  }
+  // No lights: the trivial answer, the scene written unchanged.
+  auto none = ParseString("WorldBegin\nShape \"sphere\"\nWorldEnd\n", (dir / "none.pbrt").string(), dir.string());
+  LightGroupImage empty(8, 8, {}, 1);
+  empty.SetUnitWeights(0);
+  b = o;
+  b.outputPath = (dir / "none.lsc.pbrt").string();
+  LscResult r = LightSourceCleaner(b).Run(*none, empty);
+  CHECK(r.lightsBefore == 0);
+  CHECK(r.lightsAfter == 0);
+  CHECK(ReadText(dir / "none.lsc.pbrt") == "WorldBegin\nShape \"sphere\"\nWorldEnd\n");
+  // One essential light.
+  auto one = ParseString("WorldBegin\nLightSource \"point\" \"point from\" [1 0 0]\nWorldEnd\n",
+                         (dir / "one.pbrt").string(), dir.string());
+  b.outputPath = (dir / "one.lsc.pbrt").string();
+  r = LightSourceCleaner(b).Run(*one, FakeRender(*one, {}, 3).image);
+  CHECK(r.lightsAfter == 1);
+  CHECK(r.lightScales == std::vector<float>{1});
+  CHECK(r.withinBounds);
+  // One half only: works, with a warning that there is no noise floor.
+  r = LightSourceCleaner(b).Run(*scene, FakeRender(*scene, {}, 3, 1).image);
+  CHECK(r.lightsAfter == 2);
+  CHECK_FALSE(r.hasNoiseFloor);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lsc report: base64 and PNG encoding") {
+  CHECK(Base64Encode({'M', 'a', 'n'}) == "TWFu");
+  CHECK(Base64Encode({'M', 'a'}) == "TWE=");
+  CHECK(Base64Encode({'M'}) == "TQ==");
+  std::vector<unsigned char> px(4 * 3 * 3, 128);
+  std::vector<unsigned char> png = EncodePng(4, 3, px);
+  REQUIRE(png.size() > 8);
+  CHECK(png[1] == 'P');
+  CHECK(png[2] == 'N');
+  CHECK(png[3] == 'G');
+}
