@@ -942,7 +942,7 @@ def scene_dragon(out: Output, dragon_tris: int, placement):
     L.comment('8 quad lights on a ring above, facing the model')
     for i in range(8):
         t = 2 * math.pi * i / 8 + 0.3
-        c = (3.6 * math.cos(t), 4.0, 0.3 + 2.6 * math.sin(t))
+        c = (3.6 * math.cos(t), 5.0, 0.3 + 2.6 * math.sin(t))   # above the top of the view
         L.area_rect(c, normalize(sub((0, 1.0, 0.3), c)), 0.3, 0.3,
                     [(14, 12, 9), (9, 11, 15), (12, 12, 12), (15, 10, 8)][i % 4], 'ring quad %d' % i)
     L.comment('5 spot lights')
