@@ -1,5 +1,5 @@
 // Peak extra memory and time of writing / reading a light-group EXR.
-//   bench_exr_write_memory [groups=100] [width=1920] [height=1080] [halves=1] [compression=zip]
+//   bench_exr_write_memory [groups=100] [width=1920] [height=1080] [halves=1] [compression=zips]
 // Prints the film's own size and the peak resident memory added by
 // WriteLightGroupExr and ReadLightGroupExr (Linux: VmHWM reset through
 // /proc/self/clear_refs).
@@ -30,7 +30,7 @@ int main(int argc, char **argv) {
   int groups = argc > 1 ? std::atoi(argv[1]) : 100;
   int w = argc > 2 ? std::atoi(argv[2]) : 1920, h = argc > 3 ? std::atoi(argv[3]) : 1080;
   int halves = argc > 4 ? std::atoi(argv[4]) : 1;
-  std::string compression = argc > 5 ? argv[5] : "zip";
+  std::string compression = argc > 5 ? argv[5] : lsc::ExrWriteOptions().compression;
   std::vector<lsc::LightGroup> g(static_cast<size_t>(groups));
   for (int i = 0; i < groups; ++i) g[size_t(i)] = {"light" + std::to_string(i), {i}};
   lsc::LightGroupImage img(w, h, g, halves);

@@ -18,6 +18,7 @@ namespace {
 
 constexpr const char *kFormatTag = "lightgroups-1";
 constexpr size_t kChunkBytes = size_t(8) << 20;  // target size of one row chunk
+constexpr size_t kPixelBlock = 64;                // pixels transposed at a time
 const char *const kHalfPrefix[2] = {"halfA.", "halfB."};
 const char *const kRGB[3] = {"R", "G", "B"};
 
@@ -216,36 +217,41 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
       wsum[i] = w;
     }
     // Same arithmetic as LightGroupImage::GroupRGB / Combine, so that the
-    // file holds exactly the values the film reports.
-    for (int g = 0; g < G; ++g) {
-      for (size_t i = 0; i < np; ++i) {
-        double r = 0, gg = 0, b = 0;
-        for (int h = 0; h < NH; ++h) {
-          const float *s = image.Sum(h, g) + (p0 + i) * 3;
-          r += s[0]; gg += s[1]; b += s[2];
-        }
-        float v[3] = {0.f, 0.f, 0.f};
-        if (wsum[i] != 0) {
-          v[0] = float(r / wsum[i]);
-          v[1] = float(gg / wsum[i]);
-          v[2] = float(b / wsum[i]);
-        }
-        float *px = &buf[i * size_t(C)];
-        for (int c = 0; c < 3; ++c) px[c] += v[c];  // beauty
-        if (groups)
-          for (int c = 0; c < 3; ++c) px[3 + 3 * g + c] = v[c];
-      }
-      if (halves)
-        for (int h = 0; h < 2; ++h) {
-          const int base = 3 + 3 * G + 3 * (h * G + g);
-          const float *s = image.Sum(h, g) + p0 * 3;
-          const float *wt = image.Weight(h) + p0;
-          for (size_t i = 0; i < np; ++i) {
-            float *px = &buf[i * size_t(C) + size_t(base)];
-            double w = wt[i];
-            for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(double(s[i * 3 + size_t(c)]) / w) : 0.f;
+    // file holds exactly the values the film reports. Pixels go in blocks so
+    // that the interleaved rows being filled stay in cache while every
+    // group's planar buffer is streamed.
+    for (size_t b0 = 0; b0 < np; b0 += kPixelBlock) {
+      const size_t b1 = std::min(np, b0 + kPixelBlock);
+      for (int g = 0; g < G; ++g) {
+        for (size_t i = b0; i < b1; ++i) {
+          double r = 0, gg = 0, b = 0;
+          for (int h = 0; h < NH; ++h) {
+            const float *s = image.Sum(h, g) + (p0 + i) * 3;
+            r += s[0]; gg += s[1]; b += s[2];
           }
+          float v[3] = {0.f, 0.f, 0.f};
+          if (wsum[i] != 0) {
+            v[0] = float(r / wsum[i]);
+            v[1] = float(gg / wsum[i]);
+            v[2] = float(b / wsum[i]);
+          }
+          float *px = &buf[i * size_t(C)];
+          for (int c = 0; c < 3; ++c) px[c] += v[c];  // beauty
+          if (groups)
+            for (int c = 0; c < 3; ++c) px[3 + 3 * g + c] = v[c];
         }
+        if (halves)
+          for (int h = 0; h < 2; ++h) {
+            const int base = 3 + 3 * G + 3 * (h * G + g);
+            const float *s = image.Sum(h, g) + p0 * 3;
+            const float *wt = image.Weight(h) + p0;
+            for (size_t i = b0; i < b1; ++i) {
+              float *px = &buf[i * size_t(C) + size_t(base)];
+              double w = wt[i];
+              for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(double(s[i * 3 + size_t(c)]) / w) : 0.f;
+            }
+          }
+      }
     }
     ok = out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buf.data());
   }
@@ -365,22 +371,25 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
       return fail(e.empty() ? "cannot read pixels (truncated or corrupt file?)" : e);
     }
     const size_t p0 = size_t(y0) * size_t(W), np = size_t(y1 - y0) * size_t(W);
-    for (int h = 0; h < NH; ++h)
-      for (int g = 0; g < G; ++g) {
-        const int *s = &src[(size_t(h) * size_t(G) + size_t(g)) * 3];
-        float *dst = img.Sum(h, g) + p0 * 3;
-        const float w = halfWeight[size_t(h)];
-        int64_t &bad = badCount[size_t(h) * size_t(G) + size_t(g)];
-        for (size_t i = 0; i < np; ++i)
-          for (int c = 0; c < 3; ++c) {
-            float v = buf[i * C + size_t(s[c])];
-            if (!std::isfinite(v)) {
-              ++bad;
-              v = 0.f;
+    for (size_t b0 = 0; b0 < np; b0 += kPixelBlock) {  // blocks: see WriteLightGroupExr
+      const size_t b1 = std::min(np, b0 + kPixelBlock);
+      for (int h = 0; h < NH; ++h)
+        for (int g = 0; g < G; ++g) {
+          const int *s = &src[(size_t(h) * size_t(G) + size_t(g)) * 3];
+          float *dst = img.Sum(h, g) + p0 * 3;
+          const float w = halfWeight[size_t(h)];
+          int64_t &bad = badCount[size_t(h) * size_t(G) + size_t(g)];
+          for (size_t i = b0; i < b1; ++i)
+            for (int c = 0; c < 3; ++c) {
+              float v = buf[i * C + size_t(s[c])];
+              if (!std::isfinite(v)) {
+                ++bad;
+                v = 0.f;
+              }
+              dst[i * 3 + size_t(c)] = w == 1.f ? v : v * w;
             }
-            dst[i * 3 + size_t(c)] = w == 1.f ? v : v * w;
-          }
-      }
+        }
+    }
   }
   int64_t totalBad = 0;
   for (int64_t b : badCount) totalBad += b;

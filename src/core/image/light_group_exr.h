@@ -38,9 +38,12 @@
 // a box filter and the standard approximation otherwise (the per-pixel
 // filter-weight sums are proportional to spp up to noise).
 //
-// Memory: writing streams row chunks: the only extra memory is one chunk of
-// interleaved float rows (at most ~64 MiB, at least one row) plus the
-// OpenEXR library's own compression buffers; no second full-size copy.
+// Memory: writing and reading stream row chunks: no second full-size copy.
+// Extra memory = one chunk of interleaved float rows (~8 MiB, at least one
+// row) + OpenEXR's line buffers, about 2 x threads x (rows per compression
+// block) x (bytes per row, all channels) x 2. Measured (bench_exr_write_memory,
+// 100 groups, 1920x1080, film 2381 MiB): "zips" +29 MiB write / +32 MiB read;
+// "zip" (16-row blocks) +296 MiB / +299 MiB.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -55,7 +58,10 @@ struct ExrWriteOptions {
   bool writeHalves = true;       // write halfA/halfB layers if the image has 2 halves
   bool halfFloatGroups = false;  // store group and half layers as half float
   bool halfFloatBeauty = false;  // store R, G, B as half float
-  std::string compression = "zip";  // any OpenEXR compression name OIIO knows
+  // Any OpenEXR compression OIIO knows. Default "zips" (lossless, one
+  // scanline per block): as small as "zip" on render noise but OpenEXR's
+  // per-block buffers are 16x smaller (see Memory above).
+  std::string compression = "zips";
   std::string sceneHash;            // written as lsc:sceneHash when non-empty
   // Samples per pixel of each half. Empty: halfA = ceil(spp/2),
   // halfB = floor(spp/2) (even/odd sample indices).
@@ -99,6 +105,6 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
 // Output metadata: lsc:spp and lsc:halfSpp are the sums; lsc:seed lists the
 // inputs' seeds ("a+b+..."). Pixel types follow the first input.
 bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output,
-                         std::string *error, const std::string &compression = "zip");
+                         std::string *error, const std::string &compression = "zips");
 
 }  // namespace lsc
