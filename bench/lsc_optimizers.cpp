@@ -8,6 +8,7 @@
 //
 //   bench_lsc_optimizers [--width W --height H --lights N --seed S]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -60,14 +61,17 @@ int main(int argc, char **argv) {
   std::printf("known optimum: <= %d lights\n\n", distinct);
   ScaleProblem p;
   p.buffers = &img;
-  std::printf("%-22s %7s %9s %9s %9s %11s %9s %9s\n", "optimizer", "lights", "meanDE", "p99DE", "relL1", "simpleDiff",
-              "bounds", "time[s]");
+  std::printf("%-22s %7s %9s %9s %9s %11s %7s %9s %8s\n", "optimizer", "lights", "meanDE", "p99DE", "relL1",
+              "simpleDiff", "bounds", "wall[s]", "cpu[s]");
+  std::clock_t cpu0 = std::clock();
   auto row = [&](const char *name, const ScaleSolution &s) {
-    std::printf("%-22s %3d/%-3d %9.4f %9.4f %9.5f %11.6f %9s %9.3f\n", name, s.GroupsOn(), N,
+    double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    std::printf("%-22s %3d/%-3d %9.4f %9.4f %9.5f %11.6f %7s %9.3f %8.3f\n", name, s.GroupsOn(), N,
                 s.fullMetrics.meanDeltaE, s.fullMetrics.p99DeltaE, s.fullMetrics.relL1,
-                s.fullMetrics.simpleDifference, s.withinBounds ? "ok" : "FAIL", s.seconds);
+                s.fullMetrics.simpleDifference, s.withinBounds ? "ok" : "FAIL", s.seconds, cpu);
     if (!s.notes.empty()) std::printf("    %s\n", s.notes.c_str());
     std::fflush(stdout);
+    cpu0 = std::clock();
   };
   {
     auto c0 = std::chrono::steady_clock::now();
@@ -83,17 +87,22 @@ int main(int argc, char **argv) {
                 std::chrono::duration<double>(c1 - c0).count(), N, std::chrono::duration<double>(c2 - c1).count(),
                 N / 2, std::chrono::duration<double>(c3 - c2).count());
   }
+  cpu0 = std::clock();
   row("sparse", SparseScaleSolver().Solve(p));
   for (int gens : {100, 500, 1000}) {
     GeneticOptions o;
     o.generations = gens;
     o.seed = seed;
     std::string name = "ga float 15x" + std::to_string(gens);
+    cpu0 = std::clock();
     row(name.c_str(), GeneticScaleOptimizer(o).Solve(p));
   }
   GeneticOptions ob;
   ob.mode = GeneticOptions::Mode::Binary;
   ob.seed = seed;
+  cpu0 = std::clock();
   row("ga binary 15x1000", GeneticScaleOptimizer(ob).Solve(p));
+  std::printf("\n(cpu = process CPU time over all threads; wall time on an idle 2-core machine is about cpu/2;\n"
+              " the machine's load average while running: see `uptime`)\n");
   return 0;
 }

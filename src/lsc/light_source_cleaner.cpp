@@ -165,7 +165,12 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
   R.trace = sol.trace;
   R.essentialGroups = sol.essentialGroups;
   R.optimizerNotes = sol.notes;
-  if (!sol.withinBounds) {
+  if (!sol.withinBounds && o.optimizer == "ga") {
+    // The GA decides by its own (thesis) threshold; its answer is kept as
+    // the thesis would, and the perceptual bounds are reported.
+    R.warnings.push_back("the GA's answer (within its own threshold) exceeds the perceptual bounds: " +
+                         sol.checkMetrics.Violations(o.bounds));
+  } else if (!sol.withinBounds) {
     // Never hand out a scene outside the bounds: fall back to the original.
     R.warnings.push_back("the optimizer's answer fails the bounds (" + sol.checkMetrics.Violations(o.bounds) + " / " +
                          sol.fullMetrics.Violations(o.bounds) + "); keeping every light");

@@ -150,6 +150,11 @@ TEST_CASE("lsc cleaner: bad input gives clear errors, trivial inputs trivial ans
     CHECK_THROWS_WITH_AS(LightSourceCleaner(b).Run(*scene, img), doctest::Contains("not writable"), LscError);
     CHECK(fs::is_empty(dir / "ro"));
     chmod((dir / "ro").c_str(), 0755);
+  } else {
+    b = o;
+    b.outputPath = "/proc/lsc_cleaner_test.pbrt";
+    CHECK_THROWS_WITH_AS(LightSourceCleaner(b).Run(*scene, img), doctest::Contains("cannot write"), LscError);
+    CHECK_FALSE(fs::exists("/proc/lsc_cleaner_test.pbrt"));
   }
   // No lights: the trivial answer, the scene written unchanged.
   auto none = ParseString("WorldBegin\nShape \"sphere\"\nWorldEnd\n", (dir / "none.pbrt").string(), dir.string());

@@ -210,7 +210,16 @@ TEST_CASE("lsc rewriter: output elsewhere keeps every path resolving; errors and
     CHECK_THROWS_WITH_AS(SceneRewriter::Write(rr), doctest::Contains("not writable"), RewriteError);
     CHECK(fs::is_empty(dir / "ro"));
     chmod((dir / "ro").c_str(), 0755);
+  } else {
+    // Root writes anywhere: use a folder no one can create files in.
+    o.outputPath = "/proc/lsc_rewriter_test.pbrt";
+    RewriteResult rr = rw.Rewrite(s, o);
+    CHECK_THROWS_WITH_AS(SceneRewriter::Write(rr), doctest::Contains("cannot write"), RewriteError);
+    CHECK_FALSE(fs::exists("/proc/lsc_rewriter_test.pbrt"));
   }
+  o.outputPath = (dir / "no" / "such" / "folder" / "scene.pbrt").string();
+  RewriteResult missing = rw.Rewrite(s, o);
+  CHECK_THROWS_WITH_AS(SceneRewriter::Write(missing), doctest::Contains("does not exist"), RewriteError);
 
   // In place: the originals change, no new files.
   std::vector<float> s2(scene->lights.size(), 1.f);
