@@ -195,8 +195,10 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
       if (test(probe)) best = probe;
   }
   std::vector<double> x;
+  std::vector<std::vector<double>> accepted;  // states that passed the check half, in order
   if (best >= 0) {
     x = path[size_t(best)].x;
+    accepted.push_back(x);
   } else {
     // Even the full refit fails (e.g. the fit half's noise): start from the
     // original scales and remove with true checks only.
@@ -216,17 +218,18 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
       cand.push_back({err, j});
     }
     std::sort(cand.begin(), cand.end());
-    bool accepted = false;
+    bool removedOne = false;
     for (int c = 0; c < std::min<int>(options_.trueChecksPerStep, int(cand.size())); ++c) {
       int j = cand[size_t(c)].second;
       if (checker.Check(toScales(xs[size_t(j)]), true, false).within) {
         x = xs[size_t(j)];
-        accepted = true;
+        accepted.push_back(x);
+        removedOne = true;
         break;
       }
       notRemovable[size_t(j)] = 1;
     }
-    if (!accepted) break;
+    if (!removedOne) break;
   }
 
   // ---- swap refinement: +1 removed group, -2 kept groups ----
@@ -257,6 +260,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
       if (Support(y2).size() >= K.size()) continue;
       if (checker.Check(toScales(y2), true, false).within) {
         x = y2;
+        accepted.push_back(x);
         improved = true;
       }
     }
@@ -265,7 +269,20 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
 
   std::snprintf(buf, sizeof(buf), "%d true evaluations in %.2f s; ", checker.Evaluations(), since(tChecks));
   sol.notes += buf;
+  // The search accepted on the check half alone; the answer must also pass
+  // on the merged image. Walk back through the accepted states if not.
   std::vector<float> scales = toScales(x);
+  if (problem.buffers->NumHalves() >= 2 && !checker.Check(scales, false).within) {
+    scales.assign(size_t(G), 1.f);
+    for (auto it = accepted.rbegin(); it != accepted.rend(); ++it) {
+      std::vector<float> c = toScales(*it);
+      if (checker.Check(c, false).within) {
+        scales = c;
+        break;
+      }
+    }
+    sol.notes += "sparsest state failed on the merged image, stepped back; ";
+  }
   ScaleSolution out = finish(scales);
   if (!out.withinBounds && best < 0) {
     // Nothing removable passes: the original scales are the trivial answer.
