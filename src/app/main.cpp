@@ -10,6 +10,7 @@
 #include "app/outputs.h"
 #include "parser/parser.h"
 #include "render/render.h"
+#include "scene/light_groups.h"
 #include "scene/scene_builder.h"
 
 using namespace lsc;
