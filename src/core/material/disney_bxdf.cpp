@@ -1,0 +1,162 @@
+#include "material/disney_bxdf.h"
+
+#include "math/warp.h"
+
+namespace lsc {
+
+namespace {
+inline bool HalfVector(const Vec3f &wo, const Vec3f &wi, Vec3f *wh) {
+  Vec3f h = wi + wo;
+  if (h.x == 0 && h.y == 0 && h.z == 0) return false;
+  *wh = Normalize(h);
+  return true;
+}
+
+// Generalised Trowbridge-Reitz with gamma = 1 (clearcoat's distribution).
+inline float GTR1(float cosTheta, float alpha) {
+  float alpha2 = alpha * alpha;
+  return (alpha2 - 1) / (Pi * std::log(alpha2) * (1 + (alpha2 - 1) * cosTheta * cosTheta));
+}
+
+// Smith G1 for GGX in Walter's form (clearcoat's fixed alpha = 0.25).
+inline float SmithGGGX(float cosTheta, float alpha) {
+  float alpha2 = alpha * alpha, cosTheta2 = cosTheta * cosTheta;
+  return 1 / (cosTheta + std::sqrt(alpha2 + cosTheta2 - alpha2 * cosTheta2));
+}
+}  // namespace
+
+Spectrum DisneyDiffuse::f(const Vec3f &wo, const Vec3f &wi) const {
+  float Fo = SchlickWeight(AbsCosTheta(wo)), Fi = SchlickWeight(AbsCosTheta(wi));
+  // Diffuse Fresnel: 1 at normal incidence, 0.5 at grazing (Burley 2015, eq. 4).
+  return R * InvPi * (1 - Fo / 2) * (1 - Fi / 2);
+}
+
+Spectrum DisneyFakeSS::f(const Vec3f &wo, const Vec3f &wi) const {
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return Spectrum(0.f);
+  float cosThetaD = Dot(wi, wh);
+  float Fss90 = cosThetaD * cosThetaD * roughness;  // flattens retro-reflection with roughness
+  float Fo = SchlickWeight(AbsCosTheta(wo)), Fi = SchlickWeight(AbsCosTheta(wi));
+  float Fss = Lerp(Fo, 1.f, Fss90) * Lerp(Fi, 1.f, Fss90);
+  // 1.25 roughly preserves albedo.
+  float ss = 1.25f * (Fss * (1 / (AbsCosTheta(wo) + AbsCosTheta(wi)) - .5f) + .5f);
+  return R * InvPi * ss;
+}
+
+Spectrum DisneyRetro::f(const Vec3f &wo, const Vec3f &wi) const {
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return Spectrum(0.f);
+  float cosThetaD = Dot(wi, wh);
+  float Fo = SchlickWeight(AbsCosTheta(wo)), Fi = SchlickWeight(AbsCosTheta(wi));
+  float Rr = 2 * roughness * cosThetaD * cosThetaD;
+  return R * InvPi * Rr * (Fo + Fi + Fo * Fi * (Rr - 1));
+}
+
+Spectrum DisneySheen::f(const Vec3f &wo, const Vec3f &wi) const {
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return Spectrum(0.f);
+  return R * SchlickWeight(Dot(wi, wh));
+}
+
+Spectrum DisneyClearcoat::f(const Vec3f &wo, const Vec3f &wi) const {
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return Spectrum(0.f);
+  // Fixed ior 1.5 (F0 = 0.04), GTR1 distribution, masking with alpha 0.25
+  // (pbrt-v3's final version: alpha is the remapped gloss, factor 1/4).
+  float Dr = GTR1(AbsCosTheta(wh), alpha);
+  float Fr = Lerp(SchlickWeight(Dot(wo, wh)), .04f, 1.f);
+  float Gr = SmithGGGX(AbsCosTheta(wo), .25f) * SmithGGGX(AbsCosTheta(wi), .25f);
+  return Spectrum(weight * Gr * Fr * Dr / 4);
+}
+
+Spectrum DisneyClearcoat::Sample_f(const Vec3f &wo, Vec3f *wi, Vec2f u, float *pdf, uint8_t *) const {
+  if (wo.z == 0) return Spectrum(0.f);
+  // Samples wh exactly from GTR1(alpha) (times cos theta_h).
+  float alpha2 = alpha * alpha;
+  float cosTheta = std::sqrt(std::max(0.f, (1 - std::pow(alpha2, 1 - u.x)) / (1 - alpha2)));
+  float sinTheta = SafeSqrt(1 - cosTheta * cosTheta);
+  float phi = 2 * Pi * u.y;
+  Vec3f wh = SphericalDirection(sinTheta, cosTheta, phi);
+  if (!SameHemisphere(wo, wh)) wh = -wh;
+  *wi = Reflect(wo, wh);
+  if (!SameHemisphere(wo, *wi)) return Spectrum(0.f);
+  *pdf = Pdf(wo, *wi);
+  return f(wo, *wi);
+}
+
+float DisneyClearcoat::Pdf(const Vec3f &wo, const Vec3f &wi) const {
+  if (!SameHemisphere(wo, wi)) return 0;
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return 0;
+  float Dr = GTR1(AbsCosTheta(wh), alpha);
+  return Dr * AbsCosTheta(wh) / (4 * Dot(wo, wh));
+}
+
+Spectrum DisneyFresnel::Evaluate(float cosI) const {
+  Spectrum schlick = R0 + SchlickWeight(cosI) * (Spectrum(1.f) - R0);
+  Spectrum dielectric(FrDielectric(cosI, 1.f, eta));
+  return (1 - metallic) * dielectric + metallic * schlick;
+}
+
+Spectrum DisneySpecularReflection::f(const Vec3f &wo, const Vec3f &wi) const {
+  float cosThetaO = AbsCosTheta(wo), cosThetaI = AbsCosTheta(wi);
+  if (cosThetaI == 0 || cosThetaO == 0) return Spectrum(0.f);
+  Vec3f wh;
+  if (!HalfVector(wo, wi, &wh)) return Spectrum(0.f);
+  Spectrum F = fresnel.Evaluate(Dot(wi, FaceForward(wh, Vec3f(0, 0, 1))));
+  return R * distribution.D(wh) * DisneyG(distribution, wo, wi) * F / (4 * cosThetaI * cosThetaO);
+}
+
+Spectrum DisneySpecularReflection::Sample_f(const Vec3f &wo, Vec3f *wi, Vec2f u, float *pdf, uint8_t *) const {
+  if (wo.z == 0) return Spectrum(0.f);
+  Vec3f wh = distribution.Sample_wh(wo, u);
+  if (Dot(wo, wh) < 0) return Spectrum(0.f);
+  *wi = Reflect(wo, wh);
+  if (!SameHemisphere(wo, *wi)) return Spectrum(0.f);
+  *pdf = distribution.Pdf(wo, wh) / (4 * Dot(wo, wh));
+  return f(wo, *wi);
+}
+
+float DisneySpecularReflection::Pdf(const Vec3f &wo, const Vec3f &wi) const {
+  if (!SameHemisphere(wo, wi)) return 0;
+  Vec3f wh = Normalize(wo + wi);
+  return distribution.Pdf(wo, wh) / (4 * Dot(wo, wh));
+}
+
+Spectrum DisneySpecularTransmission::f(const Vec3f &wo, const Vec3f &wi) const {
+  if (SameHemisphere(wo, wi)) return Spectrum(0.f);
+  float cosThetaO = CosTheta(wo), cosThetaI = CosTheta(wi);
+  if (cosThetaI == 0 || cosThetaO == 0) return Spectrum(0.f);
+  float eta = CosTheta(wo) > 0 ? (etaB / etaA) : (etaA / etaB);
+  Vec3f wh = Normalize(wo + wi * eta);
+  if (wh.z < 0) wh = -wh;
+  if (Dot(wo, wh) * Dot(wi, wh) > 0) return Spectrum(0.f);
+  Spectrum F(FrDielectric(Dot(wo, wh), etaA, etaB));
+  float sqrtDenom = Dot(wo, wh) + eta * Dot(wi, wh);
+  float factor = (mode == TransportMode::Radiance) ? (1 / eta) : 1;
+  return (Spectrum(1.f) - F) * T *
+         std::abs(distribution.D(wh) * DisneyG(distribution, wo, wi) * eta * eta * AbsDot(wi, wh) * AbsDot(wo, wh) *
+                  factor * factor / (cosThetaI * cosThetaO * sqrtDenom * sqrtDenom));
+}
+
+Spectrum DisneySpecularTransmission::Sample_f(const Vec3f &wo, Vec3f *wi, Vec2f u, float *pdf, uint8_t *) const {
+  if (wo.z == 0) return Spectrum(0.f);
+  Vec3f wh = distribution.Sample_wh(wo, u);
+  if (Dot(wo, wh) < 0) return Spectrum(0.f);
+  float eta = CosTheta(wo) > 0 ? (etaA / etaB) : (etaB / etaA);
+  if (!Refract(wo, wh, eta, wi)) return Spectrum(0.f);
+  *pdf = Pdf(wo, *wi);
+  return f(wo, *wi);
+}
+
+float DisneySpecularTransmission::Pdf(const Vec3f &wo, const Vec3f &wi) const {
+  if (SameHemisphere(wo, wi)) return 0;
+  float eta = CosTheta(wo) > 0 ? (etaB / etaA) : (etaA / etaB);
+  Vec3f wh = Normalize(wo + wi * eta);
+  if (Dot(wo, wh) * Dot(wi, wh) > 0) return 0;
+  float sqrtDenom = Dot(wo, wh) + eta * Dot(wi, wh);
+  float dwhDwi = std::abs((eta * eta * Dot(wi, wh)) / (sqrtDenom * sqrtDenom));
+  return distribution.Pdf(wo, wh) * dwhDwi;
+}
+
+}  // namespace lsc

@@ -1,0 +1,62 @@
+// pbrt-v3's MIPMap: an image pyramid with trilinear and EWA (elliptically
+// weighted average) filtering, same resampling, level selection, wrap modes
+// and Gaussian weight table, so image textures filter as pbrt-v3's do.
+//
+// Texel (s, t) = (0, 0) is the first texel in memory; the image-texture code
+// flips rows so that t = 0 is the BOTTOM row of the file, as pbrt-v3.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "math/vecmath.h"
+#include "spectrum/spectrum.h"
+
+namespace lsc {
+
+enum class ImageWrap { Repeat, Black, Clamp };
+
+// Parses pbrt-v3's "wrap" values; false for an unknown name.
+bool ParseImageWrap(const std::string &name, ImageWrap *wrap);
+
+template <typename T>
+class MIPMap {
+ public:
+  // data: width*height texels, row-major. A size that is not a power of two
+  // is resampled up to the next power of two with a Lanczos filter (negative
+  // lobes clamped to zero), as pbrt-v3 does.
+  MIPMap(int width, int height, const T *data, bool doTrilinear = false, float maxAnisotropy = 8.f,
+         ImageWrap wrap = ImageWrap::Repeat);
+
+  int Width() const { return levels_[0].width; }
+  int Height() const { return levels_[0].height; }
+  int Levels() const { return int(levels_.size()); }
+  int LevelWidth(int level) const { return levels_[size_t(level)].width; }
+  int LevelHeight(int level) const { return levels_[size_t(level)].height; }
+  // One texel with the wrap mode applied to out-of-range coordinates.
+  T Texel(int level, int s, int t) const;
+
+  // Isotropic (trilinear) lookup with a filter width in [0,1]^2 units.
+  T Lookup(Vec2f st, float width = 0.f) const;
+  // Anisotropic lookup from the screen-space derivatives of (s, t): EWA,
+  // or trilinear with width 2 * max |derivative| when doTrilinear.
+  T Lookup(Vec2f st, Vec2f dst0, Vec2f dst1) const;
+
+ private:
+  struct Level {
+    int width = 0, height = 0;
+    std::vector<T> texels;
+  };
+  T Bilerp(int level, Vec2f st) const;  // pbrt-v3's "triangle" filter
+  T EWA(int level, Vec2f st, Vec2f dst0, Vec2f dst1) const;
+
+  bool doTrilinear_;
+  float maxAnisotropy_;
+  ImageWrap wrap_;
+  std::vector<Level> levels_;
+};
+
+extern template class MIPMap<float>;
+extern template class MIPMap<Spectrum>;
+
+}  // namespace lsc
