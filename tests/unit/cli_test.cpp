@@ -1,0 +1,174 @@
+// End-to-end tests of the lsc-pbrt command line: exit codes, messages,
+// outputs, the LSC run on a bundled scene, bad input.
+#include <doctest/doctest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "image/image_io.h"
+#include "image/light_group_exr.h"
+#include "parser/parser.h"
+
+namespace fs = std::filesystem;
+using namespace lsc;
+
+namespace {
+
+struct RunResult {
+  int exitCode = -1;
+  std::string output;  // stdout + stderr
+};
+
+RunResult Run(const std::string &args) {
+  std::string cmd = std::string(LSC_PBRT_EXE) + " " + args + " 2>&1";
+  RunResult r;
+  FILE *p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  int status = pclose(p);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  return r;
+}
+
+fs::path TempDir(const std::string &name) {
+  fs::path d = fs::temp_directory_path() / ("lsc_cli_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void WriteFile(const fs::path &p, const std::string &text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+
+const fs::path kScenes = fs::path(LSC_SOURCE_DIR) / "scenes";
+
+}  // namespace
+
+TEST_CASE("cli: --help prints pbrt-v3's options and exits 0") {
+  RunResult r = Run("--help");
+  CHECK(r.exitCode == 0);
+  for (const char *opt : {"--nthreads", "--outfile", "--quick", "--quiet", "--verbose", "--cat", "--toply",
+                          "--cropwindow", "--spp", "--seed", "--lsc", "--lsc-max-mean-deltae"})
+    CHECK_MESSAGE(r.output.find(opt) != std::string::npos, opt);
+}
+
+TEST_CASE("cli: unknown option and bad values are errors with exit code 1") {
+  CHECK(Run("--frobnicate x.pbrt").exitCode == 1);
+  RunResult r = Run("--spp zero x.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK(r.output.find("--spp") != std::string::npos);
+  CHECK(Run("--cropwindow 0.5 0.2 0 1 x.pbrt").exitCode == 1);
+}
+
+TEST_CASE("cli: a malformed scene gives file:line:col and exit code 1, nothing written") {
+  fs::path d = TempDir("malformed");
+  WriteFile(d / "bad.pbrt", "WorldBegin\nShape \"sphere\" \"float radius\" [ 1\nWorldEnd\n");
+  RunResult r = Run("--outfile " + (d / "out.png").string() + " " + (d / "bad.pbrt").string());
+  CHECK(r.exitCode == 1);
+  CHECK(r.output.find("bad.pbrt:3:1: error:") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "out.png"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: reads the scene from standard input when no file is given") {
+  fs::path d = TempDir("stdin");
+  std::string cmd = "printf 'WorldBegin\\nWorldEnd\\n' | " + std::string(LSC_PBRT_EXE) + " --cat";
+  FILE *p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  std::string out;
+  char buf[256];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  CHECK(pclose(p) == 0);
+  CHECK(out.find("WorldBegin") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: renders a bundled scene to PNG and to a light-group EXR") {
+  fs::path d = TempDir("render");
+  RunResult r = Run("--quiet --spp 4 --outfile " + (d / "simple.png").string() + " " +
+                    (kScenes / "simple/simple.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  Image png;
+  std::string error;
+  REQUIRE(ReadImage((d / "simple.png").string(), &png, &error, false));
+  CHECK(png.width == 160);
+  CHECK(png.height == 120);
+
+  r = Run("--quiet --spp 4 --outfile " + (d / "demo.exr").string() + " " + (kScenes / "demo/demo.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  LightGroupImage groups;
+  REQUIRE_MESSAGE(ReadLightGroupExr((d / "demo.exr").string(), &groups, &error), error);
+  auto scene = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
+  CHECK(groups.NumGroups() >= 2);
+  CHECK(size_t(groups.NumGroups()) <= scene->lights.size());
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: --list-lights lists every light with its location") {
+  RunResult r = Run("--quiet --list-lights " + (kScenes / "demo/demo.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  auto scene = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
+  for (const LightEntity &l : scene->lights) CHECK(r.output.find(scene->Location(l.span)) != std::string::npos);
+}
+
+TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses and keeps non-light bytes") {
+  fs::path d = TempDir("lsc");
+  fs::path out = d / "demo.lsc.pbrt";
+  RunResult r = Run("--quiet --spp 16 --lsc --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  REQUIRE(fs::exists(out));
+  auto original = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
+  auto reduced = ParseFiles({out.string()});
+  CHECK(reduced->lights.size() < original->lights.size());
+  CHECK(reduced->shapes.size() == original->shapes.size());  // removed area lights keep their geometry
+  CHECK(fs::exists(d / "demo.lsc.json"));
+  CHECK(fs::exists(d / "demo.lsc.html"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: --lsc into a read-only folder fails cleanly without partial files") {
+  if (geteuid() == 0) {
+    // root ignores directory permissions; use a path below a regular file instead.
+    fs::path d = TempDir("ro");
+    WriteFile(d / "file", "x");
+    RunResult r = Run("--quiet --spp 4 --lsc --lsc-verify off --lsc-out " + (d / "file" / "out.pbrt").string() +
+                      " " + (kScenes / "demo/demo.pbrt").string());
+    CHECK(r.exitCode == 1);
+    CHECK(r.output.find("error") != std::string::npos);
+    fs::remove_all(d);
+    return;
+  }
+  fs::path d = TempDir("ro");
+  chmod(d.c_str(), 0555);
+  RunResult r = Run("--quiet --spp 4 --lsc --lsc-verify off --lsc-out " + (d / "out.pbrt").string() + " " +
+                    (kScenes / "demo/demo.pbrt").string());
+  CHECK(r.exitCode == 1);
+  chmod(d.c_str(), 0755);
+  CHECK(fs::is_empty(d));
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: --lsc-buffers from another scene is a clear error") {
+  fs::path d = TempDir("buffers");
+  RunResult r = Run("--quiet --spp 2 --outfile " + (d / "simple.exr").string() + " " +
+                    (kScenes / "simple/simple.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  r = Run("--quiet --lsc-buffers " + (d / "simple.exr").string() + " --lsc-out " + (d / "x.pbrt").string() + " " +
+          (kScenes / "demo/demo.pbrt").string());
+  CHECK(r.exitCode == 1);
+  CHECK(r.output.find("error") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "x.pbrt"));
+  fs::remove_all(d);
+}

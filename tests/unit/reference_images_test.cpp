@@ -1,0 +1,125 @@
+// Reference-image comparison against renders by the real pbrt-v3
+// (../shared/refs). Statistic (see tests/README.md):
+//
+//   relMSE(x, r) = mean over pixels and channels of (x - r)^2 / (r^2 + 1e-2)
+//
+// For an unbiased estimator, E[relMSE] = variance term + bias term; the
+// variance term scales as 1/spp. pbrt-v3's own 64-spp render with its
+// "random" sampler lands at relMSE_random64 (refs/results.json "relmse_b",
+// which already includes the reference's own noise). We render with our
+// "random" sampler at N spp and require
+//
+//   relMSE(ours) <= kTolerance * relMSE_random64 * 64 / N
+//
+// kTolerance = 2 leaves room for the scatter of relMSE between independent
+// renders (heavy tails from fireflies) but catches any systematic
+// difference, which does not fall with more samples and shows up as a
+// factor well above 2 (a wrong BSDF, light or texture lookup typically gives
+// 10-1000x). A scene whose feature we do not support yet is marked
+// may_fail with the reason, so the suite lists it instead of hiding it.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "image/image_io.h"
+#include "parser/parser.h"
+#include "render/render.h"
+
+using namespace lsc;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRefs = fs::path(LSC_SHARED_DIR) / "refs";
+constexpr double kTolerance = 2.0;
+constexpr int kSpp = 16;
+
+// Reads one number of one scene from results.json without a JSON library:
+// the file is machine-written, one key per line.
+bool ResultNumber(const std::string &scene, const std::string &key, double *v) {
+  std::ifstream in(kRefs / "results.json");
+  if (!in) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string all = ss.str();
+  size_t at = all.find("\"" + scene + "\": {");
+  if (at == std::string::npos) return false;
+  size_t end = all.find("\n }", at);  // top-level blocks close at one space of indent
+  std::string block = all.substr(at, end - at);
+  std::smatch m;
+  std::regex re("\"" + key + "\": ([-+0-9.eE]+)");
+  if (!std::regex_search(block, m, re)) return false;
+  *v = std::stod(m[1]);
+  return true;
+}
+
+double RelMSE(const std::vector<float> &x, const Image &r) {
+  double sum = 0;
+  size_t n = size_t(r.width) * r.height;
+  for (size_t p = 0; p < n; ++p)
+    for (int c = 0; c < 3; ++c) {
+      double rv = r.pixels[p * r.channels + c], xv = x[p * 3 + c];
+      sum += (xv - rv) * (xv - rv) / (rv * rv + 1e-2);
+    }
+  return sum / double(n * 3);
+}
+
+void CompareWithReference(const std::string &name, const std::string &file) {
+  if (!fs::exists(kRefs / "results.json")) {
+    MESSAGE("skipped: " << kRefs.string() << " is absent");
+    return;
+  }
+  double floor64 = 0;
+  REQUIRE(ResultNumber(name, "relmse_b", &floor64));
+  Image ref;
+  std::string error;
+  REQUIRE_MESSAGE(ReadImage((kRefs / "images" / name / "ref.exr").string(), &ref, &error, false), error);
+
+  std::unique_ptr<SceneDescription> scene = ParseFiles({(kRefs / "scenes" / file).string()});
+  // Same estimator as pbrt-v3's random64 render: replace only the sampler.
+  scene->sampler.type = "random";
+  RenderOptions opts;
+  opts.sppOverride = kSpp;
+  opts.seed = 1;
+  opts.quiet = true;
+  LightGroupImage img = Render(*scene, opts);
+  REQUIRE(img.Width() == ref.width);
+  REQUIRE(img.Height() == ref.height);
+  std::vector<float> beauty = img.Combine();
+  double rel = RelMSE(beauty, ref);
+  double bound = kTolerance * floor64 * 64.0 / kSpp;
+  MESSAGE(name << ": relMSE " << rel << " at " << kSpp << " spp, bound " << bound
+               << " (pbrt-v3 random64 " << floor64 << ")");
+  CHECK(rel <= bound);
+}
+
+}  // namespace
+
+#define LSC_REFERENCE_TEST(name, file, ...)                               \
+  TEST_CASE("reference image: " name * doctest::test_suite("reference") __VA_ARGS__) { \
+    CompareWithReference(name, file);                                     \
+  }
+
+LSC_REFERENCE_TEST("orientation", "orientation.pbrt")
+LSC_REFERENCE_TEST("textures", "textures.pbrt")
+LSC_REFERENCE_TEST("materials", "materials.pbrt")
+LSC_REFERENCE_TEST("lights-analytic", "lights-analytic.pbrt")
+LSC_REFERENCE_TEST("lights-env", "lights-env.pbrt")
+LSC_REFERENCE_TEST("lights-area", "lights-area.pbrt")
+LSC_REFERENCE_TEST("shapes-quadrics", "shapes-quadrics.pbrt")
+LSC_REFERENCE_TEST("shapes-meshes", "shapes-meshes.pbrt")
+LSC_REFERENCE_TEST("shapes-curves", "shapes-curves.pbrt")
+LSC_REFERENCE_TEST("camera-dof", "camera-dof.pbrt")
+LSC_REFERENCE_TEST("camera-ortho", "camera-ortho.pbrt")
+LSC_REFERENCE_TEST("camera-env", "camera-env.pbrt")
+LSC_REFERENCE_TEST("int-directlighting-all", "int-directlighting-all.pbrt")
+LSC_REFERENCE_TEST("int-directlighting-one", "int-directlighting-one.pbrt")
+LSC_REFERENCE_TEST("int-whitted", "int-whitted.pbrt")
+LSC_REFERENCE_TEST("int-ao", "int-ao.pbrt")
+LSC_REFERENCE_TEST("cornell-box", "cornell-box/scene.pbrt")
+LSC_REFERENCE_TEST("materials-more", "materials-more.pbrt")
