@@ -16,6 +16,8 @@
 
 #include "../tests/unit/lsc_synthetic.h"
 #include "lsc/ga_optimizer.h"
+#include "lsc/group_basis.h"
+#include "lsc/metrics.h"
 #include "lsc/sparse_solver.h"
 
 using namespace lsc;
@@ -83,6 +85,19 @@ int main(int argc, char **argv) {
     auto c2 = std::chrono::steady_clock::now();
     checker.Check(half, false);
     auto c3 = std::chrono::steady_clock::now();
+    {
+      std::vector<float> t = GroupImageView(img, 1).Beauty(), c = GroupImageView(img, 1).Combine(half);
+      PerceptualMetrics m(W, H, t.data());
+      const int reps = 20;
+      std::clock_t k0 = std::clock();
+      auto w0 = std::chrono::steady_clock::now();
+      double sink = 0;
+      for (int i = 0; i < reps; ++i) sink += m.Evaluate(c.data()).meanDeltaE;
+      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / reps;
+      double cpu = double(std::clock() - k0) / CLOCKS_PER_SEC / reps;
+      std::printf("metrics: one %dx%d evaluation %.2f ms wall, %.2f ms cpu (mean dE %.3f)\n", W, H, 1e3 * wall,
+                  1e3 * cpu, sink / reps);
+    }
     std::printf("bounds checker setup %.3f s; one check (half B + full) with %d groups %.3f s, with %d groups %.3f s\n\n",
                 std::chrono::duration<double>(c1 - c0).count(), N, std::chrono::duration<double>(c2 - c1).count(),
                 N / 2, std::chrono::duration<double>(c3 - c2).count());

@@ -23,7 +23,8 @@ constexpr float kXn = kM[0][0] + kM[0][1] + kM[0][2];
 constexpr float kYn = kM[1][0] + kM[1][1] + kM[1][2];
 constexpr float kZn = kM[2][0] + kM[2][1] + kM[2][2];
 
-// Cube root for x >= 0: exponent trick + 3 Newton steps (rel. error ~1e-7),
+// Cube root for x >= 0: exponent trick + 2 Newton steps (rel. error < 1e-5,
+// i.e. < 1e-3 in L*),
 // several times faster than std::cbrt and vectorisable.
 inline float FastCbrt(float x) {
   if (x <= 0) return 0;
@@ -32,7 +33,7 @@ inline float FastCbrt(float x) {
   i = i / 3 + 709921077u;
   float y;
   std::memcpy(&y, &i, 4);
-  for (int k = 0; k < 3; ++k) y = (2.f * y + x / (y * y)) * (1.f / 3.f);
+  for (int k = 0; k < 2; ++k) y = (2.f * y + x / (y * y)) * (1.f / 3.f);
   return y;
 }
 

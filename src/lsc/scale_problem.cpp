@@ -58,9 +58,9 @@ BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, boo
 
 float RoundScale(float s) {
   if (!(s > 0)) return 0.f;
-  if (std::fabs(s - 1.f) <= 2e-4f) return 1.f;
+  if (std::fabs(s - 1.f) <= 1e-3f) return 1.f;
   double e = std::floor(std::log10(double(s)));
-  double q = std::pow(10.0, 4 - e);
+  double q = std::pow(10.0, 2 - e);
   return float(std::round(double(s) * q) / q);
 }
 

@@ -97,9 +97,11 @@ class BoundsChecker {
   int evaluations_ = 0;
 };
 
-// Rounds scales for the rewritten scene: within 2e-4 of 1 -> exactly 1 (the
-// light's statement stays untouched); otherwise 5 significant digits (a
-// relative change <= 5e-5, far below any bound).
+// Rounds scales for the rewritten scene: within 1e-3 of 1 -> exactly 1 (the
+// light's statement stays untouched); otherwise 3 significant digits (a
+// relative change <= 0.5 %; the optimizers check the bounds on the rounded
+// scales, so rounding can never break them). A fit on noisy buffers gives
+// 1.9996 for a light that replaces its coincident twin: it is written as 2.
 float RoundScale(float s);
 
 }  // namespace lsc

@@ -40,14 +40,19 @@ inline LightGroupImage MakeLightGroupImage(int W, int H, const std::vector<std::
   std::vector<LightGroup> lg;
   for (size_t g = 0; g < groups.size(); ++g) lg.push_back({"light" + std::to_string(g), {int(g)}});
   LightGroupImage img(W, H, lg, halves);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<float> n01(0.f, 1.f);
+  // Cheap zero-mean noise of std-dev `noise` (uniform, xorshift): the
+  // benchmark's 100 groups x 2 halves x 640x480x3 values need it fast.
+  uint64_t state = seed * 0x9E3779B97F4A7C15ull + 1;
+  auto u = [&]() {
+    state ^= state << 13; state ^= state >> 7; state ^= state << 17;
+    return float(state >> 40) * (1.f / 16777216.f);
+  };
   for (int h = 0; h < halves; ++h) {
     img.SetUnitWeights(h);
     for (size_t g = 0; g < groups.size(); ++g) {
       std::vector<float> v = groups[g];
       if (noise > 0)
-        for (float &x : v) x = std::max(0.f, x * (1 + noise * n01(rng)));
+        for (float &x : v) x = std::max(0.f, x * (1 + noise * 1.7320508f * (2 * u() - 1)));
       img.SetNormalized(h, int(g), v);
     }
   }
