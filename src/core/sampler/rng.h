@@ -6,10 +6,9 @@
 #include <cstdint>
 #include <utility>
 
-namespace lsc {
+#include "math/warp.h"  // OneMinusEpsilon (one definition, so rng.h and warp.h can meet in a TU)
 
-// Largest float below 1: samples are always in [0, 1).
-inline constexpr float OneMinusEpsilon = 0x1.fffffep-1f;
+namespace lsc {
 
 class RNG {
  public:
