@@ -3,7 +3,9 @@
 # Idempotent: does nothing (not even `apt-get update`) when all are present.
 set -euo pipefail
 packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libopenexr-dev
-          zlib1g-dev doctest-dev libtbb-dev python3)
+          zlib1g-dev doctest-dev libtbb-dev python3
+          # OpenImageIO's CMake config checks for its tools (iconvert, ...).
+          openimageio-tools)
 if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then packages+=(chromium); fi
 missing=()
 for p in "${packages[@]}"; do
