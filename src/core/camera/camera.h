@@ -27,6 +27,33 @@ class Camera {
   virtual ~Camera() = default;
   // Returns the ray's weight (0 = no ray). Fills the differentials too.
   virtual float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const = 0;
+
+  // Importance for light tracing (pbrt-v3's We / Pdf_We / Sample_Wi), for
+  // cameras with SupportsImportance() (perspective only, as in pbrt-v3).
+  // *pRaster is the full-frame raster point the ray maps to; it is NOT
+  // clipped to the film (the camera does not know the crop window): callers
+  // treat points outside the film's sample bounds as zero importance.
+  virtual bool SupportsImportance() const { return false; }
+  virtual Spectrum We(const Ray &ray, Vec2f *pRaster) const {
+    (void)ray, (void)pRaster;
+    return Spectrum(0.f);
+  }
+  // Densities of generating `ray`: *pdfPos w.r.t. lens area, *pdfDir w.r.t.
+  // solid angle.
+  virtual void Pdf_We(const Ray &ray, float *pdfPos, float *pdfDir) const {
+    (void)ray;
+    *pdfPos = *pdfDir = 0;
+  }
+  // Samples a point on the lens as seen from ref: returns We / nothing else,
+  // *wi towards the lens, *pdf w.r.t. solid angle at ref, *pLens the lens
+  // point (with the camera's forward direction as its normal).
+  virtual Spectrum Sample_Wi(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf, Vec2f *pRaster,
+                             Interaction *pLens) const {
+    (void)ref, (void)u, (void)wi, (void)pRaster, (void)pLens;
+    *pdf = 0;
+    return Spectrum(0.f);
+  }
+
   Transform cameraToWorld;
   float shutterOpen, shutterClose;
 };

@@ -48,6 +48,64 @@ class PerspectiveCamera : public Camera {
     rasterToCamera = Inverse(cameraToScreen) * rasterToScreen;
     dxCamera = rasterToCamera.ApplyPoint(Vec3f(1, 0, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
     dyCamera = rasterToCamera.ApplyPoint(Vec3f(0, 1, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
+    cameraToRaster = Inverse(rasterToCamera);
+    worldToCamera = Inverse(c2w);
+    // Image-plane area at z = 1 (for the importance function).
+    Vec3f pMin = rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
+    Vec3f pMax = rasterToCamera.ApplyPoint(Vec3f(float(film.xResolution), float(film.yResolution), 0));
+    pMin = pMin / pMin.z;
+    pMax = pMax / pMax.z;
+    imagePlaneArea = std::abs((pMax.x - pMin.x) * (pMax.y - pMin.y));
+  }
+  bool SupportsImportance() const override { return true; }
+  // Raster point of a ray leaving the lens; false behind the camera.
+  bool RasterPoint(const Ray &ray, float *cosThetaOut, Vec2f *pRaster) const {
+    float cosTheta = Dot(ray.d, forward());
+    *cosThetaOut = cosTheta;
+    if (cosTheta <= 0) return false;
+    Vec3f pFocus = ray((lensRadius > 0 ? focalDistance : 1) / cosTheta);
+    Vec3f pr = cameraToRaster.ApplyPoint(worldToCamera.ApplyPoint(pFocus));
+    *pRaster = Vec2f(pr.x, pr.y);
+    return true;
+  }
+  Vec3f forward() const { return Normalize(cameraToWorld.ApplyVector(Vec3f(0, 0, 1))); }
+  float LensArea() const { return lensRadius != 0 ? Pi * lensRadius * lensRadius : 1; }
+  Spectrum We(const Ray &ray, Vec2f *pRaster) const override {
+    float cosTheta;
+    Vec2f pr;
+    if (!RasterPoint(ray, &cosTheta, &pr)) return Spectrum(0.f);
+    if (pRaster) *pRaster = pr;
+    float cos2Theta = cosTheta * cosTheta;
+    return Spectrum(1 / (imagePlaneArea * LensArea() * cos2Theta * cos2Theta));
+  }
+  void Pdf_We(const Ray &ray, float *pdfPos, float *pdfDir) const override {
+    float cosTheta;
+    Vec2f pr;
+    if (!RasterPoint(ray, &cosTheta, &pr)) {
+      *pdfPos = *pdfDir = 0;
+      return;
+    }
+    *pdfPos = 1 / LensArea();
+    *pdfDir = 1 / (imagePlaneArea * cosTheta * cosTheta * cosTheta);
+  }
+  Spectrum Sample_Wi(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf, Vec2f *pRaster,
+                     Interaction *pLensOut) const override {
+    Vec2f pl = ConcentricSampleDisk(u) * lensRadius;
+    Interaction lens;
+    lens.p = cameraToWorld.ApplyPoint(Vec3f(pl.x, pl.y, 0));
+    lens.n = forward();
+    lens.time = ref.time;
+    *pLensOut = lens;
+    Vec3f d = lens.p - ref.p;
+    float dist = Length(d);
+    if (dist == 0) {
+      *pdf = 0;
+      return Spectrum(0.f);
+    }
+    *wi = d / dist;
+    float cosLens = AbsDot(lens.n, *wi);
+    *pdf = cosLens > 0 ? (dist * dist) / (cosLens * LensArea()) : 0;
+    return We(lens.SpawnRay(-*wi), pRaster);
   }
   float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
     Vec3f pCamera = rasterToCamera.ApplyPoint(Vec3f(sample.pFilm.x, sample.pFilm.y, 0));
@@ -93,9 +151,10 @@ class PerspectiveCamera : public Camera {
     r->rxDirection = cameraToWorld.ApplyVector(r->rxDirection);
     r->ryDirection = cameraToWorld.ApplyVector(r->ryDirection);
   }
-  Transform rasterToCamera;
+  Transform rasterToCamera, cameraToRaster, worldToCamera;
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
+  float imagePlaneArea = 1;
 };
 
 std::unique_ptr<Camera> CreatePerspective(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {

@@ -50,6 +50,23 @@ class Light {
   // ray from ref along wi met this light (nullptr for infinite lights).
   virtual float Pdf_Li(const Interaction &ref, const Vec3f &wi, const Interaction *hit) const = 0;
   virtual Spectrum Power() const = 0;
+  // Samples an emitted ray for light tracing (pbrt-v3's Sample_Le): u1 picks
+  // the origin, u2 the direction; *nLight is the surface normal at the
+  // origin (the ray direction for point/spot/distant/infinite lights, as in
+  // pbrt-v3), *pdfPos w.r.t. area (1 for delta positions), *pdfDir w.r.t.
+  // solid angle (1 for delta directions). Lights without light tracing
+  // support return 0 with zero densities.
+  virtual Spectrum Sample_Le(Vec2f u1, Vec2f u2, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                             float *pdfDir) const {
+    (void)u1, (void)u2, (void)time, (void)ray, (void)nLight;
+    *pdfPos = *pdfDir = 0;
+    return Spectrum(0.f);
+  }
+  // Densities of Sample_Le producing `ray` leaving a point with normal nLight.
+  virtual void Pdf_Le(const Ray &ray, const Vec3f &nLight, float *pdfPos, float *pdfDir) const {
+    (void)ray, (void)nLight;
+    *pdfPos = *pdfDir = 0;
+  }
   // Radiance arriving along an escaped ray (infinite lights).
   virtual Spectrum Le(const RayDifferential &) const { return Spectrum(0.f); }
   virtual void Preprocess(const Scene &) {}
