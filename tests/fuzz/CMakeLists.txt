@@ -34,3 +34,8 @@ add_executable(parser_fuzz parser_fuzz.cpp)
 target_compile_options(parser_fuzz PRIVATE ${LSC_FUZZ_FLAGS})
 target_link_libraries(parser_fuzz PRIVATE lsc_parser)
 target_link_options(parser_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+
+# Other fuzz targets keep their own list files here.
+if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/ply.cmake)
+  include(${CMAKE_CURRENT_LIST_DIR}/ply.cmake)
+endif()
