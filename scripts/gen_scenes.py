@@ -323,7 +323,7 @@ class SceneText:
         self.lights += 1
         self.add('# light: ' + label,
                  'LightSource "spot" "point from" [ %s ] "point to" [ %s ] %s %s %s'
-                 % (fl(pos), fl(to), rgb('I', I), flt('coneangle', cone), flt('conedelta', delta)))
+                 % (fl(pos), fl(to), rgb('I', I), flt('coneangle', cone), flt('conedeltaangle', delta)))
 
     def distant(self, frm, to, L, label: str):
         self.lights += 1
@@ -624,7 +624,7 @@ def scene_luxballs33(out: Output):
         n = normalize(sub(target, c))
         u, v = frame_facing(n)
         hu, hv = 0.6, 0.3
-        Lk = mul(tints[k % 3], 5.0 + 1.1 * ((k * 7) % 11))
+        Lk = mul(tints[k % 3], 4.0 + 0.9 * ((k * 7) % 11))
         corner = lambda a, b: add(add(c, mul(u, a * hu)), mul(v, b * hv))
         big = quad_mesh([corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)], n)
         left = quad_mesh([corner(-1, -1), corner(0, -1), corner(0, 1), corner(-1, 1)], n)
@@ -699,7 +699,7 @@ def scene_dragon50(out: Output):
     for iz, z in enumerate((-1.1, 0.1, 1.3)):
         for ix in range(6):
             x = -2.5 + ix
-            L = (8.0, 8.0, 7.6) if (ix + iz) % 2 == 0 else (7.2, 7.4, 8.0)
+            L = (18.0, 18.0, 17.0) if (ix + iz) % 2 == 0 else (16.0, 16.5, 18.0)
             m = rect((x, 4.4, z), (0, -1, 0), 0.25, 0.25)
             for copy in 'ab':
                 s.area_mesh(m, L, 'overhead %d,%d copy %s (0.5 x 0.5, facing down)' % (ix, iz, copy))
@@ -710,7 +710,7 @@ def scene_dragon50(out: Output):
         n = normalize(sub((0.25 * x, 1.0, 0.3), c))
         m = rect(c, n, 0.2, 0.2)
         for copy in 'ab':
-            s.area_mesh(m, (30.0, 29.0, 27.0), 'front %d copy %s (0.4 x 0.4, behind the camera, facing the model)' % (i, copy))
+            s.area_mesh(m, (50.0, 48.0, 45.0), 'front %d copy %s (0.4 x 0.4, behind the camera, facing the model)' % (i, copy))
         k += 1
     assert k == 25 and s.lights == 50
     hdr = header(name, (0, 1.9, -5.6), (0, 1.3, 0.3), 36, spp=32, maxdepth=5)
@@ -786,7 +786,7 @@ def scene_fish100(out: Output):
         n = normalize(sub(aim, c))
         hu, hv = rnd.uniform(0.06, 0.28), rnd.uniform(0.06, 0.28)
         col = (rnd.uniform(0.12, 0.4), rnd.uniform(0.35, 0.75), 1.0)
-        L = mul(col, rnd.uniform(0.8, 7.0))
+        L = mul(col, rnd.uniform(2.0, 17.0))
         if is_sphere:
             s.area_sphere(c, 0.5 * (hu + hv) * 0.6, mul(L, 0.8), 'area %d (sphere)' % n_area)
         else:
@@ -1053,10 +1053,10 @@ def scene_cherry(out: Output):
     assert check_closed_consistent(water)
     out.ply('%s/geometry/water.ply.gz' % name, water, compress=True)
     w = SceneText()
-    w.comment('tiled basin floor under the water and a dark backdrop')
-    w.mesh(quad_mesh([(-14, -1.25, -14), (14, -1.25, -14), (14, -1.25, 14), (-14, -1.25, 14)], (0, 1, 0)), matte((0.55, 0.6, 0.65)))
+    w.comment('dark tiled basin floor under the water (seen through it) and a dark backdrop')
+    w.mesh(quad_mesh([(-14, -1.25, -14), (14, -1.25, -14), (14, -1.25, 14), (-14, -1.25, 14)], (0, 1, 0)), matte((0.12, 0.16, 0.22)))
     for i in range(-6, 7):
-        w.mesh(box((i * 1.0 - 0.03, -1.25, -7.0), (i * 1.0 + 0.03, -1.22, 7.0)), matte((0.15, 0.2, 0.3)))
+        w.mesh(box((i * 1.0 - 0.03, -1.25, -7.0), (i * 1.0 + 0.03, -1.22, 7.0)), matte((0.5, 0.5, 0.48)))
     w.mesh(quad_mesh([(-14, -1.25, 7.2), (14, -1.25, 7.2), (14, 9, 7.2), (-14, 9, 7.2)], (0, 0, -1)), matte((0.08, 0.08, 0.1)))
     w.comment('water: a closed slab with a crown splash (%d triangles)' % water.ntris)
     w.ply('geometry/water.ply.gz', glass(1.33), water.ntris)
@@ -1087,17 +1087,18 @@ def scene_cherry(out: Output):
         t = 2 * math.pi * i / 6 + 0.5
         c = (3.2 * math.cos(t), 2.4, 3.2 * math.sin(t))
         L.area_rect(c, normalize(sub((0, 0.3, 0), c)), 0.3, 0.4, (6.0, 6.5, 7.0), 'ring panel %d' % i)
-    L.comment('24 small warm sphere lights on a high arc behind the splash (highlights in the droplets)')
+    L.comment('24 small warm strip panels on two high arcs behind the splash (highlights in the water)')
     for i in range(24):
-        t = math.pi * (0.08 + 0.84 * i / 23)
-        c = (3.6 * math.cos(t), 2.4 + 0.5 * math.sin(3 * t), 2.0 + 2.6 * math.sin(t))
-        L.area_sphere(c, 0.05, (60.0, 45.0, 25.0), 'arc sphere %d' % i)
+        row, k = divmod(i, 12)
+        t = math.pi * (0.1 + 0.8 * k / 11)
+        c = (3.8 * math.cos(t), 2.6 + 0.7 * row, 1.8 + 2.8 * math.sin(t))
+        L.area_rect(c, normalize(sub((0, 0.2, 0), c)), 0.3, 0.12, (14.0, 11.0, 7.0), 'arc strip %d' % i)
     assert L.lights == 31
     hdr = header(name, (0.0, 1.3, -3.6), (0.0, 0.2, 0.2), 40, spp=32, maxdepth=10, filename=False)
     tris = water.ntris + stem_m.ntris
     return write_study_scene(out, name, hdr, w, L, dict(seed=304, center=(0, 0, 0), floor_y=-1.25, high_y=12.0, spread=4.0),
                              'a cherry splashing into water: glass-like liquid, 31 lights',
-                             study_readme(name, 'A red cherry half under water in a crown splash: the water is a closed glass (index 1.33) slab whose top is a polar height field with a 14-spike crown, cavity and ripples (`geometry/water.ply.gz`, %d triangles); %d droplets are glass spheres. A tiled basin floor lies under the water. Lit by a big soft box, 6 ring panels and 24 small sphere lights.' % (water.ntris, drops), 31,
+                             study_readme(name, 'A red cherry half under water in a crown splash: the water is a closed glass (index 1.33) slab whose top is a polar height field with a 14-spike crown, cavity and ripples (`geometry/water.ply.gz`, %d triangles); %d droplets are glass spheres. A tiled basin floor lies under the water. Lit by a big soft box, 6 ring panels and 24 small strip panels.' % (water.ntris, drops), 31,
                                           '400x300, halton 32 spp, path, maxdepth 10'), tris)
 
 
@@ -1113,7 +1114,7 @@ def scene_watch(out: Output):
     # watch case: revolved profile (outer band, lugs are boxes)
     seg = 96
     case_prof = [(0.0, 0.02), (0.5, 0.02), (0.56, 0.05), (0.58, 0.12), (0.57, 0.2), (0.54, 0.24), (0.5, 0.25),
-                 (0.47, 0.22), (0.46, 0.2), (0.0, 0.2)]
+                 (0.47, 0.22), (0.46, 0.16), (0.0, 0.16)]
     case = lathe(case_prof, seg)
     assert check_closed_consistent(case)
     w.comment('steel case (revolved profile, %d triangles) and lugs' % case.ntris)
@@ -1126,17 +1127,17 @@ def scene_watch(out: Output):
     crown.transform(lambda x, y, z: (0.56 + y, 0.13 + x, z))
     crown.orient_outwards()
     w.mesh(crown, GOLD % '0.1')
-    w.comment('dial: white disk with gold hour markers and hands')
-    w.add('AttributeBegin', '  Material ' + matte((0.85, 0.84, 0.8)), '  Translate 0 0.201 0', '  Rotate -90 1 0 0',
+    w.comment('dial: dark blue disk, sunk below the bezel, with gold hour markers and hands')
+    w.add('AttributeBegin', '  Material ' + matte((0.03, 0.05, 0.1)), '  Translate 0 0.161 0', '  Rotate -90 1 0 0',
           '  Shape "disk" "float radius" [ 0.47 ]', 'AttributeEnd')
     for h in range(12):
         t = 2 * math.pi * h / 12
         cx, cz = 0.38 * math.cos(t), 0.38 * math.sin(t)
         m = box((-0.045, 0.0, -0.008), (0.045, 0.012, 0.008))
         ct, st = math.cos(t), math.sin(t)
-        m.transform(lambda x, y, z, ct=ct, st=st, cx=cx, cz=cz: (cx + ct * x - st * z, 0.201 + y, cz + st * x + ct * z))
+        m.transform(lambda x, y, z, ct=ct, st=st, cx=cx, cz=cz: (cx + ct * x - st * z, 0.161 + y, cz + st * x + ct * z))
         w.mesh(m, GOLD % '0.05')
-    for ang, ln, wd, hgt in ((70, 0.24, 0.018, 0.215), (-35, 0.34, 0.012, 0.225)):
+    for ang, ln, wd, hgt in ((70, 0.24, 0.018, 0.175), (-35, 0.34, 0.012, 0.185)):
         t = math.radians(ang)
         m = box((-0.04, 0.0, -wd), (ln, 0.006, wd))
         m.transform(lambda x, y, z, t=t, hgt=hgt: (math.cos(t) * x - math.sin(t) * z, hgt + y, math.sin(t) * x + math.cos(t) * z))
@@ -1186,8 +1187,22 @@ def scene_watch(out: Output):
                                ('fill front', (0.0, 1.8, -3.2), (0.6, 0.3), (3.0, 3.0, 3.0)),
                                ('rim behind', (0.5, 1.6, 3.0), (0.6, 0.2), (8.0, 8.0, 8.0))):
         L.area_rect(c, normalize(sub((0, 0.15, 0), c)), size[0], size[1], Lv, label)
-    L.comment('4 small sphere lights for sparkle')
-    for i, c in enumerate([(-1.2, 1.0, 1.2), (1.4, 0.9, 1.0), (-1.5, 0.6, -1.0), (1.6, 1.4, -0.3)]):
+    L.comment('dial ring light: a thin annulus under the crystal facing the dial (nothing outside the')
+    L.comment('crystal reaches the dial by light sampling: glass blocks shadow rays)')
+    ring = Mesh()
+    nseg = 64
+    for j in range(nseg):
+        t = 2 * math.pi * j / nseg
+        ring.vertex((0.43 * math.cos(t), 0.232, 0.43 * math.sin(t)))
+        ring.vertex((0.462 * math.cos(t), 0.232, 0.462 * math.sin(t)))
+    for j in range(nseg):
+        a, b, c, d = 2 * j, 2 * j + 1, 2 * ((j + 1) % nseg) + 1, 2 * ((j + 1) % nseg)
+        ring.idx.extend((a, b, c, a, c, d))
+    if ring.face_normal(0)[1] > 0:
+        ring.flip()
+    L.area_mesh(ring, (12.0, 11.6, 10.4), 'dial ring light (annulus, facing down onto the dial)')
+    L.comment('3 small sphere lights for sparkle')
+    for i, c in enumerate([(-1.2, 1.0, 1.2), (1.4, 0.9, 1.0), (1.6, 1.4, -0.3)]):
         L.area_sphere(c, 0.04, (80.0, 75.0, 65.0), 'sparkle %d' % i)
     L.comment('3 spot lights')
     for i, p in enumerate([(-2.0, 4.0, 0.5), (2.0, 4.0, 0.8), (0.0, 4.5, -2.5)]):
@@ -1197,7 +1212,7 @@ def scene_watch(out: Output):
     tris = 0
     return write_study_scene(out, name, hdr, w, L, dict(seed=305, center=(0, 0, 0), floor_y=-0.1, high_y=10.0, spread=3.0),
                              'a steel and gold watch with a glass crystal on a wooden table, 11 lights',
-                             study_readme(name, 'A wristwatch - polished steel case, gold crown, markers and hands, glass crystal (closed lens), leather strap - with a glass marble and a copper ring on a table of varnished wooden planks, lit by a key soft box, two fills, a rim light, 4 tiny sparkle spheres and 3 spot lights.', 11,
+                             study_readme(name, 'A wristwatch - polished steel case, gold crown, markers and hands, glass crystal (closed lens), leather strap - with a glass marble and a copper ring on a table of varnished wooden planks, lit by a key soft box, two fills, a rim light, a thin ring light under the crystal (the only light that reaches the dial by light sampling), 3 tiny sparkle spheres and 3 spot lights.', 11,
                                           '400x300, halton 32 spp, path, maxdepth 8'), tris)
 
 # ----------------------------------------------------------------------------- demo and simple
@@ -1219,7 +1234,7 @@ def scene_demo(out: Output):
     s.area_sphere((0.2, 1.6, 1.6), 0.1, (30.0, 30.0, 28.0), 'small sphere duplicate: identical and coincident')
     s.spot((1.3, 3.5, -0.5), (1.3, 0.8, 0.8), (20.0, 18.0, 15.0), 20.0, 5.0, 'spot on the box (useful)')
     s.point((-2.0, 1.0, -2.0), (1.5, 1.3, 1.0), 'warm point light, front left (useful)')
-    s.point((0.0, -0.5, 0.0), (30.0, 30.0, 30.0), 'useless: point light under the floor')
+    s.point((0.0, -0.5, 0.0), (8.0, 8.0, 8.0), 'useless: point light under the floor')
     s.spot((0.0, 7.0, 0.0), (0.0, 20.0, 0.0), (50.0, 50.0, 50.0), 15.0, 5.0, 'useless: spot light pointing up into the void')
     s.point((60.0, 50.0, -40.0), (0.03, 0.03, 0.03), 'useless: dim point light far away')
     s.area_rect((2.0, 8.0, 0.0), (0, 1, 0), 0.3, 0.3, (5.0, 5.0, 5.0), 'useless: area light above the scene facing up')
