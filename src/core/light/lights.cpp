@@ -6,6 +6,8 @@
 #include "math/warp.h"
 #include "scene/build_context.h"
 #include "scene/scene.h"
+#include "image/image_io.h"
+#include "texture/mipmap.h"
 
 namespace lsc {
 
@@ -42,6 +44,18 @@ class PointLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
   Spectrum Power() const override { return 4 * Pi * I; }
+  Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                     float *pdfDir) const override {
+    *ray = Ray(pLight, UniformSampleSphere(u1), INFINITY, time);
+    *nLight = ray->d;
+    *pdfPos = 1;
+    *pdfDir = UniformSpherePdf();
+    return I;
+  }
+  void Pdf_Le(const Ray &, const Vec3f &, float *pdfPos, float *pdfDir) const override {
+    *pdfPos = 0;
+    *pdfDir = UniformSpherePdf();
+  }
   Vec3f pLight;
   Spectrum I;
 };
@@ -81,6 +95,20 @@ class SpotLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
   Spectrum Power() const override { return I * 2 * Pi * (1 - .5f * (cosFalloffStart + cosTotalWidth)); }
+  Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                     float *pdfDir) const override {
+    Vec3f w = UniformSampleCone(u1, cosTotalWidth);
+    *ray = Ray(pLight, Normalize(lightToWorld.ApplyVector(w)), INFINITY, time);
+    *nLight = ray->d;
+    *pdfPos = 1;
+    *pdfDir = UniformConePdf(cosTotalWidth);
+    return I * Falloff(ray->d);
+  }
+  void Pdf_Le(const Ray &ray, const Vec3f &, float *pdfPos, float *pdfDir) const override {
+    *pdfPos = 0;
+    float cosTheta = Normalize(worldToLight.ApplyVector(ray.d)).z;
+    *pdfDir = cosTheta >= cosTotalWidth ? UniformConePdf(cosTotalWidth) : 0;
+  }
   Vec3f pLight;
   Spectrum I;
   float cosTotalWidth, cosFalloffStart;
@@ -117,6 +145,23 @@ class DistantLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
   Spectrum Power() const override { return L * Pi * worldRadius * worldRadius; }
+  // Rays start on a disk of the world's radius facing the light direction.
+  Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                     float *pdfDir) const override {
+    Vec3f v1, v2;
+    CoordinateSystem(w, &v1, &v2);
+    Vec2f cd = ConcentricSampleDisk(u1);
+    Vec3f pDisk = worldCenter + worldRadius * (cd.x * v1 + cd.y * v2);
+    *ray = Ray(pDisk + worldRadius * w, -w, INFINITY, time);
+    *nLight = ray->d;
+    *pdfPos = 1 / (Pi * worldRadius * worldRadius);
+    *pdfDir = 1;
+    return L;
+  }
+  void Pdf_Le(const Ray &, const Vec3f &, float *pdfPos, float *pdfDir) const override {
+    *pdfPos = 1 / (Pi * worldRadius * worldRadius);
+    *pdfDir = 0;
+  }
   Spectrum L;
   Vec3f w, worldCenter;
   float worldRadius = 1;
@@ -130,43 +175,21 @@ std::shared_ptr<Light> CreateDistant(const LightEntity &e, const TextureParams &
 
 // ---------------------------------------------------------------- infinite
 
-// RGB image with pbrt-v3's bilinear lookup (repeat wrap), row 0 = v 0.
-struct RGBMap {
-  int w = 1, h = 1;
-  std::vector<Spectrum> texels{Spectrum(1.f)};
-  const Spectrum &Texel(int x, int y) const {
-    x = ((x % w) + w) % w;
-    y = ((y % h) + h) % h;
-    return texels[size_t(y) * size_t(w) + size_t(x)];
-  }
-  Spectrum Lookup(Vec2f st) const {
-    float s = st.x * float(w) - 0.5f, t = st.y * float(h) - 0.5f;
-    int s0 = int(std::floor(s)), t0 = int(std::floor(t));
-    float ds = s - float(s0), dt = t - float(t0);
-    return (1 - ds) * (1 - dt) * Texel(s0, t0) + (1 - ds) * dt * Texel(s0, t0 + 1) +
-           ds * (1 - dt) * Texel(s0 + 1, t0) + ds * dt * Texel(s0 + 1, t0 + 1);
-  }
-  Spectrum Average() const {
-    Spectrum s(0.f);
-    for (auto &t : texels) s += t;
-    return s / float(texels.size());
-  }
-};
-
 class InfiniteAreaLight : public Light {
  public:
-  InfiniteAreaLight(const Transform &l2w, RGBMap map, int nSamples)
-      : Light(LIGHT_INFINITE, l2w, nSamples), Lmap(std::move(map)) {
-    // Sampling distribution: luminance of the map at twice its resolution,
-    // weighted by sin(theta) (pbrt-v3).
-    int width = 2 * Lmap.w, height = 2 * Lmap.h;
+  InfiniteAreaLight(const Transform &l2w, int w, int h, std::vector<Spectrum> texels, int nSamples)
+      : Light(LIGHT_INFINITE, l2w, nSamples), Lmap(w, h, texels.data()) {
+    // Sampling distribution: luminance of the filtered map at twice its
+    // resolution, weighted by sin(theta) (pbrt-v3).
+    int width = 2 * Lmap.Width(), height = 2 * Lmap.Height();
+    float filter = 1.f / float(std::max(width, height));
     std::vector<float> img(size_t(width) * size_t(height));
     for (int v = 0; v < height; ++v) {
       float vp = (float(v) + .5f) / float(height);
       float sinTheta = std::sin(Pi * vp);
       for (int u = 0; u < width; ++u) {
         float up = (float(u) + .5f) / float(width);
-        img[size_t(v) * size_t(width) + size_t(u)] = std::max(0.f, Lmap.Lookup(Vec2f(up, vp)).Luminance()) * sinTheta;
+        img[size_t(v) * size_t(width) + size_t(u)] = Lmap.Lookup(Vec2f(up, vp), filter).Luminance() * sinTheta;
       }
     }
     distribution = Distribution2D(img.data(), width, height);
@@ -197,8 +220,38 @@ class InfiniteAreaLight : public Light {
     Vec3f w = Normalize(worldToLight.ApplyVector(ray.d));
     return Lmap.Lookup(Vec2f(SphericalPhi(w) * Inv2Pi, SphericalTheta(w) * InvPi));
   }
-  Spectrum Power() const override { return Pi * worldRadius * worldRadius * Lmap.Average(); }
-  RGBMap Lmap;
+  Spectrum Power() const override { return Pi * worldRadius * worldRadius * Lmap.Lookup(Vec2f(.5f, .5f), .5f); }
+  // A direction from the map distribution, then an origin on the disk of the
+  // world's radius perpendicular to it, outside the scene (pbrt-v3).
+  Spectrum Sample_Le(Vec2f u1, Vec2f u2, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                     float *pdfDir) const override {
+    float mapPdf;
+    Vec2f uv = distribution.SampleContinuous(u1, &mapPdf);
+    if (mapPdf == 0) {
+      *pdfPos = *pdfDir = 0;
+      return Spectrum(0.f);
+    }
+    float theta = uv.y * Pi, phi = uv.x * 2 * Pi;
+    float cosTheta = std::cos(theta), sinTheta = std::sin(theta);
+    Vec3f d = -lightToWorld.ApplyVector(Vec3f(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta));
+    *nLight = d;
+    Vec3f v1, v2;
+    CoordinateSystem(-d, &v1, &v2);
+    Vec2f cd = ConcentricSampleDisk(u2);
+    Vec3f pDisk = worldCenter + worldRadius * (cd.x * v1 + cd.y * v2);
+    *ray = Ray(pDisk + worldRadius * -d, d, INFINITY, time);
+    *pdfDir = sinTheta == 0 ? 0 : mapPdf / (2 * Pi * Pi * sinTheta);
+    *pdfPos = 1 / (Pi * worldRadius * worldRadius);
+    return Lmap.Lookup(uv);
+  }
+  void Pdf_Le(const Ray &ray, const Vec3f &, float *pdfPos, float *pdfDir) const override {
+    Vec3f d = Normalize(-worldToLight.ApplyVector(ray.d));
+    float theta = SphericalTheta(d), phi = SphericalPhi(d), sinTheta = std::sin(theta);
+    float mapPdf = distribution.Pdf(Vec2f(phi * Inv2Pi, theta * InvPi));
+    *pdfDir = sinTheta == 0 ? 0 : mapPdf / (2 * Pi * Pi * sinTheta);
+    *pdfPos = 1 / (Pi * worldRadius * worldRadius);
+  }
+  MIPMap<Spectrum> Lmap;
   Distribution2D distribution;
   Vec3f worldCenter;
   float worldRadius = 1;
@@ -208,12 +261,25 @@ std::shared_ptr<Light> CreateInfinite(const LightEntity &e, const TextureParams 
   Spectrum L = SpectrumParam(tp, "L", Spectrum(1.f)) * SpectrumParam(tp, "scale", Spectrum(1.f)) * powerScale;
   std::string mapname = tp.GetFilename("mapname", "");
   int nSamples = SamplesParam(tp);
-  RGBMap map;
-  map.texels[0] = L;
+  int w = 1, h = 1;
+  std::vector<Spectrum> texels{L};
   if (!mapname.empty()) {
-    tp.Warning("infinite light \"mapname\" images are not supported yet; using constant L");
+    // pbrt-v3 reads light maps without sRGB decoding, whatever the format.
+    Image img;
+    std::string err;
+    if (ReadImage(mapname, &img, &err, false)) {
+      img = ToRGB(img);
+      w = img.width;
+      h = img.height;
+      texels.assign(size_t(w) * size_t(h), Spectrum(0.f));
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          texels[size_t(y) * size_t(w) + size_t(x)] = Spectrum(img.At(x, y, 0), img.At(x, y, 1), img.At(x, y, 2)) * L;
+    } else {
+      tp.Error(err);
+    }
   }
-  return std::make_shared<InfiniteAreaLight>(e.lightToWorld.start, std::move(map), nSamples);
+  return std::make_shared<InfiniteAreaLight>(e.lightToWorld.start, w, h, std::move(texels), nSamples);
 }
 
 // ---------------------------------------------------------------- diffuse area
@@ -244,6 +310,39 @@ class DiffuseAreaLight : public AreaLight {
     return shape->Pdf(ref, wi, *hit);
   }
   Spectrum Power() const override { return (twoSided ? 2.f : 1.f) * Lemit * area * Pi; }
+  // Uniform point on the shape, cosine-weighted direction about its normal
+  // (either side, half the density each, when two-sided).
+  Spectrum Sample_Le(Vec2f u1, Vec2f u2, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
+                     float *pdfDir) const override {
+    Interaction pShape = shape->Sample(u1, pdfPos);
+    pShape.time = time;
+    *nLight = pShape.n;
+    Vec3f w;
+    if (twoSided) {
+      Vec2f u = u2;
+      if (u.x < .5f) {
+        u.x = std::min(u.x * 2, OneMinusEpsilon);
+        w = CosineSampleHemisphere(u);
+      } else {
+        u.x = std::min((u.x - .5f) * 2, OneMinusEpsilon);
+        w = CosineSampleHemisphere(u);
+        w.z *= -1;
+      }
+      *pdfDir = 0.5f * CosineHemispherePdf(std::abs(w.z));
+    } else {
+      w = CosineSampleHemisphere(u2);
+      *pdfDir = CosineHemispherePdf(w.z);
+    }
+    Vec3f v1, v2, n = pShape.n;
+    CoordinateSystem(n, &v1, &v2);
+    w = w.x * v1 + w.y * v2 + w.z * n;
+    *ray = pShape.SpawnRay(w);
+    return L(pShape, w);
+  }
+  void Pdf_Le(const Ray &ray, const Vec3f &n, float *pdfPos, float *pdfDir) const override {
+    *pdfPos = area > 0 ? 1 / area : 0;  // Shape::Sample(u) is uniform by area
+    *pdfDir = twoSided ? .5f * CosineHemispherePdf(AbsDot(n, ray.d)) : CosineHemispherePdf(Dot(n, ray.d));
+  }
   Spectrum Lemit;
   std::shared_ptr<Shape> shape;
   bool twoSided;
