@@ -225,8 +225,10 @@ bool FourierBSDFTable::Parse(const std::vector<unsigned char> &bytes, const std:
     return fail("truncated: " + std::to_string(bytes.size()) + " bytes, the header announces " + std::to_string(need));
   t->mu.resize(size_t(t->nMu));
   for (float &v : t->mu) v = r.F32();
+  // Non-decreasing (layerlab stores mu = 0 twice, once per hemisphere).
   for (int i = 1; i < t->nMu; ++i)
-    if (!(t->mu[size_t(i)] > t->mu[size_t(i - 1)])) return fail("zenith nodes are not increasing");
+    if (!(t->mu[size_t(i)] >= t->mu[size_t(i - 1)])) return fail("zenith nodes are not sorted");
+  if (!(t->mu[0] < t->mu[size_t(t->nMu - 1)])) return fail("zenith nodes span an empty range");
   t->cdf.resize(n2);
   for (float &v : t->cdf) v = r.F32();
   t->aOffset.resize(n2);
