@@ -10,6 +10,7 @@
 #include <doctest/doctest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "material/hair_bxdf.h"
@@ -54,10 +55,12 @@ struct CheckOptions {
   bool transmissive = false;
   // Energy bound also from below the surface (see the disney case).
   bool energyFromBelow = true;
+  float reciprocityTolerance = 2e-3f;  // relative
 };
 
-void CheckBSDF(const std::string &label, const std::string &materialText, const CheckOptions &opt) {
-  MiniScene scene(materialText);
+void CheckBSDF(const std::string &label, const std::string &materialText, const CheckOptions &opt,
+               const std::string &searchDir = ".") {
+  MiniScene scene(materialText, searchDir);
   INFO(label);
   REQUIRE(scene.Errors() == 0);
   auto material = scene.LastMaterial();
@@ -147,7 +150,7 @@ void CheckBSDF(const std::string &label, const std::string &materialText, const 
           Vec3f wi = UniformSphere(rng);
           if (wi.z * wo.z <= 0) wi.z = -wi.z;
           Spectrum a = bsdf.f(wo, wi), b = bsdf.f(wi, wo);
-          for (int c = 0; c < 3; ++c) REQUIRE(std::abs(a[c] - b[c]) <= 2e-3f * std::max(a[c], 1e-2f));
+          for (int c = 0; c < 3; ++c) REQUIRE(std::abs(a[c] - b[c]) <= opt.reciprocityTolerance * std::max(a[c], 1e-2f));
         }
       }
     }
@@ -327,4 +330,19 @@ TEST_CASE("material: mix with an undefined named material reports an error and s
   auto m = scene.LastMaterial();
   REQUIRE(m);
   CHECK(scene.Errors() >= 1);
+}
+
+TEST_CASE("material: fourier (tabulated gold from the pbrt-v3 scenes)") {
+  std::string dir = std::string(LSC_SHARED_DIR) + "/refs/scenes";
+  if (!std::filesystem::exists(dir + "/bsdfs/roughgold_alpha_0.2.bsdf")) {
+    MESSAGE("skipped: " << dir << "/bsdfs/roughgold_alpha_0.2.bsdf not found");
+    return;
+  }
+  // pbrt-v3 samples mu_i from a 1D spline of the a0 table while Pdf()
+  // interpolates the table bicubically: the two densities agree to a few
+  // percent, not exactly. Reciprocity is not checked: the spline
+  // interpolation over (mu_i, mu_o) breaks it by ~1e-3 absolute in the
+  // low-valued tails.
+  CheckBSDF("fourier gold", "Material \"fourier\" \"string bsdffile\" \"bsdfs/roughgold_alpha_0.2.bsdf\"",
+            {.pdfTolerance = 0.05f}, dir);
 }
