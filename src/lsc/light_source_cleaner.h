@@ -73,8 +73,10 @@ struct LscResult {
   int lightsBefore = 0, lightsAfter = 0, groupsBefore = 0, groupsAfter = 0;
   bool withinBounds = false;
   MetricValues fitMetrics;       // on the fit half (half A, or the only image)
-  MetricValues checkMetrics;     // on the check half (half B, or the only image)
-  MetricValues fullMetrics;      // on the merged image
+  // The decision metric: with two halves the noise-aware estimate of the true
+  // change (scale_problem.h, BoundsChecker), else the only image.
+  MetricValues checkMetrics;
+  MetricValues fullMetrics;      // plain comparison on the merged image (noise included)
   bool hasNoiseFloor = false;
   MetricValues noiseFloor;       // beauty of half A vs half B
   std::vector<std::string> warnings;

@@ -292,8 +292,9 @@ std::string LscReportHtml(const LscResult &r) {
     << (b.useTileBound ? F(b.tileFactor * b.maxMeanDeltaE) : "&ndash;") << "</td><td>"
     << (b.useSimpleDifference ? F(b.maxSimpleDifference, 6) : "&ndash;") << "</td><td>"
     << (b.useLuminanceMSE ? F(b.maxLuminanceMSE, 8) : "&ndash;") << "</td></tr>";
-  o << MetricRow("fit (half A)", r.fitMetrics) << MetricRow("check (half B)", r.checkMetrics)
-    << MetricRow("merged image", r.fullMetrics);
+  o << MetricRow(r.hasNoiseFloor ? "fit (half A)" : "fit", r.fitMetrics)
+    << MetricRow(r.hasNoiseFloor ? "check (noise-aware, estimated true change)" : "check", r.checkMetrics)
+    << MetricRow("merged image (plain, noise included)", r.fullMetrics);
   if (r.hasNoiseFloor) o << MetricRow("noise floor (A vs B)", r.noiseFloor);
   if (r.verified)
     o << MetricRow("verification (independent renders)", r.verifyMetrics)

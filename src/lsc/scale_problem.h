@@ -29,6 +29,9 @@ struct ScaleProblem {
   Bounds bounds;
   float exposure = 1.f;
   std::vector<float> mask;  // empty or one weight per pixel (see Bounds::maxMaskDeltaE)
+  // With two halves: judge the estimated TRUE change instead of the noisy
+  // one (see BoundsChecker). Off: check on half B and the merged image.
+  bool noiseAware = true;
 
   bool IsFixed(int g) const { return !fixedGroups.empty() && fixedGroups[size_t(g)]; }
   int FitHalf() const { return buffers && buffers->NumHalves() >= 2 ? 0 : -1; }
@@ -68,6 +71,22 @@ struct ScaleSolution {
 
 // Full-resolution check of the true bounds. Holds the check targets and the
 // scratch images, so repeated checks allocate nothing.
+//
+// Noise-aware mode (two halves, ScaleProblem::noiseAware): the change a
+// candidate makes, D = C - T, is computed on both independent halves, D_A and
+// D_B. Noise is independent between halves while the real change is not, so
+// locally (7x7 window, per channel) E[D_A D_B] = D_true^2 while
+// E[m^2] = D_true^2 + noise, m = (D_A + D_B) / 2. The Wiener estimate
+// D^ = clamp((S - se) / box(m^2), 0, 1) * m, with S = box(D_A D_B) and se
+// its standard error (so that S ~ 0 +- se from pure noise gives 0), keeps
+// consistent changes
+// (a removed light's footprint) and suppresses pure noise (e.g. the noise
+// difference between a light and its coincident twin that replaces it at
+// scale 2, which a plain comparison on half B counts as a change). The
+// bounds are then judged on T_full vs T_full + D^ ("check"); the plain
+// merged comparison T_full vs C_full is reported as "full".
+// Without noise-aware mode: "check" = half B (or the only image), "full" =
+// the merged image.
 class BoundsChecker {
  public:
   explicit BoundsChecker(const ScaleProblem &problem);
@@ -76,11 +95,10 @@ class BoundsChecker {
     MetricValues check, full;
     bool fullEvaluated = false;
   };
-  // Check half first; the merged image only when the check half passes (and
-  // there are two halves). stopEarly = false evaluates both anyway;
-  // checkFull = false skips the merged image (the optimizers' searches accept
-  // on the independent half alone and check the merged image at the end).
+  // Decides on "check"; "full" is evaluated when checkFull and (the check
+  // passed or stopEarly is false). In plain two-half mode "full" must pass too.
   Result Check(const std::vector<float> &scales, bool stopEarly = true, bool checkFull = true);
+  bool NoiseAware() const { return noiseAware_; }
   int Evaluations() const { return evaluations_; }
   const GroupImageView &CheckView() const { return checkView_; }
   const GroupImageView &FullView() const { return fullView_; }
@@ -92,8 +110,12 @@ class BoundsChecker {
   GroupImageView checkView_, fullView_;
   void CombineInto(const GroupImageView &view, const std::vector<float> &target, const std::vector<float> &scales);
   std::vector<float> checkTarget_, fullTarget_, scratch_, delta_;
+  // Noise-aware mode.
+  GroupImageView viewA_;
+  std::vector<float> targetA_, scratchA_, prod_, prodSq_, meanSq_, tmp_;
+  static constexpr int kNoiseWindowRadius = 3;
   PerceptualMetrics checkMetrics_, fullMetrics_;
-  bool twoHalves_ = false;
+  bool twoHalves_ = false, noiseAware_ = false;
   int evaluations_ = 0;
 };
 

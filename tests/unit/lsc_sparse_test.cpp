@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "lsc/sparse_solver.h"
 #include "lsc_synthetic.h"
@@ -106,4 +107,49 @@ TEST_CASE("lsc sparse: two noisy halves, fit on A and check on B") {
   CHECK(s.scales[2] > 0.95f);
   CHECK(s.scales[3] == 0.f);
   CHECK(s.scales[0] + s.scales[1] == doctest::Approx(2).epsilon(0.02));
+}
+
+TEST_CASE("lsc sparse: noise-aware check merges noisy twins but keeps a real faint light") {
+  const int W = 64, H = 48;
+  std::vector<std::vector<float>> g;
+  g.push_back(SmoothImage(W, H, 51, 0.25f));
+  g.push_back(g[0]);                                          // coincident twin
+  g.push_back(SmoothImage(W, H, 52, 0.25f, 0.5f, 0.7f, 1.f));
+  // Small but visible: a spot (sigma 8 px) doubling the light locally, which
+  // no other light can stand in for.
+  std::vector<float> spot(size_t(W) * H * 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float v = 0.4f * std::exp(-((x - 20) * (x - 20) + (y - 30) * (y - 30)) / 128.f);
+      for (int c = 0; c < 3; ++c) spot[(size_t(y) * W + x) * 3 + c] = v;
+    }
+  g.push_back(spot);
+  // Strong per-sample noise: independent per group and half.
+  LightGroupImage img = MakeLightGroupImage(W, H, g, 2, 0.08f, 11);
+  ScaleProblem p;
+  p.buffers = &img;
+  {
+    BoundsChecker ck(p);
+    BoundsChecker::Result r = ck.Check({2, 0, 1, 1}, false);
+    MESSAGE("twin merge: noise-aware mean dE " << r.check.meanDeltaE << " p99 " << r.check.p99DeltaE << " relL1 "
+            << r.check.relL1 << "; plain " << r.full.meanDeltaE << " / " << r.full.p99DeltaE << " / " << r.full.relL1);
+    CHECK(r.check.Within(p.bounds));
+    CHECK_FALSE(r.full.Within(p.bounds));
+    r = ck.Check({1, 1, 1, 0}, false);
+    CHECK_FALSE(r.check.Within(p.bounds));
+    MESSAGE("spot removed: noise-aware mean dE " << r.check.meanDeltaE << " p99 " << r.check.p99DeltaE << " relL1 "
+            << r.check.relL1 << "; plain " << r.full.meanDeltaE << " / " << r.full.p99DeltaE << " / " << r.full.relL1);
+  }
+  ScaleSolution s = SparseScaleSolver().Solve(p);
+  CHECK(s.withinBounds);
+  CHECK(s.GroupsOn() == 3);
+  CHECK(((s.scales[0] == 0.f) != (s.scales[1] == 0.f)));
+  CHECK(s.scales[0] + s.scales[1] == doctest::Approx(2).epsilon(0.05));
+  CHECK(s.scales[3] > 0.f);
+  // The plain half-B check sees the twins' noise difference as a change.
+  p.noiseAware = false;
+  ScaleSolution plain = SparseScaleSolver().Solve(p);
+  MESSAGE("plain check keeps " << plain.GroupsOn() << " groups; noise-aware " << s.GroupsOn());
+  CHECK(plain.GroupsOn() >= s.GroupsOn());
+  CHECK(plain.scales[3] > 0.f);
 }
