@@ -1,6 +1,7 @@
 #include "integrator/integrator.h"
 
 #include "math/warp.h"
+#include "sampler/lowdiscrepancy.h"
 
 namespace lsc {
 
@@ -16,19 +17,80 @@ void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &r
 }
 
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
-                                     const SourceSpan &where) {
+                                     const SourceSpan &where)
+    : scene_(scene) {
   std::vector<float> w(scene.lights.size(), 1.f);
   std::string s = strategy;
-  if (s == "spatial") {
-    ctx.Note(where, "lightsamplestrategy \"spatial\" is served by \"power\" in lsc (same estimate, different noise)");
-    s = "power";
-  } else if (s != "uniform" && s != "power") {
+  if (s != "uniform" && s != "power" && s != "spatial") {
     ctx.Error(where, "light sample distribution type \"" + s + "\" unknown. Using \"spatial\".");
-    s = "power";
+    s = "spatial";
   }
-  if (s == "power")
+  if (s == "power" || s == "spatial")
     for (size_t i = 0; i < scene.lights.size(); ++i) w[i] = scene.lights[i]->Power().Luminance();
   if (!w.empty()) distrib_ = Distribution1D(w.data(), int(w.size()));
+  if (s == "spatial" && scene.lights.size() > 1 && !scene.bounds.Empty()) {
+    spatial_ = true;
+    bounds_ = scene.bounds;
+    Vec3f diag = bounds_.Diagonal();
+    float bmax = std::max(diag.x, std::max(diag.y, diag.z));
+    const int maxVoxels = 64;
+    for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
+    voxels_ = std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
+    for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+  }
+}
+
+LightDistribution::~LightDistribution() {
+  for (auto &v : voxels_) delete v.load();
+}
+
+const Distribution1D &LightDistribution::Lookup(const Vec3f &p) const {
+  if (!spatial_) return distrib_;
+  int pi[3];
+  for (int i = 0; i < 3; ++i) {
+    float ext = bounds_.pMax[i] - bounds_.pMin[i];
+    float o = ext > 0 ? (p[i] - bounds_.pMin[i]) / ext : 0;
+    pi[i] = Clamp(int(o * float(nVoxels_[i])), 0, nVoxels_[i] - 1);
+  }
+  auto &slot = voxels_[(size_t(pi[2]) * nVoxels_[1] + size_t(pi[1])) * nVoxels_[0] + size_t(pi[0])];
+  const Distribution1D *d = slot.load(std::memory_order_acquire);
+  if (d) return *d;
+  const Distribution1D *mine = ComputeVoxel(pi[0], pi[1], pi[2]);
+  if (slot.compare_exchange_strong(d, mine, std::memory_order_acq_rel)) return *mine;
+  delete mine;  // another thread won; its result is identical
+  return *d;
+}
+
+const Distribution1D *LightDistribution::ComputeVoxel(int x, int y, int z) const {
+  Vec3f p0(float(x) / float(nVoxels_[0]), float(y) / float(nVoxels_[1]), float(z) / float(nVoxels_[2]));
+  Vec3f p1(float(x + 1) / float(nVoxels_[0]), float(y + 1) / float(nVoxels_[1]), float(z + 1) / float(nVoxels_[2]));
+  auto lerp = [&](const Vec3f &t) {
+    return Vec3f(Lerp(t.x, bounds_.pMin.x, bounds_.pMax.x), Lerp(t.y, bounds_.pMin.y, bounds_.pMax.y),
+                 Lerp(t.z, bounds_.pMin.z, bounds_.pMax.z));
+  };
+  Vec3f v0 = lerp(p0), v1 = lerp(p1);
+  const int nSamples = 128;
+  std::vector<float> contrib(scene_.lights.size(), 0.f);
+  for (int i = 0; i < nSamples; ++i) {
+    Vec3f t(RadicalInverse(0, uint64_t(i)), RadicalInverse(1, uint64_t(i)), RadicalInverse(2, uint64_t(i)));
+    Interaction intr;
+    intr.p = Vec3f(Lerp(t.x, v0.x, v1.x), Lerp(t.y, v0.y, v1.y), Lerp(t.z, v0.z, v1.z));
+    intr.wo = Vec3f(1, 0, 0);
+    Vec2f u(RadicalInverse(3, uint64_t(i)), RadicalInverse(4, uint64_t(i)));
+    for (size_t j = 0; j < scene_.lights.size(); ++j) {
+      float pdf;
+      Vec3f wi;
+      VisibilityTester vis;
+      Spectrum Li = scene_.lights[j]->Sample_Li(intr, u, &wi, &pdf, &vis);
+      if (pdf > 0) contrib[j] += Li.Luminance() / pdf;
+    }
+  }
+  double sum = 0;
+  for (float c : contrib) sum += c;
+  float avg = float(sum / (double(nSamples) * double(contrib.size())));
+  float minContrib = avg > 0 ? .001f * avg : 1.f;
+  for (float &c : contrib) c = std::max(c, minContrib);
+  return new Distribution1D(contrib.data(), int(contrib.size()));
 }
 
 Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const Light &light, Vec2f uLight,

@@ -19,6 +19,7 @@
 // Adding an integrator: a class deriving from Integrator and a factory
 //   LSC_REGISTER_PLUGIN(IntegratorRegistry, "path", CreatePathIntegrator);
 #pragma once
+#include <atomic>
 #include <memory>
 #include <vector>
 
@@ -61,16 +62,27 @@ Spectrum SurfaceLe(const SurfaceInteraction &si, const Vec3f &w);
 void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &ray, MemoryArena &arena,
                                 bool allowMultipleLobes, TransportMode mode = TransportMode::Radiance);
 
-// Light selection distribution (pbrt-v3's lightsamplestrategy). "spatial"
-// is currently served by "power" (a note is printed).
+// Light selection distribution (pbrt-v3's lightsamplestrategy): "uniform",
+// "power" (by emitted power) or "spatial" (default): a voxel grid over the
+// scene (64 voxels along the longest axis), each voxel's distribution
+// estimated lazily from 128 low-discrepancy points and every light's
+// Sample_Li there, with a floor of 0.1% of the average. Voxel results do not
+// depend on which thread computes them, so renders stay deterministic.
 class LightDistribution {
  public:
   LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                     const SourceSpan &where);
-  const Distribution1D &Lookup(const Vec3f &) const { return distrib_; }
+  ~LightDistribution();
+  const Distribution1D &Lookup(const Vec3f &p) const;
 
  private:
+  const Distribution1D *ComputeVoxel(int x, int y, int z) const;
+  const Scene &scene_;
+  bool spatial_ = false;
   Distribution1D distrib_;
+  Bounds3f bounds_;
+  int nVoxels_[3] = {1, 1, 1};
+  mutable std::vector<std::atomic<const Distribution1D *>> voxels_;
 };
 
 // pbrt-v3's EstimateDirect: MIS of light sampling and BSDF sampling for one
