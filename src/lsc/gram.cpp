@@ -47,60 +47,87 @@ inline double Dot(const float *a, const float *b, size_t n) {
 
 GramSystem BuildLabWeightedGram(const DownsampledBasis &basis, const std::vector<int> &freeGroups,
                                 const std::vector<bool> &fixedGroups, float exposure) {
+  return BuildLabWeightedGram(basis, nullptr, freeGroups, fixedGroups, exposure);
+}
+
+GramSystem BuildLabWeightedGram(const DownsampledBasis &basisA, const DownsampledBasis *basisB,
+                                const std::vector<int> &freeGroups, const std::vector<bool> &fixedGroups,
+                                float exposure) {
   const int n = int(freeGroups.size());
-  const int C = basis.NumChannels();
-  const size_t S = basis.Stride();
+  const int C = basisA.NumChannels();
+  const size_t S = basisA.Stride();
   const size_t pixels = S / size_t(C);
-  const int Gall = basis.NumGroups();
+  const int Gall = basisA.NumGroups();
+  const bool cross = basisB != nullptr;
+  const int nb = cross ? 2 : 1;
   GramSystem sys;
   sys.n = n;
   // Block of pixels whose weighted slices of all free groups fit in L2.
-  size_t blockPixels = std::max<size_t>(32, (size_t(192) << 10) / (sizeof(float) * size_t(C) * size_t(n + 1)));
+  size_t blockPixels =
+      std::max<size_t>(32, (size_t(192) << 10) / (sizeof(float) * size_t(C) * size_t(n + 1) * size_t(nb)));
   const size_t blocks = (pixels + blockPixels - 1) / blockPixels;
   const size_t m = size_t(n) * size_t(n) + size_t(n) + 1;
+  const size_t slice = blockPixels * size_t(C);
   // A fixed partition into super-blocks, each with its own accumulator,
   // summed in order: the result does not depend on thread scheduling.
   const size_t supers = std::min<size_t>(blocks, 16);
   std::vector<std::vector<double>> partial(supers, std::vector<double>(m, 0.0));
   tbb::parallel_for(size_t(0), supers, [&](size_t sb) {
     std::vector<double> &acc = partial[sb];
-    std::vector<float> X(size_t(n + 1) * blockPixels * size_t(C));
+    // X[k]: n weighted group slices then the weighted residual, per basis k.
+    std::vector<float> X(size_t(nb) * size_t(n + 1) * slice);
     std::vector<float> sw(blockPixels);
+    auto slot = [&](int k, int i) { return X.data() + (size_t(k) * size_t(n + 1) + size_t(i)) * slice; };
     const size_t b0 = blocks * sb / supers, b1 = blocks * (sb + 1) / supers;
     for (size_t blk = b0; blk < b1; ++blk) {
       size_t p0 = blk * blockPixels, p1 = std::min(pixels, p0 + blockPixels);
       size_t len = (p1 - p0) * size_t(C);
-      // Target t (all groups) -> weights; residual r = t - fixed groups.
-      float *r = X.data() + size_t(n) * blockPixels * size_t(C);
-      std::fill(r, r + len, 0.f);
+      // Weights from the target (the mean of both bases when crossing, so the
+      // weights do not correlate with either half's noise).
       for (size_t p = p0; p < p1; ++p) {
-        double t[3] = {0, 0, 0}, fx[3] = {0, 0, 0};
-        for (int g = 0; g < Gall; ++g) {
-          const float *v = basis.Group(g) + p * size_t(C);
-          bool fixed = !fixedGroups.empty() && fixedGroups[size_t(g)];
-          for (int c = 0; c < C; ++c) {
-            t[c] += v[c];
-            if (fixed) fx[c] += v[c];
+        double t[3] = {0, 0, 0};
+        for (int k = 0; k < nb; ++k) {
+          const DownsampledBasis &B = k == 0 ? basisA : *basisB;
+          for (int g = 0; g < Gall; ++g) {
+            const float *v = B.Group(g) + p * size_t(C);
+            for (int c = 0; c < C; ++c) t[c] += v[c] / nb;
           }
         }
         double lum = C == 3 ? Rec709Luminance(float(t[0]), float(t[1]), float(t[2])) : t[0];
-        float w = float(std::sqrt(LabLightnessWeight(lum, exposure)));
-        sw[p - p0] = w;
-        for (int c = 0; c < C; ++c) r[(p - p0) * size_t(C) + size_t(c)] = float((t[c] - fx[c]) * w);
+        sw[p - p0] = float(std::sqrt(LabLightnessWeight(lum, exposure)));
       }
+      for (int k = 0; k < nb; ++k) {
+        const DownsampledBasis &B = k == 0 ? basisA : *basisB;
+        float *r = slot(k, n);
+        for (size_t p = p0; p < p1; ++p) {
+          double res[3] = {0, 0, 0};
+          for (int g = 0; g < Gall; ++g) {
+            if (!fixedGroups.empty() && fixedGroups[size_t(g)]) continue;
+            const float *v = B.Group(g) + p * size_t(C);
+            for (int c = 0; c < C; ++c) res[c] += v[c];
+          }
+          for (int c = 0; c < C; ++c) r[(p - p0) * size_t(C) + size_t(c)] = float(res[c] * sw[p - p0]);
+        }
+        for (int i = 0; i < n; ++i) {
+          const float *src = B.Group(freeGroups[size_t(i)]) + p0 * size_t(C);
+          float *dst = slot(k, i);
+          for (size_t p = 0; p < p1 - p0; ++p)
+            for (int c = 0; c < C; ++c) dst[p * size_t(C) + size_t(c)] = src[p * size_t(C) + size_t(c)] * sw[p];
+        }
+      }
+      const int kb = cross ? 1 : 0;
       for (int i = 0; i < n; ++i) {
-        const float *src = basis.Group(freeGroups[size_t(i)]) + p0 * size_t(C);
-        float *dst = X.data() + size_t(i) * blockPixels * size_t(C);
-        for (size_t p = 0; p < p1 - p0; ++p)
-          for (int c = 0; c < C; ++c) dst[p * size_t(C) + size_t(c)] = src[p * size_t(C) + size_t(c)] * sw[p];
+        const float *ai = slot(0, i), *bi = slot(kb, i);
+        for (int j = i; j < n; ++j) {
+          double v = Dot(ai, slot(kb, j), len);
+          if (cross) v = 0.5 * (v + Dot(bi, slot(0, j), len));
+          acc[size_t(i) * size_t(n) + size_t(j)] += v;
+        }
+        double v = Dot(ai, slot(kb, n), len);
+        if (cross) v = 0.5 * (v + Dot(bi, slot(0, n), len));
+        acc[size_t(n) * size_t(n) + size_t(i)] += v;
       }
-      for (int i = 0; i < n; ++i) {
-        const float *xi = X.data() + size_t(i) * blockPixels * size_t(C);
-        for (int j = i; j < n; ++j)
-          acc[size_t(i) * size_t(n) + size_t(j)] += Dot(xi, X.data() + size_t(j) * blockPixels * size_t(C), len);
-        acc[size_t(n) * size_t(n) + size_t(i)] += Dot(xi, r, len);
-      }
-      acc[m - 1] += Dot(r, r, len);
+      acc[m - 1] += Dot(slot(0, n), slot(kb, n), len);
     }
   });
   std::vector<double> total(m, 0.0);

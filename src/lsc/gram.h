@@ -19,4 +19,15 @@ double LabLightnessWeight(double targetLuminance, float exposure);
 GramSystem BuildLabWeightedGram(const DownsampledBasis &basis, const std::vector<int> &freeGroups,
                                 const std::vector<bool> &fixedGroups, float exposure);
 
+// Cross-half version for two independent half-sample bases A and B:
+// G = (B_A^T W B_B + B_B^T W B_A) / 2, b likewise with the residual target
+// of the other half, c = r_A^T W r_B. Noise is independent between halves,
+// so these are unbiased estimates of the noise-free normal equations: the
+// plain Gram's diagonal carries each group's noise variance, which shrinks
+// the fitted scales of noisy groups (errors-in-variables attenuation) and
+// lets other groups absorb the noise. W comes from the mean of both targets.
+GramSystem BuildLabWeightedGram(const DownsampledBasis &basisA, const DownsampledBasis *basisB,
+                                const std::vector<int> &freeGroups, const std::vector<bool> &fixedGroups,
+                                float exposure);
+
 }  // namespace lsc

@@ -130,7 +130,15 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
   GroupImageView fitView(*problem.buffers, problem.FitHalf());
   int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), options_.gramMaxPixels);
   DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
-  GramSystem sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
+  GramSystem sys;
+  if (problem.noiseAware && problem.buffers->NumHalves() >= 2) {
+    // Unbiased cross-half normal equations (gram.h).
+    DownsampledBasis basisB(GroupImageView(*problem.buffers, problem.CheckHalf()), factor,
+                            DownsampledBasis::Channels::RGB);
+    sys = BuildLabWeightedGram(basis, &basisB, freeGroups, problem.fixedGroups, problem.exposure);
+  } else {
+    sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
+  }
   auto since = [&](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
@@ -269,10 +277,33 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
 
   std::snprintf(buf, sizeof(buf), "%d true evaluations in %.2f s; ", checker.Evaluations(), since(tChecks));
   sol.notes += buf;
+  // Simplest scales: a kept light whose scale can be its nearest whole
+  // number (1 = statement untouched, 2 = replaces a twin) without breaking
+  // the bounds gets it. Least-squares refits spread small changes over every
+  // kept light; on noisy buffers those changes are mostly noise.
+  std::vector<float> scales = toScales(x);
+  {
+    std::vector<std::pair<float, int>> order;
+    for (int g = 0; g < G; ++g)
+      if (scales[size_t(g)] > 0 && !problem.IsFixed(g)) {
+        float nice = std::max(1.f, std::round(scales[size_t(g)]));
+        if (nice != scales[size_t(g)]) order.push_back({std::fabs(nice - scales[size_t(g)]), g});
+      }
+    std::sort(order.begin(), order.end());
+    int snapped = 0;
+    for (auto [dist, g] : order) {
+      std::vector<float> trial = scales;
+      trial[size_t(g)] = std::max(1.f, std::round(scales[size_t(g)]));
+      if (checker.Check(trial, true, false).within) {
+        scales = trial;
+        ++snapped;
+      }
+    }
+    if (snapped) sol.notes += std::to_string(snapped) + " scales snapped to whole numbers; ";
+  }
   // The search accepted on the check half alone; the answer must also pass
   // on the merged image. Walk back through the accepted states if not.
-  std::vector<float> scales = toScales(x);
-  if (problem.buffers->NumHalves() >= 2 && !checker.Check(scales, false).within) {
+  if (problem.buffers->NumHalves() >= 2 && !problem.noiseAware && !checker.Check(scales, false).within) {
     scales.assign(size_t(G), 1.f);
     for (auto it = accepted.rbegin(); it != accepted.rend(); ++it) {
       std::vector<float> c = toScales(*it);

@@ -35,6 +35,12 @@
 // 5. Swap refinement: add back a removed group with the largest surrogate
 //    gradient, remove the two best groups on the surrogate, accept when the
 //    true bounds hold (net one light fewer). Repeat while it helps.
+// 6. Simplest scales: each kept light's scale is set to its nearest whole
+//    number >= 1 (1 = its statement stays untouched, 2 = it replaces a
+//    coincident twin) when the true bounds still hold, closest first.
+// With two half-sample sets and ScaleProblem::noiseAware (default), the
+// Gram system is the unbiased cross-half one (gram.h) and the true checks
+// are noise-aware (scale_problem.h).
 // Deterministic: no randomness, ties broken by group index.
 #pragma once
 #include <cstddef>

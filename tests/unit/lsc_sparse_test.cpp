@@ -144,8 +144,10 @@ TEST_CASE("lsc sparse: noise-aware check merges noisy twins but keeps a real fai
   CHECK(s.withinBounds);
   CHECK(s.GroupsOn() == 3);
   CHECK(((s.scales[0] == 0.f) != (s.scales[1] == 0.f)));
-  CHECK(s.scales[0] + s.scales[1] == doctest::Approx(2).epsilon(0.05));
-  CHECK(s.scales[3] > 0.f);
+  // Snapped to the simplest scales: the twin at exactly 2, the rest untouched.
+  CHECK(s.scales[0] + s.scales[1] == 2.f);
+  CHECK(s.scales[2] == 1.f);
+  CHECK(s.scales[3] == 1.f);
   // The plain half-B check sees the twins' noise difference as a change.
   p.noiseAware = false;
   ScaleSolution plain = SparseScaleSolver().Solve(p);
