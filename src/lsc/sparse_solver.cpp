@@ -291,6 +291,14 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
       }
     std::sort(order.begin(), order.end());
     int snapped = 0;
+    // All at once first (the usual outcome), one by one otherwise.
+    std::vector<float> all = scales;
+    for (auto [dist, g] : order) all[size_t(g)] = std::max(1.f, std::round(scales[size_t(g)]));
+    if (order.size() > 1 && checker.Check(all, true, false).within) {
+      scales = all;
+      snapped = int(order.size());
+      order.clear();
+    }
     for (auto [dist, g] : order) {
       std::vector<float> trial = scales;
       trial[size_t(g)] = std::max(1.f, std::round(scales[size_t(g)]));
