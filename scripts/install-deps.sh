@@ -7,6 +7,8 @@ packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libo
           # OpenImageIO's CMake config checks for its tools (iconvert, ...).
           openimageio-tools)
 if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then packages+=(chromium); fi
+# The benchmarks' plots (bench/README.md).
+if [ "${LSC_WITH_BENCH:-0}" = 1 ]; then packages+=(gnuplot-nox); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
