@@ -53,18 +53,23 @@ inline Vec3f OffsetRayOrigin(const Vec3f &p, const Vec3f &pError, const Vec3f &n
 struct Interaction {
   Vec3f p, pError, n, wo;
   float time = 0;
+  // Media on the two sides of the surface (n points to the outside; both
+  // equal for points in a medium and for surfaces that are no medium
+  // boundary; nullptr = vacuum). Spawned rays carry the one on their side.
+  const Medium *mediumInside = nullptr, *mediumOutside = nullptr;
 
+  const Medium *GetMedium(const Vec3f &w) const { return Dot(w, n) > 0 ? mediumOutside : mediumInside; }
   Ray SpawnRay(const Vec3f &d) const {
-    return Ray(OffsetRayOrigin(p, pError, n, d), d, INFINITY, time);
+    return Ray(OffsetRayOrigin(p, pError, n, d), d, INFINITY, time, GetMedium(d));
   }
   Ray SpawnRayTo(const Vec3f &p2) const {
     Vec3f o = OffsetRayOrigin(p, pError, n, p2 - p);
-    return Ray(o, p2 - o, 1 - ShadowEpsilon, time);
+    return Ray(o, p2 - o, 1 - ShadowEpsilon, time, GetMedium(p2 - p));
   }
   Ray SpawnRayTo(const Interaction &it) const {
     Vec3f o = OffsetRayOrigin(p, pError, n, it.p - p);
     Vec3f t = OffsetRayOrigin(it.p, it.pError, it.n, o - it.p);
-    return Ray(o, t - o, 1 - ShadowEpsilon, time);
+    return Ray(o, t - o, 1 - ShadowEpsilon, time, GetMedium(t - o));
   }
 };
 

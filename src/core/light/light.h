@@ -21,6 +21,7 @@
 namespace lsc {
 
 class Scene;
+class Sampler;
 
 enum LightFlags : int {
   LIGHT_DELTA_POSITION = 1,
@@ -34,6 +35,9 @@ inline bool IsDeltaLight(int flags) { return flags & (LIGHT_DELTA_POSITION | LIG
 struct VisibilityTester {
   Interaction p0, p1;
   bool Unoccluded(const Scene &scene) const;
+  // Transmittance through media (0 when blocked by a surface with a
+  // material; interface surfaces pass). Defined in medium/medium.cpp.
+  Spectrum Tr(const Scene &scene, Sampler &sampler) const;
 };
 
 class Light {
@@ -75,6 +79,7 @@ class Light {
   const int nSamples;
   int group = 0;           // light-group (film buffer) index
   int descIndex = -1;      // index into SceneDescription::lights
+  const Medium *medium = nullptr;  // outside medium at the LightSource (behaviour 19)
   Transform lightToWorld, worldToLight;
 };
 

@@ -128,6 +128,7 @@ void RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
             cs.pLens = sampler->Get2D();
             RayDifferential ray;
             float w = scene.camera->GenerateRayDifferential(cs, &ray);
+            ray.medium = scene.cameraMedium;
             ray.ScaleDifferentials(rayDiffScale);
             L.Clear();
             if (w > 0) {

@@ -31,6 +31,10 @@ struct GeometryRecord {
   // Instances: the object's records and the instance-to-world transform.
   int object = -1;
   Transform instanceToWorld, worldToInstance;
+  // MediumInterface of the shape; when it is no transition (inside ==
+  // outside), hits keep the ray's medium (pbrt-v3's GeometricPrimitive).
+  bool mediumTransition = false;
+  const Medium *mediumInside = nullptr, *mediumOutside = nullptr;
 };
 
 struct ObjectScene {
@@ -59,6 +63,8 @@ class Scene {
   std::vector<const AreaLight *> areaLightTable;   // indexed by GeometryRecord::firstLight + prim
   std::vector<LightGroup> lightGroups;
   std::unique_ptr<Camera> camera;
+  const Medium *cameraMedium = nullptr;             // medium camera rays start in (behaviour 19)
+  std::vector<std::shared_ptr<Medium>> media;        // MakeNamedMedium, in file order (nullptr: failed)
   std::unique_ptr<Sampler> sampler;
   std::unique_ptr<Filter> filter;
   FilmParams filmParams;

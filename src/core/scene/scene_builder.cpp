@@ -1,8 +1,10 @@
 #include "scene/scene_builder.h"
 
 #include <cstdio>
+#include <map>
 #include <set>
 
+#include "medium/medium.h"
 #include "scene/light_groups.h"
 #include "spectrum/spectrum_conversion.h"
 #if __has_include("geometry/ply.h")
@@ -130,6 +132,12 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   if (inst) TransformInteraction(inst->instanceToWorld, si);
   si->wo = -r.d;  // pbrt-v3 keeps wo unnormalised
   si->material = g->material;
+  if (g->mediumTransition) {
+    si->mediumInside = g->mediumInside;
+    si->mediumOutside = g->mediumOutside;
+  } else {
+    si->mediumInside = si->mediumOutside = r.medium;
+  }
   si->areaLight = nullptr;
   if (g->firstLight >= 0) {
     size_t li = size_t(g->firstLight) + (g->kind == GeometryRecord::Kind::Mesh ? rh.hit.primID : 0);
@@ -227,6 +235,7 @@ class Builder {
     lightToGroup_ = LightGroupIndexOfLights(s.lightGroups, desc_.lights.size());
 
     BuildFilmAndFilter();
+    BuildMedia();
     BuildCamera();
     BuildSampler();
     BuildTextures();
@@ -331,6 +340,32 @@ class Builder {
     bool known = CameraRegistry::Instance().Find(type) != nullptr;
     TextureParams tp(known ? c.params : empty, *ctx_, c.span);
     s.camera = (*f)(c.cameraToWorld.start, tp, fg);
+    s.cameraMedium = LookupMedium(c.medium);
+  }
+
+  // MakeNamedMedium: built in file order; a later definition of a name
+  // replaces an earlier one (pbrt-v3 warns and overwrites).
+  void BuildMedia() {
+    Scene &s = *scene_;
+    for (const MediumEntity &m : desc_.media) {
+      TextureParams tp(m.params, *ctx_, m.span);
+      std::shared_ptr<Medium> medium;
+      if (const MediumFactory *f = MediumRegistry::Instance().Find(m.type)) {
+        medium = (*f)(m, tp);
+      } else {
+        ctx_->Error(m.span, "medium \"" + m.type + "\" unknown; the medium is vacuum");
+        m.params.MarkAllUsed();
+      }
+      if (mediaByName_.count(m.name))
+        ctx_->Warning(m.span, "named medium \"" + m.name + "\" redefined");
+      mediaByName_[m.name] = medium.get();
+      s.media.push_back(medium);
+    }
+  }
+  // "" = vacuum; undefined names (the parser warned) are vacuum too.
+  const Medium *LookupMedium(const std::string &name) const {
+    auto it = mediaByName_.find(name);
+    return it != mediaByName_.end() ? it->second : nullptr;
   }
 
   void BuildSampler() {
@@ -411,6 +446,9 @@ class Builder {
     GeometryRecord rec;
     auto material = ctx_->GetMaterial(sh.material);
     rec.material = material.get();
+    rec.mediumTransition = sh.media.IsTransition();
+    rec.mediumInside = LookupMedium(sh.media.inside);
+    rec.mediumOutside = LookupMedium(sh.media.outside);
 
     RTCGeometry geom;
     std::vector<std::shared_ptr<Shape>> prims;
@@ -489,6 +527,7 @@ class Builder {
       }
       l->group = lightToGroup_[size_t(sh.areaLight)];
       l->descIndex = sh.areaLight;
+      l->medium = LookupMedium(le.outsideMedium);
       s.areaLightTable.push_back(l.get());
       s.lights.push_back(l);
     }
@@ -573,6 +612,7 @@ class Builder {
       if (!l || scale == 0) continue;
       l->group = lightToGroup_[i];
       l->descIndex = int(i);
+      l->medium = LookupMedium(le.outsideMedium);
       s.lights.push_back(l);
     }
   }
@@ -604,6 +644,7 @@ class Builder {
   SceneBuildContext *ctx_ = nullptr;
   std::vector<int> lightToGroup_;
   std::set<const LightEntity *> warnedLights_;
+  std::map<std::string, const Medium *> mediaByName_;
 };
 
 }  // namespace

@@ -1,0 +1,163 @@
+// GridDensityMedium ("heterogeneous"): sigma_a and sigma_s scaled by a
+// density d(p) trilinearly interpolated from an nx*ny*nz grid (x fastest)
+// spanning [p0, p1] in medium space (the CTM at MakeNamedMedium). As in
+// pbrt-v3, sigma_t must be grey (the majorant is one number), and
+// distances are sampled by delta tracking and transmittance estimated by
+// ratio tracking against the majorant sigma_t * max(d).
+#include <cmath>
+#include <vector>
+
+#include "medium/medium.h"
+#include "sampler/sampler.h"
+
+namespace lsc {
+namespace {
+
+class GridDensityMedium : public Medium {
+ public:
+  GridDensityMedium(const Spectrum &sigma_a, const Spectrum &sigma_s, float g, int nx, int ny, int nz,
+                    const Transform &mediumToWorld, std::vector<float> density)
+      : sigma_a_(sigma_a), sigma_s_(sigma_s), phase_(g), nx_(nx), ny_(ny), nz_(nz),
+        worldToMedium_(Inverse(mediumToWorld)), density_(std::move(density)) {
+    sigma_t_ = (sigma_a + sigma_s)[0];
+    float maxD = 0;
+    for (float d : density_) maxD = std::max(maxD, d);
+    invMajorant_ = (maxD > 0 && sigma_t_ > 0) ? 1 / (maxD * sigma_t_) : 0;
+    invMaxDensity_ = maxD > 0 ? 1 / maxD : 0;
+  }
+
+  // Density at a point of the unit cube (grid coordinates in [0,1]^3).
+  float Density(const Vec3f &p) const {
+    Vec3f s(p.x * float(nx_) - .5f, p.y * float(ny_) - .5f, p.z * float(nz_) - .5f);
+    int ix = int(std::floor(s.x)), iy = int(std::floor(s.y)), iz = int(std::floor(s.z));
+    float fx = s.x - float(ix), fy = s.y - float(iy), fz = s.z - float(iz);
+    auto D = [&](int x, int y, int z) {
+      if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return 0.f;
+      return density_[(size_t(z) * size_t(ny_) + size_t(y)) * size_t(nx_) + size_t(x)];
+    };
+    float d00 = Lerp(fx, D(ix, iy, iz), D(ix + 1, iy, iz));
+    float d10 = Lerp(fx, D(ix, iy + 1, iz), D(ix + 1, iy + 1, iz));
+    float d01 = Lerp(fx, D(ix, iy, iz + 1), D(ix + 1, iy, iz + 1));
+    float d11 = Lerp(fx, D(ix, iy + 1, iz + 1), D(ix + 1, iy + 1, iz + 1));
+    return Lerp(fz, Lerp(fy, d00, d10), Lerp(fy, d01, d11));
+  }
+
+  Spectrum Tr(const Ray &ray, Sampler &sampler) const override {
+    float t0, t1;
+    Ray mr;
+    if (!Clip(ray, &mr, &t0, &t1)) return Spectrum(1.f);
+    // Ratio tracking: each tentative collision multiplies Tr by the
+    // probability that it is a null collision.
+    float tr = 1, t = t0;
+    for (;;) {
+      t -= std::log(1 - sampler.Get1D()) * invMajorant_;
+      if (t >= t1) break;
+      tr *= 1 - std::max(0.f, Density(mr(t)) * invMaxDensity_);
+      if (tr <= 0) break;
+    }
+    return Spectrum(tr);
+  }
+
+  Spectrum Sample(const Ray &ray, Sampler &sampler, MediumInteraction *mi) const override {
+    float t0, t1;
+    Ray mr;
+    if (!Clip(ray, &mr, &t0, &t1)) return Spectrum(1.f);
+    // Delta tracking: tentative collisions at the majorant rate; a real
+    // one with probability d(p) / max(d). The estimator's weight is then
+    // sigma_s / sigma_t at a real collision and 1 when the ray gets through.
+    float t = t0;
+    for (;;) {
+      t -= std::log(1 - sampler.Get1D()) * invMajorant_;
+      if (t >= t1) break;
+      if (Density(mr(t)) * invMaxDensity_ > sampler.Get1D()) {
+        Vec3f d = Normalize(ray.d);
+        mi->Set(ray.o + d * t, -ray.d, ray.time, this, &phase_);
+        return sigma_s_ / sigma_t_;
+      }
+    }
+    return Spectrum(1.f);
+  }
+
+ private:
+  // The ray with unit world direction mapped to medium space (so its t is
+  // world distance) and clipped to the grid's unit cube: [*t0, *t1].
+  bool Clip(const Ray &ray, Ray *mr, float *t0, float *t1) const {
+    if (invMajorant_ == 0) return false;  // no density or no attenuation
+    float len = Length(ray.d);
+    if (len == 0) return false;
+    Ray unit(ray.o, ray.d / len, ray.tMax * len, ray.time);
+    *mr = worldToMedium_.ApplyRay(unit);
+    float tNear = 0, tFar = unit.tMax;
+    for (int i = 0; i < 3; ++i) {
+      float inv = 1 / mr->d[i];
+      float tn = (0 - mr->o[i]) * inv, tf = (1 - mr->o[i]) * inv;
+      if (tn > tf) std::swap(tn, tf);
+      if (std::isnan(tn) || std::isnan(tf)) {  // parallel and on a slab plane
+        if (mr->o[i] < 0 || mr->o[i] > 1) return false;
+        continue;
+      }
+      tNear = std::max(tNear, tn);
+      tFar = std::min(tFar, tf);
+      if (tNear > tFar) return false;
+    }
+    *t0 = tNear;
+    *t1 = tFar;
+    return true;
+  }
+
+  Spectrum sigma_a_, sigma_s_;
+  float sigma_t_ = 0, invMajorant_ = 0, invMaxDensity_ = 0;
+  HenyeyGreenstein phase_;
+  int nx_, ny_, nz_;
+  Transform worldToMedium_;
+  std::vector<float> density_;
+};
+
+std::shared_ptr<Medium> CreateGrid(const MediumEntity &m, const TextureParams &tp) {
+  Spectrum sig_a, sig_s;
+  float g;
+  if (!ReadMediumCoefficients(m, tp, &sig_a, &sig_s, &g)) return nullptr;
+  std::vector<float> data = m.params.GetFloats("density");
+  int nx = tp.GetInt("nx", 1), ny = tp.GetInt("ny", 1), nz = tp.GetInt("nz", 1);
+  Vec3f p0 = m.params.GetPoint3("p0", Vec3f(0, 0, 0)), p1 = m.params.GetPoint3("p1", Vec3f(1, 1, 1));
+  const Param *dp = m.params.FindAnyType("density");
+  const SourceSpan &where = dp ? dp->span : m.span;
+  if (data.empty()) {
+    tp.ctx.Error(where, "medium \"" + m.name + "\": no \"density\" values provided for heterogeneous medium; "
+                 "the medium is vacuum");
+    return nullptr;
+  }
+  if (nx <= 0 || ny <= 0 || nz <= 0 || int64_t(nx) * ny * nz > int64_t(1) << 31) {
+    tp.ctx.Error(m.span, "medium \"" + m.name + "\": nx, ny, nz must be positive; the medium is vacuum");
+    return nullptr;
+  }
+  if (int64_t(data.size()) != int64_t(nx) * ny * nz) {
+    tp.ctx.Error(where, "medium \"" + m.name + "\": GridDensityMedium has " + std::to_string(data.size()) +
+                 " density values; expected nx*ny*nz = " + std::to_string(int64_t(nx) * ny * nz) +
+                 "; the medium is vacuum");
+    return nullptr;
+  }
+  for (float &d : data)
+    if (!(d >= 0) || std::isinf(d)) {
+      tp.ctx.Error(where, "medium \"" + m.name + "\": density values must be finite and non-negative; "
+                   "the medium is vacuum");
+      return nullptr;
+    }
+  Spectrum st = sig_a + sig_s;
+  if (st.r != st.g || st.r != st.b)
+    tp.ctx.Warning(m.span, "medium \"" + m.name + "\": the heterogeneous medium needs a grey sigma_a + sigma_s "
+                   "(pbrt-v3 too); using its first channel");
+  Vec3f ext = p1 - p0;
+  if (ext.x == 0 || ext.y == 0 || ext.z == 0) {
+    tp.ctx.Error(m.span, "medium \"" + m.name + "\": p0 and p1 span an empty box; the medium is vacuum");
+    return nullptr;
+  }
+  Transform dataToMedium = Translate(p0) * Scale(ext.x, ext.y, ext.z);
+  return std::make_shared<GridDensityMedium>(sig_a, sig_s, g, nx, ny, nz, m.mediumToWorld * dataToMedium,
+                                             std::move(data));
+}
+
+LSC_REGISTER_PLUGIN(MediumRegistry, "heterogeneous", CreateGrid);
+
+}  // namespace
+}  // namespace lsc
