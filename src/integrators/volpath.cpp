@@ -1,0 +1,213 @@
+// pbrt-v3's VolPathIntegrator: the path tracer extended with participating
+// media. At each step the ray's medium samples a scattering distance; a
+// medium event does next-event estimation with the phase function and then
+// samples the phase function, a surface event does what the path tracer
+// does. Shadow rays carry the media's transmittance (VisibilityTester::Tr)
+// and pass through interface surfaces (no material).
+//
+// Light groups: next-event contributions go to the sampled light's group;
+// emission found by a phase/BSDF-sampled ray (camera vertex, after specular
+// bounces, and the MIS half of direct lighting) goes to the group of the
+// emitter that was hit. Media do not emit, so the groups still sum to the
+// beauty image and each is linear in its light's power.
+#include "integrator/integrator.h"
+#include "medium/medium.h"
+
+namespace lsc {
+namespace {
+
+// A scattering vertex for direct lighting: a surface with a BSDF or a point
+// in a medium with a phase function.
+struct ScatterPoint {
+  const Interaction *it;
+  const SurfaceInteraction *si = nullptr;   // surface vertex
+  const MediumInteraction *mi = nullptr;    // medium vertex
+
+  // f * |cos| (surface) or phase value (medium) and the density of
+  // sampling wi by the BSDF / phase function.
+  Spectrum F(const Vec3f &wi, uint8_t flags, float *pdf) const {
+    if (si) {
+      *pdf = si->bsdf->Pdf(si->wo, wi, flags);
+      return si->bsdf->f(si->wo, wi, flags) * AbsDot(wi, si->shading.n);
+    }
+    float p = mi->phase->p(mi->wo, wi);
+    *pdf = p;
+    return Spectrum(p);
+  }
+  Spectrum SampleF(Vec2f u, Vec3f *wi, float *pdf, uint8_t flags, bool *specular) const {
+    if (si) {
+      uint8_t sampled = 0;
+      Spectrum f = si->bsdf->Sample_f(si->wo, wi, u, pdf, flags, &sampled);
+      *specular = (sampled & BSDF_SPECULAR) != 0;
+      return f * AbsDot(*wi, si->shading.n);
+    }
+    *specular = false;
+    float p = mi->phase->Sample_p(mi->wo, wi, u);
+    *pdf = p;
+    return Spectrum(p);
+  }
+};
+
+// pbrt-v3's EstimateDirect with handleMedia: light sampling with shadow-ray
+// transmittance, and BSDF/phase sampling through interfaces and media, MIS
+// combined. Returns the contribution of `light` (its group's).
+Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Light &light, Vec2f uLight,
+                             const Scene &scene, Sampler &sampler) {
+  const uint8_t flags = uint8_t(BSDF_ALL & ~BSDF_SPECULAR);
+  const Interaction &it = *sp.it;
+  Spectrum Ld(0.f);
+  Vec3f wi;
+  float lightPdf = 0, scatteringPdf = 0;
+  VisibilityTester vis;
+  Spectrum Li = light.Sample_Li(it, uLight, &wi, &lightPdf, &vis);
+  if (lightPdf > 0 && !Li.IsBlack()) {
+    Spectrum f = sp.F(wi, flags, &scatteringPdf);
+    if (!f.IsBlack()) {
+      Li *= vis.Tr(scene, sampler);
+      if (!Li.IsBlack()) {
+        if (IsDeltaLight(light.flags)) Ld += f * Li / lightPdf;
+        else Ld += f * Li * (PowerHeuristic(1, lightPdf, 1, scatteringPdf) / lightPdf);
+      }
+    }
+  }
+  if (IsDeltaLight(light.flags)) return Ld;
+
+  bool sampledSpecular = false;
+  Spectrum f = sp.SampleF(uScattering, &wi, &scatteringPdf, flags, &sampledSpecular);
+  if (f.IsBlack() || scatteringPdf == 0) return Ld;
+  SurfaceInteraction lightIsect;
+  Spectrum Tr;
+  bool found = IntersectTr(scene, it.SpawnRay(wi), sampler, &lightIsect, &Tr);
+  Spectrum Le(0.f);
+  const Interaction *hit = nullptr;
+  if (found) {
+    if (lightIsect.areaLight == &light) {
+      Le = lightIsect.areaLight->L(lightIsect, -wi);
+      hit = &lightIsect;
+    }
+  } else if (light.flags & LIGHT_INFINITE) {
+    Le = light.Le(RayDifferential(it.SpawnRay(wi)));
+  }
+  if (Le.IsBlack() || Tr.IsBlack()) return Ld;
+  float weight = 1;
+  if (!sampledSpecular) {
+    lightPdf = light.Pdf_Li(it, wi, hit);
+    if (lightPdf == 0) return Ld;
+    weight = PowerHeuristic(1, scatteringPdf, 1, lightPdf);
+  }
+  return Ld + f * Le * Tr * (weight / scatteringPdf);
+}
+
+void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
+                         const Distribution1D &distrib, const Spectrum &beta, GroupRadiance *L) {
+  int nLights = int(scene.lights.size());
+  if (nLights == 0) return;
+  int lightNum;
+  float lightPdf;
+  if (distrib.Count() == nLights) {
+    lightNum = distrib.SampleDiscrete(sampler.Get1D(), &lightPdf);
+    if (lightPdf == 0) return;
+  } else {
+    lightNum = std::min(int(sampler.Get1D() * float(nLights)), nLights - 1);
+    lightPdf = 1.f / float(nLights);
+  }
+  const Light &light = *scene.lights[size_t(lightNum)];
+  Vec2f uLight = sampler.Get2D();
+  Vec2f uScattering = sampler.Get2D();
+  Spectrum Ld = EstimateDirectMedia(sp, uScattering, light, uLight, scene, sampler);
+  L->Add(light.group, beta * Ld / lightPdf);
+}
+
+class VolPathIntegrator : public Integrator {
+ public:
+  VolPathIntegrator(int maxDepth, float rrThreshold, const std::string &strategy, const Scene &scene,
+                    SceneBuildContext &ctx, const SourceSpan &where)
+      : maxDepth(maxDepth), rrThreshold(rrThreshold), lightDistribution(scene, strategy, ctx, where) {}
+
+  void Li(const RayDifferential &r, const Scene &scene, Sampler &sampler, MemoryArena &arena, GroupRadiance *L,
+          int) const override {
+    Spectrum beta(1.f);
+    RayDifferential ray(r);
+    bool specularBounce = false;
+    float etaScale = 1;
+    // Interface crossings do not count as bounces; this bounds a path that
+    // keeps meeting interfaces (coincident surfaces) so it cannot hang.
+    int interfaceCrossings = 0;
+    for (int bounces = 0;; ++bounces) {
+      SurfaceInteraction isect;
+      bool found = scene.Intersect(ray, &isect);
+      MediumInteraction mi;
+      if (ray.medium) {
+        Ray seg = ray;
+        if (found) seg.tMax = Length(isect.p - ray.o) / Length(ray.d);
+        beta *= ray.medium->Sample(seg, sampler, &mi);
+      }
+      if (beta.IsBlack()) break;
+
+      if (mi.IsValid()) {
+        if (bounces >= maxDepth) break;
+        ScatterPoint sp{&mi, nullptr, &mi};
+        SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(mi.p), beta, L);
+        Vec3f wi;
+        mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
+        ray = RayDifferential(mi.SpawnRay(wi));
+        specularBounce = false;
+      } else {
+        if (bounces == 0 || specularBounce) {
+          if (found) {
+            if (isect.areaLight) L->Add(isect.areaLight->group, beta * isect.areaLight->L(isect, -ray.d));
+          } else {
+            for (const Light *light : scene.infiniteLights) L->Add(light->group, beta * light->Le(ray));
+          }
+        }
+        if (!found || bounces >= maxDepth) break;
+        ComputeScatteringFunctions(&isect, ray, arena, true);
+        if (!isect.bsdf) {  // interface: the ray continues in the medium behind it
+          if (++interfaceCrossings > 1024) break;
+          ray = RayDifferential(isect.SpawnRay(ray.d));
+          bounces--;
+          continue;
+        }
+        if (isect.bsdf->NumComponents(uint8_t(BSDF_ALL & ~BSDF_SPECULAR)) > 0) {
+          ScatterPoint sp{&isect, &isect, nullptr};
+          SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(isect.p), beta, L);
+        }
+        Vec3f wo = -ray.d, wi;
+        float pdf;
+        uint8_t flags = 0;
+        Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdf, BSDF_ALL, &flags);
+        if (f.IsBlack() || pdf == 0.f) break;
+        beta *= f * AbsDot(wi, isect.shading.n) / pdf;
+        specularBounce = (flags & BSDF_SPECULAR) != 0;
+        if ((flags & BSDF_SPECULAR) && (flags & BSDF_TRANSMISSION)) {
+          float eta = isect.bsdf->eta;
+          etaScale *= (Dot(wo, isect.n) > 0) ? (eta * eta) : 1 / (eta * eta);
+        }
+        ray = RayDifferential(isect.SpawnRay(wi));
+      }
+      Spectrum rrBeta = beta * etaScale;
+      if (rrBeta.MaxComponent() < rrThreshold && bounces > 3) {
+        float q = std::max(.05f, 1 - rrBeta.MaxComponent());
+        if (sampler.Get1D() < q) break;
+        beta = beta / (1 - q);
+      }
+    }
+  }
+
+  int maxDepth;
+  float rrThreshold;
+  LightDistribution lightDistribution;
+};
+
+std::unique_ptr<Integrator> CreateVolPath(const TextureParams &tp, const Scene &scene) {
+  int maxDepth = tp.GetInt("maxdepth", 5);
+  float rr = tp.GetFloat("rrthreshold", 1.f);
+  std::string strategy = tp.GetString("lightsamplestrategy", "spatial");
+  tp.params.GetInts("pixelbounds");  // pbrt-v3 reads it (sub-window rendering); lsc uses --crop instead
+  return std::make_unique<VolPathIntegrator>(maxDepth, rr, strategy, scene, tp.ctx, tp.where);
+}
+
+LSC_REGISTER_PLUGIN(IntegratorRegistry, "volpath", CreateVolPath);
+
+}  // namespace
+}  // namespace lsc
