@@ -9,6 +9,6 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/build.sh"
 out=$root/results/demo
 mkdir -p "$out"
-"${LSC_BUILD_DIR:-$root/build}/lsc-pbrt" --lsc --lsc-out "$out/demo.lsc.pbrt" \
+"${LSC_BUILD_DIR:-$root/build}/lsc-pbrt" --spp 64 --lsc --lsc-out "$out/demo.lsc.pbrt" \
   --outfile "$out/demo.exr" "$root/scenes/demo/demo.pbrt"
 echo "demo: reduced scene in $out/demo.lsc.pbrt, report in $out/demo.lsc.html"

@@ -28,8 +28,8 @@ void PrintSummary(const LscResult &r) {
                   l.location.c_str(), double(l.scale), 100 * l.contributionShare, l.groupName.c_str());
   std::printf("  bounds: %s\n", r.withinBounds ? "within" : "NOT within");
   PrintMetrics("fit (half A):", r.fitMetrics);
-  PrintMetrics("check (half B):", r.checkMetrics);
-  PrintMetrics("full:", r.fullMetrics);
+  PrintMetrics("check (noise-aware):", r.checkMetrics);
+  PrintMetrics("full (merged halves):", r.fullMetrics);
   if (r.hasNoiseFloor) PrintMetrics("noise floor (A vs B):", r.noiseFloor);
   std::printf("  estimated saving of light-sampling work: %.0f%% (uniform selection), %.0f%% (power)\n",
               100 * r.estimatedSavingUniform, 100 * r.estimatedSavingPower);

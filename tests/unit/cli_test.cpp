@@ -126,12 +126,17 @@ TEST_CASE("cli: --list-lights lists every light with its location") {
 TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses and keeps non-light bytes") {
   fs::path d = TempDir("lsc");
   fs::path out = d / "demo.lsc.pbrt";
-  RunResult r = Run("--quiet --spp 16 --lsc --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
+  // 64 spp: enough samples for the verification renders to resolve the bounds
+  // (at 16 spp the demo's noise floor is ~5 mean deltaE, see the LSC warning).
+  RunResult r = Run("--quiet --spp 64 --lsc --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
   REQUIRE_MESSAGE(r.exitCode == 0, r.output);
   REQUIRE(fs::exists(out));
   auto original = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
   auto reduced = ParseFiles({out.string()});
   CHECK(reduced->lights.size() < original->lights.size());
+  // scenes/demo/README.md: 4 useless lights and one of each of 2 coincident
+  // twin pairs can go; the known optimum keeps 6 of 12.
+  CHECK(reduced->lights.size() == 6);
   CHECK(reduced->shapes.size() == original->shapes.size());  // removed area lights keep their geometry
   CHECK(fs::exists(d / "demo.lsc.json"));
   CHECK(fs::exists(d / "demo.lsc.html"));
