@@ -123,3 +123,13 @@ LSC_REFERENCE_TEST("int-whitted", "int-whitted.pbrt")
 LSC_REFERENCE_TEST("int-ao", "int-ao.pbrt")
 LSC_REFERENCE_TEST("cornell-box", "cornell-box/scene.pbrt")
 LSC_REFERENCE_TEST("materials-more", "materials-more.pbrt")
+LSC_REFERENCE_TEST("int-volpath-homog", "int-volpath-homog.pbrt")
+LSC_REFERENCE_TEST("int-volpath-grid", "int-volpath-grid.pbrt")
+// BDPT / MLT (on the caustic scene and the corpus caustic-glass). For MLT,
+// which ignores the Sampler, RenderOptions::sppOverride sets
+// "mutationsperpixel" (see src/integrators/mlt.cpp), so kSpp means kSpp
+// mutations per pixel and the same 64/kSpp scaling of pbrt-v3's 64-mutation
+// floor applies.
+LSC_REFERENCE_TEST("int-bdpt", "int-bdpt.pbrt")
+LSC_REFERENCE_TEST("int-mlt", "int-mlt.pbrt")
+LSC_REFERENCE_TEST("caustic-glass", "caustic-glass/glass.pbrt")
