@@ -10,7 +10,7 @@
 // build is the same geometry for both variants and is not what the lights
 // cost). The render phase's CPU time is the Render() call's CPU time split by
 // the wall-clock ratio of its phases (RenderStats: buildSeconds vs seconds).
-// A pilot render (1 spp / mutation per pixel) measures the cost per sample;
+// Pilot renders measure the fixed and the per-sample cost (RenderForCpuBudget);
 // the real render takes the spp that fills the budget. Both times are printed
 // so that a reader can see how close to equal they came.
 #pragma once
@@ -418,15 +418,6 @@ inline LightGroupImage SceneGroundTruth(const SceneDescription &scene, const std
                     std::to_string(seed) + " maxdepth " + std::to_string(IntParam(gt.integrator.params, "maxdepth", 5)) +
                     " path power";
   return GroundTruth(gt, label + "_x" + Fmt("%g", scale), key, cpuBudget, threads, seed, cpuSpent, cached);
-}
-
-// Variance of a ground truth's own estimate, from its two halves: each half
-// has twice the variance of the merged image, so E[(A-B)^2] = 4 var(full).
-// Returned as (8-bit RMSE^2, relMSE) contributions to subtract.
-inline ErrorPair GroundTruthNoise(const LightGroupImage &gt) {
-  if (gt.NumHalves() < 2) return {};
-  ErrorPair e = Errors(gt.Combine({}, 0), gt.Combine({}, 1));
-  return {e.rmse8 * e.rmse8 / 4, e.relMse / 4};
 }
 
 // ---------------------------------------------------------------- output

@@ -2,7 +2,9 @@
 // luxballs33, dragon50 and fish100.
 //
 // Per scene the light-group buffers are rendered ONCE (two half-sample sets,
-// the scene's own sampler and integrator) and written as a light-group EXR;
+// the scene's own integrator; by default 256 spp at 200x150, because at the
+// scenes' own 32 spp the two halves differ by more than the LSC's bounds) and
+// written as a light-group EXR;
 // every optimizer run then works on those buffers, exactly what
 //   lsc-pbrt --lsc --lsc-buffers <scene>.exr --lsc-optimizer ga
 //            --lsc-ga-generations N --lsc-ga-population 15 --lsc-ga-seed S
@@ -62,8 +64,8 @@ int main(int argc, char **argv) {
   flags.Declare("generations", "100,500,1000", "GA generation counts");
   flags.Declare("seeds", "1,2,3", "GA seeds (median and range over them)");
   flags.Declare("population", "15", "GA chromosomes");
-  flags.Declare("spp", "-1", "buffer samples per pixel (-1: the scene's sampler)");
-  flags.Declare("res-scale", "1", "film resolution scale");
+  flags.Declare("spp", "256", "buffer samples per pixel (-1: the scene's sampler, 32)");
+  flags.Declare("res-scale", "0.5", "film resolution scale (the scenes are 400x300)");
   flags.Declare("nthreads", "2", "threads");
   flags.Declare("seed", "1", "buffer render seed");
   flags.Declare("out", (RepoRoot() / "bench/results/lsc_thesis").string(), "output folder");
@@ -115,6 +117,17 @@ int main(int argc, char **argv) {
         o.ga.seed = gaSeed;
         double w0 = WallSeconds();
         LscResult r = LightSourceCleaner(o).Run(*scene, buffers);
+        // Say what the LSC said (e.g. "spp too low for the bounds"), once per scene and optimizer.
+        static std::map<std::string, bool> said;
+        if (!said[name + opt]) {
+          said[name + opt] = true;
+          for (const std::string &w : r.warnings) std::printf("  %s %s: warning: %s\n", name.c_str(), opt.c_str(), w.c_str());
+          if (!r.optimizerNotes.empty())
+            std::printf("  %s %s: %s\n", name.c_str(), opt.c_str(), r.optimizerNotes.c_str());
+          if (r.hasNoiseFloor)
+            std::printf("  %s: noise floor (half A vs B) mean dE %.3f, p99 dE %.3f, relL1 %.4f\n", name.c_str(),
+                        r.noiseFloor.meanDeltaE, r.noiseFloor.p99DeltaE, r.noiseFloor.relL1);
+        }
         Run run;
         run.lights = r.lightsAfter;
         run.within = r.withinBounds;
@@ -183,7 +196,7 @@ int main(int argc, char **argv) {
          << "set output '" << (out / "lsc_thesis.png").string() << "'\n"
          << "set title 'Lights kept: thesis GA vs our GA (float, 15 chromosomes; median, range over seeds) vs sparse'\n"
          << "set style data histograms\nset style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'lights kept'\nset yrange [0:*]\nset grid ytics\nset key top left\nset bmargin 5\n"
+         << "set ylabel 'lights kept'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\nset bmargin 5\n"
          << "plot '" << (out / "lsc_thesis.dat").string()
          << "' using 11:12:13:xtic(1) title 'lights before' lc rgb '#bbbbbb', "
             "'' using 2:3:4 title 'thesis GA' lc rgb '#888888', "

@@ -7,13 +7,14 @@
 //
 // Speed-up: Monte Carlo MSE falls as 1/time, so the time the original needs
 // to reach the reduced scene's error is t * MSE_orig / MSE_reduced; the
-// factor is MSE_orig / MSE_reduced at equal time, with the ground truth's own
-// variance (from its halves) subtracted from both. It is given for the 8-bit
+// factor is MSE_orig / MSE_reduced at equal time (times the ratio of the CPU
+// times the two images really got). The ground truth's own noise is left in
+// both MSEs; it can only pull the factor towards 1. It is given for the 8-bit
 // RMSE (ImageMagick compare) and for relMSE. "spp ratio" is the plain
 // throughput gain (samples per pixel the reduced scene fits into the budget).
 //
-// Cost of the LSC: rendering its buffers (the scene's own sampler, two
-// halves) + optimising + rewriting, in CPU seconds. A frame at this quality
+// Cost of the LSC: rendering its buffers (the scene's own integrator, --lsc-spp
+// samples per pixel, two halves) + optimising + rewriting, in CPU seconds. A frame at this quality
 // saves t * (1 - 1/speed-up), so the LSC pays for itself after
 // ceil(cost / saving) frames (for an animation of that scene with the same
 // lights, or a re-render).
@@ -50,6 +51,7 @@ int main(int argc, char **argv) {
   flags.Declare("integrators", "path,bdpt,mlt", "integrators (replacing the scene's Integrator in memory)");
   flags.Declare("strategy", "power", "light-sampling strategy for path/bdpt");
   flags.Declare("optimizer", "sparse", "LSC optimizer");
+  flags.Declare("lsc-spp", "128", "samples per pixel of the LSC's buffers (-1: the scene's sampler)");
   flags.Declare("time", "1.5", "equal render time per image, seconds at --nthreads (= time*nthreads CPU s)");
   flags.Declare("gt-time", "20", "ground-truth render time, seconds at --nthreads");
   flags.Declare("nthreads", "2", "render threads");
@@ -91,7 +93,8 @@ int main(int argc, char **argv) {
       // integrator and sampler, optimise, rewrite (verification off: the
       // renders below are the verification).
       double c0 = CpuSeconds();
-      int spp = IntParam(orig->sampler.params, "pixelsamples", 16);
+      int spp = flags.Int("lsc-spp");
+      if (spp <= 0) spp = IntParam(orig->sampler.params, "pixelsamples", 16);
       TimedRender buf = RenderScene(*orig, spp, seed + 2000, threads, /*halves=*/true);
       LscOptions o;
       o.optimizer = flags.Str("optimizer");
@@ -100,6 +103,7 @@ int main(int argc, char **argv) {
       o.writeReport = false;
       LscResult lsc = LightSourceCleaner(o).Run(*orig, buf.image);
       buf.image = LightGroupImage();
+      for (const std::string &w : lsc.warnings) std::printf("%s: LSC warning: %s\n", label.c_str(), w.c_str());
       double lscCpu = CpuSeconds() - c0;
       auto reduced = LoadScene(o.outputPath);
       ScaleResolution(reduced.get(), scale);
@@ -111,10 +115,9 @@ int main(int argc, char **argv) {
       bool cached = false;
       LightGroupImage gtImg = SceneGroundTruth(*orig, label, scale, gtBudget, threads, seed + 1000, &gtCpu, &cached);
       std::vector<float> gt = gtImg.Combine();
-      ErrorPair gtNoise = GroundTruthNoise(gtImg);
       WritePng(out / (label + "_gt.png"), gtImg.Width(), gtImg.Height(), gt);
-      std::printf("%s: ground truth %lld spp%s, its noise RMSE %.5f\n", label.c_str(), (long long)gtImg.samplesPerPixel,
-                  cached ? " (cached)" : (" (" + Fmt("%.0f", gtCpu) + " CPU s)").c_str(), std::sqrt(gtNoise.rmse8));
+      std::printf("%s: ground truth %lld spp%s\n", label.c_str(), (long long)gtImg.samplesPerPixel,
+                  cached ? " (cached)" : (" (" + Fmt("%.0f", gtCpu) + " CPU s)").c_str());
       gtImg = LightGroupImage();
 
       for (const std::string &integ : flags.List("integrators")) {
@@ -149,26 +152,33 @@ int main(int argc, char **argv) {
         WritePng(out / (label + "_" + integ + "_reduced.png"), rr.image.Width(), rr.image.Height(), rr.image.Combine());
         // MSE per unit of time; time differences between the two renders
         // are folded in (MSE * t is the inverse efficiency).
-        auto corr = [](double mse, double noise) { return std::max(mse - noise, 1e-3 * mse); };
-        double mO = corr(r.eO.rmse8 * r.eO.rmse8, gtNoise.rmse8) * std::max(1e-3, ro.renderCpu);
-        double mR = corr(r.eR.rmse8 * r.eR.rmse8, gtNoise.rmse8) * std::max(1e-3, rr.renderCpu);
-        r.speedRmse = mO / mR;
-        r.speedRel = (corr(r.eO.relMse, gtNoise.relMse) * std::max(1e-3, ro.renderCpu)) /
-                     (corr(r.eR.relMse, gtNoise.relMse) * std::max(1e-3, rr.renderCpu));
+        // Raw ratios: the ground truth's own noise adds the same to both MSEs,
+        // so it can only pull the factor towards 1 (it has ~20x the samples).
+        // (Its half-vs-half difference is no estimate of it: with halton the
+        // even and odd samples of a pixel lie in different halves of it.)
+        r.speedRmse = (r.eO.rmse8 * r.eO.rmse8 * std::max(1e-3, ro.renderCpu)) /
+                      (std::max(1e-12, r.eR.rmse8 * r.eR.rmse8) * std::max(1e-3, rr.renderCpu));
+        r.speedRel = (r.eO.relMse * std::max(1e-3, ro.renderCpu)) / (std::max(1e-12, r.eR.relMse) * std::max(1e-3, rr.renderCpu));
         double saving = budget * (1 - 1 / r.speedRmse);
         r.breakEven = saving > 0 ? std::ceil(lscCpu / saving) : -1;
+        if (r.after == r.before) {
+          // Nothing removed: the two scenes render the same; the factor is measurement noise.
+          r.note = "no light removed (same scene): factor is noise";
+          r.breakEven = -1;
+        }
         std::printf(hdr, label.c_str(), integ.c_str(), (std::to_string(r.before) + "->" + std::to_string(r.after)).c_str(),
                     Fmt("%.1f", lscCpu).c_str(), (std::to_string(r.sppO) + "/" + std::to_string(r.sppR)).c_str(),
                     (Fmt("%.5f", r.eO.rmse8) + "/" + Fmt("%.5f", r.eR.rmse8)).c_str(),
                     (Fmt("%.2f", r.speedRmse) + "x").c_str(), (Fmt("%.2f", r.speedRel) + "x").c_str(),
                     Fmt("%.2f", double(r.sppR) / std::max(1, r.sppO)).c_str(),
-                    r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven).c_str());
+                    r.after == r.before ? "n/a" : r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven).c_str());
+        if (!r.note.empty()) std::printf("%11s (%s)\n", "", r.note.c_str());
         std::fflush(stdout);
         csv.Row({label, integ, std::to_string(r.before), std::to_string(r.after), Fmt("%.2f", lscCpu),
                  std::to_string(r.sppO), std::to_string(r.sppR), Fmt("%.2f", r.cpuO), Fmt("%.2f", r.cpuR),
                  Fmt("%.6f", r.eO.rmse8), Fmt("%.6f", r.eR.rmse8), Fmt("%.4e", r.eO.relMse), Fmt("%.4e", r.eR.relMse),
                  Fmt("%.3f", r.speedRmse), Fmt("%.3f", r.speedRel), Fmt("%.3f", double(r.sppR) / std::max(1, r.sppO)),
-                 r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven), r.note});
+                 r.after == r.before ? "n/a" : r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven), r.note});
         results.push_back(r);
       }
     }
@@ -176,8 +186,7 @@ int main(int argc, char **argv) {
       std::printf("note: %s is not in this build (Integrator \"%s\" falls back to path with a warning); its rows are "
                   "%s\n",
                   f.c_str(), f.c_str(), flags.Int("run-fallbacks") ? "path renders" : "skipped");
-    std::printf("speed-up = (MSE x CPU time) of the original / that of the reduced scene, ground-truth noise "
-                "subtracted; break-even = LSC CPU s / CPU s saved per frame at this quality\n");
+    std::printf("speed-up = (MSE x CPU time) of the original / that of the reduced scene; break-even = LSC CPU s / CPU s saved per frame at this quality\n");
     std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "speedup.csv").c_str());
     {
       std::ofstream dat(out / "speedup.dat");
@@ -190,7 +199,7 @@ int main(int argc, char **argv) {
          << "set title 'LSC speed-up at equal error (original vs rewritten scene, " << Fmt("%g", flags.Num("time"))
          << " s x " << threads << " threads per render)'\n"
          << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'speed-up factor'\nset yrange [0:*]\nset grid ytics\nset key top left\nset bmargin 5\n"
+         << "set ylabel 'speed-up factor'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\nset bmargin 5\n"
          << "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'black'\n"
          << "plot '" << (out / "speedup.dat").string()
          << "' using 2:xtic(1) title 'speed-up (8-bit RMSE)' lc rgb '#3a7dc9', '' using 3 title 'speed-up (relMSE)' "

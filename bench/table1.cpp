@@ -13,7 +13,7 @@
 // groups (each light is its own group); the useful variant's ground truth is
 // the sum of its lights' groups in that same render (light transport is
 // linear, and the _extra file is the useful file plus 17 lights appended), so
-// one render serves both. Its own noise (from its two halves) is printed.
+// one render serves both.
 //
 //   bench_table1 [--time 2 --gt-time 40 --res-scale 0.5 --scenes balls,... ]
 #include "bench_common.h"
@@ -89,14 +89,11 @@ int main(int argc, char **argv) {
       LightGroupImage gt = SceneGroundTruth(*many, name + "_extra", scale, gtBudget, threads, seed + 1000, &gtCpu, &cached);
       std::vector<float> gtMany = gt.Combine();
       std::vector<float> gtFew = CombineLights(gt, [&](int l) { return l < nFew; });
-      ErrorPair gtNoise = GroundTruthNoise(gt);
       ErrorPair extraContribution = Errors(gtFew, gtMany);
       WritePng(out / (name + "_gt.png"), gt.Width(), gt.Height(), gtMany);
-      std::printf("%s: %dx%d, %d / %d lights; ground truth %lld spp%s; its noise RMSE %.5f relMSE %.2e; "
-                  "the 17 lights' contribution RMSE %.5f\n",
+      std::printf("%s: %dx%d, %d / %d lights; ground truth %lld spp%s; the 17 lights' contribution RMSE %.5f\n",
                   name.c_str(), gt.Width(), gt.Height(), nFew, nMany, (long long)gt.samplesPerPixel,
-                  cached ? " (cached)" : (" (" + Fmt("%.0f", gtCpu) + " CPU s)").c_str(), std::sqrt(gtNoise.rmse8),
-                  gtNoise.relMse, extraContribution.rmse8);
+                  cached ? " (cached)" : (" (" + Fmt("%.0f", gtCpu) + " CPU s)").c_str(), extraContribution.rmse8);
 
       for (const std::string &spec : flags.List("cells")) {
         std::string integ = spec.substr(0, spec.find(':'));
@@ -178,7 +175,7 @@ int main(int argc, char **argv) {
          << "set title 'Table 1: RMSE vs ground truth at equal render time (" << Fmt("%g", flags.Num("time"))
          << " s x " << threads << " threads); thesis: many > few in all cells but one'\n"
          << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'RMSE (ImageMagick, 8-bit sRGB)'\nset yrange [0:*]\nset grid ytics\nset key top left\n"
+         << "set ylabel 'RMSE (ImageMagick, 8-bit sRGB)'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\n"
          << "set xtics font 'sans,8'\nset bmargin 5\n"
          << "plot '" << (out / "table1.dat").string()
          << "' using 2:xtic(1) title 'useful lights only' lc rgb '#3a7dc9', '' using 3 title '+17 unnecessary lights' "
