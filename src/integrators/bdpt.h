@@ -5,6 +5,10 @@
 // ratio-of-densities recursion), and light-group attribution of every
 // connection.
 //
+// Participating media (pbrt-v3's BDPT): subpaths scatter in media (medium
+// vertices with the Henyey-Greenstein phase function) and every connection
+// is weighted by the transmittance between its two vertices.
+//
 // Light groups: a connected path has exactly one emitting vertex, and its
 // contribution goes to that emitter's group:
 //   s >= 2, or s >= 1 with t = 1: the light that started the light subpath;
@@ -20,6 +24,7 @@
 #include <vector>
 
 #include "integrator/integrator.h"
+#include "medium/medium.h"
 
 namespace lsc::bdpt {
 
@@ -33,7 +38,7 @@ struct LightSampling {
   bool Valid() const { return distrib.Count() > 0 && distrib.funcInt > 0; }
 };
 
-enum class VertexType : uint8_t { Camera, Light, Surface };
+enum class VertexType : uint8_t { Camera, Light, Surface, Medium };
 
 struct Vertex {
   VertexType type = VertexType::Camera;
@@ -42,9 +47,10 @@ struct Vertex {
   float pdfFwd = 0, pdfRev = 0;
   const Camera *camera = nullptr;
   const Light *light = nullptr;  // Light vertices; nullptr = an escaped camera ray
-  // Surfaces: the full interaction (with BSDF). Endpoints: p, n, time only
-  // (n = 0 for points that are not on a surface, as pbrt-v3's
-  // EndpointInteraction).
+  const HenyeyGreenstein *phase = nullptr;  // Medium vertices
+  // Surfaces: the full interaction (with BSDF). Medium vertices and
+  // endpoints: the Interaction part only (p, n, wo, time, media; n = 0 for
+  // points that are not on a surface, as pbrt-v3's EndpointInteraction).
   SurfaceInteraction si;
 
   static Vertex MakeCamera(const lsc::Camera *c, const Ray &ray, const Spectrum &beta);
@@ -53,6 +59,7 @@ struct Vertex {
   static Vertex MakeLight(const lsc::Light *l, const Interaction &it, const Spectrum &beta, float pdf);
   static Vertex MakeEscaped(const Ray &ray, const Spectrum &beta, float pdf);
   static Vertex MakeSurface(const SurfaceInteraction &si, const Spectrum &beta, float pdf, const Vertex &prev);
+  static Vertex MakeMedium(const MediumInteraction &mi, const Spectrum &beta, float pdf, const Vertex &prev);
 
   const Interaction &It() const { return si; }
   const Vec3f &p() const { return si.p; }

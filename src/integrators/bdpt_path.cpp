@@ -83,6 +83,16 @@ Vertex Vertex::MakeEscaped(const Ray &ray, const Spectrum &beta, float pdf) {
   return v;
 }
 
+Vertex Vertex::MakeMedium(const MediumInteraction &mi, const Spectrum &beta, float pdf, const Vertex &prev) {
+  Vertex v;
+  v.type = VertexType::Medium;
+  v.beta = beta;
+  v.phase = mi.phase;
+  static_cast<Interaction &>(v.si) = mi;
+  v.pdfFwd = prev.ConvertDensity(pdf, v);
+  return v;
+}
+
 Vertex Vertex::MakeSurface(const SurfaceInteraction &si, const Spectrum &beta, float pdf, const Vertex &prev) {
   Vertex v;
   v.type = VertexType::Surface;
@@ -96,6 +106,7 @@ bool Vertex::IsConnectible() const {
   switch (type) {
     case VertexType::Light: return !light || (light->flags & LIGHT_DELTA_DIRECTION) == 0;
     case VertexType::Camera: return true;
+    case VertexType::Medium: return true;
     case VertexType::Surface:
       return si.bsdf && si.bsdf->NumComponents(uint8_t(BSDF_DIFFUSE | BSDF_GLOSSY | BSDF_REFLECTION |
                                                         BSDF_TRANSMISSION)) > 0;
@@ -116,6 +127,7 @@ Spectrum Vertex::f(const Vertex &next, TransportMode mode) const {
   Vec3f wi = next.p() - p();
   if (LengthSquared(wi) == 0) return Spectrum(0.f);
   wi = Normalize(wi);
+  if (type == VertexType::Medium) return phase ? Spectrum(phase->p(si.wo, wi)) : Spectrum(0.f);
   if (type != VertexType::Surface || !si.bsdf) return Spectrum(0.f);
   return si.bsdf->f(si.wo, wi) * CorrectShadingNormal(si, si.wo, wi, mode);
 }
@@ -143,6 +155,7 @@ float Vertex::Pdf(const Scene &scene, const Vertex *prev, const Vertex &next) co
   }
   float pdf = 0, unused;
   if (type == VertexType::Camera) camera->Pdf_We(Ray(p(), wn, INFINITY, time()), &unused, &pdf);
+  else if (type == VertexType::Medium) pdf = phase ? phase->p(wp, wn) : 0.f;
   else if (si.bsdf) pdf = si.bsdf->Pdf(wp, wn);
   return ConvertDensity(pdf, next);
 }
@@ -204,38 +217,56 @@ static int RandomWalk(const Scene &scene, RayDifferential ray, Sampler &sampler,
   if (maxDepth == 0) return 0;
   int bounces = 0;
   float pdfFwd = pdf, pdfRev = 0;
+  // Interface crossings are not bounces; bound them so that coincident
+  // interface surfaces cannot hang the walk.
+  int interfaceCrossings = 0;
   while (true) {
     SurfaceInteraction isect;
     bool found = scene.Intersect(ray, &isect);
+    MediumInteraction mi;
+    if (ray.medium) {
+      Ray seg = ray;
+      if (found) seg.tMax = Length(isect.p - ray.o) / Length(ray.d);
+      beta *= ray.medium->Sample(seg, sampler, &mi);
+    }
     if (beta.IsBlack()) break;
     Vertex &vertex = path[bounces], &prev = path[bounces - 1];
-    if (!found) {
-      // Escaped camera rays become (infinite) light vertices.
-      if (mode == TransportMode::Radiance) {
-        vertex = Vertex::MakeEscaped(ray, beta, pdfFwd);
-        ++bounces;
+    if (mi.IsValid()) {
+      vertex = Vertex::MakeMedium(mi, beta, pdfFwd, prev);
+      if (++bounces >= maxDepth) break;
+      Vec3f wi;
+      pdfFwd = pdfRev = mi.phase->Sample_p(-ray.d, &wi, sampler.Get2D());
+      ray = RayDifferential(mi.SpawnRay(wi));
+    } else {
+      if (!found) {
+        // Escaped camera rays become (infinite) light vertices.
+        if (mode == TransportMode::Radiance) {
+          vertex = Vertex::MakeEscaped(ray, beta, pdfFwd);
+          ++bounces;
+        }
+        break;
       }
-      break;
+      ComputeScatteringFunctions(&isect, ray, arena, true, mode);
+      if (!isect.bsdf) {  // medium interface: pass through
+        if (++interfaceCrossings > 1024) break;
+        ray = RayDifferential(isect.SpawnRay(ray.d));
+        continue;
+      }
+      vertex = Vertex::MakeSurface(isect, beta, pdfFwd, prev);
+      if (++bounces >= maxDepth) break;
+      Vec3f wi, wo = isect.wo;
+      uint8_t type = 0;
+      Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdfFwd, BSDF_ALL, &type);
+      if (f.IsBlack() || pdfFwd == 0.f) break;
+      beta *= f * AbsDot(wi, isect.shading.n) / pdfFwd;
+      pdfRev = isect.bsdf->Pdf(wi, wo, BSDF_ALL);
+      if (type & BSDF_SPECULAR) {
+        vertex.delta = true;
+        pdfRev = pdfFwd = 0;
+      }
+      beta *= CorrectShadingNormal(isect, wo, wi, mode);
+      ray = RayDifferential(isect.SpawnRay(wi));
     }
-    ComputeScatteringFunctions(&isect, ray, arena, true, mode);
-    if (!isect.bsdf) {  // medium interface: pass through
-      ray = RayDifferential(isect.SpawnRay(ray.d));
-      continue;
-    }
-    vertex = Vertex::MakeSurface(isect, beta, pdfFwd, prev);
-    if (++bounces >= maxDepth) break;
-    Vec3f wi, wo = isect.wo;
-    uint8_t type = 0;
-    Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdfFwd, BSDF_ALL, &type);
-    if (f.IsBlack() || pdfFwd == 0.f) break;
-    beta *= f * AbsDot(wi, isect.shading.n) / pdfFwd;
-    pdfRev = isect.bsdf->Pdf(wi, wo, BSDF_ALL);
-    if (type & BSDF_SPECULAR) {
-      vertex.delta = true;
-      pdfRev = pdfFwd = 0;
-    }
-    beta *= CorrectShadingNormal(isect, wo, wi, mode);
-    ray = RayDifferential(isect.SpawnRay(wi));
     prev.pdfRev = vertex.ConvertDensity(pdfRev, prev);
   }
   return bounces;
@@ -252,7 +283,9 @@ int GenerateCameraSubpath(const Scene &scene, Sampler &sampler, MemoryArena &are
   float w = camera.GenerateRayDifferential(cs, &ray);
   Spectrum beta(w);
   ray.ScaleDifferentials(raySpread);
+  ray.medium = scene.cameraMedium;
   path[0] = Vertex::MakeCamera(&camera, ray, beta);
+  path[0].si.mediumInside = path[0].si.mediumOutside = scene.cameraMedium;
   path[0].delta = !camera.SupportsImportance();
   float pdfPos, pdfDir;
   camera.Pdf_We(ray, &pdfPos, &pdfDir);
@@ -273,7 +306,11 @@ int GenerateLightSubpath(const Scene &scene, Sampler &sampler, MemoryArena &aren
   Vec2f u2 = sampler.Get2D();
   Spectrum Le = light->Sample_Le(u1, u2, time, &ray, &nLight, &pdfPos, &pdfDir);
   if (pdfPos == 0 || pdfDir == 0 || Le.IsBlack()) return 0;
+  // Rays leave finite lights in the light's medium (pbrt-v3: rays of
+  // infinite and distant lights start in vacuum).
+  if (!(light->flags & (LIGHT_INFINITE | LIGHT_DELTA_DIRECTION))) ray.medium = light->medium;
   path[0] = Vertex::MakeLight(light, ray, nLight, Le, pdfPos * lightPdf);
+  path[0].si.mediumInside = path[0].si.mediumOutside = ray.medium;
   Spectrum beta = Le * (AbsDot(nLight, ray.d) / (lightPdf * pdfPos * pdfDir));
   int nVertices =
       RandomWalk(scene, RayDifferential(ray), sampler, arena, beta, pdfDir, maxDepth - 1, TransportMode::Importance,
@@ -292,14 +329,13 @@ int GenerateLightSubpath(const Scene &scene, Sampler &sampler, MemoryArena &aren
 
 // ---------------------------------------------------------------- connections
 
-static Spectrum G(const Scene &scene, const Vertex &v0, const Vertex &v1) {
+static Spectrum G(const Scene &scene, Sampler &sampler, const Vertex &v0, const Vertex &v1) {
   Vec3f d = v0.p() - v1.p();
   float g = 1 / LengthSquared(d);
   d = d * std::sqrt(g);
   if (v0.IsOnSurface()) g *= AbsDot(v0.ns(), d);
   if (v1.IsOnSurface()) g *= AbsDot(v1.ns(), d);
-  VisibilityTester vis{v0.It(), v1.It()};
-  return vis.Unoccluded(scene) ? Spectrum(g) : Spectrum(0.f);
+  return Transmittance(scene, v0.It(), v1.It(), sampler) * g;
 }
 
 // Temporarily overwrites a value, restoring it when leaving the scope.
@@ -398,7 +434,8 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
         sampled = Vertex::MakeCamera(&camera, lens, Wi / pdf);
         L = qs.beta * qs.f(sampled, TransportMode::Importance) * sampled.beta;
         if (qs.IsOnSurface()) L *= AbsDot(wi, qs.ns());
-        if (!L.IsBlack() && !VisibilityTester{qs.It(), lens}.Unoccluded(scene)) L = Spectrum(0.f);
+        lens.mediumInside = lens.mediumOutside = scene.cameraMedium;
+        if (!L.IsBlack()) L *= Transmittance(scene, qs.It(), lens, sampler);
         group = lightVertices[0].light ? lightVertices[0].light->group : -1;
       }
     }
@@ -417,7 +454,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
         sampled.pdfFwd = sampled.PdfLightOrigin(scene, pt, ls);
         L = pt.beta * pt.f(sampled, TransportMode::Radiance) * sampled.beta;
         if (pt.IsOnSurface()) L *= AbsDot(wi, pt.ns());
-        if (!L.IsBlack() && !vis.Unoccluded(scene)) L = Spectrum(0.f);
+        if (!L.IsBlack()) L *= vis.Tr(scene, sampler);
         group = light.group;
       }
     }
@@ -425,7 +462,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
     const Vertex &qs = lightVertices[s - 1], &pt = cameraVertices[t - 1];
     if (qs.IsConnectible() && pt.IsConnectible()) {
       L = qs.beta * qs.f(pt, TransportMode::Importance) * pt.f(qs, TransportMode::Radiance) * pt.beta;
-      if (!L.IsBlack()) L *= G(scene, qs, pt);
+      if (!L.IsBlack()) L *= G(scene, sampler, qs, pt);
       group = lightVertices[0].light ? lightVertices[0].light->group : -1;
     }
   }

@@ -195,3 +195,50 @@ TEST_CASE("bdpt: bad parameters give diagnostics, not crashes") {
   CHECK(inside > 0);
   CHECK(outside == 0);
 }
+
+TEST_CASE("bdpt: participating media agree with volpath") {
+  // Global fog (camera and lights in it; the world's shapes keep the ray's
+  // medium: MediumInterface "fog" "fog") and an interface sphere holding a
+  // dense forward-scattering medium. Medium vertices, phase-function
+  // connections and transmittance on every connection are exercised.
+  // (A medium-TRANSITION floor with vacuum above it would make the scene
+  // inconsistent: light paths and camera paths would see different media
+  // on the same segment, and the integrators legitimately disagree.)
+  auto scene = [](const std::string &integrator, int spp) {
+    return R"(
+MakeNamedMedium "fog" "string type" "homogeneous" "rgb sigma_a" [0.05 0.05 0.05] "rgb sigma_s" [0.25 0.25 0.25]
+MakeNamedMedium "dense" "string type" "homogeneous" "rgb sigma_a" [0.3 0.6 1.0] "rgb sigma_s" [2.5 2.5 2.5] "float g" [0.6]
+LookAt 0 1.5 -5   0 0.8 0.5   0 1 0
+MediumInterface "" "fog"
+Camera "perspective" "float fov" [45]
+Film "image" "integer xresolution" [32] "integer yresolution" [24]
+Sampler "random" "integer pixelsamples" [)" +
+           std::to_string(spp) + R"(]
+)" + integrator + R"(
+WorldBegin
+MediumInterface "fog" "fog"
+LightSource "point" "point from" [-1 3 -1] "rgb I" [10 10 10] "string lightgroup" "point"
+LightSource "spot" "point from" [2 3 -2] "point to" [0.3 0.6 0.8] "rgb I" [30 25 20] "float coneangle" [20]
+    "string lightgroup" "spot"
+Material "matte" "rgb Kd" [0.6 0.6 0.6]
+Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-6 0 -6  6 0 -6  6 0 3  -6 0 3]
+Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-6 0 3  6 0 3  6 6 3  -6 6 3]
+AttributeBegin
+  MediumInterface "dense" "fog"
+  Material ""
+  Translate 0.3 0.7 0.8
+  Shape "sphere" "float radius" [0.7]
+AttributeEnd
+WorldEnd
+)";
+  };
+  std::vector<LightGroupImage> b = Renders(scene(R"(Integrator "bdpt" "integer maxdepth" [3])", 16), K, 600);
+  std::vector<LightGroupImage> v = Renders(scene(R"(Integrator "volpath" "integer maxdepth" [3])", 32), K, 610);
+  for (const char *g : {"", "point", "spot"}) {
+    Agreement c = Agree(Of(b, g), Of(v, g));
+    INFO("group '" << g << "': t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+    CHECK(c.meanA > 1e-3);
+    CHECK(std::abs(c.t) < 6);
+    CHECK(c.chi < 2);
+  }
+}
