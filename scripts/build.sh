@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Configures and builds lsc (Release, -O3) into build/ (or $LSC_BUILD_DIR).
+# Arguments: targets to build (default: everything, benchmarks included).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${LSC_BUILD_DIR:-$root/build}
@@ -8,4 +9,6 @@ jobs=${LSC_JOBS:-$(nproc)}
 native=ON
 [ "${CI:-}" = true ] && native=OFF
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DLSC_NATIVE=$native >/dev/null
-cmake --build "$build" -j "$jobs"
+targets=()
+for t in "$@"; do targets+=(--target "$t"); done
+cmake --build "$build" -j "$jobs" "${targets[@]}"

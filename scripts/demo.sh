@@ -6,7 +6,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh"
+"$root/scripts/build.sh" lsc-pbrt
 out=$root/results/demo
 mkdir -p "$out"
 "${LSC_BUILD_DIR:-$root/build}/lsc-pbrt" --spp 64 --lsc --lsc-out "$out/demo.lsc.pbrt" \

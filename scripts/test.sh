@@ -4,7 +4,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 # The report test opens the HTML report in headless Chromium.
 LSC_WITH_CHROMIUM=${LSC_WITH_CHROMIUM:-1} "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh"
+# The tests need the app and the test binary; benchmarks build on demand.
+"$root/scripts/build.sh" lsc-pbrt lsc_tests
 build=${LSC_BUILD_DIR:-$root/build}
 cd "$build"
 ctest --output-on-failure -j "${LSC_JOBS:-$(nproc)}" --timeout 900 "$@"
