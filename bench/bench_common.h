@@ -417,7 +417,7 @@ inline LightGroupImage SceneGroundTruth(const SceneDescription &scene, const std
   std::string key = "gt v1 " + label + " scale " + Fmt("%g", scale) + " cpu " + Fmt("%g", cpuBudget) + " seed " +
                     std::to_string(seed) + " maxdepth " + std::to_string(IntParam(gt.integrator.params, "maxdepth", 5)) +
                     " path power";
-  return GroundTruth(gt, label + "_x" + Fmt("%g", scale), key, cpuBudget, threads, seed, cpuSpent, cached);
+  return GroundTruth(gt, label + "_x" + Fmt("%g", scale) + "_cpu" + Fmt("%g", cpuBudget), key, cpuBudget, threads, seed, cpuSpent, cached);
 }
 
 // ---------------------------------------------------------------- output

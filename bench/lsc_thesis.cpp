@@ -192,7 +192,7 @@ int main(int argc, char **argv) {
     dat.close();
     {
       std::ofstream gp(out / "lsc_thesis.gp");
-      gp << "set terminal pngcairo size 1100,480 font 'sans,9'\n"
+      gp << "set terminal pngcairo size 1100,480 font 'sans,9' noenhanced\n"
          << "set output '" << (out / "lsc_thesis.png").string() << "'\n"
          << "set title 'Lights kept: thesis GA vs our GA (float, 15 chromosomes; median, range over seeds) vs sparse'\n"
          << "set style data histograms\nset style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\n"

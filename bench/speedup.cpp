@@ -194,7 +194,7 @@ int main(int argc, char **argv) {
         dat << '"' << r.scene << "\\n" << r.integrator << "\" " << r.speedRmse << " " << r.speedRel << " "
             << double(r.sppR) / std::max(1, r.sppO) << "\n";
       std::ofstream gp(out / "speedup.gp");
-      gp << "set terminal pngcairo size " << std::max(800, 70 * int(results.size()) + 200) << ",480 font 'sans,9'\n"
+      gp << "set terminal pngcairo size " << std::max(800, 95 * int(results.size()) + 200) << ",480 font 'sans,9' noenhanced\n"
          << "set output '" << (out / "speedup.png").string() << "'\n"
          << "set title 'LSC speed-up at equal error (original vs rewritten scene, " << Fmt("%g", flags.Num("time"))
          << " s x " << threads << " threads per render)'\n"

@@ -170,7 +170,7 @@ int main(int argc, char **argv) {
         dat << '"' << c.scene << "\\n" << c.integrator << " " << c.strategy << "\" " << c.eFew.rmse8 << " "
             << c.eMany.rmse8 << "\n";
       std::ofstream gp(out / "table1.gp");
-      gp << "set terminal pngcairo size " << std::max(800, 90 * int(cells.size()) + 200) << ",480 font 'sans,9'\n"
+      gp << "set terminal pngcairo size " << std::max(800, 90 * int(cells.size()) + 200) << ",480 font 'sans,9' noenhanced\n"
          << "set output '" << (out / "table1.png").string() << "'\n"
          << "set title 'Table 1: RMSE vs ground truth at equal render time (" << Fmt("%g", flags.Num("time"))
          << " s x " << threads << " threads); thesis: many > few in all cells but one'\n"
