@@ -143,7 +143,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
         Point2i pixel{x, unit.bounds.pMin.y};
         sampler->StartPixel(pixel);
         do {
-          const int half = halves > 1 ? int(sampler->CurrentSampleNumber() & 1) : 0;
+          const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves);
           Vec2f j = sampler->Get2D();
           Vec2f pFilm(float(pixel.x) + j.x, float(pixel.y) + j.y);
           int nCamera = bdpt::GenerateCameraSubpath(scene, *sampler, arena, maxDepth + 2, camera, pFilm, raySpread,

@@ -35,6 +35,18 @@ struct FilmParams {
   float diagonal = 35;                       // mm; only for the realistic camera (unused)
 };
 
+// Which half-sample set a pixel sample feeds: the first half of a pixel's
+// samples or the second. Not the index parity: with low-discrepancy samplers
+// (halton, sobol, 02sequence, maxmindist) even and odd samples cover different
+// parts of the pixel and of the sample space, so parity halves differ
+// systematically at every edge and the half-vs-half noise floor comes out
+// orders of magnitude too high. The first and the second half of a pixel's
+// samples are each a well-distributed set for every sampler (for random and
+// stratified, a random subset), so each half is an unbiased estimate on its own.
+inline int SampleHalf(int64_t sampleIndex, int64_t samplesPerPixel, int halves) {
+  return halves > 1 && 2 * sampleIndex >= samplesPerPixel ? 1 : 0;
+}
+
 class LightGroupFilm {
  public:
   static constexpr int FilterTableWidth = 16;

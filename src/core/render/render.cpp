@@ -138,7 +138,7 @@ void RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
               float y = total.Luminance();
               if (total.HasNaN() || y < -1e-5f || std::isinf(y)) L.Clear();  // pbrt-v3 drops such samples
             }
-            int half = halves ? int(sampler->CurrentSampleNumber() & 1) : 0;
+            const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves ? 2 : 1);
             tile.AddSample(cs.pFilm, L, half);
             arena.Reset();
             ++n;
