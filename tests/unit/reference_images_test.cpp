@@ -132,4 +132,12 @@ LSC_REFERENCE_TEST("int-volpath-grid", "int-volpath-grid.pbrt")
 // floor applies.
 LSC_REFERENCE_TEST("int-bdpt", "int-bdpt.pbrt")
 LSC_REFERENCE_TEST("int-mlt", "int-mlt.pbrt")
+// SPPM ignores the Sampler too; sppOverride sets its iterations, so kSpp
+// means kSpp iterations against pbrt-v3's 64-iteration floor. SPPM's error
+// is noise plus the kernel-blur bias, and the blur is larger at fewer
+// iterations (the radius has shrunk less), so the 64/kSpp scaling is only
+// roughly right: measured 0.033-0.037 at 16 iterations (seeds 0 and 1)
+// against the bound 0.088, and 0.0129 at 64 iterations against pbrt-v3's
+// own 0.0114 / 0.0110.
+LSC_REFERENCE_TEST("int-sppm", "int-sppm.pbrt")
 LSC_REFERENCE_TEST("caustic-glass", "caustic-glass/glass.pbrt")

@@ -1,0 +1,177 @@
+// SPPM: convergence to the path tracer, light-group invariants (beauty ==
+// sum of groups, group buffer == that light alone, linearity), halves and
+// determinism. See the estimator notes in src/integrators/sppm.cpp.
+//
+// Noise-aware statistic (integrator_test_util.h, Agree): K renders with
+// independent seeds per configuration; per pixel, the variance of the mean
+// over the K renders is measured from their spread (so it includes the
+// correlation between neighbouring pixels that share photons). chi = pooled
+// sum over pixels of (mean_a - mean_b)^2 / sum (Var a + Var b): about 1 when
+// both converge to the same image, and t = difference of the image means
+// over its standard error. SPPM is consistent, not unbiased: its kernel blur
+// is a bias that the seed-to-seed spread does not contain. Near edges and
+// corners the search disk reaches past the surface, where no photons land,
+// so SPPM comes out slightly darker there (pbrt-v3's does too): measured
+// against the path tracer on this scene at 32 iterations, chi is about 1.5
+// for an initial radius 0.05, 1.35 for 0.03 and 1.2 for 0.02 (it does not
+// fall with more iterations at this image size, because the noise falls as
+// fast as the blur). The tests use radius 0.02, so the bounds below say that
+// the blur bias is under the noise of K renders; larger radii would need a
+// bias term in the bound.
+#include <doctest/doctest.h>
+
+#include <regex>
+
+#include "integrator_test_util.h"
+
+using namespace lsc;
+using namespace lsc::test;
+
+namespace {
+
+std::string SPPM(int iterations = 32, int maxDepth = 4, int photons = 4096, const char *radius = "0.02") {
+  return R"(Integrator "sppm" "integer maxdepth" [)" + std::to_string(maxDepth) + R"(] "integer iterations" [)" +
+         std::to_string(iterations) + R"(] "float radius" [)" + radius + R"(] "integer photonsperiteration" [)" +
+         std::to_string(photons) + "]";
+}
+
+constexpr int K = 4;  // renders per configuration; |t| < 6 (6 dof: p ~ 1e-3), chi < 2
+
+LightGroupImage RenderWith(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
+                           int threads = 0, bool halves = true) {
+  RenderOptions o;
+  o.seed = seed;
+  o.halves = halves;
+  o.lightScale = std::move(lightScale);
+  o.nThreads = threads;
+  return RenderText(text, o);
+}
+
+double MaxRelDiff(const std::vector<float> &a, const std::vector<float> &b, double scaleB = 1) {
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    m = std::max(m, std::abs(double(a[i]) - scaleB * b[i]) / (std::abs(double(a[i])) + 1e-4));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("sppm: converges to the path tracer's image") {
+  // maxdepth 4 for both: SPPM's camera path ends at the first diffuse
+  // vertex, its photons carry the remaining bounces.
+  Estimate sppm = Of(Renders(ThreeLightScene(SPPM()), K, 400));
+  Agreement c = Agree(sppm, Of(Renders(ThreeLightScene(R"(Integrator "path" "integer maxdepth" [4])", 32), K, 410)));
+  MESSAGE("sppm vs path: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+  CHECK(std::abs(c.t) < 6);
+  CHECK(c.chi < 2);
+  // Sensitivity: the path tracer without indirect light (about 5% of the
+  // image mean here) is far away in the image mean (|t| ~ 80; per pixel the
+  // indirect share is small against the pixel noise, so chi only ~ 6).
+  Agreement direct =
+      Agree(sppm, Of(Renders(ThreeLightScene(R"(Integrator "path" "integer maxdepth" [1])", 32), K, 420)));
+  MESSAGE("sppm vs path without indirect light: t " << direct.t << " chi " << direct.chi);
+  CHECK(std::abs(direct.t) > 20);
+}
+
+TEST_CASE("sppm: every group gets light, and the groups add up to a one-group render") {
+  std::string scene = ThreeLightScene(SPPM(8));
+  LightGroupImage three = RenderWith(scene, 7);
+  REQUIRE(three.NumGroups() == 3);
+  for (const char *g : {"sky", "point", "area"}) CHECK_MESSAGE(MeanOf(three.GroupRGB(GroupIndex(three, g))) > 1e-3, g);
+  // Light choice (by power), photon paths and radii do not depend on the
+  // grouping: same seed, same numbers, split differently.
+  std::string one = std::regex_replace(scene, std::regex("\"string lightgroup\" \"[a-z]+\""),
+                                       "\"string lightgroup\" \"all\"");
+  LightGroupImage single = RenderWith(one, 7);
+  REQUIRE(single.NumGroups() == 1);
+  CHECK(MaxRelDiff(single.GroupRGB(0), three.Combine()) < 1e-4);
+}
+
+TEST_CASE("sppm: scaling every light by 2 doubles every group exactly") {
+  // The radius sequence depends on photon counts only, and the light
+  // choice on relative powers: doubling all lights (exact in floating
+  // point) keeps every photon, visible point and radius, and doubles every
+  // contribution.
+  std::string scene = ThreeLightScene(SPPM(8));
+  LightGroupImage base = RenderWith(scene, 9), twice = RenderWith(scene, 9, {2, 2, 2});
+  REQUIRE(base.NumGroups() == twice.NumGroups());
+  for (int g = 0; g < base.NumGroups(); ++g) CHECK(MaxRelDiff(twice.GroupRGB(g), base.GroupRGB(g), 2.0) < 1e-6);
+}
+
+TEST_CASE("sppm: each group buffer matches a render of that light alone") {
+  std::string scene = ThreeLightScene(SPPM());
+  std::vector<LightGroupImage> all = Renders(scene, K, 100);
+  const char *names[3] = {"sky", "point", "area"};
+  Estimate lastAlone;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<float> scale(3, 0.f);
+    scale[size_t(i)] = 1;
+    Estimate alone = Of(Renders(scene, K, 200 + 10 * uint64_t(i), scale));
+    Agreement c = Agree(Of(all, names[i]), alone);
+    MESSAGE(std::string(names[i]) << " buffer vs alone: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+    CHECK(std::abs(c.t) < 6);
+    CHECK(c.chi < 2);
+    lastAlone = alone;
+  }
+  Agreement wrong = Agree(Of(all, "point"), lastAlone);  // sensitivity: a wrong pairing
+  CHECK(wrong.chi > 10);
+}
+
+TEST_CASE("sppm: scaling one light by 3 triples its group (statistically)") {
+  // The light choice follows the new powers, so other photons are shot:
+  // equality in expectation only.
+  std::string scene = ThreeLightScene(SPPM());
+  std::vector<LightGroupImage> base = Renders(scene, K, 300), thrice = Renders(scene, K, 310, {1, 1, 3});
+  Agreement c = Agree(Of(base, "area", 3.0), Of(thrice, "area"));
+  MESSAGE("area tripled: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+  CHECK(std::abs(c.t) < 6);
+  CHECK(c.chi < 2);
+  Agreement other = Agree(Of(base, "sky"), Of(thrice, "sky"));
+  INFO("sky unchanged: t " << other.t << " chi " << other.chi);
+  CHECK(std::abs(other.t) < 6);
+  CHECK(other.chi < 2);
+  CHECK(Agree(Of(base, "area"), Of(thrice, "area")).chi > 10);
+}
+
+TEST_CASE("sppm: the two halves are consistent estimates, and halves do not change the image") {
+  std::string scene = ThreeLightScene(SPPM(16));
+  LightGroupImage withHalves = RenderWith(scene, 11, {}, 0, true), without = RenderWith(scene, 11, {}, 0, false);
+  REQUIRE(withHalves.NumHalves() == 2);
+  CHECK(MaxRelDiff(withHalves.Combine(), without.Combine()) < 1e-4);
+  // Each half holds half of the iterations (even / odd).
+  CHECK(withHalves.Weight(0)[0] == doctest::Approx(8));
+  CHECK(withHalves.Weight(1)[0] == doctest::Approx(8));
+  // Same expectation: d_k = mean(half 0) - mean(half 1) of K renders, t =
+  // mean(d) / its standard error from the spread of d (~t, K - 1 dof).
+  std::vector<double> d;
+  for (int k = 0; k < K; ++k) {
+    LightGroupImage im = RenderWith(scene, 500 + uint64_t(k));
+    d.push_back(MeanOf(im.Combine({}, 0)) - MeanOf(im.Combine({}, 1)));
+  }
+  const double se = std::sqrt(VarOfMean(d)), t = MeanOf(d) / se;
+  MESSAGE("half 0 - half 1: mean " << MeanOf(d) << " se " << se << " t " << t);
+  REQUIRE(std::isfinite(t));
+  CHECK(std::abs(t) < 8);  // t with 3 dof exceeds 8 with probability 0.004
+}
+
+TEST_CASE("sppm: same seed, same image for any thread count; --spp sets iterations") {
+  std::string scene = ThreeLightScene(SPPM(8));
+  LightGroupImage a = RenderWith(scene, 5, {}, 1), b = RenderWith(scene, 5, {}, 2), c = RenderWith(scene, 6, {}, 2);
+  CHECK(SameBits(a, b));
+  CHECK_FALSE(SameBits(a, c));
+  RenderOptions o;
+  o.seed = 5;
+  o.halves = true;
+  o.sppOverride = 8;
+  CHECK(SameBits(a, RenderText(ThreeLightScene(SPPM(999)), o)));
+}
+
+TEST_CASE("sppm: bad parameters are reported, not fatal") {
+  RenderOptions o;
+  LightGroupImage img = RenderText(ThreeLightScene(R"(Integrator "sppm" "integer iterations" [0] "float radius" [-1]
+    "integer maxdepth" [0] "integer photonsperiteration" [256])",
+                                                   1, 8),
+                                   o);
+  CHECK(img.Width() == 8);
+  CHECK(MeanOf(img.Combine()) > 0);
+}
