@@ -32,8 +32,9 @@
 // 64 bytes per pixel of SPPM state (visible point, radius, N, M) whatever
 // the number of light groups; the per-group accumulators are the film's own
 // ([half][group][pixel] RGB floats, which the film holds anyway); photon hits
-// are recorded in batches of kPhotonBatch photons (40 bytes per hit), and a
-// worker's scratch is one Spectrum per group.
+// are recorded in batches of photons that make at most about 2^20 hits (40
+// bytes each, plus a sorted copy: <= 80 MB), and a worker's scratch is one
+// Spectrum per group.
 //
 // Light groups: every contribution goes to the group of the light that
 // emitted it: Ld's emission term to the emitter's group, its direct term to
@@ -95,7 +96,7 @@ namespace lsc {
 namespace {
 
 constexpr int kPhotonChunk = 4096;        // photons per task (fixed: determinism)
-constexpr int kPhotonBatch = 1 << 17;     // photons recorded before gathering
+constexpr int64_t kMaxBatchHits = 1 << 20;  // photon hits recorded before gathering (bound)
 constexpr int kMaxInterfaceCrossings = 256;  // material-less surfaces a path may pass
 
 // One recorded photon-surface hit.
@@ -275,7 +276,10 @@ void SPPMIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   const int tileSize = 16;
   const int ntx = (width + tileSize - 1) / tileSize, nty = (pixelBounds.Height() + tileSize - 1) / tileSize;
   const int64_t nChunks = (photonsPerIter + kPhotonChunk - 1) / kPhotonChunk;
-  const int64_t chunksPerBatch = kPhotonBatch / kPhotonChunk;
+  // A photon records at most maxDepth - 1 hits: batches of kMaxBatchHits /
+  // maxDepth photons bound the hit storage (a function of maxdepth only, so
+  // batch boundaries, and hence sums, do not depend on the thread count).
+  const int64_t chunksPerBatch = std::max<int64_t>(1, kMaxBatchHits / maxDepth / kPhotonChunk);
   std::vector<std::vector<PhotonHit>> chunkHits(size_t(std::min(nChunks, chunksPerBatch)));
   std::vector<PhotonHit> sortedHits;
   std::vector<uint32_t> hitBucket, bucketStart;

@@ -166,6 +166,18 @@ TEST_CASE("sppm: same seed, same image for any thread count; --spp sets iteratio
   CHECK(SameBits(a, RenderText(ThreeLightScene(SPPM(999)), o)));
 }
 
+TEST_CASE("sppm: photons gathered in several batches give the single-batch image") {
+  // Hits are gathered in batches of about 2^20 / maxdepth photons: 16384
+  // photons are one batch at maxdepth 40 and four at maxdepth 300. With
+  // albedo <= 0.6 and Russian roulette no photon lives 40 bounces (p ~
+  // 0.6^40), and camera paths end at the first diffuse hit, so both render the
+  // same paths; only the order of the floating-point sums differs.
+  LightGroupImage one = RenderWith(ThreeLightScene(SPPM(4, 40, 16384)), 3),
+                  four = RenderWith(ThreeLightScene(SPPM(4, 300, 16384)), 3);
+  CHECK(MaxRelDiff(one.Combine(), four.Combine()) < 1e-4);
+  CHECK_FALSE(SameBits(one, four));  // the batches were really summed separately
+}
+
 TEST_CASE("sppm: bad parameters are reported, not fatal") {
   RenderOptions o;
   LightGroupImage img = RenderText(ThreeLightScene(R"(Integrator "sppm" "integer iterations" [0] "float radius" [-1]
