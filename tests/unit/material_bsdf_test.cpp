@@ -347,38 +347,28 @@ TEST_CASE("material: fourier (tabulated gold from the pbrt-v3 scenes)") {
             {.pdfTolerance = 0.05f}, dir);
 }
 
-TEST_CASE("material: subsurface and kdsubsurface (local fallback) pass the BSDF checks") {
+TEST_CASE("material: subsurface and kdsubsurface boundaries pass the BSDF checks and carry a BSSRDF") {
+  // The BSDF is the dielectric boundary only (the medium is the BSSRDF's,
+  // see material_bssrdf_test.cpp). Seen from inside, radiance transmitted
+  // out gains the factor eta^2 (radiance compression, pbrt-v3's
+  // non-symmetric BTDF), so the energy bound holds from outside only.
   CheckBSDF("kdsubsurface", "Material \"kdsubsurface\" \"rgb Kd\" [0.8 0.6 0.4] \"rgb mfp\" [0.1 0.1 0.1] \"float eta\" [1.33]",
-            {.hasDelta = true});
+            {.hasDelta = true, .energyFromBelow = false});
   CheckBSDF("subsurface Ketchup rough",
             "Material \"subsurface\" \"string name\" \"Ketchup\" \"float scale\" [5] \"float uroughness\" [0.05] "
             "\"float vroughness\" [0.05] \"bool remaproughness\" \"false\"",
-            {.reciprocal = true});
+            {.transmissive = true, .energyFromBelow = false});
   CheckBSDF("subsurface defaults (whole milk)", "Material \"subsurface\" \"float uroughness\" [0.1] \"float vroughness\" [0.1]",
-            {.reciprocal = true});
-}
-
-TEST_CASE("material: kdsubsurface's diffuse part returns Kd through the interface") {
-  // Kr = 0: all reflected light went through the medium. At normal
-  // incidence the albedo is (1 - Fr(0)) * rho_eff, and pbrt-v3 picks the
-  // medium so that rho_eff = Kd.
-  MiniScene scene("Material \"kdsubsurface\" \"rgb Kd\" [0.6 0.3 0.1] \"rgb Kr\" [0 0 0]");
-  auto m = scene.LastMaterial();
-  REQUIRE(m);
-  MemoryArena arena;
-  SurfaceInteraction si = FlatInteraction();
-  si.wo = Vec3f(0, 0, 1);
-  m->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
-  std::mt19937_64 rng(4);
-  double sum[3] = {0, 0, 0};
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    Vec3f wi = UniformSphere(rng);
-    Spectrum f = si.bsdf->f(si.wo, wi);
-    for (int c = 0; c < 3; ++c) sum[c] += f[c] * std::abs(wi.z) * 4 * Pi / n;
+            {.transmissive = true, .energyFromBelow = false});
+  for (const char *text : {"Material \"subsurface\"", "Material \"kdsubsurface\""}) {
+    MiniScene scene(text);
+    auto m = scene.LastMaterial();
+    REQUIRE(m);
+    MemoryArena arena;
+    SurfaceInteraction si = FlatInteraction();
+    si.wo = Vec3f(0, 0, 1);
+    m->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+    CHECK(si.bsdf);
+    CHECK(si.bssrdf);
   }
-  float F0 = Sqr((1.33f - 1) / (1.33f + 1));
-  CHECK(sum[0] == doctest::Approx((1 - F0) * 0.6).epsilon(0.02));
-  CHECK(sum[1] == doctest::Approx((1 - F0) * 0.3).epsilon(0.02));
-  CHECK(sum[2] == doctest::Approx((1 - F0) * 0.1).epsilon(0.03));
 }

@@ -12,6 +12,7 @@ namespace lsc {
 class Material;
 class AreaLight;
 class BSDF;
+class BSSRDF;
 
 inline constexpr float MachineEpsilon = std::numeric_limits<float>::epsilon() * 0.5f;
 inline constexpr float Gamma(int n) { return (float(n) * MachineEpsilon) / (1 - float(n) * MachineEpsilon); }
@@ -102,6 +103,9 @@ struct SurfaceInteraction : Interaction {
   const Material *material = nullptr;   // nullptr = interface (no BSDF)
   const AreaLight *areaLight = nullptr; // emitter at this point, if any
   BSDF *bsdf = nullptr;
+  // Subsurface scattering below the surface (material/bssrdf.h), set by
+  // subsurface materials beside their dielectric BSDF; nullptr otherwise.
+  const BSSRDF *bssrdf = nullptr;
   int faceIndex = 0;
 
   // Fills the geometric frame as pbrt-v3's SurfaceInteraction constructor:

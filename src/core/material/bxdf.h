@@ -51,11 +51,23 @@ bool Refract(const Vec3f &wi, const Vec3f &n, float eta, Vec3f *wt);
 float FrDielectric(float cosThetaI, float etaI, float etaT);
 Spectrum FrConductor(float cosThetaI, const Spectrum &etaI, const Spectrum &etaT, const Spectrum &k);
 
+// (1 - cos)^5 clamped to [0, 1]: the weight of Schlick's Fresnel approximation.
+inline float SchlickWeight(float cosTheta) {
+  float m = Clamp(1 - cosTheta, 0.f, 1.f);
+  return (m * m) * (m * m) * m;
+}
+// Schlick's approximation with normal-incidence reflectance R0.
+inline Spectrum FrSchlick(const Spectrum &R0, float cosTheta) {
+  return R0 + SchlickWeight(cosTheta) * (Spectrum(1.f) - R0);
+}
+
 // Fresnel term as a small value type (no virtual dispatch, arena-friendly).
 struct Fresnel {
-  enum class Kind : uint8_t { NoOp, Dielectric, Conductor } kind = Kind::NoOp;
-  float etaI = 1, etaT = 1;            // dielectric
+  enum class Kind : uint8_t { NoOp, Dielectric, Conductor, Disney } kind = Kind::NoOp;
+  float etaI = 1, etaT = 1;            // dielectric (Disney: etaT = eta)
   Spectrum cEtaI{1}, cEtaT{1}, cK{0};  // conductor
+  Spectrum r0{0};                      // Disney: Schlick's normal-incidence reflectance
+  float metallic = 0;                  // Disney: blend dielectric (0) -> Schlick (1)
   static Fresnel NoOp() { return {}; }
   static Fresnel Dielectric(float etaI, float etaT) {
     Fresnel f;
@@ -67,10 +79,19 @@ struct Fresnel {
     f.kind = Kind::Conductor; f.cEtaI = etaI; f.cEtaT = etaT; f.cK = k;
     return f;
   }
+  // pbrt-v3's DisneyFresnel: the metallic blend of a dielectric interface
+  // (1 | eta) and Schlick's approximation with reflectance R0.
+  static Fresnel Disney(const Spectrum &R0, float metallic, float eta) {
+    Fresnel f;
+    f.kind = Kind::Disney; f.etaI = 1; f.etaT = eta; f.r0 = R0; f.metallic = metallic;
+    return f;
+  }
   Spectrum Evaluate(float cosThetaI) const {
     switch (kind) {
       case Kind::Dielectric: return Spectrum(FrDielectric(cosThetaI, etaI, etaT));
       case Kind::Conductor: return FrConductor(std::abs(cosThetaI), cEtaI, cEtaT, cK);
+      case Kind::Disney:
+        return (1 - metallic) * Spectrum(FrDielectric(cosThetaI, 1.f, etaT)) + metallic * FrSchlick(r0, cosThetaI);
       default: return Spectrum(1.f);
     }
   }
@@ -83,10 +104,16 @@ float RoughnessToAlpha(float roughness);
 struct TrowbridgeReitz {
   float alphax = 0, alphay = 0;
   bool sampleVisibleArea = true;
+  // Masking-shadowing G = G1(wo) G1(wi) instead of the height-correlated
+  // Smith form (pbrt-v3's DisneyMicrofacetDistribution). Sampling and Pdf
+  // do not depend on it (they use G1 only).
+  bool separableMasking = false;
   float D(const Vec3f &wh) const;
   float Lambda(const Vec3f &w) const;
   float G1(const Vec3f &w) const { return 1 / (1 + Lambda(w)); }
-  float G(const Vec3f &wo, const Vec3f &wi) const { return 1 / (1 + Lambda(wo) + Lambda(wi)); }
+  float G(const Vec3f &wo, const Vec3f &wi) const {
+    return separableMasking ? G1(wo) * G1(wi) : 1 / (1 + Lambda(wo) + Lambda(wi));
+  }
   Vec3f Sample_wh(const Vec3f &wo, Vec2f u) const;
   float Pdf(const Vec3f &wo, const Vec3f &wh) const;
 };

@@ -58,12 +58,16 @@ class DisneyMaterial : public Material {
 
     float aspect = std::sqrt(1 - anisotropic->Evaluate(*si) * .9f);
     float ax = std::max(.001f, Sqr(rough) / aspect), ay = std::max(.001f, Sqr(rough) * aspect);
-    TrowbridgeReitz distrib{ax, ay};
+    TrowbridgeReitz distrib{ax, ay, true, /*separableMasking=*/true};
 
+    // The specular colour is all in the Fresnel term (Cspec0 blends to the
+    // base colour with metallic), so the lobe itself is weighted by 1:
+    // weighting it by the colour as well (an early pbrt-v3 revision) darkens
+    // every non-white Disney surface's highlights.
     float specTint = specularTint->Evaluate(*si);
     Spectrum tinted = (1 - specTint) * Spectrum(1.f) + specTint * Ctint;
     Spectrum Cspec0 = (1 - metallicWeight) * (SchlickR0FromEta(e) * tinted) + metallicWeight * c;
-    bsdf->Add(arena.New<DisneySpecularReflection>(c, distrib, DisneyFresnel{Cspec0, metallicWeight, e}));
+    bsdf->Add(arena.New<MicrofacetReflection>(Spectrum(1.f), distrib, Fresnel::Disney(Cspec0, metallicWeight, e)));
 
     float cc = clearcoat->Evaluate(*si);
     if (cc > 0) bsdf->Add(arena.New<DisneyClearcoat>(cc, Lerp(clearcoatGloss->Evaluate(*si), .1f, .001f)));
@@ -78,7 +82,7 @@ class DisneyMaterial : public Material {
         TrowbridgeReitz scaled{std::max(.001f, Sqr(rscaled) / aspect), std::max(.001f, Sqr(rscaled) * aspect)};
         bsdf->Add(arena.New<MicrofacetTransmission>(T, scaled, 1.f, e, mode));
       } else {
-        bsdf->Add(arena.New<DisneySpecularTransmission>(T, distrib, 1.f, e, mode));
+        bsdf->Add(arena.New<MicrofacetTransmission>(T, distrib, 1.f, e, mode));
       }
     }
     if (thin) bsdf->Add(arena.New<LambertianTransmission>(dt * c));

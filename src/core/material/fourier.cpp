@@ -8,113 +8,22 @@
 #include <map>
 #include <mutex>
 
+#include "material/catmull_rom.h"
 #include "material/fourier_bxdf.h"
 #include "material/material.h"
 #include "math/warp.h"
 
 namespace lsc {
 
-// ---------------------------------------------------------------- splines
+// ---------------------------------------------------------------- helpers
 
 namespace {
-template <typename Predicate>
-int FindInterval(int size, const Predicate &pred) {
-  int first = 0, len = size;
-  while (len > 0) {
-    int half = len >> 1, middle = first + half;
-    if (pred(middle)) {
-      first = middle + 1;
-      len -= half + 1;
-    } else {
-      len = half;
-    }
-  }
-  return Clamp(first - 1, 0, size - 2);
-}
-
 inline float CosDPhi(const Vec3f &wa, const Vec3f &wb) {
   float waxy = wa.x * wa.x + wa.y * wa.y, wbxy = wb.x * wb.x + wb.y * wb.y;
   if (waxy == 0 || wbxy == 0) return 1;
   return Clamp((wa.x * wb.x + wa.y * wb.y) / std::sqrt(waxy * wbxy), -1.f, 1.f);
 }
 }  // namespace
-
-bool CatmullRomWeights(int size, const float *nodes, float x, int *offset, float *weights) {
-  if (!(x >= nodes[0] && x <= nodes[size - 1])) return false;
-  int idx = FindInterval(size, [&](int i) { return nodes[i] <= x; });
-  *offset = idx - 1;
-  float x0 = nodes[idx], x1 = nodes[idx + 1];
-  float t = (x - x0) / (x1 - x0), t2 = t * t, t3 = t2 * t;
-  weights[1] = 2 * t3 - 3 * t2 + 1;
-  weights[2] = -2 * t3 + 3 * t2;
-  if (idx > 0) {
-    float w0 = (t3 - 2 * t2 + t) * (x1 - x0) / (x1 - nodes[idx - 1]);
-    weights[0] = -w0;
-    weights[2] += w0;
-  } else {
-    float w0 = t3 - 2 * t2 + t;
-    weights[0] = 0;
-    weights[1] -= w0;
-    weights[2] += w0;
-  }
-  if (idx + 2 < size) {
-    float w3 = (t3 - t2) * (x1 - x0) / (nodes[idx + 2] - x0);
-    weights[1] -= w3;
-    weights[3] = w3;
-  } else {
-    float w3 = t3 - t2;
-    weights[1] -= w3;
-    weights[2] += w3;
-    weights[3] = 0;
-  }
-  return true;
-}
-
-float SampleCatmullRom2D(int size1, int size2, const float *nodes1, const float *nodes2, const float *values,
-                         const float *cdf, float alpha, float u, float *fval, float *pdf) {
-  int offset;
-  float weights[4];
-  if (!CatmullRomWeights(size1, nodes1, alpha, &offset, weights)) {
-    if (pdf) *pdf = 0;
-    return 0;
-  }
-  auto interpolate = [&](const float *array, int idx) {
-    float value = 0;
-    for (int i = 0; i < 4; ++i)
-      if (weights[i] != 0) value += array[(offset + i) * size2 + idx] * weights[i];
-    return value;
-  };
-  float maximum = interpolate(cdf, size2 - 1);
-  u *= maximum;
-  int idx = FindInterval(size2, [&](int i) { return interpolate(cdf, i) <= u; });
-  float f0 = interpolate(values, idx), f1 = interpolate(values, idx + 1);
-  float x0 = nodes2[idx], x1 = nodes2[idx + 1];
-  float width = x1 - x0;
-  float d0, d1;
-  u = (u - interpolate(cdf, idx)) / width;
-  if (idx > 0) d0 = width * (f1 - interpolate(values, idx - 1)) / (x1 - nodes2[idx - 1]);
-  else d0 = f1 - f0;
-  if (idx + 2 < size2) d1 = width * (interpolate(values, idx + 2) - f0) / (nodes2[idx + 2] - x0);
-  else d1 = f1 - f0;
-  // Invert the segment's integral: start from the linear interpolant's
-  // inverse, then Newton steps safeguarded by bisection.
-  float t;
-  if (f0 != f1) t = (f0 - std::sqrt(std::max(0.f, f0 * f0 + 2 * u * (f1 - f0)))) / (f0 - f1);
-  else t = u / f0;
-  float a = 0, b = 1, Fhat = 0, fhat = 0;
-  for (int iter = 0; iter < 100; ++iter) {
-    if (!(t >= a && t <= b)) t = 0.5f * (a + b);
-    Fhat = t * (f0 + t * (.5f * d0 + t * ((1.f / 3.f) * (-2 * d0 - d1) + f1 - f0 + t * (.25f * (d0 + d1) + .5f * (f0 - f1)))));
-    fhat = f0 + t * (d0 + t * (-2 * d0 - d1 + 3 * (f1 - f0) + t * (d0 + d1 + 2 * (f0 - f1))));
-    if (std::abs(Fhat - u) < 1e-6f || b - a < 1e-6f) break;
-    if (Fhat - u < 0) a = t;
-    else b = t;
-    t -= (Fhat - u) / fhat;
-  }
-  if (fval) *fval = fhat;
-  if (pdf) *pdf = fhat / maximum;
-  return x0 + width * t;
-}
 
 float Fourier(const float *a, int m, double cosPhi) {
   double value = 0.0, cosKMinusOnePhi = cosPhi, cosKPhi = 1;

@@ -60,10 +60,8 @@ class FourierBSDF : public BxDF {
   TransportMode mode;
 };
 
-// Spline and Fourier helpers (pbrt-v3's interpolation.h), exposed for tests.
-bool CatmullRomWeights(int size, const float *nodes, float x, int *offset, float *weights);
-float SampleCatmullRom2D(int size1, int size2, const float *nodes1, const float *nodes2, const float *values,
-                         const float *cdf, float alpha, float u, float *fval, float *pdf);
+// Fourier helpers (pbrt-v3's interpolation.h), exposed for tests. The
+// Catmull-Rom spline helpers are in material/catmull_rom.h.
 float Fourier(const float *a, int m, double cosPhi);
 float SampleFourier(const float *ak, const float *recip, int m, float u, float *pdf, float *phiPtr);
 

@@ -28,6 +28,15 @@ class Material {
   static void Bump(const FloatTexture &d, SurfaceInteraction *si);
 };
 
+// pbrt-v3's smooth or rough dielectric interface (glass, and the boundary
+// of the subsurface materials), added to bsdf: FresnelSpecular when smooth
+// and allowMultipleLobes, else specular or Trowbridge-Reitz reflection (R)
+// and transmission (T) from outside (IOR 1) into eta. Roughness is remapped
+// with RoughnessToAlpha when remapRoughness.
+void AddDielectricInterface(BSDF *bsdf, MemoryArena &arena, const Spectrum &R, const Spectrum &T, float eta,
+                            float urough, float vrough, bool remapRoughness, TransportMode mode,
+                            bool allowMultipleLobes);
+
 class SceneBuildContext;
 using MaterialFactory = std::shared_ptr<Material> (*)(const MaterialEntity &entity, const TextureParams &tp);
 using MaterialRegistry = Registry<MaterialFactory, struct MaterialTag>;

@@ -97,6 +97,35 @@ std::shared_ptr<Material> CreateMirror(const MaterialEntity &, const TexturePara
   return m;
 }
 
+}  // namespace
+
+void AddDielectricInterface(BSDF *bsdf, MemoryArena &arena, const Spectrum &R, const Spectrum &T, float eta,
+                            float urough, float vrough, bool remapRoughness, TransportMode mode,
+                            bool allowMultipleLobes) {
+  if (R.IsBlack() && T.IsBlack()) return;
+  bool isSpecular = urough == 0 && vrough == 0;
+  if (isSpecular && allowMultipleLobes) {
+    bsdf->Add(arena.New<FresnelSpecular>(R, T, 1.f, eta, mode));
+    return;
+  }
+  if (remapRoughness) {
+    urough = RoughnessToAlpha(urough);
+    vrough = RoughnessToAlpha(vrough);
+  }
+  TrowbridgeReitz distrib{urough, vrough};
+  if (!R.IsBlack()) {
+    Fresnel fr = Fresnel::Dielectric(1.f, eta);
+    if (isSpecular) bsdf->Add(arena.New<SpecularReflection>(R, fr));
+    else bsdf->Add(arena.New<MicrofacetReflection>(R, distrib, fr));
+  }
+  if (!T.IsBlack()) {
+    if (isSpecular) bsdf->Add(arena.New<SpecularTransmission>(T, 1.f, eta, mode));
+    else bsdf->Add(arena.New<MicrofacetTransmission>(T, distrib, 1.f, eta, mode));
+  }
+}
+
+namespace {
+
 class GlassMaterial : public Material {
  public:
   std::shared_ptr<SpectrumTexture> Kr, Kt;
@@ -109,26 +138,7 @@ class GlassMaterial : public Material {
     float urough = uRoughness->Evaluate(*si), vrough = vRoughness->Evaluate(*si);
     Spectrum R = ClampSpectrum(Kr->Evaluate(*si)), T = ClampSpectrum(Kt->Evaluate(*si));
     si->bsdf = arena.New<BSDF>(*si, eta);
-    if (R.IsBlack() && T.IsBlack()) return;
-    bool isSpecular = urough == 0 && vrough == 0;
-    if (isSpecular && allowMultipleLobes) {
-      si->bsdf->Add(arena.New<FresnelSpecular>(R, T, 1.f, eta, mode));
-      return;
-    }
-    if (remap) {
-      urough = RoughnessToAlpha(urough);
-      vrough = RoughnessToAlpha(vrough);
-    }
-    TrowbridgeReitz distrib{urough, vrough};
-    if (!R.IsBlack()) {
-      Fresnel fr = Fresnel::Dielectric(1.f, eta);
-      if (isSpecular) si->bsdf->Add(arena.New<SpecularReflection>(R, fr));
-      else si->bsdf->Add(arena.New<MicrofacetReflection>(R, distrib, fr));
-    }
-    if (!T.IsBlack()) {
-      if (isSpecular) si->bsdf->Add(arena.New<SpecularTransmission>(T, 1.f, eta, mode));
-      else si->bsdf->Add(arena.New<MicrofacetTransmission>(T, distrib, 1.f, eta, mode));
-    }
+    AddDielectricInterface(si->bsdf, arena, R, T, eta, urough, vrough, remap, mode, allowMultipleLobes);
   }
 };
 std::shared_ptr<Material> CreateGlass(const MaterialEntity &, const TextureParams &tp) {
