@@ -17,6 +17,7 @@
 
 #include "material/bssrdf.h"
 #include "material/catmull_rom.h"
+#include "material/disney_bxdf.h"
 #include "material_test_util.h"
 #include "math/warp.h"
 #include "render_test_util.h"
@@ -92,13 +93,25 @@ TEST_CASE("bssrdf: the profile table integrates to rho_eff") {
   }
 }
 
-TEST_CASE("bssrdf: Sample_Sr follows Pdf_Sr") {
+TEST_CASE("bssrdf: Sample_Sr follows Pdf_Sr (tabulated and Disney profiles)") {
   auto table = SharedBeamDiffusionTable(0.f, 1.33f);
   SurfaceInteraction po = FlatInteraction();
-  TabulatedBSSRDF bssrdf(po, nullptr, TransportMode::Radiance, 1.33f, Spectrum(0.2f), Spectrum(3.f, 1.f, .3f), *table);
+  TabulatedBSSRDF tabulated(po, nullptr, TransportMode::Radiance, 1.33f, Spectrum(0.2f), Spectrum(3.f, 1.f, .3f),
+                            *table);
+  DisneyBSSRDF disney(Spectrum(0.7f, 0.4f, 0.2f), Spectrum(0.05f, 0.2f, 1.f), po, 1.4f, nullptr,
+                      TransportMode::Radiance);
+  // Burley's profile integrates to R, its density to 1.
+  for (int ch = 0; ch < 3; ++ch) {
+    CHECK(RadialIntegral([&](float r) { return disney.Sr(r)[ch]; }, 1e-7, 100.0) ==
+          doctest::Approx(disney.R[ch]).epsilon(0.01));
+    CHECK(RadialIntegral([&](float r) { return disney.Pdf_Sr(ch, r); }, 1e-7, 100.0) ==
+          doctest::Approx(1.0).epsilon(0.01));
+  }
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> U(0.f, 1.f);
-  for (int ch = 0; ch < 3; ++ch) {
+  for (int k = 0; k < 6; ++k) {
+    const SeparableBSSRDF &bssrdf = k < 3 ? static_cast<const SeparableBSSRDF &>(tabulated) : disney;
+    int ch = k % 3;
     const int n = 40000;
     std::vector<float> rs(n);
     for (auto &r : rs) r = bssrdf.Sample_Sr(ch, std::min(U(rng), OneMinusEpsilon));
@@ -189,10 +202,10 @@ ProbeResult Probe(const Scene &scene, MemoryArena &persistent, int n) {
   return res;
 }
 
-std::unique_ptr<Scene> SlabScene(const std::string &shapes) {
-  auto desc = ParseScene("Camera \"perspective\"\nWorldBegin\n"
-                         "Material \"kdsubsurface\" \"rgb Kd\" [0.8 0.5 0.2] \"rgb mfp\" [0.1 0.1 0.1]\n" +
-                         shapes + "WorldEnd\n");
+const char *kKdSubsurface = "Material \"kdsubsurface\" \"rgb Kd\" [0.8 0.5 0.2] \"rgb mfp\" [0.1 0.1 0.1]\n";
+
+std::unique_ptr<Scene> SlabScene(const std::string &shapes, const std::string &material = kKdSubsurface) {
+  auto desc = ParseScene("Camera \"perspective\"\nWorldBegin\n" + material + shapes + "WorldEnd\n");
   BuildOptions opts;
   opts.quiet = true;
   auto scene = BuildScene(*desc, opts);
@@ -225,6 +238,18 @@ TEST_CASE("bssrdf: probe-ray sampling is unbiased on a thick and a thin slab") {
       CAPTURE(c);
       CHECK(r.bottom[c] == 0);
       CHECK(std::abs(r.top[c] - kd[c]) < 4 * r.topErr[c] + 0.005 * kd[c]);
+    }
+  }
+  {
+    // The same for a Disney material with a scatter distance: its profile
+    // integrates to the diffuse colour.
+    auto scene = SlabScene(Quad(0, true), "Material \"disney\" \"rgb color\" [0.6 0.3 0.1] "
+                                          "\"rgb scatterdistance\" [0.05 0.1 0.2]\n");
+    ProbeResult r = Probe(*scene, persistent, n);
+    const float R[3] = {0.6f, 0.3f, 0.1f};
+    for (int c = 0; c < 3; ++c) {
+      CAPTURE(c);
+      CHECK(std::abs(r.top[c] - R[c]) < 4 * r.topErr[c] + 0.005 * R[c]);
     }
   }
   {

@@ -4,10 +4,9 @@
 // sheentint 0.5, clearcoat 0, clearcoatgloss 1, spectrans 0,
 // scatterdistance 0, thin false, flatness 0, difftrans 1, bumpmap.
 //
-// Not supported yet: a non-zero "scatterdistance" (pbrt-v3 then replaces the
-// diffuse lobe by a Disney BSSRDF). lsc warns once per material and keeps the
-// Fresnel-modified diffuse lobe, which is what pbrt-v3 renders for
-// scatterdistance 0.
+// A non-zero "scatterdistance" on a non-thin surface replaces the diffuse
+// lobe by a smooth transmission into Burley's BSSRDF (DisneyBSSRDF), which
+// the path tracers follow (as the subsurface materials).
 #include "material/disney_bxdf.h"
 #include "material/material.h"
 
@@ -49,8 +48,15 @@ class DisneyMaterial : public Material {
         bsdf->Add(arena.New<DisneyDiffuse>(diffuseWeight * (1 - flat) * (1 - dt) * c));
         bsdf->Add(arena.New<DisneyFakeSS>(diffuseWeight * flat * (1 - dt) * c, rough));
       } else {
-        // scatterdistance != 0 would use a BSSRDF in pbrt-v3 (see above).
-        bsdf->Add(arena.New<DisneyDiffuse>(diffuseWeight * c));
+        Spectrum sd = ClampZero(scatterDistance->Evaluate(*si));
+        if (sd.IsBlack()) {
+          bsdf->Add(arena.New<DisneyDiffuse>(diffuseWeight * c));
+        } else {
+          // The diffuse light enters the surface (smooth interface, no
+          // Fresnel weight: white) and leaves through Burley's profile.
+          bsdf->Add(arena.New<SpecularTransmission>(Spectrum(1.f), 1.f, e, mode));
+          si->bssrdf = arena.New<DisneyBSSRDF>(c * diffuseWeight, sd, *si, e, this, mode);
+        }
       }
       bsdf->Add(arena.New<DisneyRetro>(diffuseWeight * c, rough));
       if (sheenWeight > 0) bsdf->Add(arena.New<DisneySheen>(diffuseWeight * sheenWeight * Csheen));
@@ -102,17 +108,11 @@ std::shared_ptr<Material> CreateDisney(const MaterialEntity &, const TexturePara
   m->clearcoat = tp.GetFloatTexture("clearcoat", 0.f);
   m->clearcoatGloss = tp.GetFloatTexture("clearcoatgloss", 1.f);
   m->specTrans = tp.GetFloatTexture("spectrans", 0.f);
-  m->scatterDistance = tp.GetSpectrumTextureOrNull("scatterdistance");
+  m->scatterDistance = tp.GetSpectrumTexture("scatterdistance", Spectrum(0.f));
   m->thin = tp.GetBool("thin", false);
   m->flatness = tp.GetFloatTexture("flatness", 0.f);
   m->diffTrans = tp.GetFloatTexture("difftrans", 1.f);
   m->bump = tp.GetFloatTextureOrNull("bumpmap");
-  if (m->scatterDistance && !m->thin) {
-    auto *k = dynamic_cast<const ConstantTexture<Spectrum> *>(m->scatterDistance.get());
-    if (!k || !k->value.IsBlack())
-      tp.Warning("disney: subsurface scattering (\"scatterdistance\") is not supported yet; rendered as the "
-                 "Fresnel-modified diffuse lobe (scatterdistance 0)");
-  }
   return m;
 }
 

@@ -92,4 +92,29 @@ float DisneyClearcoat::Pdf(const Vec3f &wo, const Vec3f &wi) const {
   return Dr * AbsCosTheta(wh) / (4 * Dot(wo, wh));
 }
 
+Spectrum DisneyBSSRDF::Sr(float r) const {
+  r = std::max(r, 1e-6f);  // the profile is singular (integrably) at r = 0
+  Spectrum out;
+  for (int c = 0; c < 3; ++c)
+    out[c] = d[c] > 0 ? R[c] * (std::exp(-r / d[c]) + std::exp(-r / (3 * d[c]))) / (8 * Pi * d[c] * r) : 0.f;
+  return out;
+}
+
+float DisneyBSSRDF::Sample_Sr(int ch, float u) const {
+  // The two exponentials carry 1/4 and 3/4 of the profile; each has the
+  // per-area density e^(-r/s) / (2 pi s r) with the radial CDF 1 - e^(-r/s).
+  if (u < .25f) {
+    u = std::min(u * 4, OneMinusEpsilon);
+    return d[ch] * std::log(1 / (1 - u));
+  }
+  u = std::min((u - .25f) / .75f, OneMinusEpsilon);
+  return 3 * d[ch] * std::log(1 / (1 - u));
+}
+
+float DisneyBSSRDF::Pdf_Sr(int ch, float r) const {
+  if (!(d[ch] > 0)) return 0;
+  r = std::max(r, 1e-6f);
+  return .25f * std::exp(-r / d[ch]) / (2 * Pi * d[ch] * r) + .75f * std::exp(-r / (3 * d[ch])) / (6 * Pi * d[ch] * r);
+}
+
 }  // namespace lsc

@@ -6,6 +6,7 @@
 // TrowbridgeReitz::separableMasking (G = G1(wo) G1(wi)) and, for
 // reflection, Fresnel::Disney (the metallic/dielectric blend).
 #pragma once
+#include "material/bssrdf.h"
 #include "material/bxdf.h"
 #include "math/warp.h"
 
@@ -52,6 +53,21 @@ class DisneyClearcoat : public BxDF {
   Spectrum Sample_f(const Vec3f &wo, Vec3f *wi, Vec2f u, float *pdf, uint8_t *sampledType) const override;
   float Pdf(const Vec3f &wo, const Vec3f &wi) const override;
   float weight, alpha;
+};
+
+// Burley's empirical diffusion profile (2015, eq. 5; Christensen and Burley
+// 2015) for a non-thin Disney material with a non-zero "scatterdistance" d:
+// Sr(r) = R (e^(-r/d) + e^(-r/(3d))) / (8 pi d r), which integrates to R
+// over the plane; sampled as a 1:3 mixture of its two exponentials.
+class DisneyBSSRDF : public SeparableBSSRDF {
+ public:
+  DisneyBSSRDF(const Spectrum &R, const Spectrum &d, const SurfaceInteraction &po, float eta, const Material *material,
+               TransportMode mode)
+      : SeparableBSSRDF(po, eta, material, mode), R(R), d(d) {}
+  Spectrum Sr(float r) const override;
+  float Sample_Sr(int ch, float u) const override;
+  float Pdf_Sr(int ch, float r) const override;
+  Spectrum R, d;
 };
 
 }  // namespace lsc
