@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "geometry/interaction.h"
-#include "math/transform.h"
+#include "math/animated_transform.h"
 #include "texture/texture.h"
 #include "util/registry.h"
 
@@ -22,7 +22,10 @@ struct CameraSample {
 
 class Camera {
  public:
-  Camera(const Transform &cameraToWorld, float shutterOpen, float shutterClose)
+  // cameraToWorld moves over [startTime, endTime] of TransformTimes; rays
+  // get a time in [shutterOpen, shutterClose] and the camera frame of that
+  // time (pbrt-v3).
+  Camera(const AnimatedTransform &cameraToWorld, float shutterOpen, float shutterClose)
       : cameraToWorld(cameraToWorld), shutterOpen(shutterOpen), shutterClose(shutterClose) {}
   virtual ~Camera() = default;
   // Returns the ray's weight (0 = no ray). Fills the differentials too.
@@ -54,15 +57,19 @@ class Camera {
     return Spectrum(0.f);
   }
 
-  Transform cameraToWorld;
+  // The ray time of a sample (CameraSample::time in [0,1)).
+  float SampleTime(float u) const { return Lerp(u, shutterOpen, shutterClose); }
+
+  AnimatedTransform cameraToWorld;
   float shutterOpen, shutterClose;
 };
 
 struct FilmGeometry {
   int xResolution = 640, yResolution = 480;  // full frame
+  float diagonal = 35;                        // mm (Film "diagonal"; the realistic camera's sensor size)
 };
 
-using CameraFactory = std::unique_ptr<Camera> (*)(const Transform &cameraToWorld, const TextureParams &tp,
+using CameraFactory = std::unique_ptr<Camera> (*)(const AnimatedTransform &cameraToWorld, const TextureParams &tp,
                                                   const FilmGeometry &film);
 using CameraRegistry = Registry<CameraFactory, struct CameraTag>;
 

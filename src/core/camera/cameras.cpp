@@ -34,6 +34,16 @@ ProjectiveParams ReadProjective(const TextureParams &tp, const FilmGeometry &fil
   return p;
 }
 
+// Camera space to world space, differentials included.
+void RayToWorld(const Transform &c2w, RayDifferential *r) {
+  r->o = c2w.ApplyPoint(r->o);
+  r->d = c2w.ApplyVector(r->d);
+  r->rxOrigin = c2w.ApplyPoint(r->rxOrigin);
+  r->ryOrigin = c2w.ApplyPoint(r->ryOrigin);
+  r->rxDirection = c2w.ApplyVector(r->rxDirection);
+  r->ryDirection = c2w.ApplyVector(r->ryDirection);
+}
+
 Transform ScreenToRaster(const ScreenWindow &s, const FilmGeometry &film) {
   return Scale(float(film.xResolution), float(film.yResolution), 1) *
          Scale(1 / (s.xmax - s.xmin), 1 / (s.ymin - s.ymax), 1) * Translate(Vec3f(-s.xmin, -s.ymax, 0));
@@ -41,7 +51,7 @@ Transform ScreenToRaster(const ScreenWindow &s, const FilmGeometry &film) {
 
 class PerspectiveCamera : public Camera {
  public:
-  PerspectiveCamera(const Transform &c2w, const ProjectiveParams &pp, float fov, const FilmGeometry &film)
+  PerspectiveCamera(const AnimatedTransform &c2w, const ProjectiveParams &pp, float fov, const FilmGeometry &film)
       : Camera(c2w, pp.shutterOpen, pp.shutterClose), lensRadius(pp.lensRadius), focalDistance(pp.focalDistance) {
     Transform cameraToScreen = Perspective(fov, 1e-2f, 1000.f);
     Transform rasterToScreen = Inverse(ScreenToRaster(pp.screen, film));
@@ -49,7 +59,6 @@ class PerspectiveCamera : public Camera {
     dxCamera = rasterToCamera.ApplyPoint(Vec3f(1, 0, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
     dyCamera = rasterToCamera.ApplyPoint(Vec3f(0, 1, 0)) - rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
     cameraToRaster = Inverse(rasterToCamera);
-    worldToCamera = Inverse(c2w);
     // Image-plane area at z = 1 (for the importance function).
     Vec3f pMin = rasterToCamera.ApplyPoint(Vec3f(0, 0, 0));
     Vec3f pMax = rasterToCamera.ApplyPoint(Vec3f(float(film.xResolution), float(film.yResolution), 0));
@@ -58,17 +67,19 @@ class PerspectiveCamera : public Camera {
     imagePlaneArea = std::abs((pMax.x - pMin.x) * (pMax.y - pMin.y));
   }
   bool SupportsImportance() const override { return true; }
-  // Raster point of a ray leaving the lens; false behind the camera.
+  // Raster point of a ray leaving the lens (camera frame at ray.time);
+  // false behind the camera.
   bool RasterPoint(const Ray &ray, float *cosThetaOut, Vec2f *pRaster) const {
-    float cosTheta = Dot(ray.d, forward());
+    Transform c2w = cameraToWorld.Interpolate(ray.time);
+    float cosTheta = Dot(ray.d, Forward(c2w));
     *cosThetaOut = cosTheta;
     if (cosTheta <= 0) return false;
     Vec3f pFocus = ray((lensRadius > 0 ? focalDistance : 1) / cosTheta);
-    Vec3f pr = cameraToRaster.ApplyPoint(worldToCamera.ApplyPoint(pFocus));
+    Vec3f pr = cameraToRaster.ApplyPoint(Inverse(c2w).ApplyPoint(pFocus));
     *pRaster = Vec2f(pr.x, pr.y);
     return true;
   }
-  Vec3f forward() const { return Normalize(cameraToWorld.ApplyVector(Vec3f(0, 0, 1))); }
+  static Vec3f Forward(const Transform &c2w) { return Normalize(c2w.ApplyVector(Vec3f(0, 0, 1))); }
   float LensArea() const { return lensRadius != 0 ? Pi * lensRadius * lensRadius : 1; }
   Spectrum We(const Ray &ray, Vec2f *pRaster) const override {
     float cosTheta;
@@ -92,8 +103,9 @@ class PerspectiveCamera : public Camera {
                      Interaction *pLensOut) const override {
     Vec2f pl = ConcentricSampleDisk(u) * lensRadius;
     Interaction lens;
-    lens.p = cameraToWorld.ApplyPoint(Vec3f(pl.x, pl.y, 0));
-    lens.n = forward();
+    Transform c2w = cameraToWorld.Interpolate(ref.time);
+    lens.p = c2w.ApplyPoint(Vec3f(pl.x, pl.y, 0));
+    lens.n = Forward(c2w);
     lens.time = ref.time;
     *pLensOut = lens;
     Vec3f d = lens.p - ref.p;
@@ -138,26 +150,18 @@ class PerspectiveCamera : public Camera {
       r.ryDirection = Normalize(pCamera + dyCamera);
     }
     r.hasDifferentials = true;
-    r.time = Lerp(sample.time, shutterOpen, shutterClose);
-    ToWorld(&r);
+    r.time = SampleTime(sample.time);
+    RayToWorld(cameraToWorld.Interpolate(r.time), &r);
     *ray = r;
     return 1;
   }
-  void ToWorld(RayDifferential *r) const {
-    r->o = cameraToWorld.ApplyPoint(r->o);
-    r->d = cameraToWorld.ApplyVector(r->d);
-    r->rxOrigin = cameraToWorld.ApplyPoint(r->rxOrigin);
-    r->ryOrigin = cameraToWorld.ApplyPoint(r->ryOrigin);
-    r->rxDirection = cameraToWorld.ApplyVector(r->rxDirection);
-    r->ryDirection = cameraToWorld.ApplyVector(r->ryDirection);
-  }
-  Transform rasterToCamera, cameraToRaster, worldToCamera;
+  Transform rasterToCamera, cameraToRaster;
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
   float imagePlaneArea = 1;
 };
 
-std::unique_ptr<Camera> CreatePerspective(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+std::unique_ptr<Camera> CreatePerspective(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
   ProjectiveParams pp = ReadProjective(tp, film);
   float fov = tp.GetFloat("fov", 90.f);
   float halffov = tp.GetFloat("halffov", -1.f);
@@ -167,7 +171,7 @@ std::unique_ptr<Camera> CreatePerspective(const Transform &c2w, const TexturePar
 
 class OrthographicCamera : public Camera {
  public:
-  OrthographicCamera(const Transform &c2w, const ProjectiveParams &pp, const FilmGeometry &film)
+  OrthographicCamera(const AnimatedTransform &c2w, const ProjectiveParams &pp, const FilmGeometry &film)
       : Camera(c2w, pp.shutterOpen, pp.shutterClose), lensRadius(pp.lensRadius), focalDistance(pp.focalDistance) {
     Transform cameraToScreen = Orthographic(0, 1);
     Transform rasterToScreen = Inverse(ScreenToRaster(pp.screen, film));
@@ -197,13 +201,8 @@ class OrthographicCamera : public Camera {
       r.rxDirection = r.ryDirection = r.d;
     }
     r.hasDifferentials = true;
-    r.time = Lerp(sample.time, shutterOpen, shutterClose);
-    r.o = cameraToWorld.ApplyPoint(r.o);
-    r.d = cameraToWorld.ApplyVector(r.d);
-    r.rxOrigin = cameraToWorld.ApplyPoint(r.rxOrigin);
-    r.ryOrigin = cameraToWorld.ApplyPoint(r.ryOrigin);
-    r.rxDirection = cameraToWorld.ApplyVector(r.rxDirection);
-    r.ryDirection = cameraToWorld.ApplyVector(r.ryDirection);
+    r.time = SampleTime(sample.time);
+    RayToWorld(cameraToWorld.Interpolate(r.time), &r);
     *ray = r;
     return 1;
   }
@@ -212,33 +211,34 @@ class OrthographicCamera : public Camera {
   float lensRadius, focalDistance;
 };
 
-std::unique_ptr<Camera> CreateOrthographic(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+std::unique_ptr<Camera> CreateOrthographic(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
   return std::make_unique<OrthographicCamera>(c2w, ReadProjective(tp, film), film);
 }
 
 // Lat-long environment camera (behaviour 13).
 class EnvironmentCamera : public Camera {
  public:
-  EnvironmentCamera(const Transform &c2w, float so, float sc, const FilmGeometry &film)
+  EnvironmentCamera(const AnimatedTransform &c2w, float so, float sc, const FilmGeometry &film)
       : Camera(c2w, so, sc), film(film) {}
-  Vec3f Direction(Vec2f pFilm) const {
+  Vec3f Direction(const Transform &c2w, Vec2f pFilm) const {
     float theta = Pi * pFilm.y / float(film.yResolution);
     float phi = 2 * Pi * pFilm.x / float(film.xResolution);
-    return cameraToWorld.ApplyVector(
+    return c2w.ApplyVector(
         Vec3f(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)));
   }
   float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
     RayDifferential r;
-    r.o = cameraToWorld.ApplyPoint(Vec3f(0, 0, 0));
-    r.d = Direction(sample.pFilm);
+    r.time = SampleTime(sample.time);
+    Transform c2w = cameraToWorld.Interpolate(r.time);
+    r.o = c2w.ApplyPoint(Vec3f(0, 0, 0));
+    r.d = Direction(c2w, sample.pFilm);
     r.tMax = INFINITY;
-    r.time = Lerp(sample.time, shutterOpen, shutterClose);
     // Differentials by finite differences, as pbrt-v3's generic
     // Camera::GenerateRayDifferential does.
     const float eps = .05f;
     r.rxOrigin = r.ryOrigin = r.o;
-    r.rxDirection = r.d + (Direction(sample.pFilm + Vec2f(eps, 0)) - r.d) * (1 / eps);
-    r.ryDirection = r.d + (Direction(sample.pFilm + Vec2f(0, eps)) - r.d) * (1 / eps);
+    r.rxDirection = r.d + (Direction(c2w, sample.pFilm + Vec2f(eps, 0)) - r.d) * (1 / eps);
+    r.ryDirection = r.d + (Direction(c2w, sample.pFilm + Vec2f(0, eps)) - r.d) * (1 / eps);
     r.hasDifferentials = true;
     *ray = r;
     return 1;
@@ -246,7 +246,7 @@ class EnvironmentCamera : public Camera {
   FilmGeometry film;
 };
 
-std::unique_ptr<Camera> CreateEnvironment(const Transform &c2w, const TextureParams &tp, const FilmGeometry &film) {
+std::unique_ptr<Camera> CreateEnvironment(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
   // pbrt-v3 reads (and so marks used) the projective parameters, then ignores them.
   ProjectiveParams pp = ReadProjective(tp, film);
   return std::make_unique<EnvironmentCamera>(c2w, pp.shutterOpen, pp.shutterClose, film);

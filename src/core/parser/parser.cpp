@@ -41,12 +41,8 @@ TransformPair InversePair(const TransformPair &p) {
   return r;
 }
 
-AnimatedTransform ToAnimated(const TransformPair &p) {
-  AnimatedTransform a;
-  a.start = p.t[0];
-  a.end = p.t[1];
-  return a;
-}
+// The times are TransformTimes', known only at the end (Finish sets them).
+AnimatedTransform ToAnimated(const TransformPair &p) { return AnimatedTransform(p.t[0], 0, p.t[1], 1); }
 
 using NameMap = std::map<std::string, int>;
 

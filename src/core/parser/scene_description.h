@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "math/animated_transform.h"
 #include "math/transform.h"
 #include "parser/paramset.h"
 #include "parser/source.h"
@@ -51,12 +52,8 @@ struct Directive {
 };
 
 // pbrt-v3 keeps two CTMs (shutter open and close); they differ only when
-// ActiveTransform was used.
-struct AnimatedTransform {
-  Transform start, end;
-  float startTime = 0, endTime = 1;
-  bool IsAnimated() const { return start != end; }
-};
+// ActiveTransform was used. Each pair is a math/animated_transform.h
+// AnimatedTransform (start, end, TransformTimes).
 
 struct MediumInterfaceNames {
   std::string inside, outside;  // "" = vacuum

@@ -28,9 +28,12 @@ struct GeometryRecord {
   const Material *material = nullptr;
   // Area lights: lights[firstLight + primID] (meshes), lights[firstLight] (analytic); -1 = none.
   int firstLight = -1;
-  // Instances: the object's records and the instance-to-world transform.
+  // Instances: the object's records and the instance-to-world transform;
+  // for a moving instance (animated ObjectInstance or animated shape) its
+  // motion, evaluated at the ray's time (instanceToWorld is then the start).
   int object = -1;
   Transform instanceToWorld, worldToInstance;
+  const AnimatedTransform *motion = nullptr;
   // MediumInterface of the shape; when it is no transition (inside ==
   // outside), hits keep the ray's medium (pbrt-v3's GeometricPrimitive).
   bool mediumTransition = false;
@@ -40,6 +43,16 @@ struct GeometryRecord {
 struct ObjectScene {
   RTCScene scene = nullptr;
   std::vector<GeometryRecord> geoms;
+};
+
+// An instance whose transform moves during the shutter: Embree user
+// geometry that transforms the ray with `motion` at the ray's time and
+// traces the object's scene (pbrt-v3's TransformedPrimitive).
+struct MovingInstance {
+  RTCScene object = nullptr;
+  AnimatedTransform motion;
+  Bounds3f objectBounds;
+  float time0 = 0, time1 = 1;  // TransformTimes: Embree's ray time 0..1 maps onto them
 };
 
 class Scene {
@@ -75,6 +88,8 @@ class Scene {
   RTCScene root = nullptr;
   std::vector<GeometryRecord> rootGeoms;
   std::vector<ObjectScene> objects;
+  std::vector<std::unique_ptr<MovingInstance>> movingInstances;
+  float motionTime0 = 0, motionTime1 = 1;           // TransformTimes (ray time -> Embree's 0..1)
   std::vector<std::shared_ptr<TriangleMesh>> meshes;
   std::vector<std::shared_ptr<AnalyticShape>> analyticShapes;
 

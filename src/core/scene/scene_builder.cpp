@@ -91,12 +91,19 @@ void Scene::WorldBound(Vec3f *center, float *radius) const {
   *radius = Distance(*center, bounds.pMax);
 }
 
-static inline void FillRay(const Ray &r, RTCRay *ray) {
+// Embree wants ray times in [0, 1]: TransformTimes map onto it (every
+// AnimatedTransform shares them and clamps to them, so nothing is lost).
+static inline float EmbreeTime(float t, float t0, float t1) {
+  if (!(t1 > t0)) return t > t0 ? 1.f : 0.f;
+  return Clamp((t - t0) / (t1 - t0), 0.f, 1.f);
+}
+
+static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->org_x = r.o.x; ray->org_y = r.o.y; ray->org_z = r.o.z;
   ray->dir_x = r.d.x; ray->dir_y = r.d.y; ray->dir_z = r.d.z;
   ray->tnear = 0.f;
   ray->tfar = r.tMax;
-  ray->time = 0.f;
+  ray->time = time01;
   ray->mask = 0xffffffffu;
   ray->id = 0;
   ray->flags = 0;
@@ -107,7 +114,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRayHit rh;
-  FillRay(r, &rh.ray);
+  FillRay(r, EmbreeTime(r.time, motionTime0, motionTime1), &rh.ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(root, &ictx, &rh);
@@ -120,7 +127,10 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   } else {
     g = &rootGeoms[rh.hit.geomID];
   }
-  Ray local = inst ? inst->worldToInstance.ApplyRay(r) : r;
+  // A moving instance's frame at the ray's time (Embree found the hit in it).
+  Transform instanceToWorld;
+  if (inst) instanceToWorld = inst->motion ? inst->motion->Interpolate(r.time) : inst->instanceToWorld;
+  Ray local = inst ? Inverse(instanceToWorld).ApplyRay(r) : r;
   float tHit = rh.ray.tfar;
   *si = SurfaceInteraction();
   if (g->kind == GeometryRecord::Kind::Mesh) {
@@ -129,7 +139,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   } else {
     g->analytic->ComputeInteraction(local, tHit, si);
   }
-  if (inst) TransformInteraction(inst->instanceToWorld, si);
+  if (inst) TransformInteraction(instanceToWorld, si);
   si->wo = -r.d;  // pbrt-v3 keeps wo unnormalised
   si->material = g->material;
   if (g->mediumTransition) {
@@ -151,7 +161,7 @@ bool Scene::IntersectP(const Ray &r) const {
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRay ray;
-  FillRay(r, &ray);
+  FillRay(r, EmbreeTime(r.time, motionTime0, motionTime1), &ray);
   rtcOccluded1(root, &ictx, &ray);
   return ray.tfar < 0;  // Embree sets tfar = -inf on a hit
 }
@@ -210,6 +220,66 @@ void AlphaFilter(const RTCFilterFunctionNArguments *args) {
   if (mesh->alphaMask->Evaluate(si) == 0) args->valid[0] = 0;
 }
 
+// Moving instances (scene.h MovingInstance): the ray goes into the object's
+// space with the transform at its time; the hit is recorded as an instance
+// hit (instID = this geometry) so Scene::Intersect finds the object's record.
+Ray MovingLocalRay(const MovingInstance &mi, const RTCRay &ray, Transform *worldToLocal) {
+  float time = Lerp(ray.time, mi.time0, mi.time1);
+  *worldToLocal = Inverse(mi.motion.Interpolate(time));
+  return worldToLocal->ApplyRay(
+      Ray(Vec3f(ray.org_x, ray.org_y, ray.org_z), Vec3f(ray.dir_x, ray.dir_y, ray.dir_z), ray.tfar, time));
+}
+void SetLocalRay(const RTCRay &world, const Ray &local, RTCRay *out) {
+  *out = world;
+  out->org_x = local.o.x; out->org_y = local.o.y; out->org_z = local.o.z;
+  out->dir_x = local.d.x; out->dir_y = local.d.y; out->dir_z = local.d.z;
+  out->time = 0.f;  // the object's own geometry does not move
+}
+
+void MovingBounds(const RTCBoundsFunctionArguments *args) {
+  auto *mi = static_cast<const MovingInstance *>(args->geometryUserPtr);
+  Bounds3f b = mi->motion.MotionBounds(mi->objectBounds);
+  Vec3f pad = (Abs(b.pMin) + Abs(b.pMax)) * 1e-6f + Vec3f(1e-7f, 1e-7f, 1e-7f);
+  args->bounds_o->lower_x = b.pMin.x - pad.x; args->bounds_o->lower_y = b.pMin.y - pad.y;
+  args->bounds_o->lower_z = b.pMin.z - pad.z;
+  args->bounds_o->upper_x = b.pMax.x + pad.x; args->bounds_o->upper_y = b.pMax.y + pad.y;
+  args->bounds_o->upper_z = b.pMax.z + pad.z;
+}
+
+void MovingIntersect(const RTCIntersectFunctionNArguments *args) {
+  if (!args->valid[0]) return;
+  auto *mi = static_cast<const MovingInstance *>(args->geometryUserPtr);
+  RTCRayHit *rh = reinterpret_cast<RTCRayHit *>(args->rayhit);
+  Transform w2l;
+  Ray local = MovingLocalRay(*mi, rh->ray, &w2l);
+  RTCRayHit lh;
+  SetLocalRay(rh->ray, local, &lh.ray);
+  lh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  lh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcIntersect1(mi->object, &ctx, &lh);
+  // The direction is not renormalised, so t is the same along both rays.
+  if (lh.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(lh.ray.tfar < rh->ray.tfar)) return;
+  rh->ray.tfar = lh.ray.tfar;
+  rh->hit = lh.hit;
+  rh->hit.instID[0] = args->geomID;
+}
+
+void MovingOccluded(const RTCOccludedFunctionNArguments *args) {
+  if (!args->valid[0]) return;
+  auto *mi = static_cast<const MovingInstance *>(args->geometryUserPtr);
+  RTCRay *ray = reinterpret_cast<RTCRay *>(args->ray);
+  Transform w2l;
+  Ray local = MovingLocalRay(*mi, *ray, &w2l);
+  RTCRay lr;
+  SetLocalRay(*ray, local, &lr);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcOccluded1(mi->object, &ctx, &lr);
+  if (lr.tfar < 0) ray->tfar = -INFINITY;
+}
+
 void EmbreeError(void *, RTCError code, const char *str) {
   std::fprintf(stderr, "error: Embree: %d: %s\n", int(code), str ? str : "");
 }
@@ -230,6 +300,8 @@ class Builder {
     if (!s.device) s.device = rtcNewDevice(nullptr);
     rtcSetDeviceErrorFunction(s.device, EmbreeError, nullptr);
     s.root = NewScene();
+    s.motionTime0 = desc_.transformStartTime;
+    s.motionTime1 = desc_.transformEndTime;
 
     s.lightGroups = BuildLightGroups(desc_);
     lightToGroup_ = LightGroupIndexOfLights(s.lightGroups, desc_.lights.size());
@@ -333,13 +405,11 @@ class Builder {
       f = CameraRegistry::Instance().Find("perspective");
       c.params.MarkAllUsed();
     }
-    if (c.cameraToWorld.IsAnimated())
-      ctx_->Warning(c.span, "animated camera transforms are not supported; using the start transform");
-    FilmGeometry fg{s.filmParams.xResolution, s.filmParams.yResolution};
+    FilmGeometry fg{s.filmParams.xResolution, s.filmParams.yResolution, s.filmParams.diagonal};
     ParamSet empty;
     bool known = CameraRegistry::Instance().Find(type) != nullptr;
     TextureParams tp(known ? c.params : empty, *ctx_, c.span);
-    s.camera = (*f)(c.cameraToWorld.start, tp, fg);
+    s.camera = (*f)(c.cameraToWorld, tp, fg);
     s.cameraMedium = LookupMedium(c.medium);
   }
 
@@ -428,8 +498,11 @@ class Builder {
       if (!desc_.materials[i].name.empty()) ctx_->GetMaterial(int(i));
   }
 
-  // Adds one shape to an Embree scene; returns false when skipped.
-  bool AddShape(int shapeIndex, RTCScene target, std::vector<GeometryRecord> *records, bool allowAreaLight) {
+  // Adds one shape, placed by objectToWorld, to an Embree scene; returns
+  // false when skipped. noAreaLight: why the shape may not emit (nullptr:
+  // it may).
+  bool AddShape(int shapeIndex, const Transform &objectToWorld, RTCScene target,
+                std::vector<GeometryRecord> *records, const char *noAreaLight) {
     Scene &s = *scene_;
     const ShapeEntity &sh = desc_.shapes[size_t(shapeIndex)];
     const ShapeFactory *f = ShapeRegistry::Instance().Find(sh.type);
@@ -438,10 +511,8 @@ class Builder {
       sh.params.MarkAllUsed();
       return false;
     }
-    if (sh.objectToWorld.IsAnimated())
-      ctx_->Warning(sh.span, "animated shape transforms are not supported; using the start transform");
     TextureParams tp(sh.params, *ctx_, sh.span);
-    ShapeBuildResult r = (*f)(sh.objectToWorld.start, sh.reverseOrientation, tp);
+    ShapeBuildResult r = (*f)(objectToWorld, sh.reverseOrientation, tp);
     if (!r.mesh && !r.analytic) return false;
     GeometryRecord rec;
     auto material = ctx_->GetMaterial(sh.material);
@@ -492,8 +563,8 @@ class Builder {
     rtcReleaseGeometry(geom);
 
     if (sh.areaLight >= 0) {
-      if (!allowAreaLight) {
-        ctx_->Warning(sh.span, "area lights not supported with object instancing; the shape does not emit");
+      if (noAreaLight) {
+        ctx_->Warning(sh.span, noAreaLight);
       } else {
         AddAreaLights(sh, prims, &rec);
       }
@@ -549,8 +620,59 @@ class Builder {
     for (size_t i = 0; i < desc_.shapes.size(); ++i) {
       const ShapeEntity &sh = desc_.shapes[i];
       if (sh.object >= 0) continue;  // built with its object, when instanced
-      AddShape(int(i), s.root, &s.rootGeoms, true);
+      if (sh.objectToWorld.IsAnimated()) {
+        AddMovingShape(int(i));
+        continue;
+      }
+      AddShape(int(i), sh.objectToWorld.start, s.root, &s.rootGeoms, nullptr);
     }
+  }
+
+  // pbrt-v3: an animated shape is made in its own object space and placed
+  // by a TransformedPrimitive with the animated CTM; it does not emit.
+  void AddMovingShape(int shapeIndex) {
+    Scene &s = *scene_;
+    const ShapeEntity &sh = desc_.shapes[size_t(shapeIndex)];
+    int object = int(s.objects.size());
+    s.objects.emplace_back();
+    RTCScene os = NewScene();
+    s.objects.back().scene = os;
+    AddShape(shapeIndex, Transform(), os, &s.objects.back().geoms,
+             "ignoring the area light of an animated shape (pbrt-v3 does the same)");
+    rtcCommitScene(os);
+    if (s.objects.back().geoms.empty()) return;
+    AddMovingInstance(object, sh.objectToWorld);
+  }
+
+  void AddMovingInstance(int object, const AnimatedTransform &motion) {
+    Scene &s = *scene_;
+    auto mi = std::make_unique<MovingInstance>();
+    mi->object = s.objects[size_t(object)].scene;
+    mi->motion = motion;
+    mi->time0 = desc_.transformStartTime;
+    mi->time1 = desc_.transformEndTime;
+    RTCBounds rb;
+    rtcGetSceneBounds(mi->object, &rb);
+    mi->objectBounds.Expand(Vec3f(rb.lower_x, rb.lower_y, rb.lower_z));
+    mi->objectBounds.Expand(Vec3f(rb.upper_x, rb.upper_y, rb.upper_z));
+    RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, 1);
+    rtcSetGeometryUserData(g, mi.get());
+    rtcSetGeometryBoundsFunction(g, MovingBounds, nullptr);
+    rtcSetGeometryIntersectFunction(g, MovingIntersect);
+    rtcSetGeometryOccludedFunction(g, MovingOccluded);
+    rtcCommitGeometry(g);
+    unsigned id = rtcAttachGeometry(s.root, g);
+    rtcReleaseGeometry(g);
+    GeometryRecord rec;
+    rec.kind = GeometryRecord::Kind::Instance;
+    rec.object = object;
+    rec.instanceToWorld = motion.start;
+    rec.worldToInstance = Inverse(motion.start);
+    rec.motion = &mi->motion;
+    if (s.rootGeoms.size() <= id) s.rootGeoms.resize(id + 1);
+    s.rootGeoms[id] = rec;
+    s.movingInstances.push_back(std::move(mi));
   }
 
   void BuildInstances() {
@@ -560,12 +682,20 @@ class Builder {
       ObjectScene &os = s.objects[size_t(in.object)];
       if (!os.scene) {
         os.scene = NewScene();
-        for (int sh : desc_.objects[size_t(in.object)].shapes) AddShape(sh, os.scene, &os.geoms, false);
+        for (int sh : desc_.objects[size_t(in.object)].shapes) {
+          const ShapeEntity &se = desc_.shapes[size_t(sh)];
+          if (se.objectToWorld.IsAnimated())
+            ctx_->Warning(se.span, "animated transform of a shape inside ObjectBegin/ObjectEnd is not supported "
+                                   "(animate the ObjectInstance instead); using the start transform");
+          AddShape(sh, se.objectToWorld.start, os.scene, &os.geoms, "area lights not supported with object instancing; the shape does not emit");
+        }
         rtcCommitScene(os.scene);
       }
       if (os.geoms.empty()) continue;
-      if (in.instanceToWorld.IsAnimated())
-        ctx_->Warning(in.span, "animated instance transforms are not supported; using the start transform");
+      if (in.instanceToWorld.IsAnimated()) {
+        AddMovingInstance(in.object, in.instanceToWorld);
+        continue;
+      }
       RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
       rtcSetGeometryInstancedScene(g, os.scene);
       const Matrix4 &m = in.instanceToWorld.start.Matrix();
