@@ -306,3 +306,23 @@ TEST_CASE("bssrdf: a path-traced subsurface slab under a uniform sky has the pre
     CHECK(std::abs(m.mean - expected) < 4 * m.stderr_ + 0.005 * expected);
   }
 }
+
+TEST_CASE("bssrdf: integrators without subsurface support get pbrt-v3's warning") {
+  for (const char *integrator : {"bdpt", "mlt", "path", "volpath"}) {
+    std::string text = std::string("Integrator \"") + integrator +
+                       "\"\nCamera \"perspective\"\nWorldBegin\nMaterial \"kdsubsurface\"\nWorldEnd\n";
+    auto desc = ParseString(text, "test.pbrt", ".");
+    BuildOptions opts;
+    opts.quiet = true;
+    SceneBuildContext ctx(*desc, opts);
+    REQUIRE(!desc->materials.empty());
+    ctx.GetMaterial(int(desc->materials.size()) - 1);
+    bool warned = false;
+    for (auto &d : ctx.diagnostics)
+      warned |= d.severity == Diagnostic::Severity::Warning &&
+                d.message.find("does not support subsurface scattering") != std::string::npos;
+    CAPTURE(integrator);
+    bool supported = std::string(integrator) == "path" || std::string(integrator) == "volpath";
+    CHECK(warned == !supported);
+  }
+}
