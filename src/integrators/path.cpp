@@ -1,8 +1,10 @@
 // pbrt-v3's PathIntegrator: next-event estimation with MIS at every
 // non-specular vertex (EstimateDirect), emission counted directly only at
 // the camera vertex and after specular bounces, Russian roulette after 3
-// bounces with pbrt-v3's rrthreshold and eta scaling.
+// bounces with pbrt-v3's rrthreshold and eta scaling; subsurface materials
+// continue from a BSSRDF-sampled exit point (integrator/subsurface_step.h).
 #include "integrator/integrator.h"
+#include "integrator/subsurface_step.h"
 
 namespace lsc {
 namespace {
@@ -51,6 +53,12 @@ class PathIntegrator : public Integrator {
         etaScale *= (Dot(wo, isect.n) > 0) ? (eta * eta) : 1 / (eta * eta);
       }
       ray = RayDifferential(isect.SpawnRay(wi));
+      if (isect.bssrdf && (flags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
+        const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &beta);
+        if (!pi) break;
+        UniformSampleOneLight(*pi, scene, sampler, &lightDistribution.Lookup(pi->p), beta, L);
+        if (!SampleSubsurfaceDirection(*pi, sampler, &beta, &ray, &specularBounce)) break;
+      }
       Spectrum rrBeta = beta * etaScale;
       if (rrBeta.MaxComponent() < rrThreshold && bounces > 3) {
         float q = std::max(.05f, 1 - rrBeta.MaxComponent());

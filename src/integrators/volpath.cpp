@@ -11,6 +11,7 @@
 // emitter that was hit. Media do not emit, so the groups still sum to the
 // beauty image and each is linear in its light's power.
 #include "integrator/integrator.h"
+#include "integrator/subsurface_step.h"
 #include "medium/medium.h"
 
 namespace lsc {
@@ -184,6 +185,12 @@ class VolPathIntegrator : public Integrator {
           etaScale *= (Dot(wo, isect.n) > 0) ? (eta * eta) : 1 / (eta * eta);
         }
         ray = RayDifferential(isect.SpawnRay(wi));
+        if (isect.bssrdf && (flags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
+          const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &beta);
+          if (!pi) break;
+          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution.Lookup(pi->p), beta, L);
+          if (!SampleSubsurfaceDirection(*pi, sampler, &beta, &ray, &specularBounce)) break;
+        }
       }
       Spectrum rrBeta = beta * etaScale;
       if (rrBeta.MaxComponent() < rrThreshold && bounces > 3) {
