@@ -276,34 +276,38 @@ TEST_CASE("bssrdf: a path-traced subsurface slab under a uniform sky has the pre
   // and leaves through Sw with eta^2, which integrates (with the cosine) to
   // 1 against the sky: Lo = (1 - Fr(0)) Kd.
   const float eta = 1.33f;
-  std::string scene =
-      "LookAt 0 0 10  0 0 0  0 1 0\nCamera \"orthographic\"\n"
-      "Film \"image\" \"integer xresolution\" [16] \"integer yresolution\" [16]\n"
-      "Sampler \"random\" \"integer pixelsamples\" [64]\nIntegrator \"path\" \"integer maxdepth\" [5]\n"
-      "WorldBegin\nLightSource \"infinite\" \"rgb L\" [1 1 1]\n"
-      "Material \"kdsubsurface\" \"rgb Kd\" [0.7 0.4 0.1] \"rgb mfp\" [0.05 0.05 0.05] \"rgb Kr\" [0 0 0]\n" +
-      Quad(0, true) + "WorldEnd\n";
-  RenderOptions opts;
-  opts.seed = 3;
-  LightGroupImage img = RenderText(scene, opts);
-  std::vector<float> rgb = img.Combine();
-  // Sw's normalisation, from the model's own definition.
-  double sw = 0;
-  const int nMu = 20000;
-  for (int i = 0; i < nMu; ++i) {
-    float mu = (float(i) + .5f) / nMu;
-    sw += (1 - FrDielectric(mu, 1, eta)) / ((1 - 2 * FresnelMoment1(1 / eta)) * Pi) * mu * 2 * Pi / nMu;
-  }
-  CHECK(sw == doctest::Approx(1.0).epsilon(0.01));
-  float F0 = FrDielectric(1, 1, eta);
-  const float kd[3] = {0.7f, 0.4f, 0.1f};
-  for (int c = 0; c < 3; ++c) {
-    MeanStat m = PixelMean(rgb, c);
-    double expected = (1 - F0) * kd[c] * sw;
-    CAPTURE(c);
-    CAPTURE(m.mean);
-    CAPTURE(m.stderr_);
-    CHECK(std::abs(m.mean - expected) < 4 * m.stderr_ + 0.005 * expected);
+  for (const char *integrator : {"path", "volpath"}) {
+    CAPTURE(integrator);
+    std::string scene =
+        "LookAt 0 0 10  0 0 0  0 1 0\nCamera \"orthographic\"\n"
+        "Film \"image\" \"integer xresolution\" [16] \"integer yresolution\" [16]\n"
+        "Sampler \"random\" \"integer pixelsamples\" [64]\nIntegrator \"" + std::string(integrator) +
+        "\" \"integer maxdepth\" [5]\n"
+        "WorldBegin\nLightSource \"infinite\" \"rgb L\" [1 1 1]\n"
+        "Material \"kdsubsurface\" \"rgb Kd\" [0.7 0.4 0.1] \"rgb mfp\" [0.05 0.05 0.05] \"rgb Kr\" [0 0 0]\n" +
+        Quad(0, true) + "WorldEnd\n";
+    RenderOptions opts;
+    opts.seed = 3;
+    LightGroupImage img = RenderText(scene, opts);
+    std::vector<float> rgb = img.Combine();
+    // Sw's normalisation, from the model's own definition.
+    double sw = 0;
+    const int nMu = 20000;
+    for (int i = 0; i < nMu; ++i) {
+      float mu = (float(i) + .5f) / nMu;
+      sw += (1 - FrDielectric(mu, 1, eta)) / ((1 - 2 * FresnelMoment1(1 / eta)) * Pi) * mu * 2 * Pi / nMu;
+    }
+    CHECK(sw == doctest::Approx(1.0).epsilon(0.01));
+    float F0 = FrDielectric(1, 1, eta);
+    const float kd[3] = {0.7f, 0.4f, 0.1f};
+    for (int c = 0; c < 3; ++c) {
+      MeanStat m = PixelMean(rgb, c);
+      double expected = (1 - F0) * kd[c] * sw;
+      CAPTURE(c);
+      CAPTURE(m.mean);
+      CAPTURE(m.stderr_);
+      CHECK(std::abs(m.mean - expected) < 4 * m.stderr_ + 0.005 * expected);
+    }
   }
 }
 
