@@ -26,6 +26,12 @@ if(LSC_SANITIZE)
 endif()
 
 find_package(embree 3 REQUIRED)
+# The core reads and writes EXR (OpenEXR), PNG (libpng) and PFM itself;
+# OpenImageIO (~260 shared libraries on Debian, ~0.5 s to load) is only
+# linked into the lsc_oiio module, which the core dlopen()s the first time
+# another image format is needed (src/core/image/oiio_module_abi.h).
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(TBB REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -52,7 +58,19 @@ add_library(lsc_core OBJECT ${LSC_CORE_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cp
 # Core headers are included relative to src/core ("math/vecmath.h"), the
 # others relative to src ("lsc/metrics.h", "app/command_line.h").
 target_include_directories(lsc_core PUBLIC src/core src)
-target_link_libraries(lsc_core PUBLIC embree OpenImageIO::OpenImageIO TBB::tbb ZLIB::ZLIB Threads::Threads)
+target_link_libraries(lsc_core PUBLIC embree OpenEXR::OpenEXR PNG::PNG TBB::tbb ZLIB::ZLIB Threads::Threads
+  ${CMAKE_DL_LIBS})
+
+# The OpenImageIO module: built with every program that uses the core, found
+# next to the executable or at its build path (image/oiio_module.h).
+add_library(lsc_oiio MODULE src/modules/lsc_oiio.cpp)
+set_target_properties(lsc_oiio PROPERTIES PREFIX "" OUTPUT_NAME lsc_oiio
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(lsc_oiio PRIVATE src/core src)
+target_link_libraries(lsc_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_source_files_properties(src/core/image/oiio_module.cpp PROPERTIES COMPILE_DEFINITIONS
+  "LSC_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:lsc_oiio>\";LSC_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:lsc_oiio>\"")
+add_dependencies(lsc_core lsc_oiio)
 
 file(GLOB_RECURSE LSC_INTEGRATOR_SOURCES CONFIGURE_DEPENDS src/integrators/*.cpp)
 add_library(lsc_integrators OBJECT ${LSC_INTEGRATOR_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)

@@ -2,7 +2,7 @@
 # Installs the Debian packages lsc needs, only those that are missing.
 # Idempotent: does nothing (not even `apt-get update`) when all are present.
 set -euo pipefail
-packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libopenexr-dev
+packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libopenexr-dev libpng-dev
           zlib1g-dev doctest-dev libtbb-dev python3
           # OpenImageIO's CMake config checks for its tools (iconvert, ...).
           openimageio-tools)

@@ -1,7 +1,9 @@
 find_package(doctest REQUIRED)
 file(GLOB_RECURSE LSC_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp)
 add_executable(lsc_tests ${LSC_TEST_SOURCES})
-target_link_libraries(lsc_tests PRIVATE lsc_all doctest::doctest)
+# The tests read and write files with OpenImageIO itself, to check that the
+# core's EXR/PNG files are what other tools see (the core does not link it).
+target_link_libraries(lsc_tests PRIVATE lsc_all doctest::doctest OpenImageIO::OpenImageIO)
 target_compile_definitions(lsc_tests PRIVATE
   LSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LSC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

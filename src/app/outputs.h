@@ -1,5 +1,6 @@
-// Writing what a render produced: the beauty in any format OpenImageIO
-// writes, and with EXR the light groups as layers of the same file.
+// Writing what a render produced: the beauty in any format image_io.h
+// writes (EXR, PFM and PNG in the core, others through the OpenImageIO
+// module), and with EXR the light groups as layers of the same file.
 #pragma once
 #include <string>
 

@@ -1,14 +1,12 @@
 #include "lsc/report.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "image/png_io.h"
 #include "lsc/light_source_cleaner.h"
 #include "lsc/metrics.h"
 #include "util/atomic_file.h"
@@ -35,18 +33,8 @@ std::string Base64Encode(const std::vector<unsigned char> &in) {
 }
 
 std::vector<unsigned char> EncodePng(int width, int height, const std::vector<unsigned char> &rgb) {
-  std::vector<unsigned char> buf;
-  if (width <= 0 || height <= 0 || rgb.size() != size_t(width) * size_t(height) * 3) return buf;
-  OIIO::Filesystem::IOVecOutput vec(buf);
-  auto out = OIIO::ImageOutput::create("png", &vec);
-  if (!out) return {};
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open("memory.png", spec)) return {};
-  bool ok = out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
-  ok = out->close() && ok;
-  out.reset();
-  if (!ok) return {};
-  return buf;
+  if (width <= 0 || height <= 0 || rgb.size() != size_t(width) * size_t(height) * 3) return {};
+  return EncodePngBytes(width, height, 3, rgb.data(), nullptr);
 }
 
 std::vector<unsigned char> ToDisplayBytes(const std::vector<float> &rgb, float exposure) {

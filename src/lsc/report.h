@@ -19,7 +19,7 @@ std::string LscReportHtml(const LscResult &result);
 
 // Helpers (exposed for tests).
 std::string Base64Encode(const std::vector<unsigned char> &bytes);
-// 8-bit PNG of interleaved RGB bytes, in memory (OpenImageIO). Empty on failure.
+// 8-bit PNG of interleaved RGB bytes, in memory (libpng, image/png_io.h). Empty on failure.
 std::vector<unsigned char> EncodePng(int width, int height, const std::vector<unsigned char> &rgb);
 // Display sRGB bytes of a linear image (exposure, clamp, sRGB curve).
 std::vector<unsigned char> ToDisplayBytes(const std::vector<float> &rgb, float exposure);

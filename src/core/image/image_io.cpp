@@ -1,17 +1,23 @@
 #include "image/image_io.h"
 
-#include <OpenImageIO/imageio.h>
+#include <ImfChannelList.h>
+#include <ImfOutputFile.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 
+#include "image/exr_file.h"
+#include "image/oiio_module.h"
 #include "image/pfm.h"
+#include "image/png_io.h"
 #include "util/atomic_file.h"
 
 namespace lsc {
-namespace OIIO = OIIO_NAMESPACE;
 
 float LinearToSrgb(float v) {
   if (v <= 0.0031308f) return 12.92f * v;
@@ -34,14 +40,156 @@ std::string LowerExtension(const std::string &path) {
   return ext;
 }
 
-// OIIO keeps a per-thread error string; fetch (and clear) it so that it is
-// neither lost nor attached to a later, unrelated error.
-std::string OiioError(const std::string &fallback) {
-  std::string e = OIIO::geterror();
-  return e.empty() ? fallback : e;
+constexpr size_t kMaxImageValues = size_t(1) << 31;  // 8 GiB of floats
+
+// The channels ReadImage keeps from an EXR: the unlayered ones (no '.'),
+// R, G, B, A first (as OpenImageIO lists them), at most four; a file with
+// only layered channels gives its first four.
+std::vector<std::string> ExrImageChannels(const std::vector<std::string> &names, int *alpha) {
+  std::vector<std::string> top, picked;
+  for (const std::string &n : names)
+    if (n.find('.') == std::string::npos) top.push_back(n);
+  if (top.empty()) top = names;
+  for (const char *special : {"R", "G", "B", "A"})
+    if (std::find(top.begin(), top.end(), special) != top.end()) picked.push_back(special);
+  for (const std::string &n : top)
+    if (std::find(picked.begin(), picked.end(), n) == picked.end()) picked.push_back(n);
+  if (picked.size() > 4) picked.resize(4);
+  *alpha = -1;
+  for (size_t c = 0; c < picked.size(); ++c)
+    if (picked[c] == "A") *alpha = int(c);
+  return picked;
 }
 
-constexpr size_t kMaxImageValues = size_t(1) << 31;  // 8 GiB of floats
+bool ReadExrImage(const std::string &path, Image *out, int *alpha, std::string *why) {
+  std::unique_ptr<Imf::InputFile> in;
+  if (!OpenExrInput(path, &in, why)) return false;
+  try {
+    const Imf::Header &h = in->header();
+    const Imath::Box2i dw = h.dataWindow(), disp = h.displayWindow();
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, hgt = int64_t(dw.max.y) - dw.min.y + 1;
+    std::vector<std::string> channels = ExrImageChannels(ExrChannelNames(h), alpha);
+    if (size_t(w) * size_t(hgt) * channels.size() > kMaxImageValues) {
+      *why = "image too large (" + std::to_string(w) + "x" + std::to_string(hgt) + ")";
+      return false;
+    }
+    Image img(int(w), int(hgt), int(channels.size()));
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < channels.size(); ++c) {
+      const size_t xs = sizeof(float) * channels.size();
+      fb.insert(channels[c], Imf::Slice::Make(Imf::FLOAT, img.pixels.data() + c, dw, xs, xs * size_t(w)));
+    }
+    in->setFrameBuffer(fb);
+    in->readPixels(dw.min.y, dw.max.y);
+    const int fullW = disp.max.x - disp.min.x + 1, fullH = disp.max.y - disp.min.y + 1;
+    if (fullW != img.width || fullH != img.height || dw.min.x != disp.min.x || dw.min.y != disp.min.y) {
+      img.fullWidth = fullW;
+      img.fullHeight = fullH;
+      img.originX = dw.min.x - disp.min.x;
+      img.originY = dw.min.y - disp.min.y;
+    }
+    *out = std::move(img);
+    return true;
+  } catch (const std::exception &e) {
+    *why = std::string("cannot read pixels (truncated or corrupt file?): ") + e.what();
+    return false;
+  }
+}
+
+bool WriteExrImage(const std::string &tempPath, const Image &image, std::string *why) {
+  InitExrThreads();
+  try {
+    const bool window = image.fullWidth > 0 && image.fullHeight > 0;
+    Imath::Box2i disp(Imath::V2i(0, 0), window ? Imath::V2i(image.fullWidth - 1, image.fullHeight - 1)
+                                               : Imath::V2i(image.width - 1, image.height - 1));
+    Imath::V2i origin = window ? Imath::V2i(image.originX, image.originY) : Imath::V2i(0, 0);
+    Imath::Box2i dw(origin, origin + Imath::V2i(image.width - 1, image.height - 1));
+    Imf::Header header(disp, dw);
+    if (!SetExrCompression(&header, "zip", why)) return false;
+    static const char *const kNames[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
+    std::vector<std::string> names;
+    for (int c = 0; c < image.channels; ++c)
+      names.push_back(image.channels <= 4 ? kNames[image.channels - 1][c] : "channel" + std::to_string(c));
+    for (const std::string &n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    SetExrCapDate(&header);
+    Imf::OutputFile file(tempPath.c_str(), header);
+    Imf::FrameBuffer fb;
+    const size_t xs = sizeof(float) * size_t(image.channels);
+    for (int c = 0; c < image.channels; ++c)
+      fb.insert(names[size_t(c)], Imf::Slice::Make(Imf::FLOAT, image.pixels.data() + c, dw, xs, xs * size_t(image.width)));
+    file.setFrameBuffer(fb);
+    file.writePixels(image.height);
+    return true;
+  } catch (const std::exception &e) {
+    *why = e.what();
+    return false;
+  }
+}
+
+bool WriteBytes(const std::string &path, const std::vector<unsigned char> &bytes, std::string *why) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) {
+    *why = "cannot create file";
+    return false;
+  }
+  f.write(reinterpret_cast<const char *>(bytes.data()), std::streamsize(bytes.size()));
+  f.close();
+  if (!f) {
+    *why = "write error";
+    return false;
+  }
+  return true;
+}
+
+// Formats OpenImageIO (the module) stores as float; the rest get 8 bits.
+bool IsFloatFormat(const std::string &format) {
+  return format == "openexr" || format == "hdr" || format == "tiff" || format == "fits";
+}
+
+std::string ModuleError(const std::string &path, const char *what, const std::string &why) {
+  std::string ext = LowerExtension(path);
+  return path + ": " + what + " " + (ext.empty() ? std::string("this") : "." + ext) +
+         " images needs OpenImageIO, but " + why;
+}
+
+bool ReadWithModule(const std::string &path, Image *out, int *alpha, std::string *error) {
+  std::string why;
+  const LscOiioApi *api = OiioModule(&why);
+  if (!api) {
+    if (error) *error = ModuleError(path, "reading", why);
+    return false;
+  }
+  char err[1024] = "";
+  LscOiioImageInfo info{};
+  void *handle = api->openInput(path.c_str(), &info, err, sizeof(err));
+  auto fail = [&](const std::string &m) {
+    if (handle) api->closeInput(handle);
+    if (error) *error = path + ": " + m;
+    return false;
+  };
+  if (!handle) return fail(err[0] ? err : "cannot open image");
+  if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
+    return fail("image has no pixels (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")");
+  if (info.depth > 1) return fail("volume images are not supported");
+  size_t values = size_t(info.width) * size_t(info.height) * size_t(info.channels);
+  if (values > kMaxImageValues)
+    return fail("image too large (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")");
+  Image img(info.width, info.height, info.channels);
+  if (info.fullWidth > 0 && info.fullHeight > 0 &&
+      (info.fullWidth != info.width || info.fullHeight != info.height || info.x != info.fullX ||
+       info.y != info.fullY)) {
+    img.fullWidth = info.fullWidth;
+    img.fullHeight = info.fullHeight;
+    img.originX = info.x - info.fullX;
+    img.originY = info.y - info.fullY;
+  }
+  if (!api->readPixels(handle, info.channels, img.pixels.data(), err, sizeof(err)))
+    return fail(err[0] ? err : "cannot read pixels (truncated or corrupt file?)");
+  api->closeInput(handle);
+  *alpha = info.alphaChannel;
+  *out = std::move(img);
+  return true;
+}
 
 }  // namespace
 
@@ -57,44 +205,22 @@ bool ReadImage(const std::string &path, Image *out, std::string *error, bool srg
   };
   Image img;
   int alphaChannel = -1;
-  if (LowerExtension(path) == "pfm") {
+  std::string why;
+  const std::string ext = LowerExtension(path);
+  // EXR and PNG are recognised by content, PFM by extension (as pbrt-v3);
+  // everything else goes to OpenImageIO, loaded now if not yet.
+  if (ext == "pfm") {
     if (!ReadPfm(path, &img, error)) return false;
+  } else if (HasExrMagic(path)) {
+    if (!ReadExrImage(path, &img, &alphaChannel, &why)) return fail(why);
+  } else if (HasPngMagic(path)) {
+    if (!ReadPng(path, &img, &alphaChannel, &why)) return fail(why);
+  } else if (ext == "exr" || ext == "png" || !std::ifstream(path)) {
+    // Not worth loading OpenImageIO to be told the same.
+    if (!std::ifstream(path)) return fail(std::string("cannot open: ") + std::strerror(errno));
+    return fail(std::string("not a") + (ext == "exr" ? "n OpenEXR" : " PNG") + " file (wrong magic number)");
   } else {
-    // Keep straight (unassociated) alpha: pbrt-v3 uses the stored colour
-    // values as they are, never premultiplied.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) return fail(OiioError("cannot open image"));
-    const OIIO::ImageSpec &spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-      return fail("image has no pixels (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")");
-    if (spec.depth > 1) return fail("volume images are not supported");
-    // Multi-layer files (e.g. light-group EXRs): keep the leading unlayered
-    // channels (OIIO lists R, G, B, A first), at most four.
-    int channels = 0;
-    while (channels < std::min(spec.nchannels, 4) &&
-           spec.channelnames[size_t(channels)].find('.') == std::string::npos)
-      ++channels;
-    if (channels == 0) channels = std::min(spec.nchannels, 4);
-    size_t values = size_t(spec.width) * size_t(spec.height) * size_t(channels);
-    if (values > kMaxImageValues)
-      return fail("image too large (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ")");
-    img = Image(spec.width, spec.height, channels);
-    if (spec.full_width > 0 && spec.full_height > 0 &&
-        (spec.full_width != spec.width || spec.full_height != spec.height || spec.x != spec.full_x ||
-         spec.y != spec.full_y)) {
-      img.fullWidth = spec.full_width;
-      img.fullHeight = spec.full_height;
-      img.originX = spec.x - spec.full_x;
-      img.originY = spec.y - spec.full_y;
-    }
-    alphaChannel = spec.alpha_channel < channels ? spec.alpha_channel : -1;
-    if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-      std::string e = in->geterror();
-      return fail(e.empty() ? "cannot read pixels (truncated or corrupt file?)" : e);
-    }
-    in->close();
+    if (!ReadWithModule(path, &img, &alphaChannel, error)) return false;
   }
   if (srgbToLinear) {
     for (size_t i = 0; i < img.pixels.size(); ++i) {
@@ -114,35 +240,34 @@ bool WriteImage(const std::string &path, const Image &image, std::string *error)
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
       image.pixels.size() != size_t(image.width) * size_t(image.height) * size_t(image.channels))
     return fail("cannot write an empty or inconsistent image");
-  if (LowerExtension(path) == "pfm") return WritePfm(path, image, error);
+  const std::string ext = LowerExtension(path);
+  if (ext == "pfm") return WritePfm(path, image, error);
 
-  // The plugin is chosen from the real name; the data goes to the temporary.
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) return fail(OiioError("no image writer for this file extension"));
-  std::string format = out->format_name();
-  bool floatFormat = format == "openexr" || format == "hdr" || format == "tiff" || format == "fits";
-
-  OIIO::ImageSpec spec(image.width, image.height, image.channels,
-                       floatFormat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  int alpha = image.channels == 4 ? 3 : (image.channels == 2 ? 1 : -1);
-  if (image.channels == 1) spec.channelnames = {"Y"};
-  if (image.channels == 2) spec.channelnames = {"Y", "A"};
-  spec.alpha_channel = alpha;
-  // Our pixels carry straight alpha: stop OIIO from un-premultiplying.
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (format == "openexr" && image.fullWidth > 0 && image.fullHeight > 0) {
-    spec.x = image.originX;
-    spec.y = image.originY;
-    spec.full_x = 0;
-    spec.full_y = 0;
-    spec.full_width = image.fullWidth;
-    spec.full_height = image.fullHeight;
+  // The format is chosen from the real name; the data goes to the temporary.
+  const bool exr = ext == "exr", png = ext == "png";
+  const LscOiioApi *api = nullptr;
+  std::string format = exr ? "openexr" : "png", why;
+  char err[1024] = "";
+  if (!exr && !png) {
+    api = OiioModule(&why);
+    if (!api) {
+      if (error) *error = ModuleError(path, "writing", why);
+      return false;
+    }
+    char name[64] = "";
+    if (!api->writerFormat(path.c_str(), name, sizeof(name), err, sizeof(err)))
+      return fail(err[0] ? err : "no image writer for this file extension");
+    format = name;
   }
-  if (format == "openexr") spec.attribute("compression", "zip");
+  if (exr) {
+    AtomicFile af(path);
+    if (!WriteExrImage(af.TempPath(), image, &why)) return fail(why);
+    return af.Commit(error);
+  }
 
+  const bool floatFormat = IsFloatFormat(format);
+  int alpha = image.channels == 4 ? 3 : (image.channels == 2 ? 1 : -1);
   std::vector<uint8_t> bytes;
-  const void *data = image.pixels.data();
-  OIIO::TypeDesc dataType = OIIO::TypeDesc::FLOAT;
   if (!floatFormat) {
     // pbrt-v3's WriteImage: sRGB curve, then clamp(255 v + 0.5) and truncate.
     bytes.resize(image.pixels.size());
@@ -153,22 +278,19 @@ bool WriteImage(const std::string &path, const Image &image, std::string *error)
       if (std::isnan(e)) e = 0.f;
       bytes[i] = uint8_t(std::clamp(255.f * e + 0.5f, 0.f, 255.f));
     }
-    data = bytes.data();
-    dataType = OIIO::TypeDesc::UINT8;
   }
 
   AtomicFile af(path);
-  if (!out->open(af.TempPath(), spec)) {
-    std::string e = out->geterror();
-    return fail(e.empty() ? "cannot create file" : e);
+  if (png) {
+    if (image.channels > 4) return fail("PNG holds at most 4 channels, the image has " + std::to_string(image.channels));
+    std::vector<unsigned char> encoded = EncodePngBytes(image.width, image.height, image.channels, bytes.data(), &why);
+    if (encoded.empty() || !WriteBytes(af.TempPath(), encoded, &why)) return fail(why);
+  } else {
+    const void *data = floatFormat ? static_cast<const void *>(image.pixels.data()) : bytes.data();
+    if (!api->writeImage(path.c_str(), af.TempPath().c_str(), image.width, image.height, image.channels,
+                         floatFormat ? 1 : 0, data, err, sizeof(err)))
+      return fail(err[0] ? err : "write error");
   }
-  bool ok = out->write_image(dataType, data);
-  std::string e = ok ? "" : out->geterror();
-  if (!out->close() && ok) {
-    ok = false;
-    e = out->geterror();
-  }
-  if (!ok) return fail(e.empty() ? "write error" : e);
   return af.Commit(error);
 }
 

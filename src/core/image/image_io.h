@@ -1,9 +1,12 @@
 // Image file I/O for textures, environment maps and rendered output.
 //
 // Pixels are always linear float, row 0 = top of the image, channels
-// interleaved. Formats are chosen by file extension. PFM has its own
-// reader/writer (pfm.h) with pbrt-v3's exact semantics; everything else
-// goes through OpenImageIO.
+// interleaved. The core handles itself: EXR (OpenEXR; recognised by its
+// magic number), PNG (libpng, png_io.h; by its signature) and PFM (pfm.h,
+// pbrt-v3's exact semantics; by extension). Every other format (TGA, JPEG,
+// HDR, TIFF, BMP, ...) goes through OpenImageIO, in a module loaded the
+// first time one is needed (oiio_module.h); if it cannot be loaded, the
+// error names the file, the format and the module paths tried.
 //
 // Colour handling (pbrt-v3 compatible):
 //  - ReadImage(..., srgbToLinear = true) applies the inverse sRGB transfer
@@ -50,13 +53,15 @@ float SrgbToLinear(float v);
 bool DefaultTextureGamma(const std::string &path);
 
 // Reads an image. The file's channels are kept (1 grey, 2 grey+alpha, 3 RGB,
-// 4 RGBA). Multi-layer files keep their leading channels without a layer
-// prefix (at most four; OIIO lists R, G, B, A first), so a light-group EXR
-// reads as its beauty. Integer formats are normalised to [0, 1].
+// 4 RGBA). Multi-layer files keep their channels without a layer prefix
+// (R, G, B, A first, as OpenImageIO lists them, then the others by name; at
+// most four), so a light-group EXR reads as its beauty. Integer formats are
+// normalised to [0, 1].
 bool ReadImage(const std::string &path, Image *out, std::string *error, bool srgbToLinear);
 
-// Writes an image; the format is chosen by extension (anything OpenImageIO
-// writes, plus PFM). 8-bit formats: sRGB curve + clamp; float formats: linear.
+// Writes an image; the format is chosen by extension (EXR, PNG, PFM, or
+// anything OpenImageIO writes). 8-bit formats: sRGB curve + clamp; float
+// formats (EXR, PFM, HDR, TIFF, FITS): linear. EXR: zip compression.
 bool WriteImage(const std::string &path, const Image &image, std::string *error);
 
 // Converts to exactly 3 channels: grey is replicated, alpha dropped (what

@@ -1,6 +1,7 @@
 #include "image/light_group_exr.h"
 
-#include <OpenImageIO/imageio.h>
+#include <ImfChannelList.h>
+#include <ImfOutputFile.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +11,10 @@
 #include <set>
 #include <sstream>
 
+#include "image/exr_file.h"
 #include "util/atomic_file.h"
 
 namespace lsc {
-namespace OIIO = OIIO_NAMESPACE;
 namespace {
 
 constexpr const char *kFormatTag = "lightgroups-1";
@@ -22,50 +23,11 @@ constexpr size_t kPixelBlock = 64;                // pixels transposed at a time
 const char *const kHalfPrefix[2] = {"halfA.", "halfB."};
 const char *const kRGB[3] = {"R", "G", "B"};
 
-std::string OiioError(const std::string &fallback) {
-  std::string e = OIIO::geterror();
-  return e.empty() ? fallback : e;
-}
-
 int ChunkRows(size_t bytesPerRow, int height) {
   size_t rows = std::max<size_t>(1, kChunkBytes / std::max<size_t>(1, bytesPerRow));
   // Multiples of 32 rows match OpenEXR's largest scanline block (PIZ, B44).
   if (rows >= 32) rows -= rows % 32;
   return int(std::min<size_t>(rows, size_t(height)));
-}
-
-std::vector<std::string> GetStringArray(const OIIO::ImageSpec &spec, const char *name) {
-  std::vector<std::string> out;
-  const OIIO::ParamValue *p = spec.find_attribute(name);
-  if (!p || p->type().basetype != OIIO::TypeDesc::STRING) return out;
-  int n = p->type().basevalues() * p->nvalues();
-  const OIIO::ustring *s = static_cast<const OIIO::ustring *>(p->data());
-  for (int i = 0; i < n; ++i) out.push_back(s[i].string());
-  return out;
-}
-
-std::vector<int64_t> GetIntArray(const OIIO::ImageSpec &spec, const char *name) {
-  std::vector<int64_t> out;
-  const OIIO::ParamValue *p = spec.find_attribute(name);
-  if (!p || p->type().basetype != OIIO::TypeDesc::INT) return out;
-  int n = p->type().basevalues() * p->nvalues();
-  const int *v = static_cast<const int *>(p->data());
-  for (int i = 0; i < n; ++i) out.push_back(v[i]);
-  return out;
-}
-
-void SetStringArray(OIIO::ImageSpec *spec, const char *name, const std::vector<std::string> &values) {
-  if (values.empty()) return;
-  std::vector<OIIO::ustring> u;
-  for (const std::string &v : values) u.emplace_back(v);
-  spec->attribute(name, OIIO::TypeDesc(OIIO::TypeDesc::STRING, int(u.size())), u.data());
-}
-
-void SetIntArray(OIIO::ImageSpec *spec, const char *name, const std::vector<int64_t> &values) {
-  if (values.empty()) return;
-  std::vector<int> v;
-  for (int64_t x : values) v.push_back(int(std::clamp<int64_t>(x, 0, INT32_MAX)));
-  spec->attribute(name, OIIO::TypeDesc(OIIO::TypeDesc::INT, int(v.size())), v.data());
 }
 
 std::string JoinInts(const std::vector<int> &v) {
@@ -84,46 +46,77 @@ std::vector<int> SplitInts(const std::string &s) {
 
 std::vector<int64_t> DefaultHalfSamples(int64_t spp) { return {(spp + 1) / 2, spp / 2}; }
 
-// Reads rows [y0, y1) (relative to the data window) of all channels as
-// float, from a scanline or tiled file.
-bool ReadRows(OIIO::ImageInput *in, const OIIO::ImageSpec &spec, int y0, int y1, std::vector<float> *buf,
-              std::vector<float> *scratch) {
-  size_t rowValues = size_t(spec.width) * size_t(spec.nchannels);
-  buf->resize(size_t(y1 - y0) * rowValues);
-  if (spec.tile_width <= 0)
-    return in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
-                              buf->data());
-  int th = std::max(1, spec.tile_height);
-  int t0 = (y0 / th) * th, t1 = std::min(spec.height, ((y1 + th - 1) / th) * th);
-  scratch->resize(size_t(t1 - t0) * rowValues);
-  if (!in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + t0, spec.y + t1, spec.z, spec.z + 1, 0,
-                      spec.nchannels, OIIO::TypeDesc::FLOAT, scratch->data()))
-    return false;
-  std::copy(scratch->begin() + ptrdiff_t(size_t(y0 - t0) * rowValues),
-            scratch->begin() + ptrdiff_t(size_t(y1 - t0) * rowValues), buf->begin());
+// An EXR opened for reading, with what the readers need of its header.
+struct ExrInput {
+  std::unique_ptr<Imf::InputFile> file;
+  Imath::Box2i dataWindow, displayWindow;
+  int width = 0, height = 0;
+  std::vector<std::string> channels;  // in the file's (alphabetical) order
+  std::vector<Imf::PixelType> types;  // per channel
+  const Imf::Header &Header() const { return file->header(); }
+};
+
+bool OpenExr(const std::string &path, ExrInput *in, std::string *why) {
+  if (!OpenExrInput(path, &in->file, why)) return false;
+  const Imf::Header &h = in->file->header();
+  in->dataWindow = h.dataWindow();
+  in->displayWindow = h.displayWindow();
+  in->width = in->dataWindow.max.x - in->dataWindow.min.x + 1;
+  in->height = in->dataWindow.max.y - in->dataWindow.min.y + 1;
+  for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
+    in->channels.emplace_back(it.name());
+    in->types.push_back(it.channel().type);
+  }
   return true;
 }
 
-bool OpenExr(const std::string &path, std::unique_ptr<OIIO::ImageInput> *in, std::string *why) {
-  *in = OIIO::ImageInput::open(path);
-  if (!*in) {
-    *why = OiioError("cannot open");
+// Reads rows [y0, y1) (relative to the data window) of all channels as
+// interleaved float, from a scanline or tiled file.
+bool ReadRows(ExrInput *in, int y0, int y1, std::vector<float> *buf, std::string *why) {
+  const size_t C = in->channels.size();
+  buf->resize(size_t(y1 - y0) * size_t(in->width) * C);
+  const int ay0 = in->dataWindow.min.y + y0;
+  try {
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < C; ++c)
+      fb.insert(in->channels[c], InterleavedFloatSlice(buf->data(), in->dataWindow, ay0, int(C), int(c)));
+    in->file->setFrameBuffer(fb);
+    in->file->readPixels(ay0, ay0 + (y1 - y0) - 1);
+    return true;
+  } catch (const std::exception &e) {
+    *why = std::string("cannot read pixels (truncated or corrupt file?): ") + e.what();
     return false;
   }
-  if (std::string((*in)->format_name()) != "openexr") {
-    *why = std::string("not an OpenEXR file (it is read as ") + (*in)->format_name() + ")";
+}
+
+// Writes an EXR row chunk by row chunk: fill(y0, y1, rows) must fill
+// `rows` with rows [y0, y1) of the data window, interleaved float in the
+// order of `names`.
+template <typename Fill>
+bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
+                  const std::vector<Imf::PixelType> &types, int rowsPerChunk, Fill &&fill, std::string *why) {
+  InitExrThreads();
+  try {
+    for (size_t c = 0; c < names.size(); ++c) header.channels().insert(names[c], Imf::Channel(types[c]));
+    SetExrCapDate(&header);
+    const Imath::Box2i dw = header.dataWindow();
+    const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1, C = int(names.size());
+    Imf::OutputFile out(path.c_str(), header);
+    std::vector<float> buf(size_t(rowsPerChunk) * size_t(W) * size_t(C));
+    for (int y0 = 0; y0 < H; y0 += rowsPerChunk) {
+      const int y1 = std::min(H, y0 + rowsPerChunk);
+      if (!fill(y0, y1, buf.data(), why)) return false;
+      Imf::FrameBuffer fb;
+      for (int c = 0; c < C; ++c)
+        fb.insert(names[size_t(c)], InterleavedFloatSlice(buf.data(), dw, dw.min.y + y0, C, c));
+      out.setFrameBuffer(fb);
+      out.writePixels(y1 - y0);
+    }
+    return true;
+  } catch (const std::exception &e) {
+    *why = e.what();
     return false;
   }
-  const OIIO::ImageSpec &spec = (*in)->spec();
-  if (spec.deep) {
-    *why = "deep EXR files are not supported";
-    return false;
-  }
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-    *why = "EXR has no pixels";
-    return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -159,58 +152,42 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
   }
   const int C = int(names.size());
 
-  OIIO::ImageSpec spec(W, H, C, OIIO::TypeDesc::FLOAT);
-  spec.channelnames = names;
-  spec.alpha_channel = -1;
-  if (options.halfFloatBeauty || options.halfFloatGroups) {
-    spec.channelformats.assign(size_t(C), OIIO::TypeDesc::FLOAT);
-    for (int c = 0; c < C; ++c)
-      if (c < 3 ? options.halfFloatBeauty : options.halfFloatGroups) spec.channelformats[size_t(c)] = OIIO::TypeDesc::HALF;
-  }
-  spec.x = image.originX;
-  spec.y = image.originY;
-  spec.full_x = 0;
-  spec.full_y = 0;
-  spec.full_width = image.fullWidth > 0 ? image.fullWidth : W;
-  spec.full_height = image.fullHeight > 0 ? image.fullHeight : H;
-  spec.attribute("compression", options.compression);
-  spec.attribute("lsc:format", kFormatTag);
-  spec.attribute("lsc:spp", int(std::clamp<int64_t>(image.samplesPerPixel, 0, INT32_MAX)));
-  spec.attribute("lsc:seed", std::to_string(image.seed));
-  spec.attribute("lsc:halves", halves ? 2 : 1);
-  if (!options.sceneHash.empty()) spec.attribute("lsc:sceneHash", options.sceneHash);
+  std::vector<Imf::PixelType> types(size_t(C), Imf::FLOAT);
+  for (int c = 0; c < C; ++c)
+    if (c < 3 ? options.halfFloatBeauty : options.halfFloatGroups) types[size_t(c)] = Imf::HALF;
+  const Imath::V2i origin(image.originX, image.originY);
+  Imf::Header header(Imath::Box2i(Imath::V2i(0, 0), Imath::V2i((image.fullWidth > 0 ? image.fullWidth : W) - 1,
+                                                              (image.fullHeight > 0 ? image.fullHeight : H) - 1)),
+                     Imath::Box2i(origin, origin + Imath::V2i(W - 1, H - 1)));
+  std::string why;
+  if (!SetExrCompression(&header, options.compression, &why)) return fail(why);
+  SetExrString(&header, "lsc:format", kFormatTag);
+  SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(image.samplesPerPixel, 0, INT32_MAX)));
+  SetExrString(&header, "lsc:seed", std::to_string(image.seed));
+  SetExrInt(&header, "lsc:halves", halves ? 2 : 1);
+  if (!options.sceneHash.empty()) SetExrString(&header, "lsc:sceneHash", options.sceneHash);
   if (groups) {
     std::vector<std::string> gn, gl;
     for (const LightGroup &lg : image.Groups()) {
       gn.push_back(lg.name);
       gl.push_back(JoinInts(lg.lights));
     }
-    SetStringArray(&spec, "lsc:groups", gn);
-    SetStringArray(&spec, "lsc:groupLights", gl);
+    SetExrStrings(&header, "lsc:groups", gn);
+    SetExrStrings(&header, "lsc:groupLights", gl);
   }
   if (halves) {
     std::vector<int64_t> hs = options.halfSamples.size() == 2 ? options.halfSamples
                                                                : DefaultHalfSamples(image.samplesPerPixel);
-    SetIntArray(&spec, "lsc:halfSpp", hs);
-  }
-
-  auto out = OIIO::ImageOutput::create("openexr");
-  if (!out) return fail(OiioError("OpenImageIO has no OpenEXR writer"));
-  AtomicFile af(path);
-  if (!out->open(af.TempPath(), spec)) {
-    std::string e = out->geterror();
-    return fail(e.empty() ? "cannot create file" : e);
+    for (int64_t &v : hs) v = std::max<int64_t>(0, v);
+    SetExrInts(&header, "lsc:halfSpp", hs);
   }
 
   const int NH = image.NumHalves();
   const int rows = ChunkRows(size_t(W) * size_t(C) * sizeof(float), H);
-  std::vector<float> buf(size_t(rows) * size_t(W) * size_t(C));
   std::vector<double> wsum(size_t(rows) * size_t(W));
-  bool ok = true;
-  for (int y0 = 0; ok && y0 < H; y0 += rows) {
-    const int y1 = std::min(H, y0 + rows);
+  auto fill = [&](int y0, int y1, float *buf, std::string *) {
     const size_t p0 = size_t(y0) * size_t(W), np = size_t(y1 - y0) * size_t(W);
-    std::fill(buf.begin(), buf.begin() + ptrdiff_t(np * size_t(C)), 0.f);
+    std::fill(buf, buf + ptrdiff_t(np * size_t(C)), 0.f);
     for (size_t i = 0; i < np; ++i) {
       double w = 0;
       for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
@@ -253,14 +230,10 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
           }
       }
     }
-    ok = out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buf.data());
-  }
-  std::string e = ok ? "" : out->geterror();
-  if (!out->close() && ok) {
-    ok = false;
-    e = out->geterror();
-  }
-  if (!ok) return fail(e.empty() ? "write error" : e);
+    return true;
+  };
+  AtomicFile af(path);
+  if (!WriteExrRows(af.TempPath(), header, names, types, rows, fill, &why)) return fail(why);
   return af.Commit(error);
 }
 
@@ -274,24 +247,24 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
     if (error) *error = path + ": " + why;
     return false;
   };
-  std::unique_ptr<OIIO::ImageInput> in;
+  ExrInput in;
   std::string why;
   if (!OpenExr(path, &in, &why)) return fail(why);
-  const OIIO::ImageSpec spec = in->spec();
-  const int W = spec.width, H = spec.height;
+  const Imf::Header &spec = in.Header();
+  const int W = in.width, H = in.height;
 
   std::map<std::string, int> channel;
-  for (int c = 0; c < spec.nchannels; ++c) channel[spec.channelnames[size_t(c)]] = c;
+  for (size_t c = 0; c < in.channels.size(); ++c) channel[in.channels[c]] = int(c);
 
   LightGroupExrInfo meta;
-  meta.writtenByLsc = spec.get_string_attribute("lsc:format") == kFormatTag;
-  meta.sceneHash = spec.get_string_attribute("lsc:sceneHash");
+  meta.writtenByLsc = ExrString(spec, "lsc:format") == kFormatTag;
+  meta.sceneHash = ExrString(spec, "lsc:sceneHash");
 
   // Groups: from the metadata, or every layer with R, G, B channels.
   std::vector<LightGroup> groups;
-  std::vector<std::string> names = GetStringArray(spec, "lsc:groups");
+  std::vector<std::string> names = ExrStrings(spec, "lsc:groups");
   if (!names.empty()) {
-    std::vector<std::string> lights = GetStringArray(spec, "lsc:groupLights");
+    std::vector<std::string> lights = ExrStrings(spec, "lsc:groupLights");
     for (size_t g = 0; g < names.size(); ++g) {
       LightGroup lg;
       lg.name = names[g];
@@ -301,7 +274,7 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
   } else {
     std::vector<std::string> order;
     std::map<std::string, int> mask;  // layer -> bit set of R, G, B present
-    for (const std::string &n : spec.channelnames) {
+    for (const std::string &n : in.channels) {
       size_t dot = n.find_last_of('.');
       if (dot == std::string::npos || dot == 0) continue;
       std::string layer = n.substr(0, dot), comp = n.substr(dot + 1);
@@ -326,7 +299,7 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
     return fail("no light-group layers (expected channels \"<group>.R\", \"<group>.G\", \"<group>.B\")");
 
   // Which channel of the file feeds each (half, group, component).
-  bool withHalves = options.readHalves && spec.get_int_attribute("lsc:halves", 1) == 2;
+  bool withHalves = options.readHalves && ExrInt(spec, "lsc:halves", 1) == 2;
   const int NH = withHalves ? 2 : 1;
   const int G = int(groups.size());
   std::vector<int> src(size_t(NH) * size_t(G) * 3);
@@ -342,34 +315,31 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
   // Per-half weights: spp, or 1 when the halves are equal (exact values).
   std::vector<int64_t> halfSpp;
   if (withHalves) {
-    halfSpp = GetIntArray(spec, "lsc:halfSpp");
-    if (halfSpp.size() != 2) halfSpp = DefaultHalfSamples(spec.get_int_attribute("lsc:spp", 0));
+    halfSpp = ExrInts(spec, "lsc:halfSpp");
+    if (halfSpp.size() != 2) halfSpp = DefaultHalfSamples(ExrInt(spec, "lsc:spp", 0));
   } else {
-    halfSpp = {int64_t(spec.get_int_attribute("lsc:spp", 0))};
+    halfSpp = {int64_t(ExrInt(spec, "lsc:spp", 0))};
   }
   std::vector<float> halfWeight(size_t(NH), 1.f);
   if (NH == 2 && halfSpp[0] > 0 && halfSpp[1] > 0 && halfSpp[0] != halfSpp[1])
     for (int h = 0; h < 2; ++h) halfWeight[size_t(h)] = float(halfSpp[size_t(h)]);
 
   LightGroupImage img(W, H, std::move(groups), NH);
-  img.fullWidth = spec.full_width > 0 ? spec.full_width : W;
-  img.fullHeight = spec.full_height > 0 ? spec.full_height : H;
-  img.originX = spec.x - spec.full_x;
-  img.originY = spec.y - spec.full_y;
-  img.samplesPerPixel = spec.get_int_attribute("lsc:spp", 0);
-  img.seed = std::strtoull(spec.get_string_attribute("lsc:seed").c_str(), nullptr, 10);
+  img.fullWidth = in.displayWindow.max.x - in.displayWindow.min.x + 1;
+  img.fullHeight = in.displayWindow.max.y - in.displayWindow.min.y + 1;
+  img.originX = in.dataWindow.min.x - in.displayWindow.min.x;
+  img.originY = in.dataWindow.min.y - in.displayWindow.min.y;
+  img.samplesPerPixel = ExrInt(spec, "lsc:spp", 0);
+  img.seed = std::strtoull(ExrString(spec, "lsc:seed").c_str(), nullptr, 10);
   for (int h = 0; h < NH; ++h) std::fill_n(img.Weight(h), img.NumPixels(), halfWeight[size_t(h)]);
 
   std::vector<int64_t> badCount(size_t(NH) * size_t(G), 0);
-  std::vector<float> buf, scratch;
-  const size_t C = size_t(spec.nchannels);
+  std::vector<float> buf;
+  const size_t C = in.channels.size();
   const int rows = ChunkRows(size_t(W) * C * sizeof(float), H);
   for (int y0 = 0; y0 < H; y0 += rows) {
     const int y1 = std::min(H, y0 + rows);
-    if (!ReadRows(in.get(), spec, y0, y1, &buf, &scratch)) {
-      std::string e = in->geterror();
-      return fail(e.empty() ? "cannot read pixels (truncated or corrupt file?)" : e);
-    }
+    if (!ReadRows(&in, y0, y1, &buf, &why)) return fail(why);
     const size_t p0 = size_t(y0) * size_t(W), np = size_t(y1 - y0) * size_t(W);
     for (size_t b0 = 0; b0 < np; b0 += kPixelBlock) {  // blocks: see WriteLightGroupExr
       const size_t b1 = std::min(np, b0 + kPixelBlock);
@@ -417,123 +387,102 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
   };
   if (inputs.empty()) return fail(output, "no input files to merge");
   const size_t N = inputs.size();
-  std::vector<std::unique_ptr<OIIO::ImageInput>> in(N);
-  std::vector<OIIO::ImageSpec> specs(N);
+  std::vector<ExrInput> in(N);
   for (size_t i = 0; i < N; ++i) {
     std::string why;
     if (!OpenExr(inputs[i], &in[i], &why)) return fail(inputs[i], why);
-    specs[i] = in[i]->spec();
   }
-  const OIIO::ImageSpec &s0 = specs[0];
-  const std::vector<std::string> groups0 = GetStringArray(s0, "lsc:groups");
+  const ExrInput &i0 = in[0];
+  const Imf::Header &s0 = i0.Header();
+  const std::vector<std::string> groups0 = ExrStrings(s0, "lsc:groups");
   std::string sceneHash;
   for (size_t i = 0; i < N; ++i) {
-    const OIIO::ImageSpec &s = specs[i];
-    if (s.width != s0.width || s.height != s0.height || s.x != s0.x || s.y != s0.y ||
-        s.full_width != s0.full_width || s.full_height != s0.full_height || s.full_x != s0.full_x ||
-        s.full_y != s0.full_y)
+    const Imf::Header &s = in[i].Header();
+    if (in[i].dataWindow != i0.dataWindow || in[i].displayWindow != i0.displayWindow)
       return fail(inputs[i], "image windows differ from " + inputs[0]);
-    if (s.channelnames != s0.channelnames) return fail(inputs[i], "channels differ from " + inputs[0]);
-    if (GetStringArray(s, "lsc:groups") != groups0) return fail(inputs[i], "light groups differ from " + inputs[0]);
-    if (s.get_int_attribute("lsc:halves", 1) != s0.get_int_attribute("lsc:halves", 1))
+    if (in[i].channels != i0.channels) return fail(inputs[i], "channels differ from " + inputs[0]);
+    if (ExrStrings(s, "lsc:groups") != groups0) return fail(inputs[i], "light groups differ from " + inputs[0]);
+    if (ExrInt(s, "lsc:halves", 1) != ExrInt(s0, "lsc:halves", 1))
       return fail(inputs[i], "half-sample layers differ from " + inputs[0]);
-    std::string h = s.get_string_attribute("lsc:sceneHash");
+    std::string h = ExrString(s, "lsc:sceneHash");
     if (!h.empty()) {
       if (!sceneHash.empty() && h != sceneHash)
         return fail(inputs[i], "scene hash \"" + h + "\" differs from \"" + sceneHash + "\": renders of different scenes");
       sceneHash = h;
     }
   }
-  const bool halves = s0.get_int_attribute("lsc:halves", 1) == 2;
+  const bool halves = ExrInt(s0, "lsc:halves", 1) == 2;
 
   // Per input: weight of full channels, of halfA and of halfB channels.
   bool allSpp = true;
-  for (const OIIO::ImageSpec &s : specs) allSpp &= s.get_int_attribute("lsc:spp", 0) > 0;
+  for (const ExrInput &e : in) allSpp &= ExrInt(e.Header(), "lsc:spp", 0) > 0;
   std::vector<double> wFull(N), wHalf[2] = {std::vector<double>(N), std::vector<double>(N)};
   int64_t sppSum = 0, halfSum[2] = {0, 0}, merged = 0;
   std::string seeds;
   for (size_t i = 0; i < N; ++i) {
-    const OIIO::ImageSpec &s = specs[i];
-    int64_t spp = s.get_int_attribute("lsc:spp", 0);
-    std::vector<int64_t> hs = GetIntArray(s, "lsc:halfSpp");
+    const Imf::Header &s = in[i].Header();
+    int64_t spp = ExrInt(s, "lsc:spp", 0);
+    std::vector<int64_t> hs = ExrInts(s, "lsc:halfSpp");
     if (hs.size() != 2) hs = DefaultHalfSamples(spp);
     wFull[i] = allSpp ? double(spp) : 1.0;
     for (int h = 0; h < 2; ++h) wHalf[h][i] = allSpp && hs[size_t(h)] > 0 ? double(hs[size_t(h)]) : 1.0;
     sppSum += spp;
     halfSum[0] += hs[0];
     halfSum[1] += hs[1];
-    merged += std::max(1, s.get_int_attribute("lsc:mergedRenders", 1));
-    seeds += std::string(i ? "+" : "") + std::string(s.get_string_attribute("lsc:seed", "0"));
+    merged += std::max(1, ExrInt(s, "lsc:mergedRenders", 1));
+    seeds += std::string(i ? "+" : "") + ExrString(s, "lsc:seed", "0");
   }
-  const size_t C = size_t(s0.nchannels);
+  const size_t C = i0.channels.size();
   std::vector<int> cls(C, 0);  // 0 full, 1 halfA, 2 halfB
   if (halves)
     for (size_t c = 0; c < C; ++c) {
-      const std::string &n = s0.channelnames[c];
+      const std::string &n = i0.channels[c];
       if (n.rfind(kHalfPrefix[0], 0) == 0) cls[c] = 1;
       else if (n.rfind(kHalfPrefix[1], 0) == 0) cls[c] = 2;
     }
 
-  OIIO::ImageSpec spec(s0.width, s0.height, s0.nchannels, s0.format);
-  spec.channelnames = s0.channelnames;
-  spec.channelformats = s0.channelformats;
-  spec.alpha_channel = -1;
-  spec.x = s0.x;
-  spec.y = s0.y;
-  spec.full_x = s0.full_x;
-  spec.full_y = s0.full_y;
-  spec.full_width = s0.full_width;
-  spec.full_height = s0.full_height;
-  spec.attribute("compression", compression);
-  spec.attribute("lsc:format", kFormatTag);
-  spec.attribute("lsc:spp", int(std::clamp<int64_t>(sppSum, 0, INT32_MAX)));
-  spec.attribute("lsc:seed", seeds);
-  spec.attribute("lsc:halves", halves ? 2 : 1);
-  spec.attribute("lsc:mergedRenders", int(merged));
-  if (!sceneHash.empty()) spec.attribute("lsc:sceneHash", sceneHash);
-  SetStringArray(&spec, "lsc:groups", groups0);
-  SetStringArray(&spec, "lsc:groupLights", GetStringArray(s0, "lsc:groupLights"));
-  if (halves) SetIntArray(&spec, "lsc:halfSpp", {halfSum[0], halfSum[1]});
+  // Same windows and pixel types as the first input.
+  Imf::Header header(i0.displayWindow, i0.dataWindow);
+  std::string why;
+  if (!SetExrCompression(&header, compression, &why)) return fail(output, why);
+  SetExrString(&header, "lsc:format", kFormatTag);
+  SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(sppSum, 0, INT32_MAX)));
+  SetExrString(&header, "lsc:seed", seeds);
+  SetExrInt(&header, "lsc:halves", halves ? 2 : 1);
+  SetExrInt(&header, "lsc:mergedRenders", int(merged));
+  if (!sceneHash.empty()) SetExrString(&header, "lsc:sceneHash", sceneHash);
+  SetExrStrings(&header, "lsc:groups", groups0);
+  SetExrStrings(&header, "lsc:groupLights", ExrStrings(s0, "lsc:groupLights"));
+  if (halves) SetExrInts(&header, "lsc:halfSpp", {halfSum[0], halfSum[1]});
 
-  auto out = OIIO::ImageOutput::create("openexr");
-  if (!out) return fail(output, OiioError("OpenImageIO has no OpenEXR writer"));
-  AtomicFile af(output);
-  if (!out->open(af.TempPath(), spec)) {
-    std::string e = out->geterror();
-    return fail(output, e.empty() ? "cannot create file" : e);
-  }
-  const int W = s0.width, H = s0.height;
+  const int W = i0.width, H = i0.height;
   const int rows = ChunkRows(size_t(W) * C * (sizeof(double) + sizeof(float) * (N + 1)), H);
   std::vector<double> acc;
-  std::vector<float> buf, scratch, outBuf(size_t(rows) * size_t(W) * C);
+  std::vector<float> buf;
   double wTotal[3] = {0, 0, 0};
   for (size_t i = 0; i < N; ++i) {
     wTotal[0] += wFull[i];
     wTotal[1] += wHalf[0][i];
     wTotal[2] += wHalf[1][i];
   }
-  bool ok = true;
-  for (int y0 = 0; ok && y0 < H; y0 += rows) {
-    const int y1 = std::min(H, y0 + rows);
+  std::string failedInput;
+  auto fill = [&](int y0, int y1, float *outBuf, std::string *fillWhy) {
     const size_t nv = size_t(y1 - y0) * size_t(W) * C;
     acc.assign(nv, 0.0);
     for (size_t i = 0; i < N; ++i) {
-      if (!ReadRows(in[i].get(), specs[i], y0, y1, &buf, &scratch)) {
-        std::string e = in[i]->geterror();
-        return fail(inputs[i], e.empty() ? "cannot read pixels (truncated or corrupt file?)" : e);
+      if (!ReadRows(&in[i], y0, y1, &buf, fillWhy)) {
+        failedInput = inputs[i];
+        return false;
       }
       const double w[3] = {wFull[i], wHalf[0][i], wHalf[1][i]};
       for (size_t k = 0; k < nv; ++k) acc[k] += double(buf[k]) * w[cls[k % C]];
     }
     for (size_t k = 0; k < nv; ++k) outBuf[k] = float(acc[k] / wTotal[cls[k % C]]);
-    ok = out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, outBuf.data());
-  }
-  std::string e = ok ? "" : out->geterror();
-  if (!out->close() && ok) {
-    ok = false;
-    e = out->geterror();
-  }
-  if (!ok) return fail(output, e.empty() ? "write error" : e);
+    return true;
+  };
+  AtomicFile af(output);
+  if (!WriteExrRows(af.TempPath(), header, i0.channels, i0.types, rows, fill, &why))
+    return fail(failedInput.empty() ? output : failedInput, why);
   return af.Commit(error);
 }
 

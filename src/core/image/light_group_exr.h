@@ -58,7 +58,9 @@ struct ExrWriteOptions {
   bool writeHalves = true;       // write halfA/halfB layers if the image has 2 halves
   bool halfFloatGroups = false;  // store group and half layers as half float
   bool halfFloatBeauty = false;  // store R, G, B as half float
-  // Any OpenEXR compression OIIO knows. Default "zips" (lossless, one
+  // An OpenEXR compression by name (exr_file.h: "none", "rle", "zips",
+  // "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"; unknown names
+  // are an error). Default "zips" (lossless, one
   // scanline per block): as small as "zip" on render noise but OpenEXR's
   // per-block buffers are 16x smaller (see Memory above).
   std::string compression = "zips";
@@ -85,8 +87,9 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
                         const ExrWriteOptions &options = {});
 
 // Reads what WriteLightGroupExr wrote (groups in order, halves, metadata), or
-// any multi-layer EXR: then every layer with R, G and B channels is a group,
-// in the order OpenImageIO lists them. Data window -> image, display window
+// any multi-layer EXR (scanline or tiled): then every layer with R, G and B
+// channels is a group, in the order of the file's sorted channel names (as
+// OpenImageIO lists them). Data window -> image, display window
 // -> fullWidth/fullHeight/originX/originY.
 //
 // Accumulators: a file stores normalised values, so each half h gets
