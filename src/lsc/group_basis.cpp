@@ -21,7 +21,13 @@ GroupImageView::GroupImageView(const LightGroupImage &img, int half) : img_(&img
   }
 }
 
-void GroupImageView::Combine(const float *scales, float *out) const {
+void GroupImageView::Combine(const float *scales, float *out) const { WeightedSum(scales, nullptr, out); }
+
+void GroupImageView::CombineDelta(const float *base, const float *delta, float *out) const {
+  WeightedSum(delta, base, out);
+}
+
+void GroupImageView::WeightedSum(const float *weights, const float *base, float *out) const {
   if (!img_) return;
   const size_t n = size_t(NumPixels());
   const int G = NumGroups();
@@ -35,46 +41,26 @@ void GroupImageView::Combine(const float *scales, float *out) const {
       const size_t len = 3 * (p1 - p0);
       std::fill(o, o + len, 0.f);
       for (int g = 0; g < G; ++g) {
-        const float s = scales[g];
-        if (s == 0) continue;
+        const float w = weights[g];
+        if (w == 0) continue;
         for (int h = h0_; h < h1_; ++h) {
           const float *src = img_->Sum(h, g) + 3 * p0;
-          for (size_t i = 0; i < len; ++i) o[i] += s * src[i];
+          for (size_t i = 0; i < len; ++i) o[i] += w * src[i];
         }
       }
-      for (size_t p = p0; p < p1; ++p) {
-        float iw = invWeight_[p];
-        float *q = out + 3 * p;
-        q[0] *= iw; q[1] *= iw; q[2] *= iw;
-      }
-    }
-  });
-}
-
-void GroupImageView::CombineDelta(const float *base, const float *delta, float *out) const {
-  if (!img_) return;
-  const size_t n = size_t(NumPixels());
-  const int G = NumGroups();
-  constexpr size_t kChunk = 2048;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kChunk - 1) / kChunk), [&](const tbb::blocked_range<size_t> &r) {
-    for (size_t chunk = r.begin(); chunk < r.end(); ++chunk) {
-      size_t p0 = chunk * kChunk, p1 = std::min(n, p0 + kChunk);
-      float *o = out + 3 * p0;
-      const size_t len = 3 * (p1 - p0);
-      std::fill(o, o + len, 0.f);
-      for (int g = 0; g < G; ++g) {
-        const float d = delta[g];
-        if (d == 0) continue;
-        for (int h = h0_; h < h1_; ++h) {
-          const float *src = img_->Sum(h, g) + 3 * p0;
-          for (size_t i = 0; i < len; ++i) o[i] += d * src[i];
+      if (base) {
+        for (size_t p = p0; p < p1; ++p) {
+          float iw = invWeight_[p];
+          float *q = out + 3 * p;
+          const float *b = base + 3 * p;
+          q[0] = b[0] + q[0] * iw; q[1] = b[1] + q[1] * iw; q[2] = b[2] + q[2] * iw;
         }
-      }
-      for (size_t p = p0; p < p1; ++p) {
-        float iw = invWeight_[p];
-        float *q = out + 3 * p;
-        const float *b = base + 3 * p;
-        q[0] = b[0] + q[0] * iw; q[1] = b[1] + q[1] * iw; q[2] = b[2] + q[2] * iw;
+      } else {
+        for (size_t p = p0; p < p1; ++p) {
+          float iw = invWeight_[p];
+          float *q = out + 3 * p;
+          q[0] *= iw; q[1] *= iw; q[2] *= iw;
+        }
       }
     }
   });

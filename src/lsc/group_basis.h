@@ -49,6 +49,10 @@ class GroupImageView {
   void GroupSpan(int g, size_t p0, size_t p1, float *out) const;
 
  private:
+  // out = (base +) sum_g weights[g] * group_g, base optional: Combine and
+  // CombineDelta in one pass.
+  void WeightedSum(const float *weights, const float *base, float *out) const;
+
   const LightGroupImage *img_ = nullptr;
   int half_ = -1, h0_ = 0, h1_ = 1;
   std::vector<float> invWeight_;  // per pixel: 1 / (sum of selected weights), 0 where none
