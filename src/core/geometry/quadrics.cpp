@@ -1,117 +1,50 @@
-// pbrt-v3's analytic quadrics as Embree user geometry: sphere, disk,
-// cylinder. Intersections are solved in double precision (instead of
-// pbrt-v3's EFloat intervals); hit points are reprojected onto the surface
-// and get pbrt-v3's error bounds, so spawned rays are offset the same way.
-#include "geometry/shape.h"
+// pbrt-v3's sphere, disk and cylinder as Embree user geometry, on the
+// shared quadric frame (geometry/quadric.h: double-precision roots, hits
+// refined onto the surface, phi/z clipping, pbrt-v3's error bounds). These
+// three can be sampled, so they can be area lights.
+#include "geometry/quadric.h"
 #include "math/warp.h"
 
 namespace lsc {
 namespace {
 
-struct DRay {  // ray in object space, double precision
-  double ox, oy, oz, dx, dy, dz, tMax;
-};
-DRay ToObject(const Transform &w2o, const Ray &r) {
-  Vec3f o = w2o.ApplyPoint(r.o), d = w2o.ApplyVector(r.d);
-  return {o.x, o.y, o.z, d.x, d.y, d.z, double(r.tMax)};
-}
-bool SolveQuadratic(double a, double b, double c, double *t0, double *t1) {
-  double disc = b * b - 4 * a * c;
-  if (disc < 0 || a == 0) return false;
-  double root = std::sqrt(disc);
-  double q = b < 0 ? -.5 * (b - root) : -.5 * (b + root);
-  *t0 = q / a;
-  *t1 = q != 0 ? c / q : *t0;
-  if (*t0 > *t1) std::swap(*t0, *t1);
-  return true;
-}
-// Weingarten equations: normal derivatives from the second fundamental form.
-void Weingarten(const Vec3f &dpdu, const Vec3f &dpdv, const Vec3f &d2Pduu, const Vec3f &d2Pduv,
-                const Vec3f &d2Pdvv, Vec3f *dndu, Vec3f *dndv) {
-  float E = Dot(dpdu, dpdu), F = Dot(dpdu, dpdv), G = Dot(dpdv, dpdv);
-  Vec3f N = Normalize(Cross(dpdu, dpdv));
-  float e = Dot(N, d2Pduu), f = Dot(N, d2Pduv), g = Dot(N, d2Pdvv);
-  float denom = E * G - F * F;
-  float invEGF2 = denom != 0 ? 1 / denom : 0;
-  *dndu = ((f * F - e * G) * invEGF2) * dpdu + ((e * F - f * E) * invEGF2) * dpdv;
-  *dndv = ((g * F - f * G) * invEGF2) * dpdu + ((f * F - g * E) * invEGF2) * dpdv;
-}
-
 // ---------------------------------------------------------------- sphere
 
-class Sphere : public AnalyticShape {
+class Sphere : public Quadric<Sphere> {
  public:
-  Sphere(const Transform &o2w, bool ro, float radius, float zMin, float zMax, float phiMax)
-      : AnalyticShape(o2w, ro), radius(radius),
-        zMin(Clamp(std::min(zMin, zMax), -radius, radius)), zMax(Clamp(std::max(zMin, zMax), -radius, radius)),
-        thetaZMin(std::acos(Clamp(std::min(zMin, zMax) / radius, -1.f, 1.f))),
-        thetaZMax(std::acos(Clamp(std::max(zMin, zMax) / radius, -1.f, 1.f))),
-        phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {}
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-radius, -radius, zMin));
-    b.Expand(Vec3f(radius, radius, zMax));
-    return b;
-  }
+  Sphere(const Transform &o2w, bool ro, float radius, float z0, float z1, float phiMax)
+      : Quadric(o2w, ro, phiMax, Clamp(std::min(z0, z1), -radius, radius), Clamp(std::max(z0, z1), -radius, radius),
+                radius),
+        radius(radius), thetaZMin(std::acos(Clamp(std::min(z0, z1) / radius, -1.f, 1.f))),
+        thetaZMax(std::acos(Clamp(std::max(z0, z1) / radius, -1.f, 1.f))) {}
+  Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override { return phiMax * radius * (zMax - zMin); }
 
-  // Hit point on the surface for parameter t, or false if clipped away.
-  bool HitAt(const DRay &r, double t, Vec3f *pHit, float *phi) const {
-    double x = r.ox + t * r.dx, y = r.oy + t * r.dy, z = r.oz + t * r.dz;
-    double s = radius / std::sqrt(x * x + y * y + z * z);
-    x *= s; y *= s; z *= s;
-    if (x == 0 && y == 0) x = 1e-5 * radius;
-    double ph = std::atan2(y, x);
-    if (ph < 0) ph += 2 * M_PI;
-    if ((zMin > -radius && z < zMin) || (zMax < radius && z > zMax) || ph > phiMax) return false;
-    *pHit = Vec3f(float(x), float(y), float(z));
-    *phi = float(ph);
-    return true;
+  void Coefficients(const DRay &r, double *a, double *b, double *c) const {
+    *a = r.d[0] * r.d[0] + r.d[1] * r.d[1] + r.d[2] * r.d[2];
+    *b = 2 * (r.d[0] * r.o[0] + r.d[1] * r.o[1] + r.d[2] * r.o[2]);
+    *c = r.o[0] * r.o[0] + r.o[1] * r.o[1] + r.o[2] * r.o[2] - double(radius) * radius;
   }
-  bool Intersect(const Ray &wr, float *tHit) const override {
-    DRay r = ToObject(worldToObject, wr);
-    double a = r.dx * r.dx + r.dy * r.dy + r.dz * r.dz, b = 2 * (r.dx * r.ox + r.dy * r.oy + r.dz * r.oz);
-    double c = r.ox * r.ox + r.oy * r.oy + r.oz * r.oz - double(radius) * radius;
-    double t0, t1;
-    if (!SolveQuadratic(a, b, c, &t0, &t1)) return false;
-    if (t0 > r.tMax || t1 <= 0) return false;
-    Vec3f p;
-    float phi;
-    for (double t : {t0, t1}) {
-      if (t <= 0 || t > r.tMax) continue;
-      if (HitAt(r, t, &p, &phi)) {
-        *tHit = float(t);
-        return true;
-      }
-    }
-    return false;
+  void Refine(double p[3]) const {
+    double s = radius / std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    for (int i = 0; i < 3; ++i) p[i] *= s;
+    if (p[0] == 0 && p[1] == 0) p[0] = 1e-5 * radius;  // phi stays defined at the poles
   }
-  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
-    DRay r = ToObject(worldToObject, wr);
-    Vec3f pHit;
-    float phi;
-    if (!HitAt(r, tHit, &pHit, &phi)) {  // clipped by rounding: keep the point anyway
-      double x = r.ox + tHit * r.dx, y = r.oy + tHit * r.dy, z = r.oz + tHit * r.dz;
-      double s = radius / std::sqrt(x * x + y * y + z * z);
-      pHit = Vec3f(float(x * s), float(y * s), float(z * s));
-      phi = SphericalPhi(pHit);
-    }
-    float u = phi / phiMax, cosTheta = pHit.z / radius, theta = SafeACos(cosTheta);
-    float v = (theta - thetaZMin) / (thetaZMax - thetaZMin);
+  QuadricGeometry Geometry(const Vec3f &pHit, float phi) const {
+    QuadricGeometry g;
+    float cosTheta = pHit.z / radius, theta = SafeACos(cosTheta);
+    g.uv = Vec2f(phi / phiMax, (theta - thetaZMin) / (thetaZMax - thetaZMin));
     float zRadius = std::sqrt(pHit.x * pHit.x + pHit.y * pHit.y);
     float cosPhi = pHit.x / zRadius, sinPhi = pHit.y / zRadius;
-    Vec3f dpdu(-phiMax * pHit.y, phiMax * pHit.x, 0);
+    g.dpdu = Vec3f(-phiMax * pHit.y, phiMax * pHit.x, 0);
     float sinTheta = SafeSqrt(1 - cosTheta * cosTheta);
-    Vec3f dpdv = (thetaZMax - thetaZMin) * Vec3f(pHit.z * cosPhi, pHit.z * sinPhi, -radius * sinTheta);
+    g.dpdv = (thetaZMax - thetaZMin) * Vec3f(pHit.z * cosPhi, pHit.z * sinPhi, -radius * sinTheta);
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(pHit.x, pHit.y, 0);
     Vec3f d2Pduv = (thetaZMax - thetaZMin) * pHit.z * phiMax * Vec3f(-sinPhi, cosPhi, 0.f);
     Vec3f d2Pdvv = -(thetaZMax - thetaZMin) * (thetaZMax - thetaZMin) * pHit;
-    Vec3f dndu, dndv;
-    Weingarten(dpdu, dpdv, d2Pduu, d2Pduv, d2Pdvv, &dndu, &dndv);
-    Vec3f pError = Gamma(5) * Abs(pHit);
-    si->Set(pHit, pError, Vec2f(u, v), -worldToObject.ApplyVector(wr.d), dpdu, dpdv, dndu, dndv, wr.time,
-            reverseOrientation ^ transformSwapsHandedness);
-    TransformInteraction(objectToWorld, si);
+    Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, d2Pdvv, &g.dndu, &g.dndv);
+    g.pError = Gamma(5) * Abs(pHit);
+    return g;
   }
   Interaction Sample(Vec2f u, float *pdf) const override {
     Vec3f pObj = radius * UniformSampleSphere(u);
@@ -158,7 +91,7 @@ class Sphere : public AnalyticShape {
     return UniformConePdf(cosThetaMax);
   }
 
-  const float radius, zMin, zMax, thetaZMin, thetaZMax, phiMax;
+  const float radius, thetaZMin, thetaZMax;
 };
 
 ShapeBuildResult CreateSphere(const Transform &o2w, bool ro, const TextureParams &tp) {
@@ -172,47 +105,31 @@ ShapeBuildResult CreateSphere(const Transform &o2w, bool ro, const TextureParams
 
 // ---------------------------------------------------------------- disk
 
-class Disk : public AnalyticShape {
+class Disk : public Quadric<Disk> {
  public:
   Disk(const Transform &o2w, bool ro, float height, float radius, float innerRadius, float phiMax)
-      : AnalyticShape(o2w, ro), height(height), radius(radius), innerRadius(innerRadius),
-        phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {}
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-radius, -radius, height));
-    b.Expand(Vec3f(radius, radius, height));
-    return b;
-  }
+      : Quadric(o2w, ro, phiMax, height, height), height(height), radius(radius), innerRadius(innerRadius) {}
+  Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override { return phiMax * 0.5f * (radius * radius - innerRadius * innerRadius); }
-  bool Intersect(const Ray &wr, float *tHit) const override {
-    DRay r = ToObject(worldToObject, wr);
-    if (r.dz == 0) return false;
-    double t = (height - r.oz) / r.dz;
-    if (t <= 0 || t >= r.tMax) return false;
-    double x = r.ox + t * r.dx, y = r.oy + t * r.dy;
-    double dist2 = x * x + y * y;
-    if (dist2 > double(radius) * radius || dist2 < double(innerRadius) * innerRadius) return false;
-    double phi = std::atan2(y, x);
-    if (phi < 0) phi += 2 * M_PI;
-    if (phi > phiMax) return false;
-    *tHit = float(t);
-    return true;
+
+  int Roots(const DRay &r, double t[2]) const {  // a plane: one root
+    if (r.d[2] == 0) return 0;
+    t[0] = (height - r.o[2]) / r.d[2];
+    return 1;
   }
-  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
-    DRay r = ToObject(worldToObject, wr);
-    double x = r.ox + tHit * r.dx, y = r.oy + tHit * r.dy;
-    Vec3f pHit(float(x), float(y), height);
-    float dist2 = pHit.x * pHit.x + pHit.y * pHit.y;
-    float phi = std::atan2(pHit.y, pHit.x);
-    if (phi < 0) phi += 2 * Pi;
-    float u = phi / phiMax, rHit = std::sqrt(dist2);
-    float v = 1 - (rHit - innerRadius) / (radius - innerRadius);
-    Vec3f dpdu(-phiMax * pHit.y, phiMax * pHit.x, 0);
-    Vec3f dpdv = rHit > 0 ? Vec3f(pHit.x, pHit.y, 0.f) * ((innerRadius - radius) / rHit) : Vec3f(innerRadius - radius, 0, 0);
-    if (rHit == 0) dpdu = Vec3f(0, phiMax * 1e-6f, 0);
-    si->Set(pHit, Vec3f(0, 0, 0), Vec2f(u, v), -worldToObject.ApplyVector(wr.d), dpdu, dpdv, Vec3f(), Vec3f(),
-            wr.time, reverseOrientation ^ transformSwapsHandedness);
-    TransformInteraction(objectToWorld, si);
+  void Refine(double p[3]) const { p[2] = height; }
+  bool ClippedBy(const double p[3]) const {
+    double dist2 = p[0] * p[0] + p[1] * p[1];
+    return dist2 > double(radius) * radius || dist2 < double(innerRadius) * innerRadius;
+  }
+  QuadricGeometry Geometry(const Vec3f &pHit, float phi) const {
+    QuadricGeometry g;
+    float rHit = std::sqrt(pHit.x * pHit.x + pHit.y * pHit.y);
+    g.uv = Vec2f(phi / phiMax, 1 - (rHit - innerRadius) / (radius - innerRadius));
+    g.dpdu = rHit > 0 ? Vec3f(-phiMax * pHit.y, phiMax * pHit.x, 0) : Vec3f(0, phiMax * 1e-6f, 0);
+    g.dpdv = rHit > 0 ? Vec3f(pHit.x, pHit.y, 0.f) * ((innerRadius - radius) / rHit) : Vec3f(innerRadius - radius, 0, 0);
+    g.pError = g.dndu = g.dndv = Vec3f(0, 0, 0);
+    return g;
   }
   Interaction Sample(Vec2f u, float *pdf) const override {
     Vec2f pd = ConcentricSampleDisk(u);
@@ -225,7 +142,7 @@ class Disk : public AnalyticShape {
     return it;
   }
   using Shape::Sample;
-  const float height, radius, innerRadius, phiMax;
+  const float height, radius, innerRadius;
 };
 
 ShapeBuildResult CreateDisk(const Transform &o2w, bool ro, const TextureParams &tp) {
@@ -237,67 +154,32 @@ ShapeBuildResult CreateDisk(const Transform &o2w, bool ro, const TextureParams &
 
 // ---------------------------------------------------------------- cylinder
 
-class Cylinder : public AnalyticShape {
+class Cylinder : public Quadric<Cylinder> {
  public:
-  Cylinder(const Transform &o2w, bool ro, float radius, float zMin, float zMax, float phiMax)
-      : AnalyticShape(o2w, ro), radius(radius), zMin(std::min(zMin, zMax)), zMax(std::max(zMin, zMax)),
-        phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {}
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-radius, -radius, zMin));
-    b.Expand(Vec3f(radius, radius, zMax));
-    return b;
-  }
+  Cylinder(const Transform &o2w, bool ro, float radius, float z0, float z1, float phiMax)
+      : Quadric(o2w, ro, phiMax, std::min(z0, z1), std::max(z0, z1)), radius(radius) {}
+  Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override { return (zMax - zMin) * radius * phiMax; }
-  bool HitAt(const DRay &r, double t, Vec3f *pHit, float *phi) const {
-    double x = r.ox + t * r.dx, y = r.oy + t * r.dy, z = r.oz + t * r.dz;
-    double hitRad = std::sqrt(x * x + y * y);
-    x *= radius / hitRad;
-    y *= radius / hitRad;
-    double ph = std::atan2(y, x);
-    if (ph < 0) ph += 2 * M_PI;
-    if (z < zMin || z > zMax || ph > phiMax) return false;
-    *pHit = Vec3f(float(x), float(y), float(z));
-    *phi = float(ph);
-    return true;
+
+  void Coefficients(const DRay &r, double *a, double *b, double *c) const {
+    *a = r.d[0] * r.d[0] + r.d[1] * r.d[1];
+    *b = 2 * (r.d[0] * r.o[0] + r.d[1] * r.o[1]);
+    *c = r.o[0] * r.o[0] + r.o[1] * r.o[1] - double(radius) * radius;
   }
-  bool Intersect(const Ray &wr, float *tHit) const override {
-    DRay r = ToObject(worldToObject, wr);
-    double a = r.dx * r.dx + r.dy * r.dy, b = 2 * (r.dx * r.ox + r.dy * r.oy);
-    double c = r.ox * r.ox + r.oy * r.oy - double(radius) * radius;
-    double t0, t1;
-    if (!SolveQuadratic(a, b, c, &t0, &t1)) return false;
-    if (t0 > r.tMax || t1 <= 0) return false;
-    Vec3f p;
-    float phi;
-    for (double t : {t0, t1}) {
-      if (t <= 0 || t > r.tMax) continue;
-      if (HitAt(r, t, &p, &phi)) {
-        *tHit = float(t);
-        return true;
-      }
-    }
-    return false;
+  void Refine(double p[3]) const {
+    double hitRad = std::sqrt(p[0] * p[0] + p[1] * p[1]);
+    p[0] *= radius / hitRad;
+    p[1] *= radius / hitRad;
   }
-  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
-    DRay r = ToObject(worldToObject, wr);
-    Vec3f pHit;
-    float phi;
-    if (!HitAt(r, tHit, &pHit, &phi)) {
-      double x = r.ox + tHit * r.dx, y = r.oy + tHit * r.dy, z = r.oz + tHit * r.dz;
-      double hr = std::sqrt(x * x + y * y);
-      pHit = Vec3f(float(x * radius / hr), float(y * radius / hr), float(z));
-      phi = SphericalPhi(pHit);
-    }
-    float u = phi / phiMax, v = (pHit.z - zMin) / (zMax - zMin);
-    Vec3f dpdu(-phiMax * pHit.y, phiMax * pHit.x, 0), dpdv(0, 0, zMax - zMin);
+  QuadricGeometry Geometry(const Vec3f &pHit, float phi) const {
+    QuadricGeometry g;
+    g.uv = Vec2f(phi / phiMax, (pHit.z - zMin) / (zMax - zMin));
+    g.dpdu = Vec3f(-phiMax * pHit.y, phiMax * pHit.x, 0);
+    g.dpdv = Vec3f(0, 0, zMax - zMin);
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(pHit.x, pHit.y, 0);
-    Vec3f dndu, dndv;
-    Weingarten(dpdu, dpdv, d2Pduu, Vec3f(), Vec3f(), &dndu, &dndv);
-    Vec3f pError = Gamma(3) * Abs(Vec3f(pHit.x, pHit.y, 0));
-    si->Set(pHit, pError, Vec2f(u, v), -worldToObject.ApplyVector(wr.d), dpdu, dpdv, dndu, dndv, wr.time,
-            reverseOrientation ^ transformSwapsHandedness);
-    TransformInteraction(objectToWorld, si);
+    Weingarten(g.dpdu, g.dpdv, d2Pduu, Vec3f(), Vec3f(), &g.dndu, &g.dndv);
+    g.pError = Gamma(3) * Abs(Vec3f(pHit.x, pHit.y, 0));
+    return g;
   }
   Interaction Sample(Vec2f u, float *pdf) const override {
     float z = Lerp(u.x, zMin, zMax), phi = u.y * phiMax;
@@ -313,7 +195,7 @@ class Cylinder : public AnalyticShape {
     return it;
   }
   using Shape::Sample;
-  const float radius, zMin, zMax, phiMax;
+  const float radius;
 };
 
 ShapeBuildResult CreateCylinder(const Transform &o2w, bool ro, const TextureParams &tp) {

@@ -1,71 +1,21 @@
-// pbrt-v3's cone, paraboloid and hyperboloid as Embree user geometry
-// (double-precision roots, pbrt-v3's parameterisation and error bounds).
-// pbrt-v3 cannot sample these shapes (area lights on them abort there); lsc
-// warns once and gives them zero sampling density, so they do not emit.
+// pbrt-v3's cone, paraboloid and hyperboloid as Embree user geometry, on the
+// shared quadric frame (geometry/quadric.h; pbrt-v3's parameterisation and
+// error bounds, no refinement of the hit point, as in pbrt-v3).
 #include <cstdio>
 #include <mutex>
 
-#include "geometry/shape.h"
+#include "geometry/quadric.h"
 #include "math/warp.h"
 
 namespace lsc {
 namespace {
 
-bool SolveQuadratic(double a, double b, double c, double *t0, double *t1) {
-  double disc = b * b - 4 * a * c;
-  if (disc < 0 || a == 0) return false;
-  double root = std::sqrt(disc);
-  double q = b < 0 ? -.5 * (b - root) : -.5 * (b + root);
-  *t0 = q / a;
-  *t1 = q != 0 ? c / q : *t0;
-  if (*t0 > *t1) std::swap(*t0, *t1);
-  return true;
-}
-void Weingarten(const Vec3f &dpdu, const Vec3f &dpdv, const Vec3f &d2Pduu, const Vec3f &d2Pduv,
-                const Vec3f &d2Pdvv, Vec3f *dndu, Vec3f *dndv) {
-  float E = Dot(dpdu, dpdu), F = Dot(dpdu, dpdv), G = Dot(dpdv, dpdv);
-  Vec3f N = Normalize(Cross(dpdu, dpdv));
-  float e = Dot(N, d2Pduu), f = Dot(N, d2Pduv), g = Dot(N, d2Pdvv);
-  float denom = E * G - F * F, inv = denom != 0 ? 1 / denom : 0;
-  *dndu = ((f * F - e * G) * inv) * dpdu + ((e * F - f * E) * inv) * dpdv;
-  *dndv = ((g * F - f * G) * inv) * dpdu + ((f * F - g * E) * inv) * dpdv;
-}
-double Phi(double x, double y) {
-  double p = std::atan2(y, x);
-  return p < 0 ? p + 2 * M_PI : p;
-}
-
-// Common frame: solve in object space, validate hits, fill interactions.
-class Quadric : public AnalyticShape {
+// pbrt-v3 cannot sample these shapes (area lights on them abort there); lsc
+// warns once and gives them zero sampling density, so they do not emit.
+template <class Derived>
+class UnsampledQuadric : public Quadric<Derived> {
  public:
-  using AnalyticShape::AnalyticShape;
-  // Coefficients of the quadratic in t for object-space ray (o, d).
-  virtual void Coefficients(const double o[3], const double d[3], double *a, double *b, double *c) const = 0;
-  virtual bool Valid(const double p[3]) const = 0;
-  // Fills si (object space) for hit point p.
-  virtual void Fill(Vec3f p, const Vec3f &wo, float time, SurfaceInteraction *si) const = 0;
-
-  bool Intersect(const Ray &wr, float *tHit) const override {
-    Vec3f of = worldToObject.ApplyPoint(wr.o), df = worldToObject.ApplyVector(wr.d);
-    double o[3] = {of.x, of.y, of.z}, d[3] = {df.x, df.y, df.z};
-    double a, b, c, t0, t1;
-    Coefficients(o, d, &a, &b, &c);
-    if (!SolveQuadratic(a, b, c, &t0, &t1)) return false;
-    for (double t : {t0, t1}) {
-      if (t <= 0 || t > double(wr.tMax)) continue;
-      double p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
-      if (Valid(p)) {
-        *tHit = float(t);
-        return true;
-      }
-    }
-    return false;
-  }
-  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
-    Vec3f o = worldToObject.ApplyPoint(wr.o), d = worldToObject.ApplyVector(wr.d);
-    Fill(o + d * tHit, -d, wr.time, si);
-    TransformInteraction(objectToWorld, si);
-  }
+  using Quadric<Derived>::Quadric;
   Interaction Sample(Vec2f, float *pdf) const override {
     static std::once_flag warned;
     std::call_once(warned, [] {
@@ -79,89 +29,74 @@ class Quadric : public AnalyticShape {
   float Pdf(const Interaction &, const Vec3f &, const Interaction &) const override { return 0; }
 };
 
-class Cone : public Quadric {
+class Cone : public UnsampledQuadric<Cone> {
  public:
   Cone(const Transform &o2w, bool ro, float height, float radius, float phiMax)
-      : Quadric(o2w, ro), height(height), radius(radius), phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {}
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-radius, -radius, 0));
-    b.Expand(Vec3f(radius, radius, height));
-    return b;
-  }
+      : UnsampledQuadric(o2w, ro, phiMax, 0, height), height(height), radius(radius) {}
+  Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override { return radius * std::sqrt(height * height + radius * radius) * phiMax / 2; }
-  void Coefficients(const double o[3], const double d[3], double *a, double *b, double *c) const override {
+  void Coefficients(const DRay &r, double *a, double *b, double *c) const {
+    const double *o = r.o, *d = r.d;
     double k = double(radius) / height;
     k = k * k;
     *a = d[0] * d[0] + d[1] * d[1] - k * d[2] * d[2];
     *b = 2 * (d[0] * o[0] + d[1] * o[1] - k * d[2] * (o[2] - height));
     *c = o[0] * o[0] + o[1] * o[1] - k * (o[2] - height) * (o[2] - height);
   }
-  bool Valid(const double p[3]) const override {
-    return !(p[2] < 0 || p[2] > height || Phi(p[0], p[1]) > phiMax);
-  }
-  void Fill(Vec3f p, const Vec3f &wo, float time, SurfaceInteraction *si) const override {
-    float phi = float(Phi(p.x, p.y));
-    float u = phi / phiMax, v = p.z / height;
-    Vec3f dpdu(-phiMax * p.y, phiMax * p.x, 0), dpdv(-p.x / (1 - v), -p.y / (1 - v), height);
+  QuadricGeometry Geometry(const Vec3f &p, float phi) const {
+    QuadricGeometry g;
+    float v = p.z / height;
+    g.uv = Vec2f(phi / phiMax, v);
+    g.dpdu = Vec3f(-phiMax * p.y, phiMax * p.x, 0);
+    g.dpdv = Vec3f(-p.x / (1 - v), -p.y / (1 - v), height);
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(p.x, p.y, 0);
     Vec3f d2Pduv = phiMax / (1 - v) * Vec3f(p.y, -p.x, 0);
-    Vec3f dndu, dndv;
-    Weingarten(dpdu, dpdv, d2Pduu, d2Pduv, Vec3f(), &dndu, &dndv);
-    si->Set(p, Gamma(7) * Abs(p), Vec2f(u, v), wo, dpdu, dpdv, dndu, dndv, time,
-            reverseOrientation ^ transformSwapsHandedness);
+    Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, Vec3f(), &g.dndu, &g.dndv);
+    g.pError = Gamma(7) * Abs(p);
+    return g;
   }
-  const float height, radius, phiMax;
+  const float height, radius;
 };
 
-class Paraboloid : public Quadric {
+class Paraboloid : public UnsampledQuadric<Paraboloid> {
  public:
   Paraboloid(const Transform &o2w, bool ro, float radius, float z0, float z1, float phiMax)
-      : Quadric(o2w, ro), radius(radius), zMin(std::min(z0, z1)), zMax(std::max(z0, z1)),
-        phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {}
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-radius, -radius, zMin));
-    b.Expand(Vec3f(radius, radius, zMax));
-    return b;
-  }
+      : UnsampledQuadric(o2w, ro, phiMax, std::min(z0, z1), std::max(z0, z1)), radius(radius) {}
+  Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override {
     float r2 = radius * radius, k = 4 * zMax / r2;
     return (r2 * r2 * phiMax / (12 * zMax * zMax)) * (std::pow(k * zMax + 1, 1.5f) - std::pow(k * zMin + 1, 1.5f));
   }
-  void Coefficients(const double o[3], const double d[3], double *a, double *b, double *c) const override {
+  void Coefficients(const DRay &r, double *a, double *b, double *c) const {
+    const double *o = r.o, *d = r.d;
     double k = double(zMax) / (double(radius) * radius);
     *a = k * (d[0] * d[0] + d[1] * d[1]);
     *b = 2 * k * (d[0] * o[0] + d[1] * o[1]) - d[2];
     *c = k * (o[0] * o[0] + o[1] * o[1]) - o[2];
   }
-  bool Valid(const double p[3]) const override {
-    return !(p[2] < zMin || p[2] > zMax || Phi(p[0], p[1]) > phiMax);
-  }
-  void Fill(Vec3f p, const Vec3f &wo, float time, SurfaceInteraction *si) const override {
-    float phi = float(Phi(p.x, p.y));
-    float u = phi / phiMax, v = (p.z - zMin) / (zMax - zMin);
+  QuadricGeometry Geometry(const Vec3f &p, float phi) const {
+    QuadricGeometry g;
+    g.uv = Vec2f(phi / phiMax, (p.z - zMin) / (zMax - zMin));
     float z = std::max(p.z, 1e-7f);
-    Vec3f dpdu(-phiMax * p.y, phiMax * p.x, 0), dpdv = (zMax - zMin) * Vec3f(p.x / (2 * z), p.y / (2 * z), 1);
+    g.dpdu = Vec3f(-phiMax * p.y, phiMax * p.x, 0);
+    g.dpdv = (zMax - zMin) * Vec3f(p.x / (2 * z), p.y / (2 * z), 1);
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(p.x, p.y, 0);
     Vec3f d2Pduv = (zMax - zMin) * phiMax * Vec3f(-p.y / (2 * z), p.x / (2 * z), 0);
     Vec3f d2Pdvv = -(zMax - zMin) * (zMax - zMin) * Vec3f(p.x / (4 * z * z), p.y / (4 * z * z), 0);
-    Vec3f dndu, dndv;
-    Weingarten(dpdu, dpdv, d2Pduu, d2Pduv, d2Pdvv, &dndu, &dndv);
-    si->Set(p, Gamma(5) * Abs(p), Vec2f(u, v), wo, dpdu, dpdv, dndu, dndv, time,
-            reverseOrientation ^ transformSwapsHandedness);
+    Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, d2Pdvv, &g.dndu, &g.dndv);
+    g.pError = Gamma(5) * Abs(p);
+    return g;
   }
-  const float radius, zMin, zMax, phiMax;
+  const float radius;
 };
 
-class Hyperboloid : public Quadric {
+class Hyperboloid : public UnsampledQuadric<Hyperboloid> {
  public:
   Hyperboloid(const Transform &o2w, bool ro, Vec3f point1, Vec3f point2, float phiMax)
-      : Quadric(o2w, ro), p1(point1), p2(point2), phiMax(Radians(Clamp(phiMax, 0.f, 360.f))) {
+      : UnsampledQuadric(o2w, ro, phiMax, std::min(point1.z, point2.z), std::max(point1.z, point2.z)), p1(point1),
+        p2(point2) {
     float r1 = std::sqrt(p1.x * p1.x + p1.y * p1.y), r2 = std::sqrt(p2.x * p2.x + p2.y * p2.y);
     rMax = std::max(r1, r2);
-    zMin = std::min(p1.z, p2.z);
-    zMax = std::max(p1.z, p2.z);
     if (p2.z == 0) std::swap(p1, p2);
     Vec3f pp = p1;
     double xy1, xy2;
@@ -175,12 +110,7 @@ class Hyperboloid : public Quadric {
     } while ((std::isinf(ah) || std::isnan(ah)) && ++guard < 64);
     if (std::isinf(ah) || std::isnan(ah)) ah = ch = 0;
   }
-  Bounds3f ObjectBound() const override {
-    Bounds3f b;
-    b.Expand(Vec3f(-rMax, -rMax, zMin));
-    b.Expand(Vec3f(rMax, rMax, zMax));
-    return b;
-  }
+  Bounds3f ObjectBound() const override { return BoundOfRadius(rMax); }
   float Area() const override {
     // Surface of revolution of the p1-p2 line, by quadrature (only used for
     // light power, and these shapes cannot emit).
@@ -195,7 +125,8 @@ class Hyperboloid : public Quadric {
     }
     return float(a);
   }
-  void Coefficients(const double o[3], const double d[3], double *a, double *b, double *c) const override {
+  void Coefficients(const DRay &r, double *a, double *b, double *c) const {
+    const double *o = r.o, *d = r.d;
     *a = ah * d[0] * d[0] + ah * d[1] * d[1] - ch * d[2] * d[2];
     *b = 2 * (ah * d[0] * o[0] + ah * d[1] * o[1] - ch * d[2] * o[2]);
     *c = ah * o[0] * o[0] + ah * o[1] * o[1] - ch * o[2] * o[2] - 1;
@@ -206,26 +137,21 @@ class Hyperboloid : public Quadric {
     double phi = std::atan2(prx * p[1] - p[0] * pry, p[0] * prx + p[1] * pry);
     return phi < 0 ? phi + 2 * M_PI : phi;
   }
-  bool Valid(const double p[3]) const override {
-    return !(p[2] < zMin || p[2] > zMax || PhiAt(p) > phiMax);
-  }
-  void Fill(Vec3f p, const Vec3f &wo, float time, SurfaceInteraction *si) const override {
-    double pd[3] = {p.x, p.y, p.z};
-    float phi = float(PhiAt(pd));
-    float u = phi / phiMax, v = (p.z - p1.z) / (p2.z - p1.z);
+  QuadricGeometry Geometry(const Vec3f &p, float phi) const {
+    QuadricGeometry g;
+    g.uv = Vec2f(phi / phiMax, (p.z - p1.z) / (p2.z - p1.z));
     float cosPhi = std::cos(phi), sinPhi = std::sin(phi);
-    Vec3f dpdu(-phiMax * p.y, phiMax * p.x, 0);
-    Vec3f dpdv((p2.x - p1.x) * cosPhi - (p2.y - p1.y) * sinPhi, (p2.x - p1.x) * sinPhi + (p2.y - p1.y) * cosPhi,
-               p2.z - p1.z);
+    g.dpdu = Vec3f(-phiMax * p.y, phiMax * p.x, 0);
+    g.dpdv = Vec3f((p2.x - p1.x) * cosPhi - (p2.y - p1.y) * sinPhi, (p2.x - p1.x) * sinPhi + (p2.y - p1.y) * cosPhi,
+                   p2.z - p1.z);
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(p.x, p.y, 0);
-    Vec3f d2Pduv = phiMax * Vec3f(-dpdv.y, dpdv.x, 0);
-    Vec3f dndu, dndv;
-    Weingarten(dpdu, dpdv, d2Pduu, d2Pduv, Vec3f(), &dndu, &dndv);
-    si->Set(p, Gamma(10) * Abs(p), Vec2f(u, v), wo, dpdu, dpdv, dndu, dndv, time,
-            reverseOrientation ^ transformSwapsHandedness);
+    Vec3f d2Pduv = phiMax * Vec3f(-g.dpdv.y, g.dpdv.x, 0);
+    Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, Vec3f(), &g.dndu, &g.dndv);
+    g.pError = Gamma(10) * Abs(p);
+    return g;
   }
   Vec3f p1, p2;
-  float phiMax, rMax, zMin, zMax;
+  float rMax;
   double ah = 0, ch = 0;
 };
 
