@@ -101,103 +101,66 @@ Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Li
 
 void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
                          const Distribution1D &distrib, const Spectrum &beta, GroupRadiance *L) {
-  int nLights = int(scene.lights.size());
-  if (nLights == 0) return;
-  int lightNum;
+  if (scene.lights.empty()) return;
   float lightPdf;
-  if (distrib.Count() == nLights) {
-    lightNum = distrib.SampleDiscrete(sampler.Get1D(), &lightPdf);
-    if (lightPdf == 0) return;
-  } else {
-    lightNum = std::min(int(sampler.Get1D() * float(nLights)), nLights - 1);
-    lightPdf = 1.f / float(nLights);
-  }
-  const Light &light = *scene.lights[size_t(lightNum)];
+  const Light *light = ChooseLight(scene, sampler.Get1D(), &distrib, &lightPdf);
+  if (!light) return;
   Vec2f uLight = sampler.Get2D();
   Vec2f uScattering = sampler.Get2D();
-  Spectrum Ld = EstimateDirectMedia(sp, uScattering, light, uLight, scene, sampler);
-  L->Add(light.group, beta * Ld / lightPdf);
+  Spectrum Ld = EstimateDirectMedia(sp, uScattering, *light, uLight, scene, sampler);
+  L->Add(light->group, beta * Ld / lightPdf);
 }
 
 class VolPathIntegrator : public Integrator {
  public:
-  VolPathIntegrator(int maxDepth, float rrThreshold, const std::string &strategy, const Scene &scene,
-                    SceneBuildContext &ctx, const SourceSpan &where)
-      : maxDepth(maxDepth), rrThreshold(rrThreshold), lightDistribution(scene, strategy, ctx, where) {}
+  VolPathIntegrator(const PathTracerParams &p, const Scene &scene, SceneBuildContext &ctx, const SourceSpan &where)
+      : maxDepth(p.maxDepth), rrThreshold(p.rrThreshold), lightDistribution(scene, p.lightSampleStrategy, ctx, where) {}
 
   void Li(const RayDifferential &r, const Scene &scene, Sampler &sampler, MemoryArena &arena, GroupRadiance *L,
           int) const override {
-    Spectrum beta(1.f);
-    RayDifferential ray(r);
-    bool specularBounce = false;
-    float etaScale = 1;
-    // Interface crossings do not count as bounces; this bounds a path that
-    // keeps meeting interfaces (coincident surfaces) so it cannot hang.
-    int interfaceCrossings = 0;
+    PathState path;
+    path.ray = r;
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
-      bool found = scene.Intersect(ray, &isect);
+      bool found = scene.Intersect(path.ray, &isect);
       MediumInteraction mi;
-      if (ray.medium) {
-        Ray seg = ray;
-        if (found) seg.tMax = Length(isect.p - ray.o) / Length(ray.d);
-        beta *= ray.medium->Sample(seg, sampler, &mi);
+      if (path.ray.medium) {
+        Ray seg = path.ray;
+        if (found) seg.tMax = Length(isect.p - path.ray.o) / Length(path.ray.d);
+        path.beta *= path.ray.medium->Sample(seg, sampler, &mi);
       }
-      if (beta.IsBlack()) break;
+      if (path.beta.IsBlack()) break;
 
       if (mi.IsValid()) {
         if (bounces >= maxDepth) break;
         ScatterPoint sp{&mi, nullptr, &mi};
-        SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(mi.p), beta, L);
+        SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(mi.p), path.beta, L);
         Vec3f wi;
         mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
-        ray = RayDifferential(mi.SpawnRay(wi));
-        specularBounce = false;
+        path.ray = RayDifferential(mi.SpawnRay(wi));
+        path.specularBounce = false;
       } else {
-        if (bounces == 0 || specularBounce) {
-          if (found) {
-            if (isect.areaLight) L->Add(isect.areaLight->group, beta * isect.areaLight->L(isect, -ray.d));
-          } else {
-            for (const Light *light : scene.infiniteLights) L->Add(light->group, beta * light->Le(ray));
-          }
-        }
-        if (!found || bounces >= maxDepth) break;
-        ComputeScatteringFunctions(&isect, ray, arena, true);
-        if (!isect.bsdf) {  // interface: the ray continues in the medium behind it
-          if (++interfaceCrossings > 1024) break;
-          ray = RayDifferential(isect.SpawnRay(ray.d));
+        // A surface: the path tracer's vertex, with transmittance on the
+        // shadow rays; interfaces let the ray on into the medium behind them.
+        SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
+                                         [&](const SurfaceInteraction &it) {
+                                           SampleOneLightMedia(ScatterPoint{&it, &it, nullptr}, scene, sampler,
+                                                               lightDistribution.Lookup(it.p), path.beta, L);
+                                         });
+        if (step == SurfaceStep::Terminated) break;
+        if (step == SurfaceStep::Crossed) {
           bounces--;
           continue;
         }
-        if (isect.bsdf->NumComponents(uint8_t(BSDF_ALL & ~BSDF_SPECULAR)) > 0) {
-          ScatterPoint sp{&isect, &isect, nullptr};
-          SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(isect.p), beta, L);
-        }
-        Vec3f wo = -ray.d, wi;
-        float pdf;
-        uint8_t flags = 0;
-        Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdf, BSDF_ALL, &flags);
-        if (f.IsBlack() || pdf == 0.f) break;
-        beta *= f * AbsDot(wi, isect.shading.n) / pdf;
-        specularBounce = (flags & BSDF_SPECULAR) != 0;
-        if ((flags & BSDF_SPECULAR) && (flags & BSDF_TRANSMISSION)) {
-          float eta = isect.bsdf->eta;
-          etaScale *= (Dot(wo, isect.n) > 0) ? (eta * eta) : 1 / (eta * eta);
-        }
-        ray = RayDifferential(isect.SpawnRay(wi));
-        if (isect.bssrdf && (flags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
-          const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &beta);
+        if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
+          const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution.Lookup(pi->p), beta, L);
-          if (!SampleSubsurfaceDirection(*pi, sampler, &beta, &ray, &specularBounce)) break;
+          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution.Lookup(pi->p), path.beta,
+                              L);
+          if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce)) break;
         }
       }
-      Spectrum rrBeta = beta * etaScale;
-      if (rrBeta.MaxComponent() < rrThreshold && bounces > 3) {
-        float q = std::max(.05f, 1 - rrBeta.MaxComponent());
-        if (sampler.Get1D() < q) break;
-        beta = beta / (1 - q);
-      }
+      if (!SurvivesRussianRoulette(&path, bounces, rrThreshold, sampler)) break;
     }
   }
 
@@ -207,11 +170,7 @@ class VolPathIntegrator : public Integrator {
 };
 
 std::unique_ptr<Integrator> CreateVolPath(const TextureParams &tp, const Scene &scene) {
-  int maxDepth = tp.GetInt("maxdepth", 5);
-  float rr = tp.GetFloat("rrthreshold", 1.f);
-  std::string strategy = tp.GetString("lightsamplestrategy", "spatial");
-  tp.params.GetInts("pixelbounds");  // pbrt-v3 reads it (sub-window rendering); lsc uses --crop instead
-  return std::make_unique<VolPathIntegrator>(maxDepth, rr, strategy, scene, tp.ctx, tp.where);
+  return std::make_unique<VolPathIntegrator>(GetPathTracerParams(tp), scene, tp.ctx, tp.where);
 }
 
 LSC_REGISTER_PLUGIN(IntegratorRegistry, "volpath", CreateVolPath);

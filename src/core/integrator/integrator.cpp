@@ -144,24 +144,30 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
   return Ld;
 }
 
+const Light *ChooseLight(const Scene &scene, float u, const Distribution1D *distrib, float *pdf) {
+  int nLights = int(scene.lights.size());
+  if (nLights == 0) return nullptr;
+  int lightNum;
+  if (distrib && distrib->Count() == nLights) {
+    lightNum = distrib->SampleDiscrete(u, pdf);
+    if (*pdf == 0) return nullptr;
+  } else {
+    lightNum = std::min(int(u * float(nLights)), nLights - 1);
+    *pdf = 1.f / float(nLights);
+  }
+  return scene.lights[size_t(lightNum)].get();
+}
+
 void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                            const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L) {
-  int nLights = int(scene.lights.size());
-  if (nLights == 0) return;
-  int lightNum;
+  if (scene.lights.empty()) return;
   float lightPdf;
-  if (distrib && distrib->Count() == nLights) {
-    lightNum = distrib->SampleDiscrete(sampler.Get1D(), &lightPdf);
-    if (lightPdf == 0) return;
-  } else {
-    lightNum = std::min(int(sampler.Get1D() * float(nLights)), nLights - 1);
-    lightPdf = 1.f / float(nLights);
-  }
-  const Light &light = *scene.lights[size_t(lightNum)];
+  const Light *light = ChooseLight(scene, sampler.Get1D(), distrib, &lightPdf);
+  if (!light) return;
   Vec2f uLight = sampler.Get2D();
   Vec2f uScattering = sampler.Get2D();
-  Spectrum Ld = EstimateDirect(it, uScattering, light, uLight, scene);
-  L->Add(light.group, beta * Ld / lightPdf);
+  Spectrum Ld = EstimateDirect(it, uScattering, *light, uLight, scene);
+  L->Add(light->group, beta * Ld / lightPdf);
 }
 
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
@@ -181,6 +187,62 @@ void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sa
       L->Add(light.group, beta * Ld / float(nSamples));
     }
   }
+}
+
+PathTracerParams GetPathTracerParams(const TextureParams &tp) {
+  PathTracerParams p;
+  p.maxDepth = tp.GetInt("maxdepth", p.maxDepth);
+  p.rrThreshold = tp.GetFloat("rrthreshold", p.rrThreshold);
+  p.lightSampleStrategy = tp.GetString("lightsamplestrategy", p.lightSampleStrategy);
+  tp.params.GetInts("pixelbounds");  // pbrt-v3 reads it (sub-window rendering); lsc uses --crop instead
+  return p;
+}
+
+SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool found, SurfaceInteraction &isect,
+                               int bounces, int maxDepth, PathState *path, GroupRadiance *L) {
+  const RayDifferential &ray = path->ray;
+  if (bounces == 0 || path->specularBounce) {
+    if (found) {
+      if (isect.areaLight) L->Add(isect.areaLight->group, path->beta * isect.areaLight->L(isect, -ray.d));
+    } else {
+      for (const Light *light : scene.infiniteLights) L->Add(light->group, path->beta * light->Le(ray));
+    }
+  }
+  if (!found || bounces >= maxDepth) return SurfaceStep::Terminated;
+  ComputeScatteringFunctions(&isect, ray, arena, true);
+  if (!isect.bsdf) {  // interface: the ray continues (in the medium behind it)
+    if (++path->interfaceCrossings > 1024) return SurfaceStep::Terminated;
+    path->ray = RayDifferential(isect.SpawnRay(ray.d));
+    return SurfaceStep::Crossed;
+  }
+  return SurfaceStep::Scattered;
+}
+
+bool SampleSurfaceBsdf(const SurfaceInteraction &isect, Sampler &sampler, PathState *path) {
+  Vec3f wo = -path->ray.d, wi;
+  float pdf;
+  uint8_t &flags = path->sampledFlags;
+  flags = 0;
+  Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdf, BSDF_ALL, &flags);
+  if (f.IsBlack() || pdf == 0.f) return false;
+  path->beta *= f * AbsDot(wi, isect.shading.n) / pdf;
+  path->specularBounce = (flags & BSDF_SPECULAR) != 0;
+  if ((flags & BSDF_SPECULAR) && (flags & BSDF_TRANSMISSION)) {
+    float eta = isect.bsdf->eta;
+    path->etaScale *= (Dot(wo, isect.n) > 0) ? (eta * eta) : 1 / (eta * eta);
+  }
+  path->ray = RayDifferential(isect.SpawnRay(wi));
+  return true;
+}
+
+bool SurvivesRussianRoulette(PathState *path, int bounces, float rrThreshold, Sampler &sampler) {
+  Spectrum rrBeta = path->beta * path->etaScale;
+  if (rrBeta.MaxComponent() < rrThreshold && bounces > 3) {
+    float q = std::max(.05f, 1 - rrBeta.MaxComponent());
+    if (sampler.Get1D() < q) return false;
+    path->beta = path->beta / (1 - q);
+  }
+  return true;
 }
 
 }  // namespace lsc

@@ -97,5 +97,68 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
 // Preprocess); adds beta * Ld to each light's group.
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                             const std::vector<int> &nLightSamples, const Spectrum &beta, GroupRadiance *L);
+// The light next-event estimation uses: one chosen by `distrib` (uniform
+// when null or when its size is not the number of lights) from u; *pdf is
+// the probability of that choice. Null when there are no lights or the
+// chosen light has probability 0.
+const Light *ChooseLight(const Scene &scene, float u, const Distribution1D *distrib, float *pdf);
+
+// ---------------------------------------------------------------- unidirectional path vertices
+// The steps pbrt-v3's PathIntegrator takes at a surface, shared by "path"
+// and by "volpath" (whose surface vertices are the path tracer's; only its
+// next-event estimation differs, adding media transmittance).
+
+// Their parameters, pbrt-v3's names and defaults: "integer maxdepth" (5),
+// "float rrthreshold" (1), "string lightsamplestrategy" ("spatial"); pbrt-v3's
+// "integer pixelbounds" is read and left to --crop.
+struct PathTracerParams {
+  int maxDepth = 5;
+  float rrThreshold = 1;
+  std::string lightSampleStrategy = "spatial";
+};
+PathTracerParams GetPathTracerParams(const TextureParams &tp);
+
+// What a path tracer carries from vertex to vertex.
+struct PathState {
+  RayDifferential ray;              // the next ray to trace
+  Spectrum beta = Spectrum(1.f);    // path throughput
+  bool specularBounce = false;      // the last scattering was specular
+  float etaScale = 1;               // refraction's radiance scaling, undone for Russian roulette
+  uint8_t sampledFlags = 0;         // BxDF flags of the last BSDF sample
+  int interfaceCrossings = 0;       // bounds a path that keeps meeting interfaces (coincident surfaces)
+};
+
+enum class SurfaceStep {
+  Scattered,   // path->ray is the next ray
+  Crossed,     // a surface without material (medium interface): the ray went on, not a bounce
+  Terminated,  // nothing hit, maxdepth reached, or the BSDF sample carries nothing
+};
+
+// The parts of one surface vertex around next-event estimation, after
+// `found = scene.Intersect(path->ray, isect)`:
+// BeginSurfaceVertex counts emission seen directly (camera ray, after a
+// specular bounce) for the emitter's group, stops at a miss or at maxDepth,
+// computes the BSDF and crosses interfaces; SampleSurfaceBsdf samples the
+// BSDF and updates beta, specularBounce, etaScale, sampledFlags and the ray.
+SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool found, SurfaceInteraction &isect,
+                               int bounces, int maxDepth, PathState *path, GroupRadiance *L);
+bool SampleSurfaceBsdf(const SurfaceInteraction &isect, Sampler &sampler, PathState *path);
+
+// One surface vertex: the above with `directLighting(isect)` (adding
+// path->beta times the sampled light's contribution to L) where the BSDF has
+// a non-specular lobe. The caller undoes its bounce count on Crossed.
+template <typename DirectLighting>
+SurfaceStep SurfaceVertex(const Scene &scene, Sampler &sampler, MemoryArena &arena, bool found,
+                          SurfaceInteraction &isect, int bounces, int maxDepth, PathState *path, GroupRadiance *L,
+                          DirectLighting &&directLighting) {
+  SurfaceStep step = BeginSurfaceVertex(scene, arena, found, isect, bounces, maxDepth, path, L);
+  if (step != SurfaceStep::Scattered) return step;
+  if (isect.bsdf->NumComponents(uint8_t(BSDF_ALL & ~BSDF_SPECULAR)) > 0) directLighting(isect);
+  return SampleSurfaceBsdf(isect, sampler, path) ? SurfaceStep::Scattered : SurfaceStep::Terminated;
+}
+
+// pbrt-v3's Russian roulette after 3 bounces, on beta * etaScale below
+// rrThreshold; false = terminated (beta is reweighted when it survives).
+bool SurvivesRussianRoulette(PathState *path, int bounces, float rrThreshold, Sampler &sampler);
 
 }  // namespace lsc
