@@ -420,6 +420,81 @@ inline LightGroupImage SceneGroundTruth(const SceneDescription &scene, const std
   return GroundTruth(gt, label + "_x" + Fmt("%g", scale) + "_cpu" + Fmt("%g", cpuBudget), key, cpuBudget, threads, seed, cpuSpent, cached);
 }
 
+// ---------------------------------------------------------------- equal-time comparisons
+
+// The flags of a benchmark that renders variants of scenes for the same CPU
+// budget against a ground truth (bench_table1, bench_speedup), declared in
+// this order after the benchmark's own.
+inline void DeclareEqualTimeFlags(Flags *flags, const std::string &resScaleHelp, const std::string &seedHelp,
+                                  const std::string &resultsDir) {
+  flags->Declare("time", "1.5", "equal render time per image, seconds at --nthreads (= time*nthreads CPU s)");
+  flags->Declare("gt-time", "20", "ground-truth render time, seconds at --nthreads");
+  flags->Declare("nthreads", "2", "render threads");
+  flags->Declare("res-scale", "0.5", resScaleHelp);
+  flags->Declare("seed", "1", seedHelp);
+  flags->Declare("run-fallbacks", "0", "1: also run integrators lsc lacks (they fall back to path)");
+  flags->Declare("out", (RepoRoot() / "bench/results" / resultsDir).string(), "output folder");
+}
+
+// Those flags' values; the output folder is created.
+struct EqualTimeSetup {
+  explicit EqualTimeSetup(const Flags &flags)
+      : threads(flags.Int("nthreads")), seconds(flags.Num("time")), budget(seconds * threads),
+        gtBudget(flags.Num("gt-time") * threads), scale(flags.Num("res-scale")), seed(uint64_t(flags.Int("seed"))),
+        runFallbacks(flags.Int("run-fallbacks") != 0), out(flags.Str("out")), t0(WallSeconds()) {
+    fs::create_directories(out);
+  }
+  int threads;
+  double seconds;          // --time, per image at `threads`
+  double budget;           // CPU seconds per image
+  double gtBudget;         // CPU seconds of a ground truth
+  double scale;            // film resolution scale
+  uint64_t seed;
+  bool runFallbacks;
+  fs::path out;
+  double t0;               // wall clock at the start
+};
+
+// Remembers an integrator this build lacks (Integrator "x" falls back to
+// path); true when it is available.
+inline bool CheckIntegrator(const std::string &type, std::vector<std::string> *fallbacks) {
+  if (IntegratorAvailable(type)) return true;
+  if (std::find(fallbacks->begin(), fallbacks->end(), type) == fallbacks->end()) fallbacks->push_back(type);
+  return false;
+}
+
+// Two variants of a scene rendered with the same integrator for the same
+// CPU budget, each compared with its ground truth and written as a PNG.
+struct EqualTimePair {
+  TimedRender a, b;
+  ErrorPair eA, eB;
+};
+inline EqualTimePair RenderPairForCpuBudget(SceneDescription a, SceneDescription b, const std::string &integrator,
+                                            const std::string &strategy, const EqualTimeSetup &setup,
+                                            const std::vector<float> &refA, const std::vector<float> &refB,
+                                            const fs::path &pngA, const fs::path &pngB) {
+  SetIntegrator(&a, integrator, strategy);
+  SetIntegrator(&b, integrator, strategy);
+  EqualTimePair p;
+  p.a = RenderForCpuBudget(a, setup.budget, setup.seed, setup.threads);
+  p.b = RenderForCpuBudget(b, setup.budget, setup.seed, setup.threads);
+  std::vector<float> imgA = p.a.image.Combine(), imgB = p.b.image.Combine();
+  p.eA = Errors(imgA, refA);
+  p.eB = Errors(imgB, refB);
+  WritePng(pngA, p.a.image.Width(), p.a.image.Height(), imgA);
+  WritePng(pngB, p.b.image.Width(), p.b.image.Height(), imgB);
+  return p;
+}
+
+// The closing note on integrators that fell back to path.
+// `what`: what its rows or cells are (path renders, or skipped).
+inline void PrintFallbacks(const std::vector<std::string> &fallbacks, const char *rows, const char *what) {
+  for (const std::string &f : fallbacks)
+    std::printf("note: %s is not in this build (Integrator \"%s\" falls back to path with a warning); its %s are "
+                "%s\n",
+                f.c_str(), f.c_str(), rows, what);
+}
+
 // ---------------------------------------------------------------- output
 
 class Csv {

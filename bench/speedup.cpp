@@ -52,27 +52,20 @@ int main(int argc, char **argv) {
   flags.Declare("strategy", "power", "light-sampling strategy for path/bdpt");
   flags.Declare("optimizer", "sparse", "LSC optimizer");
   flags.Declare("lsc-spp", "128", "samples per pixel of the LSC's buffers (-1: the scene's sampler)");
-  flags.Declare("time", "1.5", "equal render time per image, seconds at --nthreads (= time*nthreads CPU s)");
-  flags.Declare("gt-time", "20", "ground-truth render time, seconds at --nthreads");
-  flags.Declare("nthreads", "2", "render threads");
-  flags.Declare("res-scale", "0.5", "film resolution scale (for the LSC's buffers too)");
-  flags.Declare("seed", "1", "render seed (ground truth uses seed + 1000, the LSC's buffers seed + 2000)");
-  flags.Declare("run-fallbacks", "0", "1: also run integrators lsc lacks (they fall back to path)");
-  flags.Declare("out", (RepoRoot() / "bench/results/speedup").string(), "output folder");
+  DeclareEqualTimeFlags(&flags, "film resolution scale (for the LSC's buffers too)",
+                        "render seed (ground truth uses seed + 1000, the LSC's buffers seed + 2000)", "speedup");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
   try {
-    const int threads = flags.Int("nthreads");
-    const double budget = flags.Num("time") * threads, gtBudget = flags.Num("gt-time") * threads;
-    const double scale = flags.Num("res-scale");
-    const uint64_t seed = uint64_t(flags.Int("seed"));
-    fs::path out = flags.Str("out");
-    fs::create_directories(out);
-    const double t0 = WallSeconds();
+    const EqualTimeSetup setup(flags);
+    const int threads = setup.threads;
+    const double budget = setup.budget, gtBudget = setup.gtBudget, scale = setup.scale;
+    const uint64_t seed = setup.seed;
+    const fs::path &out = setup.out;
     std::printf("bench_speedup: %s\n", MachineLine().c_str());
     std::printf("equal time: %.1f CPU s of render phase per image (%g s at %d threads); ground truth (original, path) "
                 "%.0f CPU s; resolution x%g; LSC: %s, default bounds\n\n",
-                budget, flags.Num("time"), threads, gtBudget, scale, flags.Str("optimizer").c_str());
+                budget, setup.seconds, threads, gtBudget, scale, flags.Str("optimizer").c_str());
     Csv csv(out / "speedup.csv");
     csv.Row({"scene", "integrator", "lights_before", "lights_after", "lsc_cpu_s", "spp_orig", "spp_reduced",
              "cpu_orig_s", "cpu_reduced_s", "rmse_orig", "rmse_reduced", "relmse_orig", "relmse_reduced",
@@ -127,29 +120,25 @@ int main(int argc, char **argv) {
         r.before = lsc.lightsBefore;
         r.after = lsc.lightsAfter;
         r.lscCpu = lscCpu;
-        if (!IntegratorAvailable(integ)) {
-          if (std::find(fallbacks.begin(), fallbacks.end(), integ) == fallbacks.end()) fallbacks.push_back(integ);
+        if (!CheckIntegrator(integ, &fallbacks)) {
           r.note = "falls back to path";
-          if (!flags.Int("run-fallbacks")) {
+          if (!setup.runFallbacks) {
             std::printf(hdr, label.c_str(), integ.c_str(), "-", "-", "-", "n/a (falls back to path)", "", "", "", "");
             csv.Row({label, integ, std::to_string(r.before), std::to_string(r.after), Fmt("%.2f", lscCpu), "", "", "",
                      "", "", "", "", "", "", "", "", "", "not available: falls back to path"});
             continue;
           }
         }
-        SceneDescription a = *orig, b = *reduced;
-        SetIntegrator(&a, integ, flags.Str("strategy"));
-        SetIntegrator(&b, integ, flags.Str("strategy"));
-        TimedRender ro = RenderForCpuBudget(a, budget, seed, threads);
-        TimedRender rr = RenderForCpuBudget(b, budget, seed, threads);
+        EqualTimePair pair = RenderPairForCpuBudget(*orig, *reduced, integ, flags.Str("strategy"), setup, gt, gt,
+                                                    out / (label + "_" + integ + "_orig.png"),
+                                                    out / (label + "_" + integ + "_reduced.png"));
+        const TimedRender &ro = pair.a, &rr = pair.b;
         r.sppO = ro.spp;
         r.sppR = rr.spp;
         r.cpuO = ro.renderCpu;
         r.cpuR = rr.renderCpu;
-        r.eO = Errors(ro.image.Combine(), gt);
-        r.eR = Errors(rr.image.Combine(), gt);
-        WritePng(out / (label + "_" + integ + "_orig.png"), ro.image.Width(), ro.image.Height(), ro.image.Combine());
-        WritePng(out / (label + "_" + integ + "_reduced.png"), rr.image.Width(), rr.image.Height(), rr.image.Combine());
+        r.eO = pair.eA;
+        r.eR = pair.eB;
         // MSE per unit of time; time differences between the two renders
         // are folded in (MSE * t is the inverse efficiency).
         // Raw ratios: the ground truth's own noise adds the same to both MSEs,
@@ -182,12 +171,9 @@ int main(int argc, char **argv) {
         results.push_back(r);
       }
     }
-    for (const std::string &f : fallbacks)
-      std::printf("note: %s is not in this build (Integrator \"%s\" falls back to path with a warning); its rows are "
-                  "%s\n",
-                  f.c_str(), f.c_str(), flags.Int("run-fallbacks") ? "path renders" : "skipped");
+    PrintFallbacks(fallbacks, "rows", setup.runFallbacks ? "path renders" : "skipped");
     std::printf("speed-up = (MSE x CPU time) of the original / that of the reduced scene; break-even = LSC CPU s / CPU s saved per frame at this quality\n");
-    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "speedup.csv").c_str());
+    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - setup.t0, (out / "speedup.csv").c_str());
     {
       std::ofstream dat(out / "speedup.dat");
       for (const Result &r : results)
@@ -196,7 +182,7 @@ int main(int argc, char **argv) {
       std::ofstream gp(out / "speedup.gp");
       gp << "set terminal pngcairo size " << std::max(800, 95 * int(results.size()) + 200) << ",480 font 'sans,9' noenhanced\n"
          << "set output '" << (out / "speedup.png").string() << "'\n"
-         << "set title 'LSC speed-up at equal error (original vs rewritten scene, " << Fmt("%g", flags.Num("time"))
+         << "set title 'LSC speed-up at equal error (original vs rewritten scene, " << Fmt("%g", setup.seconds)
          << " s x " << threads << " threads per render)'\n"
          << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
          << "set ylabel 'speed-up factor'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\nset bmargin 5\n"

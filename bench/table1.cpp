@@ -37,27 +37,20 @@ int main(int argc, char **argv) {
   flags.Declare("scenes", "balls,dragon,corridor,cherry,watch", "study scenes (scenes/<name>/<name>[_extra].pbrt)");
   flags.Declare("cells", "path:spatial,path:power,path:uniform,bdpt:power,mlt:-",
                 "integrator:lightsamplestrategy pairs (replacing the scene's Integrator in memory; - = default)");
-  flags.Declare("time", "1.5", "equal render time per image, seconds at --nthreads (= time*nthreads CPU s)");
-  flags.Declare("gt-time", "20", "ground-truth render time, seconds at --nthreads");
-  flags.Declare("nthreads", "2", "render threads");
-  flags.Declare("res-scale", "0.5", "film resolution scale (scenes are 400x300)");
-  flags.Declare("seed", "1", "render seed (ground truth uses seed + 1000)");
-  flags.Declare("run-fallbacks", "0", "1: also run integrators lsc lacks (they fall back to path)");
-  flags.Declare("out", (RepoRoot() / "bench/results/table1").string(), "output folder");
+  DeclareEqualTimeFlags(&flags, "film resolution scale (scenes are 400x300)",
+                        "render seed (ground truth uses seed + 1000)", "table1");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
   try {
-    const int threads = flags.Int("nthreads");
-    const double budget = flags.Num("time") * threads, gtBudget = flags.Num("gt-time") * threads;
-    const double scale = flags.Num("res-scale");
-    const uint64_t seed = uint64_t(flags.Int("seed"));
-    fs::path out = flags.Str("out");
-    fs::create_directories(out);
-    const double t0 = WallSeconds();
+    const EqualTimeSetup setup(flags);
+    const int threads = setup.threads;
+    const double budget = setup.budget, gtBudget = setup.gtBudget, scale = setup.scale;
+    const uint64_t seed = setup.seed;
+    const fs::path &out = setup.out;
     std::printf("bench_table1: %s\n", MachineLine().c_str());
     std::printf("equal time: %.1f CPU s of render phase per image (%g s at %d threads); ground truth %.0f CPU s; "
                 "resolution x%g\n",
-                budget, flags.Num("time"), threads, gtBudget, scale);
+                budget, setup.seconds, threads, gtBudget, scale);
     std::printf("RMSE = ImageMagick compare -metric RMSE (normalised) on 8-bit sRGB; relMSE on HDR (eps 1e-2)\n\n");
 
     Csv csv(out / "table1.csv");
@@ -98,12 +91,11 @@ int main(int argc, char **argv) {
       for (const std::string &spec : flags.List("cells")) {
         std::string integ = spec.substr(0, spec.find(':'));
         std::string strat = spec.find(':') == std::string::npos ? "-" : spec.substr(spec.find(':') + 1);
-        bool available = IntegratorAvailable(integ);
+        bool available = CheckIntegrator(integ, &fallbacks);
         if (!available) {
           std::string msg = integ + " is not available in this build: Integrator \"" + integ +
                             "\" falls back to path with a warning";
-          if (std::find(fallbacks.begin(), fallbacks.end(), integ) == fallbacks.end()) fallbacks.push_back(integ);
-          if (!flags.Int("run-fallbacks")) {
+          if (!setup.runFallbacks) {
             std::printf(hdr, name.c_str(), integ.c_str(), strat.c_str(), "-", "-", "-", "n/a (falls back to path)", "",
                         "");
             csv.Row({name, integ, strat, std::to_string(nFew), std::to_string(nMany), "", "", "", "", "", "", "", "",
@@ -119,16 +111,13 @@ int main(int argc, char **argv) {
           c.lightsFew = nFew;
           c.lightsMany = nMany;
           if (!available) c.note = "falls back to path";
-          SceneDescription a = *few, b = *many;
-          SetIntegrator(&a, integ, strat == "-" ? "" : strat);
-          SetIntegrator(&b, integ, strat == "-" ? "" : strat);
-          c.few = RenderForCpuBudget(a, budget, seed, threads);
-          c.many = RenderForCpuBudget(b, budget, seed, threads);
-          c.eFew = Errors(c.few.image.Combine(), gtFew);
-          c.eMany = Errors(c.many.image.Combine(), gtMany);
           std::string tag = name + "_" + integ + "_" + strat;
-          WritePng(out / (tag + "_few.png"), c.few.image.Width(), c.few.image.Height(), c.few.image.Combine());
-          WritePng(out / (tag + "_many.png"), c.many.image.Width(), c.many.image.Height(), c.many.image.Combine());
+          EqualTimePair pair = RenderPairForCpuBudget(*few, *many, integ, strat == "-" ? "" : strat, setup, gtFew,
+                                                      gtMany, out / (tag + "_few.png"), out / (tag + "_many.png"));
+          c.few = std::move(pair.a);
+          c.many = std::move(pair.b);
+          c.eFew = pair.eA;
+          c.eMany = pair.eB;
           bool worse = c.eMany.rmse8 > c.eFew.rmse8;
           std::printf(hdr, name.c_str(), integ.c_str(), (strat + (available ? "" : "*")).c_str(),
                       (std::to_string(nFew) + "/" + std::to_string(nMany)).c_str(),
@@ -157,11 +146,8 @@ int main(int argc, char **argv) {
     std::printf("\nthesis (Table 1): many-lights RMSE > fewer-lights RMSE in every cell but one\n");
     std::printf("here:             many-lights RMSE > fewer-lights RMSE in %d of %d cells (relMSE: %d of %d)\n", worse,
                 int(cells.size()), worseRel, int(cells.size()));
-    for (const std::string &f : fallbacks)
-      std::printf("note: %s is not in this build (Integrator \"%s\" falls back to path with a warning); its cells "
-                  "are %s\n",
-                  f.c_str(), f.c_str(), flags.Int("run-fallbacks") ? "path renders, marked *" : "skipped");
-    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "table1.csv").c_str());
+    PrintFallbacks(fallbacks, "cells", setup.runFallbacks ? "path renders, marked *" : "skipped");
+    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - setup.t0, (out / "table1.csv").c_str());
 
     // Plot: RMSE per cell, fewer vs many lights.
     {
@@ -172,7 +158,7 @@ int main(int argc, char **argv) {
       std::ofstream gp(out / "table1.gp");
       gp << "set terminal pngcairo size " << std::max(800, 90 * int(cells.size()) + 200) << ",480 font 'sans,9' noenhanced\n"
          << "set output '" << (out / "table1.png").string() << "'\n"
-         << "set title 'Table 1: RMSE vs ground truth at equal render time (" << Fmt("%g", flags.Num("time"))
+         << "set title 'Table 1: RMSE vs ground truth at equal render time (" << Fmt("%g", setup.seconds)
          << " s x " << threads << " threads); thesis: many > few in all cells but one'\n"
          << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
          << "set ylabel 'RMSE (ImageMagick, 8-bit sRGB)'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\n"
