@@ -15,38 +15,10 @@ const char *kBDPT = R"(Integrator "bdpt" "integer maxdepth" [4])";
 const char *kBDPTUniform = R"(Integrator "bdpt" "integer maxdepth" [4] "string lightsamplestrategy" "uniform")";
 const char *kPath = R"(Integrator "path" "integer maxdepth" [4])";
 
-LightGroupImage RenderWith(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
-                           int threads = 0, bool halves = true) {
-  RenderOptions o;
-  o.seed = seed;
-  o.halves = halves;
-  o.lightScale = std::move(lightScale);
-  o.nThreads = threads;
-  return RenderText(text, o);
-}
-
 }  // namespace
 
 TEST_CASE("bdpt: every group gets light, and the groups add up to a one-group render") {
-  std::string scene = ThreeLightScene(kBDPT);
-  LightGroupImage three = RenderWith(scene, 7);
-  REQUIRE(three.NumGroups() == 3);
-  // The same scene with all lights in one group: the sampling does not
-  // depend on the grouping, so the estimates are the same numbers.
-  std::string one = std::regex_replace(scene, std::regex("\"string lightgroup\" \"[a-z]+\""),
-                                       "\"string lightgroup\" \"all\"");
-  LightGroupImage single = RenderWith(one, 7);
-  REQUIRE(single.NumGroups() == 1);
-  std::vector<float> sum = single.GroupRGB(0), beauty = three.Combine();
-  for (const char *g : {"sky", "point", "area"}) {
-    int gi = GroupIndex(three, g);
-    REQUIRE(gi >= 0);
-    CHECK_MESSAGE(MeanOf(three.GroupRGB(gi)) > 1e-3, g);
-  }
-  double maxRel = 0;
-  for (size_t i = 0; i < sum.size(); ++i)
-    maxRel = std::max(maxRel, std::abs(double(sum[i]) - beauty[i]) / (std::abs(double(sum[i])) + 1e-4));
-  CHECK(maxRel < 1e-4);
+  CheckGroupsAddUpToOneGroup(ThreeLightScene(kBDPT), 7);
 }
 
 // Statistical bounds (integrator_test_util.h): |t| < 6 (t with 2K - 2 = 10
@@ -84,7 +56,7 @@ TEST_CASE("bdpt: scaling a light by 2 doubles exactly its group (uniform light s
   for (int light = 0; light < 3; ++light) {
     std::vector<float> scale(3, 1.f);
     scale[size_t(light)] = 2;
-    LightGroupImage base = RenderWith(scene, 3), twice = RenderWith(scene, 3, scale);
+    LightGroupImage base = RenderSeeded(scene, 3), twice = RenderSeeded(scene, 3, scale);
     const char *names[3] = {"sky", "point", "area"};  // light order in the file
     int doubled = GroupIndex(base, names[light]);
     REQUIRE(doubled >= 0);
@@ -170,9 +142,7 @@ TEST_CASE("bdpt: wide filter, crop window and orthographic camera stay unbiased"
 TEST_CASE("bdpt: same seed, same image for any thread count; other seed, other image") {
   std::string scene =
       ThreeLightScene(kBDPT, 8, 40, R"(PixelFilter "gaussian" "float xwidth" [2] "float ywidth" [2])");
-  LightGroupImage a = RenderWith(scene, 5, {}, 1), b = RenderWith(scene, 5, {}, 2), c = RenderWith(scene, 6, {}, 2);
-  CHECK(SameBits(a, b));
-  CHECK_FALSE(SameBits(a, c));
+  CheckDeterministicAcrossThreads(scene, 5);
 }
 
 TEST_CASE("bdpt: bad parameters give diagnostics, not crashes") {

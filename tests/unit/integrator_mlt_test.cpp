@@ -10,8 +10,6 @@
 // very noisy group buffers (not biased ones).
 #include <doctest/doctest.h>
 
-#include <regex>
-
 #include "integrator_test_util.h"
 
 using namespace lsc;
@@ -27,34 +25,12 @@ std::string MLT(int mutations = 64) {
 
 constexpr int K = 4;  // renders per configuration; |t| < 6 (6 dof: p = 1e-3), chi < 2
 
-LightGroupImage RenderWith(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
-                           int threads = 0) {
-  RenderOptions o;
-  o.seed = seed;
-  o.halves = true;
-  o.lightScale = std::move(lightScale);
-  o.nThreads = threads;
-  return RenderText(text, o);
-}
-
 }  // namespace
 
 TEST_CASE("mlt: every group gets light, and the groups add up to a one-group render") {
-  std::string scene = ThreeLightScene(MLT(16));
-  LightGroupImage three = RenderWith(scene, 7);
-  std::string one = std::regex_replace(scene, std::regex("\"string lightgroup\" \"[a-z]+\""),
-                                       "\"string lightgroup\" \"all\"");
-  LightGroupImage single = RenderWith(one, 7);
-  REQUIRE(three.NumGroups() == 3);
-  REQUIRE(single.NumGroups() == 1);
-  for (const char *g : {"sky", "point", "area"}) CHECK_MESSAGE(MeanOf(three.GroupRGB(GroupIndex(three, g))) > 1e-3, g);
   // The chains sample by the luminance of the whole path, whatever the
   // grouping: same seed, same chains, same splats split differently.
-  std::vector<float> sum = single.GroupRGB(0), beauty = three.Combine();
-  double maxRel = 0;
-  for (size_t i = 0; i < sum.size(); ++i)
-    maxRel = std::max(maxRel, std::abs(double(sum[i]) - beauty[i]) / (std::abs(double(sum[i])) + 1e-4));
-  CHECK(maxRel < 1e-4);
+  CheckGroupsAddUpToOneGroup(ThreeLightScene(MLT(16)), 7);
 }
 
 TEST_CASE("mlt: each group buffer matches a render of that light alone") {
@@ -102,9 +78,7 @@ TEST_CASE("mlt: converges to the path tracer's image") {
 
 TEST_CASE("mlt: same seed, same image for any thread count; --spp sets mutationsperpixel") {
   std::string scene = ThreeLightScene(MLT(16));
-  LightGroupImage a = RenderWith(scene, 5, {}, 1), b = RenderWith(scene, 5, {}, 2), c = RenderWith(scene, 6, {}, 2);
-  CHECK(SameBits(a, b));
-  CHECK_FALSE(SameBits(a, c));
+  LightGroupImage a = CheckDeterministicAcrossThreads(scene, 5);
   // sppOverride is the mutation count: 16 via the override == 16 in the file.
   RenderOptions o;
   o.seed = 5;

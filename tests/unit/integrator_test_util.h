@@ -5,9 +5,14 @@
 // moves t by many units and chi by orders of magnitude (the tests check
 // that with a deliberately wrong pairing).
 #pragma once
+#include <doctest/doctest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <regex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render_test_util.h"
@@ -159,6 +164,50 @@ inline double MeanOf(const std::vector<float> &v) {
   double s = 0;
   for (float x : v) s += x;
   return v.empty() ? 0 : s / double(v.size());
+}
+
+// One render with the two sample halves kept; threads 0 = all.
+inline LightGroupImage RenderSeeded(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
+                                    int threads = 0, bool halves = true) {
+  RenderOptions o;
+  o.seed = seed;
+  o.halves = halves;
+  o.lightScale = std::move(lightScale);
+  o.nThreads = threads;
+  return RenderText(text, o);
+}
+
+// Every light of `scene` (ThreeLightScene) gets light into its own group,
+// and the groups add up to the render of the same scene with all lights in
+// one group at the same seed. The sampling does not depend on the grouping,
+// so the estimates are the same numbers, only split differently.
+inline void CheckGroupsAddUpToOneGroup(const std::string &scene, uint64_t seed) {
+  LightGroupImage three = RenderSeeded(scene, seed);
+  std::string one = std::regex_replace(scene, std::regex("\"string lightgroup\" \"[a-z]+\""),
+                                       "\"string lightgroup\" \"all\"");
+  LightGroupImage single = RenderSeeded(one, seed);
+  REQUIRE(three.NumGroups() == 3);
+  REQUIRE(single.NumGroups() == 1);
+  for (const char *g : {"sky", "point", "area"}) {
+    int gi = GroupIndex(three, g);
+    REQUIRE(gi >= 0);
+    CHECK_MESSAGE(MeanOf(three.GroupRGB(gi)) > 1e-3, g);
+  }
+  std::vector<float> sum = single.GroupRGB(0), beauty = three.Combine();
+  double maxRel = 0;
+  for (size_t i = 0; i < sum.size(); ++i)
+    maxRel = std::max(maxRel, std::abs(double(sum[i]) - beauty[i]) / (std::abs(double(sum[i])) + 1e-4));
+  CHECK(maxRel < 1e-4);
+}
+
+// Same seed, same bits with 1 and 2 threads; another seed, another image.
+// Returns the 1-thread render.
+inline LightGroupImage CheckDeterministicAcrossThreads(const std::string &scene, uint64_t seed) {
+  LightGroupImage a = RenderSeeded(scene, seed, {}, 1), b = RenderSeeded(scene, seed, {}, 2),
+                  c = RenderSeeded(scene, seed + 1, {}, 2);
+  CHECK(SameBits(a, b));
+  CHECK_FALSE(SameBits(a, c));
+  return a;
 }
 
 }  // namespace lsc::test
