@@ -36,6 +36,10 @@ void PrintSummary(const LscResult &r) {
   if (r.verified) {
     PrintMetrics("verify (reduced vs original):", r.verifyMetrics);
     PrintMetrics("verify noise floor:", r.verifyNoiseFloor);
+    if (r.verifyNoiseAware) {
+      PrintMetrics("verify (noise-aware):", r.verifyCheckMetrics);
+      PrintMetrics("  its floor (orig/orig):", r.verifyCheckFloor);
+    }
     std::printf("  render time: original %.2f s, reduced %.2f s (measured saving %.0f%%)\n",
                 r.originalRenderSeconds, r.reducedRenderSeconds, 100 * r.measuredSaving);
     std::printf("  verification: %s%s%s\n", r.verifyPassed ? "passed" : "FAILED",
@@ -89,6 +93,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     ro.quiet = true;
     ro.seed = seed;
     ro.lightScale = lightScale;
+    ro.halves = true;  // two half-sample sets: the noise-aware verdict
     auto t0 = std::chrono::steady_clock::now();
     VerifyRender v;
     v.image = Render(s, ro);

@@ -304,11 +304,45 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
     if (rv.image.NumPixels() != buffers.NumPixels() || ov.image.NumPixels() != buffers.NumPixels())
       throw LscError("verification renders have another resolution than the buffers");
     std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
-    R.verifyMetrics = EvaluateImages(R.width, R.height, oi.data(), ri.data(), o.exposure, P.mask, o.bounds.tileSize);
+    PerceptualMetrics verifyMetrics(R.width, R.height, oi.data(), o.exposure, P.mask, o.bounds.tileSize);
+    R.verifyMetrics = verifyMetrics.Evaluate(ri.data());
     R.verifyNoiseFloor =
         EvaluateImages(R.width, R.height, R.originalImage.data(), oi.data(), o.exposure, P.mask, o.bounds.tileSize);
     R.verified = true;
-    R.verifyPassed = R.verifyMetrics.WithinWithSlack(o.bounds, R.verifyNoiseFloor);
+    if (rv.image.NumHalves() >= 2 && ov.image.NumHalves() >= 2) {
+      // Both renders carry two half-sample sets: D_h = reduced_h - original_h
+      // are two independent estimates of the true change, judged by the same
+      // noise-aware estimator as the optimizer's check (scale_problem.h), so
+      // the verdict does not depend on how noisy the renders are.
+      std::vector<float> dA = GroupImageView(rv.image, 0).Beauty(), dB = GroupImageView(rv.image, 1).Beauty();
+      std::vector<float> oA = GroupImageView(ov.image, 0).Beauty(), oB = GroupImageView(ov.image, 1).Beauty();
+      for (size_t i = 0; i < dA.size(); ++i) {
+        dA[i] = oi[i] + (dA[i] - oA[i]);
+        dB[i] = oi[i] + (dB[i] - oB[i]);
+      }
+      PerceptualMetrics::CrossScratch scratch;
+      R.verifyCheckMetrics =
+          verifyMetrics.EvaluateCross(dA.data(), dB.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+      R.verifyNoiseAware = true;
+      if (buffers.NumHalves() >= 2) {
+        // The estimator's own floor: the same statistic for two independent
+        // renders of the ORIGINAL (the buffers and the verification render),
+        // whose true change is zero. Pure noise gives it small positive
+        // values (the positive part of zero-mean products), more the noisier
+        // the renders; a change counts only beyond that.
+        std::vector<float> nA = GroupImageView(buffers, 0).Beauty(), nB = GroupImageView(buffers, 1).Beauty();
+        for (size_t i = 0; i < nA.size(); ++i) {
+          nA[i] = oi[i] + (oA[i] - nA[i]);
+          nB[i] = oi[i] + (oB[i] - nB[i]);
+        }
+        R.verifyCheckFloor = verifyMetrics.EvaluateCross(nA.data(), nB.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+        R.verifyPassed = R.verifyCheckMetrics.WithinWithSlack(o.bounds, R.verifyCheckFloor);
+      } else {
+        R.verifyPassed = R.verifyCheckMetrics.Within(o.bounds);
+      }
+    } else {
+      R.verifyPassed = R.verifyMetrics.WithinWithSlack(o.bounds, R.verifyNoiseFloor);
+    }
     R.originalRenderSeconds = ov.seconds;
     R.reducedRenderSeconds = rv.seconds;
     R.measuredSaving = ov.seconds > 0 ? 1.0 - rv.seconds / ov.seconds : 0;
@@ -317,7 +351,14 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
       << R.verifyMetrics.meanDeltaE << ", p99 " << R.verifyMetrics.p99DeltaE << ", relL1 " << R.verifyMetrics.relL1
       << " (noise floor " << R.verifyNoiseFloor.meanDeltaE << " / " << R.verifyNoiseFloor.p99DeltaE << " / "
       << R.verifyNoiseFloor.relL1 << ")";
-    if (!R.verifyPassed) m << ": the bounds fail beyond the noise: " << R.verifyMetrics.Violations(o.bounds);
+    if (R.verifyNoiseAware)
+      m << "; estimated true change (noise-aware, from the renders' half-sample sets): mean deltaE "
+        << R.verifyCheckMetrics.meanDeltaE << ", p99 " << R.verifyCheckMetrics.p99DeltaE << ", relL1 "
+        << R.verifyCheckMetrics.relL1 << " (its floor, two renders of the original: " << R.verifyCheckFloor.meanDeltaE
+        << " / " << R.verifyCheckFloor.p99DeltaE << " / " << R.verifyCheckFloor.relL1 << ")";
+    if (!R.verifyPassed)
+      m << ": the bounds fail beyond the noise: "
+        << (R.verifyNoiseAware ? R.verifyCheckMetrics : R.verifyMetrics).Violations(o.bounds);
     R.verifyMessage = m.str();
     R.verifySeconds = Since(tV);
   } else if (o.verify) {

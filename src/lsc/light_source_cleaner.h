@@ -91,6 +91,12 @@ struct LscResult {
   bool verified = false, verifyPassed = false;
   MetricValues verifyMetrics;     // reduced vs original, independent renders
   MetricValues verifyNoiseFloor;  // original buffers vs the original's verification render
+  // With half-sample sets in both verification renders: the noise-aware
+  // estimate of the true change (the verdict); else the verdict is
+  // verifyMetrics within the bounds plus the noise floor as slack.
+  bool verifyNoiseAware = false;
+  MetricValues verifyCheckMetrics;
+  MetricValues verifyCheckFloor;  // the same estimate for two renders of the original (slack)
   double originalRenderSeconds = 0, reducedRenderSeconds = 0, measuredSaving = 0;
   std::string verifyMessage;
   // Outputs.

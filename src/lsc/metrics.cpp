@@ -1,6 +1,7 @@
 #include "lsc/metrics.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
@@ -192,7 +193,16 @@ struct Accum {
 };
 }  // namespace
 
-MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
+// Per-pixel difference quantities that every metric is built from.
+struct PixelDiff {
+  float de;      // deltaE76
+  float absRGB;  // |dR| + |dG| + |dB| (HDR, linear)
+  float absY;    // |display luminance difference|
+  float sqY;     // its square (may be a signed unbiased estimate, see EvaluateCross)
+};
+
+template <typename DiffAt>
+MetricValues PerceptualMetrics::EvaluateDiffs(const DiffAt &diffAt) const {
   MetricValues out;
   const int W = width_, H = height_, T = tileSize_;
   const size_t n = size_t(W) * size_t(H);
@@ -202,16 +212,15 @@ MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
 
   struct Body {
     const PerceptualMetrics *m;
-    const float *cand;
+    const DiffAt *diffAt;
     int W, H, T, tilesX;
     bool hasMask;
     Accum acc;
-    Body(const PerceptualMetrics *m_, const float *c, int W_, int H_, int T_, int tx, bool hm)
-        : m(m_), cand(c), W(W_), H(H_), T(T_), tilesX(tx), hasMask(hm) {}
-    Body(Body &o, tbb::split) : m(o.m), cand(o.cand), W(o.W), H(o.H), T(o.T), tilesX(o.tilesX), hasMask(o.hasMask) {}
+    Body(const PerceptualMetrics *m_, const DiffAt *d, int W_, int H_, int T_, int tx, bool hm)
+        : m(m_), diffAt(d), W(W_), H(H_), T(T_), tilesX(tx), hasMask(hm) {}
+    Body(Body &o, tbb::split) : m(o.m), diffAt(o.diffAt), W(o.W), H(o.H), T(o.T), tilesX(o.tilesX), hasMask(o.hasMask) {}
     void join(const Body &o) { acc.Join(o.acc); }
     void operator()(const tbb::blocked_range<int> &r) {
-      const float e = m->exposure_;
       acc.tileSum.assign(size_t(tilesX), 0.f);
       for (int band = r.begin(); band < r.end(); ++band) {
         std::fill(acc.tileSum.begin(), acc.tileSum.end(), 0.f);
@@ -219,21 +228,17 @@ MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
         for (int y = y0; y < y1; ++y) {
           for (int x = 0; x < W; ++x) {
             size_t p = size_t(y) * size_t(W) + size_t(x);
-            const float *c = cand + 3 * p;
-            const float *t = m->target_ + 3 * p;
-            Lab lc = PixelLab(c, e);
-            float de = DeltaE76(m->targetLab_[p], lc);
+            PixelDiff d = (*diffAt)(p);
+            float de = d.de;
             if (!(de == de)) de = 1e30f;
             acc.sumDE += de;
             acc.maxDE = std::max(acc.maxDE, de);
             int bin = de < 256.f ? int(de * kHistScale) : kHistBins - 1;
             acc.hist[size_t(bin)]++;
             acc.tileSum[size_t(x / T)] += de;
-            acc.sumAbs += double(std::fabs(t[0] - c[0])) + std::fabs(t[1] - c[1]) + std::fabs(t[2] - c[2]);
-            float yc = Clamp01(e * Rec709Luminance(c[0], c[1], c[2]));
-            float dy = m->targetY_[p] - SrgbEncodeFast(yc != yc ? 0.f : yc);
-            acc.sumY += std::fabs(dy);
-            acc.sumY2 += double(dy) * dy;
+            acc.sumAbs += d.absRGB;
+            acc.sumY += d.absY;
+            acc.sumY2 += d.sqY;
             if (hasMask) {
               float w = m->mask_[p];
               if (w > 0) {
@@ -251,7 +256,7 @@ MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
       }
     }
   };
-  Body body(this, candidate, W, H, T, tilesX, hasMask);
+  Body body(this, &diffAt, W, H, T, tilesX, hasMask);
   tbb::parallel_deterministic_reduce(tbb::blocked_range<int>(0, bands, 1), body);
   const Accum &a = body.acc;
 
@@ -273,13 +278,143 @@ MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
   if (targetSumAbs_ > 0) out.relL1 = a.sumAbs / targetSumAbs_;
   else out.relL1 = a.sumAbs > 0 ? 1e30 : 0;
   out.simpleDifference = a.sumY / double(n);
-  out.luminanceMSE = a.sumY2 / double(n);
+  out.luminanceMSE = std::max(0.0, a.sumY2 / double(n));
   out.hasMask = hasMask;
   if (hasMask) {
     out.maskMaxWeightedDeltaE = a.maskMax;
     out.maskMeanDeltaE = a.maskW > 0 ? a.maskSum / a.maskW : 0;
   }
   return out;
+}
+
+MetricValues PerceptualMetrics::Evaluate(const float *candidate) const {
+  const float e = exposure_;
+  auto diffAt = [&](size_t p) {
+    const float *c = candidate + 3 * p;
+    const float *t = target_ + 3 * p;
+    PixelDiff d;
+    d.de = DeltaE76(targetLab_[p], PixelLab(c, e));
+    d.absRGB = std::fabs(t[0] - c[0]) + std::fabs(t[1] - c[1]) + std::fabs(t[2] - c[2]);
+    float yc = Clamp01(e * Rec709Luminance(c[0], c[1], c[2]));
+    float dy = targetY_[p] - SrgbEncodeFast(yc != yc ? 0.f : yc);
+    d.absY = std::fabs(dy);
+    d.sqY = dy * dy;
+    return d;
+  };
+  return EvaluateDiffs(diffAt);
+}
+
+namespace {
+// In-place (2r+1)^2 box mean (clipped at the borders) of an image with C
+// interleaved channels; tmp has the same size.
+void BoxMean(float *img, float *tmp, int W, int H, int C, int r) {
+  tbb::parallel_for(0, H, [&](int y) {
+    const float *in = img + size_t(y) * W * C;
+    float *out = tmp + size_t(y) * W * C;
+    for (int c = 0; c < C; ++c) {
+      double acc = 0;
+      int cnt = 0;
+      for (int x = 0; x <= std::min(r, W - 1); ++x) { acc += in[x * C + c]; ++cnt; }
+      for (int x = 0; x < W; ++x) {
+        out[x * C + c] = float(acc / cnt);
+        int add = x + r + 1, rem = x - r;
+        if (add < W) { acc += in[add * C + c]; ++cnt; }
+        if (rem >= 0) { acc -= in[rem * C + c]; --cnt; }
+      }
+    }
+  });
+  tbb::parallel_for(0, W, [&](int x) {
+    for (int c = 0; c < C; ++c) {
+      double acc = 0;
+      int cnt = 0;
+      for (int y = 0; y <= std::min(r, H - 1); ++y) { acc += tmp[(size_t(y) * W + x) * C + c]; ++cnt; }
+      for (int y = 0; y < H; ++y) {
+        img[(size_t(y) * W + x) * C + c] = float(acc / cnt);
+        int add = y + r + 1, rem = y - r;
+        if (add < H) { acc += tmp[(size_t(add) * W + x) * C + c]; ++cnt; }
+        if (rem >= 0) { acc -= tmp[(size_t(rem) * W + x) * C + c]; --cnt; }
+      }
+    }
+  });
+}
+inline float SqrtPos(float v) { return v > 0 ? std::sqrt(v) : 0.f; }
+
+// First-order (Jacobian) Lab change caused by a linear-RGB change d at the
+// target t. Linear in d, so that the product of two halves' changes carries
+// no curvature bias: Lab's cube root and the display clamp are not linear,
+// their second-order terms have the same sign in both halves and would make
+// pure noise look like a change (measured: mean deltaE 0.6 for a noisy twin
+// merge with finite differences). Channels the display clips (t e >= 1) are
+// linearised at the clip point: a dimming there counts (conservative).
+inline Lab LabDifferential(const float *t, float e, const float *d) {
+  const float r = Clamp01(t[0] * e), g = Clamp01(t[1] * e), b = Clamp01(t[2] * e);
+  const float dr = d[0] * e, dg = d[1] * e, db = d[2] * e;
+  auto fPrime = [](float u) {  // derivative of LabF
+    constexpr float k = 6.f / 29.f;
+    if (!(u > k * k * k)) return 1.f / (3.f * k * k);
+    float c = FastCbrt(u);
+    return 1.f / (3.f * c * c);
+  };
+  float X = kM[0][0] * r + kM[0][1] * g + kM[0][2] * b, dX = kM[0][0] * dr + kM[0][1] * dg + kM[0][2] * db;
+  float Y = kM[1][0] * r + kM[1][1] * g + kM[1][2] * b, dY = kM[1][0] * dr + kM[1][1] * dg + kM[1][2] * db;
+  float Z = kM[2][0] * r + kM[2][1] * g + kM[2][2] * b, dZ = kM[2][0] * dr + kM[2][1] * dg + kM[2][2] * db;
+  float fx = fPrime(X / kXn) * dX / kXn, fy = fPrime(Y / kYn) * dY / kYn, fz = fPrime(Z / kZn) * dZ / kZn;
+  return Lab{116.f * fy, 500.f * (fx - fy), 200.f * (fy - fz)};
+}
+
+// First-order change of the display luminance (see DisplayLuminance).
+inline float DisplayLuminanceDifferential(const float *t, float e, const float *d) {
+  float y = Clamp01(e * Rec709Luminance(t[0], t[1], t[2]));
+  float slope = y <= 0.0031308f ? 12.92f : (1.055f / 2.4f) * std::pow(y, 1.f / 2.4f - 1.f);
+  return slope * e * Rec709Luminance(d[0], d[1], d[2]);
+}
+}  // namespace
+
+MetricValues PerceptualMetrics::EvaluateCross(const float *candA, const float *candB, int radius,
+                                              CrossScratch *scratch) const {
+  const size_t n = size_t(width_) * size_t(height_);
+  // Lab, R, G, B and display-luminance cross products, then their squares
+  // (for the standard error of the window means).
+  constexpr int C = 10;
+  scratch->q.resize(n * C);
+  scratch->tmp.resize(n * C);
+  float *q = scratch->q.data();
+  const float e = exposure_;
+  tbb::parallel_for(size_t(0), n, [&](size_t p) {
+    const float *a = candA + 3 * p, *b = candB + 3 * p, *t = target_ + 3 * p;
+    const float dA[3] = {a[0] - t[0], a[1] - t[1], a[2] - t[2]}, dB[3] = {b[0] - t[0], b[1] - t[1], b[2] - t[2]};
+    Lab la = LabDifferential(t, e, dA), lb = LabDifferential(t, e, dB);
+    float *o = q + C * p;
+    o[0] = la.L * lb.L + la.a * lb.a + la.b * lb.b;
+    for (int c = 0; c < 3; ++c) o[1 + c] = dA[c] * dB[c];
+    o[4] = DisplayLuminanceDifferential(t, e, dA) * DisplayLuminanceDifferential(t, e, dB);
+    for (int c = 0; c < 5; ++c) {
+      if (!(o[c] == o[c]) || std::isinf(o[c])) o[c] = 1e30f;  // NaN/Inf in a candidate: never within bounds
+      o[5 + c] = o[c] * o[c];
+    }
+  });
+  if (radius > 0) BoxMean(q, scratch->tmp.data(), width_, height_, C, radius);
+  const int W = width_, H = height_;
+  auto diffAt = [&](size_t p) {
+    const float *o = q + C * p;
+    const int x = int(p % size_t(W)), y = int(p / size_t(W));
+    const float count = float((std::min(x + radius, W - 1) - std::max(x - radius, 0) + 1) *
+                              (std::min(y + radius, H - 1) - std::max(y - radius, 0) + 1));
+    // The window mean S of a product minus one standard error of it: pure
+    // noise (S ~ 0 +- se) gives about 0 instead of the positive part's bias
+    // (which falls only as count^-1/4), a clear change is barely touched.
+    auto estimate = [&](int c) {
+      float S = o[c], se = std::sqrt(std::max(0.f, o[5 + c] - S * S) / count);
+      return SqrtPos(S - se);
+    };
+    PixelDiff d;
+    d.de = estimate(0);
+    d.absRGB = estimate(1) + estimate(2) + estimate(3);
+    d.absY = estimate(4);
+    d.sqY = o[4];
+    return d;
+  };
+  return EvaluateDiffs(diffAt);
 }
 
 MetricValues EvaluateImages(int width, int height, const float *target, const float *candidate, float exposure,

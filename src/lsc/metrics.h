@@ -107,6 +107,25 @@ class PerceptualMetrics {
 
   MetricValues Evaluate(const float *candidate) const;
 
+  // Noise-aware evaluation from two independent estimates of the candidate,
+  // candA = T + D_A and candB = T + D_B, where D_A, D_B are unbiased,
+  // independent estimates of the true change D (from the two half-sample
+  // sets) and T is this object's target. Per pixel, the products
+  // (J D_A) . (J D_B), J the Jacobian of the display Lab at T, and
+  // (A_c - T_c)(B_c - T_c) are unbiased estimates of the TRUE squared change
+  // dE^2 (to first order) and dC^2: the noise of the two halves is independent, so it
+  // averages out of the product instead of adding to it, as it does in
+  // |D_A|^2. They are averaged over a (2 radius + 1)^2 window (the noise
+  // of the product falls with the window; a change that is consistent over
+  // it, however far below the per-pixel noise, is kept in full), and the
+  // square root of (window mean - its standard error)+ gives the per-pixel
+  // deltaE (resp. |dC|, |dY|) that the usual statistics are taken of: pure
+  // noise (D = 0) gives about zero, a change well above the window's
+  // standard error is kept. The luminance MSE is the plain mean of the
+  // products (unbiased).
+  struct CrossScratch { std::vector<float> q, tmp; };
+  MetricValues EvaluateCross(const float *candA, const float *candB, int radius, CrossScratch *scratch) const;
+
   int Width() const { return width_; }
   int Height() const { return height_; }
   float Exposure() const { return exposure_; }
@@ -121,6 +140,9 @@ class PerceptualMetrics {
   std::vector<float> targetY_;         // display luminance
   std::vector<float> mask_;
   double targetSumAbs_ = 0;
+
+  template <typename DiffAt>
+  MetricValues EvaluateDiffs(const DiffAt &diffAt) const;
 };
 
 // One-shot convenience: builds a PerceptualMetrics and evaluates.

@@ -150,7 +150,8 @@ std::string LscReportJson(const LscResult &r) {
   o << "  \"verification\": {\"performed\": " << (r.verified ? "true" : "false");
   if (r.verified)
     o << ", \"passed\": " << (r.verifyPassed ? "true" : "false") << ", \"metrics\": " << MetricsJson(r.verifyMetrics)
-      << ", \"noiseFloor\": " << MetricsJson(r.verifyNoiseFloor) << ", \"originalSeconds\": " << N(r.originalRenderSeconds)
+      << ", \"noiseFloor\": " << MetricsJson(r.verifyNoiseFloor) << ", \"noiseAware\": " << (r.verifyNoiseAware ? "true" : "false")
+      << ", \"estimatedTrueChange\": " << (r.verifyNoiseAware ? MetricsJson(r.verifyCheckMetrics) : std::string("null")) << ", \"originalSeconds\": " << N(r.originalRenderSeconds)
       << ", \"reducedSeconds\": " << N(r.reducedRenderSeconds) << ", \"measuredSaving\": " << N(r.measuredSaving);
   o << ", \"message\": " << J(r.verifyMessage) << "},\n";
   o << "  \"timings\": {\"optimize\": " << N(r.optimizeSeconds) << ", \"rewrite\": " << N(r.rewriteSeconds)
@@ -287,6 +288,7 @@ std::string LscReportHtml(const LscResult &r) {
   if (r.verified)
     o << MetricRow("verification (independent renders)", r.verifyMetrics)
       << MetricRow("verification noise floor", r.verifyNoiseFloor);
+    if (r.verifyNoiseAware) o << MetricRow("verification: estimated true change (the verdict)", r.verifyCheckMetrics);
   o << "</table>\n<p>Estimated light-sampling work removed: " << F(100 * r.estimatedSavingUniform, 1)
     << " % (uniform light selection), " << F(100 * r.estimatedSavingPower, 1) << " % (power-proportional).";
   if (r.verified)

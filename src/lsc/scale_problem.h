@@ -75,20 +75,22 @@ struct ScaleSolution {
 // Noise-aware mode (two halves, ScaleProblem::noiseAware): the change a
 // candidate makes, D = C - T, is computed on both independent halves, D_A and
 // D_B. Noise is independent between halves while the real change is not, so
-// locally (7x7 window, per channel) E[D_A D_B] = D_true^2 while
-// E[m^2] = D_true^2 + noise, m = (D_A + D_B) / 2. The Wiener estimate
-// D^ = clamp((S - se) / box(m^2), 0, 1) * m, with S = box(D_A D_B) and se
-// its standard error (so that S ~ 0 +- se from pure noise gives 0), keeps
-// consistent changes
-// (a removed light's footprint) and suppresses pure noise (e.g. the noise
-// difference between a light and its coincident twin that replaces it at
-// scale 2, which a plain comparison on half B counts as a change). The
-// bounds are then judged on T_full vs T_full + D^ ("check"); the plain
-// merged comparison T_full vs C_full is reported as "full".
+// the product of the two halves' differences (in Lab, and per channel) is an
+// unbiased estimate of the TRUE squared change, where |D_A|^2 would add the
+// noise to it. The bounds are judged on these products averaged over a
+// (2 kNoiseWindowRadius + 1)^2 window (PerceptualMetrics::EvaluateCross),
+// around the merged target ("check"). That keeps a change that is consistent
+// over the window in full however far below the per-pixel noise it is (a
+// moved light's smooth footprint), and gives about zero for pure noise (the
+// noise difference between a light and the coincident twin that replaces it
+// at scale 2, which a plain comparison on half B counts as a change). The
+// plain merged comparison T_full vs C_full is reported as "full".
 // Without noise-aware mode: "check" = half B (or the only image), "full" =
 // the merged image.
 class BoundsChecker {
  public:
+  // Window of the noise-aware estimate: (2 r + 1)^2 pixels.
+  static constexpr int kNoiseWindowRadius = 3;
   explicit BoundsChecker(const ScaleProblem &problem);
   struct Result {
     bool within = false;
@@ -112,8 +114,8 @@ class BoundsChecker {
   std::vector<float> checkTarget_, fullTarget_, scratch_, delta_;
   // Noise-aware mode.
   GroupImageView viewA_;
-  std::vector<float> targetA_, scratchA_, prod_, prodSq_, meanSq_, tmp_;
-  static constexpr int kNoiseWindowRadius = 3;
+  std::vector<float> targetA_, scratchA_, merged_;
+  PerceptualMetrics::CrossScratch cross_;
   PerceptualMetrics checkMetrics_, fullMetrics_;
   bool twoHalves_ = false, noiseAware_ = false;
   int evaluations_ = 0;

@@ -130,15 +130,13 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
   GroupImageView fitView(*problem.buffers, problem.FitHalf());
   int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), options_.gramMaxPixels);
   DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
-  GramSystem sys;
-  if (problem.noiseAware && problem.buffers->NumHalves() >= 2) {
-    // Unbiased cross-half normal equations (gram.h).
-    DownsampledBasis basisB(GroupImageView(*problem.buffers, problem.CheckHalf()), factor,
-                            DownsampledBasis::Channels::RGB);
-    sys = BuildLabWeightedGram(basis, &basisB, freeGroups, problem.fixedGroups, problem.exposure);
-  } else {
-    sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
-  }
+  // The plain Gram of the fit half, not the cross-half one (gram.h): that
+  // one is unbiased but indefinite, and NNLS on it finds "exact" fits that
+  // are not (measured on dragon50 at 256 spp: an initial fit with 16 of 50
+  // lights at surrogate error 0, far outside the true bounds). The plain
+  // Gram's noise only shrinks noisy groups' scales a little; the true checks
+  // are noise-aware.
+  GramSystem sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
   auto since = [&](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };

@@ -39,8 +39,8 @@
 //    number >= 1 (1 = its statement stays untouched, 2 = it replaces a
 //    coincident twin) when the true bounds still hold, closest first.
 // With two half-sample sets and ScaleProblem::noiseAware (default), the
-// Gram system is the unbiased cross-half one (gram.h) and the true checks
-// are noise-aware (scale_problem.h).
+// surrogate is fitted on half A and the true checks are noise-aware
+// (scale_problem.h).
 // Deterministic: no randomness, ties broken by group index.
 #pragma once
 #include <cstddef>
