@@ -8,6 +8,7 @@
 #include "app/command_line.h"
 #include "app/lsc_command.h"
 #include "app/outputs.h"
+#include "app/toply.h"
 #include "parser/parser.h"
 #include "render/render.h"
 #include "scene/light_groups.h"
@@ -83,10 +84,7 @@ int main(int argc, char **argv) {
       std::fputs(FormatScene(*scene).c_str(), stdout);
       return 0;
     }
-    if (cl.toPly) {
-      std::fprintf(stderr, "lsc-pbrt: error: --toply is not implemented yet\n");
-      return 1;
-    }
+    if (cl.toPly) return RunToPly(*scene, cl.quiet);
     if (cl.listLights) return ListLights(*scene, cl);
 
     // The scene may ask for the LSC itself: Integrator "lsc".

@@ -2,6 +2,7 @@
 // reconstruction (normal convention of refs/README.md behaviour 5) and area
 // sampling.
 #include "geometry/shape.h"
+#include "geometry/triangle_mesh_params.h"
 #include "math/warp.h"
 #include "scene/build_context.h"
 
@@ -166,9 +167,7 @@ Interaction Triangle::Sample(Vec2f u, float *pdf) const {
 
 // ---------------------------------------------------------------- "trianglemesh"
 
-namespace {
-
-ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientation, const TextureParams &tp) {
+bool ReadTriangleMeshParams(const TextureParams &tp, TriangleMeshData *out, std::vector<int> *faceIndicesOut) {
   const ParamSet &ps = tp.params;
   std::vector<int> vi = ps.GetInts("indices");
   std::vector<Vec3f> P = ps.GetPoint3s("P");
@@ -182,14 +181,14 @@ ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientatio
   ps.GetBool("discarddegenerateUVs", false);
   if (P.empty()) {
     tp.Error("Vertex positions \"P\" not provided for triangle mesh shape");
-    return {};
+    return false;
   }
   if (vi.empty()) {
     if (P.size() == 3) {
       vi = {0, 1, 2};
     } else {
       tp.Error("Vertex indices \"indices\" not provided with triangle mesh shape");
-      return {};
+      return false;
     }
   }
   if (vi.size() % 3 != 0) {
@@ -208,7 +207,7 @@ ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientatio
     if (i < 0 || size_t(i) >= P.size()) {
       tp.Error("trianglemesh has out of-bounds vertex index " + std::to_string(i) + " (" +
                std::to_string(P.size()) + " \"P\" values were given)");
-      return {};
+      return false;
     }
   std::vector<Vec3f> S = ps.GetVector3s("S");
   if (!S.empty() && S.size() != P.size()) {
@@ -225,13 +224,29 @@ ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientatio
     tp.Error("Number of face indices does not match number of triangles. Discarding face indices.");
     faceIndices.clear();
   }
+  out->indices = std::move(vi);
+  out->p = std::move(P);
+  out->n = std::move(N);
+  out->s = std::move(S);
+  out->uv = std::move(uvs);
+  if (faceIndicesOut) *faceIndicesOut = std::move(faceIndices);
+  return true;
+}
+
+namespace {
+
+ShapeBuildResult CreateTriangleMesh(const Transform &o2w, bool reverseOrientation, const TextureParams &tp) {
+  const ParamSet &ps = tp.params;
+  TriangleMeshData data;
+  std::vector<int> faceIndices;
+  if (!ReadTriangleMeshParams(tp, &data, &faceIndices)) return {};
   auto mesh = std::make_shared<TriangleMesh>();
-  mesh->indices = std::move(vi);
-  mesh->p.reserve(P.size());
-  for (auto &p : P) mesh->p.push_back(o2w.ApplyPoint(p));
-  for (auto &n : N) mesh->n.push_back(o2w.ApplyNormal(n));
-  for (auto &s : S) mesh->s.push_back(o2w.ApplyVector(s));
-  mesh->uv = std::move(uvs);
+  mesh->indices = std::move(data.indices);
+  mesh->p.reserve(data.p.size());
+  for (auto &p : data.p) mesh->p.push_back(o2w.ApplyPoint(p));
+  for (auto &n : data.n) mesh->n.push_back(o2w.ApplyNormal(n));
+  for (auto &s : data.s) mesh->s.push_back(o2w.ApplyVector(s));
+  mesh->uv = std::move(data.uv);
   mesh->faceIndices = std::move(faceIndices);
   mesh->reverseOrientation = reverseOrientation;
   mesh->transformSwapsHandedness = o2w.SwapsHandedness();

@@ -90,12 +90,16 @@ bool ClosesBlock(DirectiveKind k) {
 
 }  // namespace
 
-std::string FormatScene(const SceneDescription &scene) {
+std::string FormatScene(const SceneDescription &scene) { return FormatScene(scene, DirectiveRewrite()); }
+
+std::string FormatScene(const SceneDescription &scene, const DirectiveRewrite &rewrite) {
   std::string out;
   out.reserve(1 << 16);
   out += "# Scene printed by lsc (--cat): Include statements expanded\n";
   int indent = 0;
-  for (const Directive &d : scene.directives) {
+  Directive replaced;
+  for (const Directive &original : scene.directives) {
+    const Directive &d = rewrite && rewrite(original, &replaced) ? replaced : original;
     if (ClosesBlock(d.kind)) indent = std::max(0, indent - 1);
     if (d.kind == DirectiveKind::WorldBegin) out.push_back('\n');
     Indent(out, indent);

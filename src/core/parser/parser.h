@@ -1,5 +1,6 @@
 // pbrt-v3 scene parsing: tokenizer + directive parser + graphics state.
 #pragma once
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -46,5 +47,10 @@ std::unique_ptr<SceneDescription> ParseString(const std::string &text,
 // Prints the scene back in normalized pbrt-v3 syntax (--cat): one directive
 // per line, Include expanded, numbers printed so they re-parse exactly.
 std::string FormatScene(const SceneDescription &scene);
+// The same, letting `rewrite` replace statements: when it returns true the
+// Directive it filled is printed instead of the original (--toply prints
+// trianglemesh shapes as plymesh).
+using DirectiveRewrite = std::function<bool(const Directive &original, Directive *replacement)>;
+std::string FormatScene(const SceneDescription &scene, const DirectiveRewrite &rewrite);
 
 }  // namespace lsc

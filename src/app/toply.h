@@ -1,0 +1,16 @@
+// --toply (pbrt-v3): print the scene like --cat, with every "trianglemesh"
+// shape written to a PLY file mesh_00001.ply, mesh_00002.ply, ... in the
+// current directory and printed as a "plymesh" shape naming it.
+#pragma once
+#include <string>
+
+#include "parser/scene_description.h"
+
+namespace lsc {
+
+// Prints to stdout; returns the exit code (1 when a PLY file could not be
+// written). plyDirectory: where the PLY files go ("" = current directory;
+// the printed file names are relative to it, as pbrt-v3's).
+int RunToPly(const SceneDescription &desc, bool quiet, const std::string &plyDirectory = "");
+
+}  // namespace lsc
