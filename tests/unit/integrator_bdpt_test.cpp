@@ -26,24 +26,7 @@ TEST_CASE("bdpt: every group gets light, and the groups add up to a one-group re
 constexpr int K = 6;
 
 TEST_CASE("bdpt: each group buffer matches a render of that light alone") {
-  std::string scene = ThreeLightScene(kBDPT);
-  std::vector<LightGroupImage> all = Renders(scene, K, 100);
-  const char *names[3] = {"sky", "point", "area"};
-  Estimate lastAlone;
-  for (int i = 0; i < 3; ++i) {
-    std::vector<float> scale(3, 0.f);
-    scale[size_t(i)] = 1;
-    Estimate alone = Of(Renders(scene, K, 200 + 10 * uint64_t(i), scale));
-    Agreement c = Agree(Of(all, names[i]), alone);
-    INFO(std::string(names[i]) << ": t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-    CHECK(std::abs(c.t) < 6);
-    CHECK(c.chi < 2);
-    CHECK(c.chi > 0.3);
-    lastAlone = alone;
-  }
-  // Sensitivity: a wrong pairing is far outside those bounds.
-  Agreement wrong = Agree(Of(all, "point"), lastAlone);
-  CHECK(wrong.chi > 10);
+  CheckGroupsMatchLightsAlone(ThreeLightScene(kBDPT), K, /*minChi=*/0.3);
 }
 
 TEST_CASE("bdpt: scaling a light by 2 doubles exactly its group (uniform light sampling)") {

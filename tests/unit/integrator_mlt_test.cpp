@@ -34,22 +34,7 @@ TEST_CASE("mlt: every group gets light, and the groups add up to a one-group ren
 }
 
 TEST_CASE("mlt: each group buffer matches a render of that light alone") {
-  std::string scene = ThreeLightScene(MLT());
-  std::vector<LightGroupImage> all = Renders(scene, K, 100);
-  const char *names[3] = {"sky", "point", "area"};
-  for (int i = 0; i < 3; ++i) {
-    std::vector<float> scale(3, 0.f);
-    scale[size_t(i)] = 1;
-    Estimate alone = Of(Renders(scene, K, 200 + 10 * uint64_t(i), scale));
-    Agreement c = Agree(Of(all, names[i]), alone);
-    INFO(std::string(names[i]) << ": t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-    CHECK(std::abs(c.t) < 6);
-    CHECK(c.chi < 2);
-    if (i == 2) {
-      Agreement wrong = Agree(Of(all, "point"), alone);
-      CHECK(wrong.chi > 10);
-    }
-  }
+  CheckGroupsMatchLightsAlone(ThreeLightScene(MLT()), K);
 }
 
 TEST_CASE("mlt: scaling a light by 2 doubles its group (statistically)") {

@@ -200,6 +200,29 @@ inline void CheckGroupsAddUpToOneGroup(const std::string &scene, uint64_t seed) 
   CHECK(maxRel < 1e-4);
 }
 
+// Each group buffer of K renders (seeds 100..) agrees with K renders of
+// that light alone (the others scaled to 0; seeds 200 + 10 i ..): |t| < 6,
+// chi < 2 and chi > minChi; and a wrong pairing (the "point" buffer against
+// the "area" light alone) is far outside those bounds (chi > 10).
+inline void CheckGroupsMatchLightsAlone(const std::string &scene, int K, double minChi = 0) {
+  std::vector<LightGroupImage> all = Renders(scene, K, 100);
+  const char *names[3] = {"sky", "point", "area"};  // light order in ThreeLightScene
+  Estimate lastAlone;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<float> scale(3, 0.f);
+    scale[size_t(i)] = 1;
+    Estimate alone = Of(Renders(scene, K, 200 + 10 * uint64_t(i), scale));
+    Agreement c = Agree(Of(all, names[i]), alone);
+    INFO(std::string(names[i]) << ": t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+    CHECK(std::abs(c.t) < 6);
+    CHECK(c.chi < 2);
+    CHECK(c.chi > minChi);
+    lastAlone = alone;
+  }
+  Agreement wrong = Agree(Of(all, "point"), lastAlone);
+  CHECK(wrong.chi > 10);
+}
+
 // Same seed, same bits with 1 and 2 threads; another seed, another image.
 // Returns the 1-thread render.
 inline LightGroupImage CheckDeterministicAcrossThreads(const std::string &scene, uint64_t seed) {
