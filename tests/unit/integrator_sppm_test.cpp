@@ -154,7 +154,7 @@ TEST_CASE("sppm: the two halves are consistent estimates, and halves do not chan
   CHECK(std::abs(t) < 8);  // t with 3 dof exceeds 8 with probability 0.004
 }
 
-TEST_CASE("sppm: same seed, same image for any thread count; --spp sets iterations") {
+TEST_CASE("sppm: same seed, same image for any thread count, and --spp sets iterations") {
   std::string scene = ThreeLightScene(SPPM(8));
   LightGroupImage a = RenderWith(scene, 5, {}, 1), b = RenderWith(scene, 5, {}, 2), c = RenderWith(scene, 6, {}, 2);
   CHECK(SameBits(a, b));
