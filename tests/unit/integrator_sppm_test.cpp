@@ -179,11 +179,14 @@ TEST_CASE("sppm: photons gathered in several batches give the single-batch image
 }
 
 TEST_CASE("sppm: bad parameters are reported, not fatal") {
-  RenderOptions o;
-  LightGroupImage img = RenderText(ThreeLightScene(R"(Integrator "sppm" "integer iterations" [0] "float radius" [-1]
+  auto desc = ParseScene(ThreeLightScene(R"(Integrator "sppm" "integer iterations" [0] "float radius" [-1]
     "integer maxdepth" [0] "integer photonsperiteration" [256])",
-                                                   1, 8),
-                                   o);
+                                         1, 8));
+  RenderOptions o;
+  o.quiet = true;
+  RenderStats stats;
+  LightGroupImage img = Render(*desc, o, &stats);
+  CHECK(stats.warnings >= 3);  // iterations, radius, maxdepth
   CHECK(img.Width() == 8);
   CHECK(MeanOf(img.Combine()) > 0);
 }
