@@ -38,7 +38,7 @@ int ThesisLights(const std::string &scene, int gens) {
 struct Run {
   int lights = 0;
   bool within = false;
-  MetricValues m;
+  MetricValues m, merged;
   double seconds = 0;
 };
 
@@ -83,7 +83,7 @@ int main(int argc, char **argv) {
     std::vector<Row> rows;
     Csv csv(out / "lsc_thesis.csv");
     csv.Row({"scene", "optimizer", "generations", "seed", "lights_before", "lights_after", "thesis_lights",
-             "within_bounds", "mean_dE", "p99_dE", "relL1", "simple_difference", "seconds"});
+             "within_bounds", "mean_dE", "p99_dE", "relL1", "simple_difference", "merged_mean_dE", "seconds"});
 
     for (const std::string &name : flags.List("scenes")) {
       fs::path file = RepoRoot() / "scenes" / name / (name + ".pbrt");
@@ -131,12 +131,13 @@ int main(int argc, char **argv) {
         Run run;
         run.lights = r.lightsAfter;
         run.within = r.withinBounds;
-        run.m = r.fullMetrics;
+        run.m = r.checkMetrics;  // the decision metric: noise-aware estimate of the true change
+        run.merged = r.fullMetrics;
         run.seconds = WallSeconds() - w0;
         csv.Row({name, opt, std::to_string(gens), std::to_string(gaSeed), std::to_string(before),
                  std::to_string(run.lights), std::to_string(ThesisLights(name, gens)), run.within ? "1" : "0",
                  Fmt("%.4f", run.m.meanDeltaE), Fmt("%.4f", run.m.p99DeltaE), Fmt("%.5f", run.m.relL1),
-                 Fmt("%.6f", run.m.simpleDifference), Fmt("%.3f", run.seconds)});
+                 Fmt("%.6f", run.m.simpleDifference), Fmt("%.4f", run.merged.meanDeltaE), Fmt("%.3f", run.seconds)});
         return run;
       };
 
@@ -153,11 +154,11 @@ int main(int argc, char **argv) {
       }
     }
 
-    std::printf("\n%-11s %-7s %5s %-18s %7s %8s %8s %9s %10s %7s %8s\n", "scene", "optim.", "gens", "lights (median [range])",
-                "thesis", "mean dE", "p99 dE", "relL1", "simpleDiff", "bounds", "time s");
+    std::printf("\n%-11s %-7s %5s %-18s %7s %8s %8s %9s %10s %9s %7s %8s\n", "scene", "optim.", "gens", "lights (median [range])",
+                "thesis", "mean dE", "p99 dE", "relL1", "simpleDiff", "merged dE", "bounds", "time s");
     std::ofstream dat(out / "lsc_thesis.dat");
     for (const Row &r : rows) {
-      std::vector<double> lights, mean, p99, rel, sd, sec;
+      std::vector<double> lights, mean, p99, rel, sd, sec, merged;
       int within = 0;
       for (const Run &x : r.runs) {
         lights.push_back(x.lights);
@@ -165,6 +166,7 @@ int main(int argc, char **argv) {
         p99.push_back(x.m.p99DeltaE);
         rel.push_back(x.m.relL1);
         sd.push_back(x.m.simpleDifference);
+        merged.push_back(x.merged.meanDeltaE);
         sec.push_back(x.seconds);
         within += x.within;
       }
@@ -173,9 +175,9 @@ int main(int argc, char **argv) {
       std::string l = std::to_string(r.before) + " -> " + Fmt("%g", med) +
                       (r.runs.size() > 1 ? " [" + Fmt("%g", lo) + "-" + Fmt("%g", hi) + "]" : "");
       std::string th = r.thesis >= 0 ? std::to_string(r.before) + "->" + std::to_string(r.thesis) : "-";
-      std::printf("%-11s %-7s %5s %-23s %7s %8.3f %8.3f %9.5f %10.6f %3d/%-3zu %8.2f\n", r.scene.c_str(),
+      std::printf("%-11s %-7s %5s %-23s %7s %8.3f %8.3f %9.5f %10.6f %9.3f %3d/%-3zu %8.2f\n", r.scene.c_str(),
                   r.optimizer.c_str(), r.gens ? std::to_string(r.gens).c_str() : "-", l.c_str(), th.c_str(),
-                  Median(mean), Median(p99), Median(rel), Median(sd), within, r.runs.size(), Median(sec));
+                  Median(mean), Median(p99), Median(rel), Median(sd), Median(merged), within, r.runs.size(), Median(sec));
       // Plot rows: thesis (no range), ga median [min, max], sparse.
       if (r.optimizer == "ga") {
         int sparseLights = 0;
@@ -187,8 +189,9 @@ int main(int argc, char **argv) {
             << r.before << " " << r.before << "\n";
       }
     }
-    std::printf("(sparse and ga metrics are the lsc's on the merged buffers; 'bounds' = runs within lsc's perceptual "
-                "bounds)\ntotal wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "lsc_thesis.csv").c_str());
+    std::printf("(metrics: the lsc's noise-aware estimate of the true change from the two half-sample sets, the "
+                "decision metric; 'merged dE': plain mean deltaE on the merged buffers, noise included; 'bounds' = runs "
+                "within lsc's perceptual bounds)\ntotal wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "lsc_thesis.csv").c_str());
     dat.close();
     {
       std::ofstream gp(out / "lsc_thesis.gp");
