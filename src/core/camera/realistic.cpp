@@ -235,37 +235,40 @@ class RealisticCamera : public Camera {
     return (shutterClose - shutterOpen) * (cos4Theta * pupilArea) / (LensRearZ() * LensRearZ());
   }
 
+  // Index of refraction behind interface i (0 in the table means air).
+  float EtaBehind(int i) const { return i >= 0 && elements_[size_t(i)].eta != 0 ? elements_[size_t(i)].eta : 1; }
+
+  // Takes the lens-space ray through interface e at elementZ: false when it
+  // misses the surface, its aperture stops it, or it is totally internally
+  // reflected (etaI on the ray's side, etaT beyond).
+  static bool PassInterface(const LensElementInterface &e, float elementZ, float etaI, float etaT, Ray *rLens) {
+    float t;
+    Vec3f n;
+    bool isStop = e.curvatureRadius == 0;
+    if (isStop) t = (elementZ - rLens->o.z) / rLens->d.z;  // behind the ray (or parallel): not >= 0 / infinite
+    else if (!IntersectSphericalElement(e.curvatureRadius, elementZ + e.curvatureRadius, *rLens, &t, &n))
+      return false;
+    if (!(t >= 0)) return false;
+    Vec3f pHit = (*rLens)(t);
+    if (!(pHit.x * pHit.x + pHit.y * pHit.y <= e.apertureRadius * e.apertureRadius)) return false;
+    rLens->o = pHit;
+    if (isStop) return true;
+    Vec3f w;
+    if (!Refract(Normalize(-rLens->d), n, etaI / etaT, &w)) return false;
+    rLens->d = w;
+    return true;
+  }
+
   // Camera-space ray from the film out of the front element; false when an
   // element's aperture stops it or it is totally internally reflected.
+  // (pbrt-v3 takes a 0 eta behind an interface literally on this side; its
+  // lens files write air as 1, where both agree.)
   bool TraceLensesFromFilm(const Ray &rCamera, Ray *rOut) const {
     float elementZ = 0;
     Ray rLens = FlipZ(rCamera);
     for (int i = int(elements_.size()) - 1; i >= 0; --i) {
-      const LensElementInterface &e = elements_[size_t(i)];
-      elementZ -= e.thickness;
-      float t;
-      Vec3f n;
-      bool isStop = e.curvatureRadius == 0;
-      if (isStop) {
-        // A ray refracted back towards the film cannot reach the stop.
-        if (rLens.d.z >= 0) return false;
-        t = (elementZ - rLens.o.z) / rLens.d.z;
-      } else if (!IntersectSphericalElement(e.curvatureRadius, elementZ + e.curvatureRadius, rLens, &t, &n)) {
-        return false;
-      }
-      if (!(t >= 0)) return false;
-      Vec3f pHit = rLens(t);
-      if (pHit.x * pHit.x + pHit.y * pHit.y > e.apertureRadius * e.apertureRadius) return false;
-      rLens.o = pHit;
-      if (!isStop) {
-        Vec3f w;
-        // eta 0 means air here as in TraceLensesFromScene (pbrt-v3 divides
-        // by it on this side; its lens files write air as 1, which agrees).
-        float etaI = e.eta != 0 ? e.eta : 1;
-        float etaT = (i > 0 && elements_[size_t(i) - 1].eta != 0) ? elements_[size_t(i) - 1].eta : 1;
-        if (!Refract(Normalize(-rLens.d), n, etaI / etaT, &w)) return false;
-        rLens.d = w;
-      }
+      elementZ -= elements_[size_t(i)].thickness;
+      if (!PassInterface(elements_[size_t(i)], elementZ, EtaBehind(i), EtaBehind(i - 1), &rLens)) return false;
     }
     if (rOut) *rOut = FlipZ(rLens);
     return true;
@@ -274,29 +277,9 @@ class RealisticCamera : public Camera {
   bool TraceLensesFromScene(const Ray &rCamera, Ray *rOut) const {
     float elementZ = -LensFrontZ();
     Ray rLens = FlipZ(rCamera);
-    for (size_t i = 0; i < elements_.size(); ++i) {
-      const LensElementInterface &e = elements_[i];
-      float t;
-      Vec3f n;
-      bool isStop = e.curvatureRadius == 0;
-      if (isStop) {
-        if (rLens.d.z == 0) return false;
-        t = (elementZ - rLens.o.z) / rLens.d.z;
-      } else if (!IntersectSphericalElement(e.curvatureRadius, elementZ + e.curvatureRadius, rLens, &t, &n)) {
-        return false;
-      }
-      if (!(t >= 0)) return false;
-      Vec3f pHit = rLens(t);
-      if (pHit.x * pHit.x + pHit.y * pHit.y > e.apertureRadius * e.apertureRadius) return false;
-      rLens.o = pHit;
-      if (!isStop) {
-        Vec3f w;
-        float etaI = (i == 0 || elements_[i - 1].eta == 0) ? 1 : elements_[i - 1].eta;
-        float etaT = e.eta != 0 ? e.eta : 1;
-        if (!Refract(Normalize(-rLens.d), n, etaI / etaT, &w)) return false;
-        rLens.d = w;
-      }
-      elementZ += e.thickness;
+    for (int i = 0; i < int(elements_.size()); ++i) {
+      if (!PassInterface(elements_[size_t(i)], elementZ, EtaBehind(i - 1), EtaBehind(i), &rLens)) return false;
+      elementZ += elements_[size_t(i)].thickness;
     }
     if (rOut) *rOut = FlipZ(rLens);
     return true;

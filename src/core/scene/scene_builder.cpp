@@ -170,16 +170,18 @@ bool Scene::IntersectP(const Ray &r) const {
 
 namespace {
 
-void AnalyticBounds(const RTCBoundsFunctionArguments *args) {
-  auto *shape = static_cast<const AnalyticShape *>(args->geometryUserPtr);
-  Bounds3f b = shape->WorldBound();
-  // Pad by a relative epsilon: Embree's traversal is not conservative for
-  // exactly tight boxes.
+// Pads b by a relative epsilon (Embree's traversal is not conservative for
+// exactly tight boxes) into Embree's bounds.
+void SetPaddedBounds(const Bounds3f &b, const RTCBoundsFunctionArguments *args) {
   Vec3f pad = (Abs(b.pMin) + Abs(b.pMax)) * 1e-6f + Vec3f(1e-7f, 1e-7f, 1e-7f);
   args->bounds_o->lower_x = b.pMin.x - pad.x; args->bounds_o->lower_y = b.pMin.y - pad.y;
   args->bounds_o->lower_z = b.pMin.z - pad.z;
   args->bounds_o->upper_x = b.pMax.x + pad.x; args->bounds_o->upper_y = b.pMax.y + pad.y;
   args->bounds_o->upper_z = b.pMax.z + pad.z;
+}
+
+void AnalyticBounds(const RTCBoundsFunctionArguments *args) {
+  SetPaddedBounds(static_cast<const AnalyticShape *>(args->geometryUserPtr)->WorldBound(), args);
 }
 
 void AnalyticIntersect(const RTCIntersectFunctionNArguments *args) {
@@ -238,12 +240,7 @@ void SetLocalRay(const RTCRay &world, const Ray &local, RTCRay *out) {
 
 void MovingBounds(const RTCBoundsFunctionArguments *args) {
   auto *mi = static_cast<const MovingInstance *>(args->geometryUserPtr);
-  Bounds3f b = mi->motion.MotionBounds(mi->objectBounds);
-  Vec3f pad = (Abs(b.pMin) + Abs(b.pMax)) * 1e-6f + Vec3f(1e-7f, 1e-7f, 1e-7f);
-  args->bounds_o->lower_x = b.pMin.x - pad.x; args->bounds_o->lower_y = b.pMin.y - pad.y;
-  args->bounds_o->lower_z = b.pMin.z - pad.z;
-  args->bounds_o->upper_x = b.pMax.x + pad.x; args->bounds_o->upper_y = b.pMax.y + pad.y;
-  args->bounds_o->upper_z = b.pMax.z + pad.z;
+  SetPaddedBounds(mi->motion.MotionBounds(mi->objectBounds), args);
 }
 
 void MovingIntersect(const RTCIntersectFunctionNArguments *args) {
