@@ -97,6 +97,7 @@ if(LSC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(LSC_BUILD_FUZZ)
+  set(LSC_ROOT ${PROJECT_SOURCE_DIR})  # tests/fuzz also configures stand-alone
   add_subdirectory(tests/fuzz)
 endif()
 file(GLOB LSC_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)

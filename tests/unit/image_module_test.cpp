@@ -70,6 +70,15 @@ std::string TexturedScene(const TempDir &dir, const std::string &texture) {
   return path;
 }
 
+// Writes pixels of `type` with OpenImageIO (another tool's file).
+void WriteWithOiio(const std::string &path, const OIIO::ImageSpec &spec, OIIO::TypeDesc type, const void *px) {
+  auto out = OIIO::ImageOutput::create(path);
+  REQUIRE(out);
+  REQUIRE(out->open(path, spec));
+  REQUIRE(out->write_image(type, px));
+  REQUIRE(out->close());
+}
+
 }  // namespace
 
 TEST_CASE("image module: EXR, PNG and PFM need no OpenImageIO (module made unloadable)") {
@@ -150,14 +159,9 @@ TEST_CASE("image module: PNG written by the core reads the same in OpenImageIO, 
   std::vector<uint16_t> px(size_t(W * H * 4));
   for (size_t i = 0; i < px.size(); ++i) px[i] = uint16_t((i * 7919u) % 65536u);
   px[3] = 0;  // a transparent pixel keeps its colour
-  {
-    OIIO::ImageSpec spec(W, H, 4, OIIO::TypeDesc::UINT16);
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-    auto out = OIIO::ImageOutput::create(dir / "16.png");
-    REQUIRE(out->open(dir / "16.png", spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::UINT16, px.data()));
-    out->close();
-  }
+  OIIO::ImageSpec spec(W, H, 4, OIIO::TypeDesc::UINT16);
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  WriteWithOiio(dir / "16.png", spec, OIIO::TypeDesc::UINT16, px.data());
   Image back;
   std::string err;
   REQUIRE_MESSAGE(ReadImage(dir / "16.png", &back, &err, false), err);
@@ -189,12 +193,7 @@ TEST_CASE("image module: tiled and offset EXRs from OpenImageIO read in the core
   spec.full_height = 40;
   std::vector<float> px(size_t(W * H * 9));
   for (size_t i = 0; i < px.size(); ++i) px[i] = float(i) * 0.5f;
-  {
-    auto out = OIIO::ImageOutput::create("openexr");
-    REQUIRE(out->open(dir / "tiled.exr", spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-    out->close();
-  }
+  WriteWithOiio(dir / "tiled.exr", spec, OIIO::TypeDesc::FLOAT, px.data());
   Image img;
   std::string err;
   REQUIRE_MESSAGE(ReadImage(dir / "tiled.exr", &img, &err, false), err);
@@ -229,12 +228,7 @@ TEST_CASE("image module: light-group metadata as OpenImageIO 2.4 wrote it, and c
   spec.attribute("lsc:halfSpp", OIIO::TypeDesc(OIIO::TypeDesc::INT, 2), hs);
   spec.attribute("lsc:seed", "99");
   std::vector<float> px(2 * 2 * 9, 1.f);
-  {
-    auto out = OIIO::ImageOutput::create("openexr");
-    REQUIRE(out->open(dir / "old.exr", spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-    out->close();
-  }
+  WriteWithOiio(dir / "old.exr", spec, OIIO::TypeDesc::FLOAT, px.data());
   LightGroupImage lg;
   LightGroupExrInfo info;
   std::string err;

@@ -2,6 +2,7 @@
 
 #include <ImfChannelList.h>
 #include <ImfOutputFile.h>
+#include <half.h>
 
 #include <algorithm>
 #include <cmath>
@@ -91,24 +92,46 @@ bool ReadRows(ExrInput *in, int y0, int y1, std::vector<float> *buf, std::string
 
 // Writes an EXR row chunk by row chunk: fill(y0, y1, rows) must fill
 // `rows` with rows [y0, y1) of the data window, interleaved float in the
-// order of `names`.
+// order of `names`. OpenEXR converts pixel types only when reading, so
+// half channels are converted here into a second, half-sized buffer; UINT
+// channels are stored as float.
 template <typename Fill>
 bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
                   const std::vector<Imf::PixelType> &types, int rowsPerChunk, Fill &&fill, std::string *why) {
   InitExrThreads();
   try {
-    for (size_t c = 0; c < names.size(); ++c) header.channels().insert(names[c], Imf::Channel(types[c]));
+    const int C = int(names.size());
+    std::vector<int> halfIndex(size_t(C), -1);
+    int numHalf = 0;
+    for (int c = 0; c < C; ++c) {
+      const bool half = types[size_t(c)] == Imf::HALF;
+      if (half) halfIndex[size_t(c)] = numHalf++;
+      header.channels().insert(names[size_t(c)], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
+    }
     SetExrCapDate(&header);
     const Imath::Box2i dw = header.dataWindow();
-    const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1, C = int(names.size());
+    const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
     Imf::OutputFile out(path.c_str(), header);
     std::vector<float> buf(size_t(rowsPerChunk) * size_t(W) * size_t(C));
+    std::vector<Imath::half> halfBuf(size_t(rowsPerChunk) * size_t(W) * size_t(numHalf));
     for (int y0 = 0; y0 < H; y0 += rowsPerChunk) {
       const int y1 = std::min(H, y0 + rowsPerChunk);
       if (!fill(y0, y1, buf.data(), why)) return false;
+      const size_t np = size_t(y1 - y0) * size_t(W);
+      if (numHalf > 0)
+        for (size_t p = 0; p < np; ++p)
+          for (int c = 0; c < C; ++c)
+            if (int hc = halfIndex[size_t(c)]; hc >= 0)
+              halfBuf[p * size_t(numHalf) + size_t(hc)] = Imath::half(buf[p * size_t(C) + size_t(c)]);
       Imf::FrameBuffer fb;
-      for (int c = 0; c < C; ++c)
-        fb.insert(names[size_t(c)], InterleavedFloatSlice(buf.data(), dw, dw.min.y + y0, C, c));
+      const size_t halfStride = sizeof(Imath::half) * size_t(numHalf);
+      for (int c = 0; c < C; ++c) {
+        if (int hc = halfIndex[size_t(c)]; hc >= 0)
+          fb.insert(names[size_t(c)], Imf::Slice::Make(Imf::HALF, halfBuf.data() + hc, Imath::V2i(dw.min.x, dw.min.y + y0),
+                                                       W, 1, halfStride, halfStride * size_t(W)));
+        else
+          fb.insert(names[size_t(c)], InterleavedFloatSlice(buf.data(), dw, dw.min.y + y0, C, c));
+      }
       out.setFrameBuffer(fb);
       out.writePixels(y1 - y0);
     }
