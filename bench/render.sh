@@ -2,7 +2,9 @@
 # Renders every reference scene of ../shared/refs at the settings of its
 # pbrt-v3 timing (Sampler "halton" 64 spp, --nthreads 2; MLT/SPPM: the
 # scene's own Integrator line as in results.json "low_a") and prints wall
-# time, samples/s, rays/s and peak RSS beside pbrt-v3's t64.
+# time, samples/s, rays/s and peak RSS beside pbrt-v3's t64, and (when
+# build/bench_relmse exists) the image's relMSE against refs' ref.exr beside
+# pbrt-v3's own halton 64-spp relMSE (results.json "relmse_a").
 #
 #   bench/render.sh [scene ...]        (default: all scenes in results.json)
 #   LSC_PBRT=build/lsc-pbrt NTHREADS=2 bench/render.sh
@@ -15,6 +17,7 @@ refs=${LSC_REFS:-$root/../shared/refs}
 exe=${LSC_PBRT:-$root/build/lsc-pbrt}
 threads=${NTHREADS:-2}
 out=${LSC_BENCH_OUT:-$root/bench/results/render}
+relmse_exe=${LSC_RELMSE:-$root/build/bench_relmse}
 if [ ! -d "$refs/scenes" ]; then echo "bench/render.sh: $refs is absent, nothing to do"; exit 0; fi
 [ -x "$exe" ] || { echo "bench/render.sh: build lsc-pbrt first ($exe)"; exit 1; }
 mkdir -p "$out"
@@ -23,8 +26,8 @@ if [ ${#scenes[@]} -eq 0 ]; then
   mapfile -t scenes < <(python3 -c "import json,sys; print('\n'.join(json.load(open('$refs/results.json')).keys()))")
 fi
 csv=$out/render.csv
-echo "scene,lsc_wall_s,pbrt_t64_s,speedup,samples_per_s,rays_per_s,peak_rss_mb" > "$csv"
-printf '%-24s %9s %9s %8s %12s %12s %9s\n' scene "lsc [s]" "pbrt [s]" speedup "samples/s" "rays/s" "RSS [MB]"
+echo "scene,lsc_wall_s,pbrt_t64_s,speedup,samples_per_s,rays_per_s,peak_rss_mb,relmse,pbrt_relmse" > "$csv"
+printf '%-24s %9s %9s %8s %12s %12s %9s %9s %9s\n' scene "lsc [s]" "pbrt [s]" speedup "samples/s" "rays/s" "RSS [MB]" relMSE "pbrt rel"
 for s in "${scenes[@]}"; do
   file=$(python3 - "$refs" "$s" <<'PY'
 import json, sys
@@ -54,7 +57,13 @@ PY
   rps=$(sed -n 's/.*rays\/s \([^,]*\).*/\1/p' <<<"$stats"); rps=${rps:-?}
   rss=$(sed -n 's/.*peak RSS \([0-9.]*\) MB.*/\1/p' <<<"$stats"); rss=${rss:-?}
   speed=$(python3 -c "print(f'{$t64/$wall:.2f}')")
-  printf '%-24s %9s %9s %8s %12s %12s %9s\n' "$s" "$wall" "$t64" "${speed}x" "$sps" "$rps" "$rss"
-  echo "$s,$wall,$t64,$speed,$sps,$rps,$rss" >> "$csv"
+  rel=?
+  if [ -x "$relmse_exe" ] && [ -f "$refs/images/$s/ref.exr" ]; then
+    rel=$("$relmse_exe" "$out/$s.exr" "$refs/images/$s/ref.exr" 2>/dev/null | sed -n 's/.*relMSE[ =:]*\([0-9.eE+-]*\).*/\1/p' | head -1)
+    rel=${rel:-?}
+  fi
+  prel=$(python3 -c "import json; print(json.load(open('$refs/results.json'))['$s'].get('relmse_a', '?'))")
+  printf '%-24s %9s %9s %8s %12s %12s %9s %9s %9s\n' "$s" "$wall" "$t64" "${speed}x" "$sps" "$rps" "$rss" "$rel" "$prel"
+  echo "$s,$wall,$t64,$speed,$sps,$rps,$rss,$rel,$prel" >> "$csv"
 done
 echo "CSV: $csv"
