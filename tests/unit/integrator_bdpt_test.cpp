@@ -54,14 +54,7 @@ TEST_CASE("bdpt: scaling a light by 2 doubles exactly its group (uniform light s
 }
 
 TEST_CASE("bdpt: scaling a light by 2 doubles its group statistically (power light sampling)") {
-  std::string scene = ThreeLightScene(kBDPT);
-  std::vector<LightGroupImage> base = Renders(scene, K, 300), twice = Renders(scene, K, 310, {1, 2, 1});
-  Agreement c = Agree(Of(base, "point", 2.0), Of(twice, "point"));
-  INFO("t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-  CHECK(std::abs(c.t) < 6);
-  CHECK(c.chi < 2);
-  Agreement unscaled = Agree(Of(base, "point"), Of(twice, "point"));
-  CHECK(unscaled.chi > 10);
+  CheckLightScalesItsGroup(ThreeLightScene(kBDPT), K, 1, 2.f);  // light 1 = point
 }
 
 TEST_CASE("bdpt: converges to the path tracer's image") {

@@ -40,17 +40,7 @@ TEST_CASE("mlt: each group buffer matches a render of that light alone") {
 TEST_CASE("mlt: scaling a light by 2 doubles its group (statistically)") {
   // The chains now sample a different target (the luminance changed), so
   // the equality holds in expectation only.
-  std::string scene = ThreeLightScene(MLT());
-  std::vector<LightGroupImage> base = Renders(scene, K, 300), twice = Renders(scene, K, 310, {1, 1, 2});
-  Agreement c = Agree(Of(base, "area", 2.0), Of(twice, "area"));
-  INFO("area doubled: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-  CHECK(std::abs(c.t) < 6);
-  CHECK(c.chi < 2);
-  Agreement other = Agree(Of(base, "sky"), Of(twice, "sky"));
-  INFO("sky unchanged: t " << other.t << " chi " << other.chi);
-  CHECK(std::abs(other.t) < 6);
-  CHECK(other.chi < 2);
-  CHECK(Agree(Of(base, "area"), Of(twice, "area")).chi > 10);
+  CheckLightScalesItsGroup(ThreeLightScene(MLT()), K, 2, 2.f, "sky");  // light 2 = area
 }
 
 TEST_CASE("mlt: converges to the path tracer's image") {
@@ -65,10 +55,5 @@ TEST_CASE("mlt: same seed, same image for any thread count; --spp sets mutations
   std::string scene = ThreeLightScene(MLT(16));
   LightGroupImage a = CheckDeterministicAcrossThreads(scene, 5);
   // sppOverride is the mutation count: 16 via the override == 16 in the file.
-  RenderOptions o;
-  o.seed = 5;
-  o.halves = true;
-  o.sppOverride = 16;
-  LightGroupImage d = RenderText(ThreeLightScene(MLT(999)), o);
-  CHECK(SameBits(a, d));
+  CHECK(SameBits(a, RenderSeeded(ThreeLightScene(MLT(999)), 5, {}, 0, true, 16)));
 }

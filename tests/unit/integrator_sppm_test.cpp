@@ -20,8 +20,6 @@
 // bias term in the bound.
 #include <doctest/doctest.h>
 
-#include <regex>
-
 #include "integrator_test_util.h"
 
 using namespace lsc;
@@ -36,16 +34,6 @@ std::string SPPM(int iterations = 32, int maxDepth = 4, int photons = 4096, cons
 }
 
 constexpr int K = 4;  // renders per configuration; |t| < 6 (6 dof: p ~ 1e-3), chi < 2
-
-LightGroupImage RenderWith(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
-                           int threads = 0, bool halves = true) {
-  RenderOptions o;
-  o.seed = seed;
-  o.halves = halves;
-  o.lightScale = std::move(lightScale);
-  o.nThreads = threads;
-  return RenderText(text, o);
-}
 
 double MaxRelDiff(const std::vector<float> &a, const std::vector<float> &b, double scaleB = 1) {
   double m = 0;
@@ -74,17 +62,9 @@ TEST_CASE("sppm: converges to the path tracer's image") {
 }
 
 TEST_CASE("sppm: every group gets light, and the groups add up to a one-group render") {
-  std::string scene = ThreeLightScene(SPPM(8));
-  LightGroupImage three = RenderWith(scene, 7);
-  REQUIRE(three.NumGroups() == 3);
-  for (const char *g : {"sky", "point", "area"}) CHECK_MESSAGE(MeanOf(three.GroupRGB(GroupIndex(three, g))) > 1e-3, g);
   // Light choice (by power), photon paths and radii do not depend on the
   // grouping: same seed, same numbers, split differently.
-  std::string one = std::regex_replace(scene, std::regex("\"string lightgroup\" \"[a-z]+\""),
-                                       "\"string lightgroup\" \"all\"");
-  LightGroupImage single = RenderWith(one, 7);
-  REQUIRE(single.NumGroups() == 1);
-  CHECK(MaxRelDiff(single.GroupRGB(0), three.Combine()) < 1e-4);
+  CheckGroupsAddUpToOneGroup(ThreeLightScene(SPPM(8)), 7);
 }
 
 TEST_CASE("sppm: scaling every light by 2 doubles every group exactly") {
@@ -93,49 +73,25 @@ TEST_CASE("sppm: scaling every light by 2 doubles every group exactly") {
   // point) keeps every photon, visible point and radius, and doubles every
   // contribution.
   std::string scene = ThreeLightScene(SPPM(8));
-  LightGroupImage base = RenderWith(scene, 9), twice = RenderWith(scene, 9, {2, 2, 2});
+  LightGroupImage base = RenderSeeded(scene, 9), twice = RenderSeeded(scene, 9, {2, 2, 2});
   REQUIRE(base.NumGroups() == twice.NumGroups());
   for (int g = 0; g < base.NumGroups(); ++g) CHECK(MaxRelDiff(twice.GroupRGB(g), base.GroupRGB(g), 2.0) < 1e-6);
 }
 
 TEST_CASE("sppm: each group buffer matches a render of that light alone") {
-  std::string scene = ThreeLightScene(SPPM());
-  std::vector<LightGroupImage> all = Renders(scene, K, 100);
-  const char *names[3] = {"sky", "point", "area"};
-  Estimate lastAlone;
-  for (int i = 0; i < 3; ++i) {
-    std::vector<float> scale(3, 0.f);
-    scale[size_t(i)] = 1;
-    Estimate alone = Of(Renders(scene, K, 200 + 10 * uint64_t(i), scale));
-    Agreement c = Agree(Of(all, names[i]), alone);
-    MESSAGE(std::string(names[i]) << " buffer vs alone: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-    CHECK(std::abs(c.t) < 6);
-    CHECK(c.chi < 2);
-    lastAlone = alone;
-  }
-  Agreement wrong = Agree(Of(all, "point"), lastAlone);  // sensitivity: a wrong pairing
-  CHECK(wrong.chi > 10);
+  // |t| < 6 and chi < 2 per group; a wrong pairing (sensitivity) has chi > 10.
+  CheckGroupsMatchLightsAlone(ThreeLightScene(SPPM()), K);
 }
 
 TEST_CASE("sppm: scaling one light by 3 triples its group (statistically)") {
   // The light choice follows the new powers, so other photons are shot:
   // equality in expectation only.
-  std::string scene = ThreeLightScene(SPPM());
-  std::vector<LightGroupImage> base = Renders(scene, K, 300), thrice = Renders(scene, K, 310, {1, 1, 3});
-  Agreement c = Agree(Of(base, "area", 3.0), Of(thrice, "area"));
-  MESSAGE("area tripled: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
-  CHECK(std::abs(c.t) < 6);
-  CHECK(c.chi < 2);
-  Agreement other = Agree(Of(base, "sky"), Of(thrice, "sky"));
-  INFO("sky unchanged: t " << other.t << " chi " << other.chi);
-  CHECK(std::abs(other.t) < 6);
-  CHECK(other.chi < 2);
-  CHECK(Agree(Of(base, "area"), Of(thrice, "area")).chi > 10);
+  CheckLightScalesItsGroup(ThreeLightScene(SPPM()), K, 2, 3.f, "sky");  // light 2 = area
 }
 
 TEST_CASE("sppm: the two halves are consistent estimates, and halves do not change the image") {
   std::string scene = ThreeLightScene(SPPM(16));
-  LightGroupImage withHalves = RenderWith(scene, 11, {}, 0, true), without = RenderWith(scene, 11, {}, 0, false);
+  LightGroupImage withHalves = RenderSeeded(scene, 11, {}, 0, true), without = RenderSeeded(scene, 11, {}, 0, false);
   REQUIRE(withHalves.NumHalves() == 2);
   CHECK(MaxRelDiff(withHalves.Combine(), without.Combine()) < 1e-4);
   // Each half holds half of the iterations (even / odd).
@@ -145,7 +101,7 @@ TEST_CASE("sppm: the two halves are consistent estimates, and halves do not chan
   // mean(d) / its standard error from the spread of d (~t, K - 1 dof).
   std::vector<double> d;
   for (int k = 0; k < K; ++k) {
-    LightGroupImage im = RenderWith(scene, 500 + uint64_t(k));
+    LightGroupImage im = RenderSeeded(scene, 500 + uint64_t(k));
     d.push_back(MeanOf(im.Combine({}, 0)) - MeanOf(im.Combine({}, 1)));
   }
   const double se = std::sqrt(VarOfMean(d)), t = MeanOf(d) / se;
@@ -156,14 +112,9 @@ TEST_CASE("sppm: the two halves are consistent estimates, and halves do not chan
 
 TEST_CASE("sppm: same seed, same image for any thread count, and --spp sets iterations") {
   std::string scene = ThreeLightScene(SPPM(8));
-  LightGroupImage a = RenderWith(scene, 5, {}, 1), b = RenderWith(scene, 5, {}, 2), c = RenderWith(scene, 6, {}, 2);
-  CHECK(SameBits(a, b));
-  CHECK_FALSE(SameBits(a, c));
-  RenderOptions o;
-  o.seed = 5;
-  o.halves = true;
-  o.sppOverride = 8;
-  CHECK(SameBits(a, RenderText(ThreeLightScene(SPPM(999)), o)));
+  LightGroupImage a = CheckDeterministicAcrossThreads(scene, 5);
+  // sppOverride is the iteration count: 8 via the override == 8 in the file.
+  CHECK(SameBits(a, RenderSeeded(ThreeLightScene(SPPM(999)), 5, {}, 0, true, 8)));
 }
 
 TEST_CASE("sppm: photons gathered in several batches give the single-batch image") {
@@ -172,8 +123,8 @@ TEST_CASE("sppm: photons gathered in several batches give the single-batch image
   // albedo <= 0.6 and Russian roulette no photon lives 40 bounces (p ~
   // 0.6^40), and camera paths end at the first diffuse hit, so both render the
   // same paths; only the order of the floating-point sums differs.
-  LightGroupImage one = RenderWith(ThreeLightScene(SPPM(4, 40, 16384)), 3),
-                  four = RenderWith(ThreeLightScene(SPPM(4, 300, 16384)), 3);
+  LightGroupImage one = RenderSeeded(ThreeLightScene(SPPM(4, 40, 16384)), 3),
+                  four = RenderSeeded(ThreeLightScene(SPPM(4, 300, 16384)), 3);
   CHECK(MaxRelDiff(one.Combine(), four.Combine()) < 1e-4);
   CHECK_FALSE(SameBits(one, four));  // the batches were really summed separately
 }

@@ -166,14 +166,16 @@ inline double MeanOf(const std::vector<float> &v) {
   return v.empty() ? 0 : s / double(v.size());
 }
 
-// One render with the two sample halves kept; threads 0 = all.
+// One render with the two sample halves kept; threads 0 = all; sppOverride
+// as --spp (-1: the file's count).
 inline LightGroupImage RenderSeeded(const std::string &text, uint64_t seed, std::vector<float> lightScale = {},
-                                    int threads = 0, bool halves = true) {
+                                    int threads = 0, bool halves = true, int sppOverride = -1) {
   RenderOptions o;
   o.seed = seed;
   o.halves = halves;
   o.lightScale = std::move(lightScale);
   o.nThreads = threads;
+  o.sppOverride = sppOverride;
   return RenderText(text, o);
 }
 
@@ -221,6 +223,33 @@ inline void CheckGroupsMatchLightsAlone(const std::string &scene, int K, double 
   }
   Agreement wrong = Agree(Of(all, "point"), lastAlone);
   CHECK(wrong.chi > 10);
+}
+
+// Scaling light `light` (ThreeLightScene order) by `factor` multiplies its
+// group by `factor` in expectation, for integrators whose random choices
+// follow the light powers (so only statistically): K renders at seeds
+// 300.. and 310..; |t| < 6 and chi < 2, the unscaled group against the
+// scaled one is far off (chi > 10, sensitivity), and group `unchanged`
+// (when given) keeps its value.
+inline void CheckLightScalesItsGroup(const std::string &scene, int K, int light, float factor,
+                                     const std::string &unchanged = "") {
+  const char *names[3] = {"sky", "point", "area"};
+  std::vector<float> scale(3, 1.f);
+  scale[size_t(light)] = factor;
+  const std::string group = names[light];
+  std::vector<LightGroupImage> base = Renders(scene, K, 300), scaled = Renders(scene, K, 310, scale);
+  Agreement c = Agree(Of(base, group, factor), Of(scaled, group));
+  INFO(group << " scaled by " << factor << ": t " << c.t << " chi " << c.chi << " means " << c.meanA << " "
+             << c.meanB);
+  CHECK(std::abs(c.t) < 6);
+  CHECK(c.chi < 2);
+  if (!unchanged.empty()) {
+    Agreement other = Agree(Of(base, unchanged), Of(scaled, unchanged));
+    INFO(unchanged << " unchanged: t " << other.t << " chi " << other.chi);
+    CHECK(std::abs(other.t) < 6);
+    CHECK(other.chi < 2);
+  }
+  CHECK(Agree(Of(base, group), Of(scaled, group)).chi > 10);
 }
 
 // Same seed, same bits with 1 and 2 threads; another seed, another image.

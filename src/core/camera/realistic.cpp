@@ -17,6 +17,7 @@
 
 #include "camera/camera.h"
 #include "material/bxdf.h"  // Refract
+#include "math/quadratic.h"
 #include "sampler/lowdiscrepancy.h"
 
 namespace lsc {
@@ -97,17 +98,6 @@ struct Bounds2 {
   Vec2f Lerp(Vec2f t) const { return {lsc::Lerp(t.x, pMin.x, pMax.x), lsc::Lerp(t.y, pMin.y, pMax.y)}; }
 };
 
-bool Quadratic(double a, double b, double c, double *t0, double *t1) {
-  double discrim = b * b - 4 * a * c;
-  if (discrim < 0 || a == 0) return false;
-  double root = std::sqrt(discrim);
-  double q = b < 0 ? -.5 * (b - root) : -.5 * (b + root);
-  *t0 = q / a;
-  *t1 = q != 0 ? c / q : *t0;
-  if (*t0 > *t1) std::swap(*t0, *t1);
-  return true;
-}
-
 // The ray's hit with the sphere of `radius` centred on the axis at zCenter:
 // the near or far root, as the ray direction and curvature sign select.
 bool IntersectSphericalElement(float radius, float zCenter, const Ray &ray, float *t, Vec3f *n) {
@@ -116,7 +106,7 @@ bool IntersectSphericalElement(float radius, float zCenter, const Ray &ray, floa
   double B = 2 * (double(ray.d.x) * o.x + double(ray.d.y) * o.y + double(ray.d.z) * o.z);
   double C = double(o.x) * o.x + double(o.y) * o.y + double(o.z) * o.z - double(radius) * radius;
   double t0, t1;
-  if (!Quadratic(A, B, C, &t0, &t1)) return false;
+  if (!SolveQuadratic(A, B, C, &t0, &t1)) return false;
   bool useCloserT = (ray.d.z > 0) ^ (radius < 0);
   *t = float(useCloserT ? t0 : t1);
   if (*t < 0) return false;

@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "geometry/shape.h"
+#include "math/quadratic.h"  // SolveQuadratic
 
 namespace lsc {
 
@@ -36,18 +37,6 @@ struct DRay {
 inline DRay ToObjectSpace(const Transform &worldToObject, const Ray &r) {
   Vec3f o = worldToObject.ApplyPoint(r.o), d = worldToObject.ApplyVector(r.d);
   return {{o.x, o.y, o.z}, {d.x, d.y, d.z}, double(r.tMax)};
-}
-
-// Roots of a t^2 + b t + c in ascending order (the cancellation-free form).
-inline bool SolveQuadratic(double a, double b, double c, double *t0, double *t1) {
-  double disc = b * b - 4 * a * c;
-  if (disc < 0 || a == 0) return false;
-  double root = std::sqrt(disc);
-  double q = b < 0 ? -.5 * (b - root) : -.5 * (b + root);
-  *t0 = q / a;
-  *t1 = q != 0 ? c / q : *t0;
-  if (*t0 > *t1) std::swap(*t0, *t1);
-  return true;
 }
 
 // Weingarten equations: normal derivatives from the second fundamental form.
