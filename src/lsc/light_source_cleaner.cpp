@@ -276,6 +276,7 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
       RewriteResult rr = rewriter.Rewrite(R.lightScales, ro);
       SceneRewriter::Write(rr);
       for (const RewrittenFile &f : rr.files) R.writtenFiles.push_back(f.path);
+      R.topLevelFiles = rr.topLevelFiles;
       for (const std::string &n : rr.notes) R.warnings.push_back(n);
       written = true;
     } catch (const RewriteError &e) {
@@ -291,7 +292,7 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
     VerifyRender rv;
     if (written) {
       try {
-        reduced = ParseFiles({R.outputPath});
+        reduced = ParseFiles(R.topLevelFiles.empty() ? std::vector<std::string>{R.outputPath} : R.topLevelFiles);
       } catch (const std::exception &e) {
         throw LscError(std::string("verification: the rewritten scene does not parse: ") + e.what());
       }

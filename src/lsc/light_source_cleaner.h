@@ -102,6 +102,7 @@ struct LscResult {
   // Outputs.
   std::vector<std::string> writtenFiles;  // scene files, then report files
   std::string outputPath, reportJsonPath, reportHtmlPath;
+  std::vector<std::string> topLevelFiles;  // what to render the result with (outputPath first)
   // Timings (seconds).
   double optimizeSeconds = 0, rewriteSeconds = 0, verifySeconds = 0, totalSeconds = 0;
   // Images for the report: merged beauty of the buffers and the candidate.

@@ -205,11 +205,6 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<float> &scales, const Rew
     for (int g = f; g >= 0 && !write[size_t(g)]; g = sc.files.Get(g).includedFrom) write[size_t(g)] = 1;
   }
   if (!opt.inPlace) write[0] = 1;
-  int topLevels = 0;
-  for (int f = 0; f < F; ++f) topLevels += sc.files.Get(f).includedFrom < 0;
-  if (topLevels > 1)
-    res.notes.push_back("scene was read from " + std::to_string(topLevels) +
-                        " top-level files; only the first is written to the output");
 
   std::set<std::string> inputs;
   for (int f = 0; f < F; ++f) inputs.insert(Canon(sc.files.Get(f).path));
@@ -223,9 +218,9 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<float> &scales, const Rew
     }
     if (f == 0) {
       newPath[0] = outPath;
-    } else if (sc.files.Get(f).includedFrom < 0) {
-      continue;  // other top-level files: not part of the output
     } else {
+      // An Include file, or a further top-level file (pbrt-v3 reads several
+      // files given on the command line as one scene, in order).
       std::string stem = fs::path(sc.files.Get(f).path).stem().string();
       for (int k = 1;; ++k) {
         std::string name = stem + (k == 1 ? ".lsc.pbrt" : ".lsc" + std::to_string(k) + ".pbrt");
@@ -261,6 +256,17 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<float> &scales, const Rew
         ed.Replace(p.valueSpan, Quote(RelativeTo(sc.ResolvePath(p.strings[0]), outDir)));
       }
     }
+  }
+
+  // The files to render the result with, in the input's order.
+  for (int f = 0; f < F; ++f)
+    if (sc.files.Get(f).includedFrom < 0)
+      res.topLevelFiles.push_back(!newPath[size_t(f)].empty() ? newPath[size_t(f)] : sc.files.Get(f).path);
+  if (res.topLevelFiles.size() > 1) {
+    std::string cmd;
+    for (const std::string &t : res.topLevelFiles) cmd += " " + t;
+    res.notes.push_back("the scene was read from " + std::to_string(res.topLevelFiles.size()) +
+                        " top-level files; render the result with all of them, in this order:" + cmd);
   }
 
   std::map<int, std::string> texts;

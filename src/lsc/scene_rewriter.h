@@ -23,7 +23,9 @@
 // Include boundary and lights without a source span are not editable: the
 // driver fixes their groups at scale 1; asking to change them is an error.
 //
-// Files: the top-level file is written to the output path. An Include file
+// Files: the (first) top-level file is written to the output path; further
+// top-level files (several on the command line) are handled like Include
+// files, and RewriteResult::topLevelFiles lists what to render. An Include file
 // with changed lights (or an including file of one) is written as
 // "<stem>.lsc.pbrt" beside the output, and its Include statement in the
 // (rewritten) including file names the new file. Unchanged Include files are
@@ -67,6 +69,10 @@ struct RewrittenFile {
 
 struct RewriteResult {
   std::vector<RewrittenFile> files;  // files[0] is the top-level output (unless in place)
+  // The top-level files to render the result with, in order: the output, then
+  // for each further top-level input file its rewritten copy
+  // ("<stem>.lsc.pbrt" beside the output) or, when unchanged, the input.
+  std::vector<std::string> topLevelFiles;
   int removedLights = 0, scaledLights = 0;
   std::vector<std::string> notes;
 };

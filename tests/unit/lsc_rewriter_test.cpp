@@ -249,3 +249,39 @@ TEST_CASE("lsc rewriter: nested area lights are not removable; number format rou
   CHECK(rw.Editability()[2].removable);
   for (float v : {0.1f, 1.f / 3.f, 2.f, 1234.5678f, 1e-7f}) CHECK(std::stof(FormatSceneNumber(v)) == v);
 }
+
+TEST_CASE("lsc rewriter: several top-level files are rewritten as one scene") {
+  // pbrt-v3 reads several files given on its command line as one scene, in
+  // order. Here the camera is in the first, the world with the lights in the
+  // second: the change is in the second file.
+  fs::path dir = fs::temp_directory_path() / ("lsc_rw_multi_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  WriteText(dir / "camera.pbrt", "# camera\nLookAt 0 0 -5 0 0 0 0 1 0\nCamera \"perspective\"\n");
+  WriteText(dir / "world.pbrt",
+            "WorldBegin\n# the key\nLightSource \"point\" \"rgb I\" [1 1 1]\n"
+            "LightSource \"point\" \"rgb I\" [2 2 2] \"point from\" [1 0 0]\n"
+            "Shape \"sphere\"\nWorldEnd\n");
+  auto scene = ParseFiles({(dir / "camera.pbrt").string(), (dir / "world.pbrt").string()});
+  REQUIRE(scene->lights.size() == 2);
+  SceneRewriter rw(*scene);
+  RewriteOptions o;
+  o.outputPath = (dir / "camera.lsc.pbrt").string();
+  RewriteResult r = rw.Rewrite({0.f, 3.f}, o);
+  REQUIRE(r.topLevelFiles.size() == 2);
+  CHECK(r.topLevelFiles[0] == o.outputPath);
+  CHECK(fs::path(r.topLevelFiles[1]).filename() == "world.lsc.pbrt");
+  SceneRewriter::Write(r);
+  CHECK(ReadText(dir / "camera.lsc.pbrt") == ReadText(dir / "camera.pbrt"));
+  CHECK(ReadText(dir / "world.pbrt").find("[1 1 1]") != std::string::npos);  // input untouched
+  CHECK(ReadText(dir / "world.lsc.pbrt") ==
+        "WorldBegin\n# the key\n"  // a statement alone on its line goes with its line
+        "LightSource \"point\" \"rgb scale\" [3 3 3] \"rgb I\" [2 2 2] \"point from\" [1 0 0]\n"
+        "Shape \"sphere\"\nWorldEnd\n");
+  bool noted = false;
+  for (const std::string &n : r.notes) noted = noted || n.find("world.lsc.pbrt") != std::string::npos;
+  CHECK(noted);
+  auto out = ParseFiles(r.topLevelFiles);
+  REQUIRE(out->lights.size() == 1);
+  CHECK(out->lights[0].params.FindAnyType("scale")->numbers == std::vector<double>{3, 3, 3});
+  fs::remove_all(dir);
+}
