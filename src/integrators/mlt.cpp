@@ -254,6 +254,7 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   if (!scene.camera->SupportsImportance())
     ctx.Warning(where, "mlt: this camera has no importance function; light-tracing strategies are left out");
   const int mpp = opts.sppOverride > 0 ? opts.sppOverride : mutationsPerPixel;
+  film.Image().samplesPerPixel = mpp;  // recorded in the EXR (lsc:spp) for merging renders
   const Bounds2i sampleBounds = film.SampleBounds();
   const Bounds2i &cropped = film.CroppedPixelBounds();
   const double fullArea = double(film.Params().xResolution) * double(film.Params().yResolution);

@@ -235,6 +235,7 @@ void SPPMIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   const int nGroups = film.NumGroups();
   const float filmScale = film.Params().scale;
   LightGroupImage &img = film.Image();
+  img.samplesPerPixel = nIter;  // recorded in the EXR (lsc:spp) for merging renders
 
   // pbrt-v3's HaltonSampler(iterations, pixelBounds) for the camera paths.
   const SamplerFactory *halton = SamplerRegistry::Instance().Find("halton");

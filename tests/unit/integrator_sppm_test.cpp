@@ -141,3 +141,11 @@ TEST_CASE("sppm: bad parameters are reported, not fatal") {
   CHECK(img.Width() == 8);
   CHECK(MeanOf(img.Combine()) > 0);
 }
+
+TEST_CASE("sppm and mlt: the image records iterations / mutations per pixel as its samples per pixel") {
+  // Written to the EXR as lsc:spp, the weight when independent renders are merged.
+  CHECK(RenderSeeded(ThreeLightScene(SPPM(8)), 1).samplesPerPixel == 8);
+  CHECK(RenderSeeded(ThreeLightScene(R"(Integrator "mlt" "integer maxdepth" [3] "integer bootstrapsamples" [1000]
+    "integer chains" [64] "integer mutationsperpixel" [3])"), 1).samplesPerPixel == 3);
+  CHECK(RenderSeeded(ThreeLightScene(R"(Integrator "path")", 5), 1).samplesPerPixel == 5);
+}

@@ -206,7 +206,9 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   auto t2 = std::chrono::steady_clock::now();
 
   LightGroupImage img = film.TakeImage();
-  img.samplesPerPixel = scene->sampler ? scene->sampler->samplesPerPixel : 0;
+  // Integrators that count their own samples (sppm: iterations, mlt:
+  // mutations per pixel) record them; the others take the sampler's.
+  if (img.samplesPerPixel <= 0) img.samplesPerPixel = scene->sampler ? scene->sampler->samplesPerPixel : 0;
   img.seed = opts.seed;
   if (stats) {
     stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
