@@ -285,10 +285,11 @@ std::string LscReportHtml(const LscResult &r) {
     << MetricRow(r.hasNoiseFloor ? "check (noise-aware, estimated true change)" : "check", r.checkMetrics)
     << MetricRow("merged image (plain, noise included)", r.fullMetrics);
   if (r.hasNoiseFloor) o << MetricRow("noise floor (A vs B)", r.noiseFloor);
-  if (r.verified)
+  if (r.verified) {
     o << MetricRow("verification (independent renders)", r.verifyMetrics)
       << MetricRow("verification noise floor", r.verifyNoiseFloor);
     if (r.verifyNoiseAware) o << MetricRow("verification: estimated true change (the verdict)", r.verifyCheckMetrics);
+  }
   o << "</table>\n<p>Estimated light-sampling work removed: " << F(100 * r.estimatedSavingUniform, 1)
     << " % (uniform light selection), " << F(100 * r.estimatedSavingPower, 1) << " % (power-proportional).";
   if (r.verified)
