@@ -19,6 +19,22 @@ namespace {
 double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
+
+// The two half-sample estimates of the change from y to x, placed around the
+// target t: t + (x_h - y_h) for h = 0, 1 (PerceptualMetrics::EvaluateCross's
+// candidates).
+struct HalfChanges {
+  std::vector<float> a, b;
+};
+HalfChanges ChangesAround(const std::vector<float> &t, const LightGroupImage &x, const LightGroupImage &y) {
+  HalfChanges c{GroupImageView(x, 0).Beauty(), GroupImageView(x, 1).Beauty()};
+  const std::vector<float> yA = GroupImageView(y, 0).Beauty(), yB = GroupImageView(y, 1).Beauty();
+  for (size_t i = 0; i < t.size(); ++i) {
+    c.a[i] = t[i] + (c.a[i] - yA[i]);
+    c.b[i] = t[i] + (c.b[i] - yB[i]);
+  }
+  return c;
+}
 }  // namespace
 
 std::string DefaultLscOutputPath(const SceneDescription &scene) {
@@ -315,15 +331,10 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
       // are two independent estimates of the true change, judged by the same
       // noise-aware estimator as the optimizer's check (scale_problem.h), so
       // the verdict does not depend on how noisy the renders are.
-      std::vector<float> dA = GroupImageView(rv.image, 0).Beauty(), dB = GroupImageView(rv.image, 1).Beauty();
-      std::vector<float> oA = GroupImageView(ov.image, 0).Beauty(), oB = GroupImageView(ov.image, 1).Beauty();
-      for (size_t i = 0; i < dA.size(); ++i) {
-        dA[i] = oi[i] + (dA[i] - oA[i]);
-        dB[i] = oi[i] + (dB[i] - oB[i]);
-      }
+      const HalfChanges change = ChangesAround(oi, rv.image, ov.image);
       PerceptualMetrics::CrossScratch scratch;
       R.verifyCheckMetrics =
-          verifyMetrics.EvaluateCross(dA.data(), dB.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+          verifyMetrics.EvaluateCross(change.a.data(), change.b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
       R.verifyNoiseAware = true;
       if (buffers.NumHalves() >= 2) {
         // The estimator's own floor: the same statistic for two independent
@@ -331,12 +342,9 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
         // whose true change is zero. Pure noise gives it small positive
         // values (the positive part of zero-mean products), more the noisier
         // the renders; a change counts only beyond that.
-        std::vector<float> nA = GroupImageView(buffers, 0).Beauty(), nB = GroupImageView(buffers, 1).Beauty();
-        for (size_t i = 0; i < nA.size(); ++i) {
-          nA[i] = oi[i] + (oA[i] - nA[i]);
-          nB[i] = oi[i] + (oB[i] - nB[i]);
-        }
-        R.verifyCheckFloor = verifyMetrics.EvaluateCross(nA.data(), nB.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+        const HalfChanges none = ChangesAround(oi, ov.image, buffers);
+        R.verifyCheckFloor =
+            verifyMetrics.EvaluateCross(none.a.data(), none.b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
         R.verifyPassed = R.verifyCheckMetrics.WithinWithSlack(o.bounds, R.verifyCheckFloor);
       } else {
         R.verifyPassed = R.verifyCheckMetrics.Within(o.bounds);
