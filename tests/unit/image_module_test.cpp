@@ -105,8 +105,8 @@ TEST_CASE("image module: a format that needs it, with the module missing, is an 
   REQUIRE_MESSAGE(WriteImage(dir / "tex.tga", tex, &err), err);  // through the module, in this process
   CHECK(OiioModuleLoaded());
   const std::string missing = dir / "no_such_module.so";
-  // (Not --quiet: scene errors are then not printed.)
-  RunResult r = Run("LSC_OIIO_MODULE=" + missing, "--outfile " + (dir / "o.exr") + " " +
+  // --quiet, as pbrt-v3's, suppresses everything but error messages.
+  RunResult r = Run("LSC_OIIO_MODULE=" + missing, "--quiet --outfile " + (dir / "o.exr") + " " +
                                                       TexturedScene(dir, dir / "tex.tga"));
   CHECK_MESSAGE(r.output.find(dir / "tex.tga") != std::string::npos, r.output);
   CHECK_MESSAGE(r.output.find(".tga images needs OpenImageIO") != std::string::npos, r.output);

@@ -101,6 +101,17 @@ bool OpenExrInput(const std::string &path, std::unique_ptr<Imf::InputFile> *in, 
   }
 }
 
+bool ExrFileIsComplete(const std::string &path, std::string *why) {
+  try {
+    Imf::InputFile in(path.c_str());
+    if (in.isComplete()) return true;
+    *why = "EXR written incompletely (disk full?)";
+  } catch (const std::exception &e) {
+    *why = std::string("EXR written incompletely: ") + e.what();
+  }
+  return false;
+}
+
 std::vector<std::string> ExrChannelNames(const Imf::Header &header) {
   std::vector<std::string> names;
   for (auto it = header.channels().begin(); it != header.channels().end(); ++it) names.emplace_back(it.name());

@@ -34,6 +34,12 @@ void InitExrThreads();
 // *why says what is wrong (without the path). Rejects deep and empty files.
 bool OpenExrInput(const std::string &path, std::unique_ptr<Imf::InputFile> *in, std::string *why);
 
+// Re-opens a file just written and checks that every pixel block and the
+// offset table reached it. Needed because Imf::OutputFile writes its line
+// offset table in the destructor and swallows any error there (disk full,
+// quota): without this check a truncated EXR would be renamed into place.
+bool ExrFileIsComplete(const std::string &path, std::string *why);
+
 // Channel names of a header, in the file's (alphabetical) order.
 std::vector<std::string> ExrChannelNames(const Imf::Header &header);
 

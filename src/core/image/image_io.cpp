@@ -112,14 +112,16 @@ bool WriteExrImage(const std::string &tempPath, const Image &image, std::string 
       names.push_back(image.channels <= 4 ? kNames[image.channels - 1][c] : "channel" + std::to_string(c));
     for (const std::string &n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
     SetExrCapDate(&header);
-    Imf::OutputFile file(tempPath.c_str(), header);
-    Imf::FrameBuffer fb;
-    const size_t xs = sizeof(float) * size_t(image.channels);
-    for (int c = 0; c < image.channels; ++c)
-      fb.insert(names[size_t(c)], Imf::Slice::Make(Imf::FLOAT, image.pixels.data() + c, dw, xs, xs * size_t(image.width)));
-    file.setFrameBuffer(fb);
-    file.writePixels(image.height);
-    return true;
+    {
+      Imf::OutputFile file(tempPath.c_str(), header);
+      Imf::FrameBuffer fb;
+      const size_t xs = sizeof(float) * size_t(image.channels);
+      for (int c = 0; c < image.channels; ++c)
+        fb.insert(names[size_t(c)], Imf::Slice::Make(Imf::FLOAT, image.pixels.data() + c, dw, xs, xs * size_t(image.width)));
+      file.setFrameBuffer(fb);
+      file.writePixels(image.height);
+    }  // the destructor writes the offset table
+    return ExrFileIsComplete(tempPath, why);
   } catch (const std::exception &e) {
     *why = e.what();
     return false;

@@ -111,7 +111,8 @@ bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector
     SetExrCapDate(&header);
     const Imath::Box2i dw = header.dataWindow();
     const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
-    Imf::OutputFile out(path.c_str(), header);
+    // Scoped: the destructor writes the offset table (errors swallowed; checked below).
+    auto out = std::make_unique<Imf::OutputFile>(path.c_str(), header);
     std::vector<float> buf(size_t(rowsPerChunk) * size_t(W) * size_t(C));
     std::vector<Imath::half> halfBuf(size_t(rowsPerChunk) * size_t(W) * size_t(numHalf));
     for (int y0 = 0; y0 < H; y0 += rowsPerChunk) {
@@ -132,10 +133,11 @@ bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector
         else
           fb.insert(names[size_t(c)], InterleavedFloatSlice(buf.data(), dw, dw.min.y + y0, C, c));
       }
-      out.setFrameBuffer(fb);
-      out.writePixels(y1 - y0);
+      out->setFrameBuffer(fb);
+      out->writePixels(y1 - y0);
     }
-    return true;
+    out.reset();
+    return ExrFileIsComplete(path, why);
   } catch (const std::exception &e) {
     *why = e.what();
     return false;

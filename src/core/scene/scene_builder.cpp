@@ -19,7 +19,8 @@ namespace lsc {
 void SceneBuildContext::Emit(Diagnostic::Severity sev, const SourceSpan &where, const std::string &msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   diagnostics.push_back({sev, where, msg});
-  if (options.quiet) return;
+  // --quiet is pbrt-v3's "suppress all text output other than error messages".
+  if (options.quiet && sev != Diagnostic::Severity::Error) return;
   const char *kind = sev == Diagnostic::Severity::Error ? "error" : sev == Diagnostic::Severity::Warning ? "warning" : "note";
   if (where.Valid()) std::fprintf(stderr, "%s: %s: %s\n", desc.Location(where).c_str(), kind, msg.c_str());
   else std::fprintf(stderr, "%s: %s\n", kind, msg.c_str());
