@@ -180,31 +180,35 @@ TEST_CASE("cli: --lsc-buffers from another scene is a clear error") {
 
 TEST_CASE("cli: an output cut short by a full disk is an error and the old file stays") {
   // A file-size limit (ulimit -f, 1 KiB blocks in bash) with SIGXFSZ ignored
-  // makes every write past it fail with EFBIG, as on a full disk. OpenEXR
-  // writes the line offset table and flushes the last block in
-  // Imf::OutputFile's destructor and swallows errors there, so limits just
-  // under the full size are the case that needs the explicit check.
+  // makes every write past it fail with EFBIG, as on a full disk. (OpenEXR
+  // reports those from writePixels; the writers' extra isComplete() check
+  // covers the one write it cannot report, the offset table that
+  // Imf::OutputFile's destructor writes, which a disk limit cannot target.)
   fs::path d = TempDir("diskfull");
   const std::string scene = (kScenes / "simple/simple.pbrt").string();
+  auto slurp = [](const fs::path &p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
   for (const char *name : {"beauty.exr", "groups.exr"}) {
     CAPTURE(name);
     const std::string out = (d / name).string();
     const std::string groups = std::string(name) == "beauty.exr" ? " --lightgroups off" : "";
-    RunResult r = Run("--quiet --spp 1 --outfile " + out + groups + " " + scene);
+    // --seed 7 writes different pixels from the old file's (seed 0), so a
+    // partial overwrite would show; its full size (compressed) sets the limits.
+    const std::string args = " --quiet --seed 7 --spp 1" + groups + " " + scene;
+    RunResult r = Run("--outfile " + (d / "size.exr").string() + args);
     REQUIRE_MESSAGE(r.exitCode == 0, r.output);
-    const auto full = fs::file_size(out);
-    const std::string before = [&] {
-      std::ifstream f(out, std::ios::binary);
-      return std::string(std::istreambuf_iterator<char>(f), {});
-    }();
-    // Smaller limits fail earlier, in writePixels; also covered.
+    const auto full = fs::file_size(d / "size.exr");
+    r = Run("--quiet --spp 1 --outfile " + out + groups + " " + scene);
+    REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+    const std::string before = slurp(out);
+    REQUIRE(before != slurp(d / "size.exr"));
     for (uintmax_t kib : {(full - 1) / 1024, full / 2048}) {
       CAPTURE(kib);
       REQUIRE(kib > 0);
-      // --seed 7: different pixels, so a partial overwrite would show.
       const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
-                              std::string(LSC_PBRT_EXE) + " --quiet --seed 7 --spp 1 --outfile " + out + groups +
-                              " " + scene + "\" 2>&1";
+                              std::string(LSC_PBRT_EXE) + " --outfile " + out + args + "\" 2>&1";
       FILE *p = popen(cmd.c_str(), "r");
       REQUIRE(p != nullptr);
       std::string output;
@@ -214,8 +218,7 @@ TEST_CASE("cli: an output cut short by a full disk is an error and the old file 
       int status = pclose(p);
       CHECK_MESSAGE((WIFEXITED(status) && WEXITSTATUS(status) != 0), output);
       CHECK_MESSAGE(output.find(out) != std::string::npos, output);  // names the file
-      std::ifstream f(out, std::ios::binary);
-      CHECK(std::string(std::istreambuf_iterator<char>(f), {}) == before);
+      CHECK(slurp(out) == before);
       int temps = 0;
       for (auto &e : fs::directory_iterator(d)) temps += e.path().filename().string().find(".tmp.") != std::string::npos;
       CHECK(temps == 0);
