@@ -59,6 +59,11 @@ Light groups:
                        power estimate) and exit.
   --lightgroups on|off With an EXR output, write each light group as a layer
                        "<group>.R/G/B" (default on).
+  --film-memory <MiB>  Memory budget of the film's light-group buffers
+                       (default 1024; 0 = unlimited). A larger film is
+                       rendered in bands of rows that stream into the EXR
+                       (same image, bit for bit); bdpt, mlt, sppm and the
+                       LSC keep the whole film and warn.
 Light Source Cleaner:
   --lsc                Render the light groups, find the fewest lights (with
                        scales) that leave the image perceptually unchanged,
@@ -108,7 +113,7 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
     else if (a == "--list-lights") cl->listLights = true;
     else if (a == "--lsc") cl->lsc = true;
     else if (a == "--nthreads" || a == "--outfile" || a == "--spp" || a == "--seed" ||
-             a == "--lightgroups" || a == "--lsc-buffers") {
+             a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory") {
       if (!value(&v)) return false;
       if (a == "--nthreads") {
         if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
@@ -124,6 +129,12 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
       } else if (a == "--lightgroups") {
         if (v != "on" && v != "off") { *error = "--lightgroups expects on or off, got '" + v + "'"; return false; }
         cl->lightGroups = v == "on";
+      } else if (a == "--film-memory") {
+        if (!ParseInt(v, 0, 1LL << 40, &n)) {
+          *error = "--film-memory expects a budget in MiB (0 = unlimited), got '" + v + "'";
+          return false;
+        }
+        cl->filmMemoryMiB = n;
       } else {
         cl->lscBuffers = v;
         cl->lsc = true;

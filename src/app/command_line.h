@@ -19,6 +19,7 @@ struct CommandLine {
   bool haveCrop = false;
   float crop[4] = {0, 1, 0, 1};
   bool lightGroups = true;
+  long long filmMemoryMiB = 1024;   // --film-memory: film budget in MiB, 0 = unlimited
 
   // Light Source Cleaner.
   bool lsc = false;

@@ -77,9 +77,11 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     // Two independent half-sample estimates: fit on one, check on the other.
     RenderOptions ro = base;
     ro.halves = true;
+    ro.wholeFilmReason = "the LSC fits light scales to all group buffers (both halves) at once";
     RenderStats stats;
     buffers = Render(scene, ro, &stats);
     if (buffers.NumPixels() == 0) return 1;
+    if (!cl.quiet) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
     if (!cl.outFile.empty()) {
       if (!WriteRenderOutput(cl.outFile, buffers, cl, &error)) {
         std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());

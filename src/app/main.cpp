@@ -92,11 +92,8 @@ int main(int argc, char **argv) {
 
     RenderOptions ro = MakeRenderOptions(cl);
     RenderStats stats;
-    LightGroupImage image = Render(*scene, ro, &stats);
-    if (stats.errors > 0 && image.NumPixels() == 0) return 1;
-    std::string outFile = OutputFileName(*scene, cl);
-    if (!WriteRenderOutput(outFile, image, cl, &error)) {
-      std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
+    if (!RenderToOutput(*scene, OutputFileName(*scene, cl), cl, ro, &stats, &error)) {
+      if (!error.empty()) std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
       return 1;
     }
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();

@@ -16,6 +16,7 @@ RenderOptions MakeRenderOptions(const CommandLine &cl) {
   ro.quiet = cl.quiet;
   ro.haveCrop = cl.haveCrop;
   for (int i = 0; i < 4; ++i) ro.crop[i] = cl.crop[i];
+  ro.filmMemoryBytes = size_t(cl.filmMemoryMiB) << 20;
   return ro;
 }
 
@@ -39,20 +40,73 @@ static bool EndsWith(const std::string &s, const std::string &suffix) {
   return true;
 }
 
-bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
-                       std::string *error) {
-  if (EndsWith(path, ".exr")) {
-    ExrWriteOptions eo;
-    eo.writeGroups = cl.lightGroups;
-    return WriteLightGroupExr(path, image, error, eo);
-  }
-  Image beauty(image.Width(), image.Height(), 3);
-  beauty.pixels = image.Combine();
+static ExrWriteOptions OutputExrOptions(const CommandLine &cl) {
+  ExrWriteOptions eo;
+  eo.writeGroups = cl.lightGroups;
+  return eo;
+}
+
+// The beauty's image with the film's windows; pixels left to the caller.
+static Image BeautyShape(const LightGroupImage &image, int height) {
+  Image beauty(image.Width(), height, 3);
   beauty.fullWidth = image.fullWidth;
   beauty.fullHeight = image.fullHeight;
   beauty.originX = image.originX;
   beauty.originY = image.originY;
+  return beauty;
+}
+
+bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
+                       std::string *error) {
+  if (EndsWith(path, ".exr")) return WriteLightGroupExr(path, image, error, OutputExrOptions(cl));
+  Image beauty = BeautyShape(image, image.Height());
+  beauty.pixels = image.Combine();
   return WriteImage(path, beauty, error);
+}
+
+namespace {
+
+// Where a banded render's rows go: into the EXR as they complete, or, for
+// other formats, into the beauty, written when the render is done.
+class OutputRowSink : public FilmRowSink {
+ public:
+  OutputRowSink(const std::string &path, const CommandLine &cl) : path_(path), cl_(cl), exr_(EndsWith(path, ".exr")) {}
+  bool Begin(const LightGroupImage &shape, int height, std::string *error) override {
+    if (exr_) return stream_.Open(path_, shape, height, error, OutputExrOptions(cl_));
+    beauty_ = BeautyShape(shape, height);
+    return true;
+  }
+  bool Rows(const LightGroupImage &window, int windowRow, int y, int n, std::string *error) override {
+    if (exr_) return stream_.Append(window, windowRow, n, error);
+    window.CombineRows(windowRow, windowRow + n, &beauty_.pixels[size_t(y) * size_t(beauty_.width) * 3]);
+    return true;
+  }
+  bool Finish(std::string *error) { return exr_ ? stream_.Commit(error) : WriteImage(path_, beauty_, error); }
+
+ private:
+  std::string path_;
+  const CommandLine &cl_;
+  bool exr_;
+  LightGroupExrStream stream_;
+  Image beauty_;
+};
+
+}  // namespace
+
+bool RenderToOutput(const SceneDescription &scene, const std::string &path, const CommandLine &cl,
+                    const RenderOptions &options, RenderStats *stats, std::string *error) {
+  error->clear();
+  OutputRowSink sink(path, cl);
+  LightGroupImage image = Render(scene, options, stats, &sink);
+  if (stats->banded) {
+    if (!stats->sinkError.empty()) {  // the render stopped; its diagnostics said so
+      *error = stats->sinkError;
+      return false;
+    }
+    return sink.Finish(error);
+  }
+  if (stats->errors > 0 && image.NumPixels() == 0) return false;
+  return WriteRenderOutput(path, image, cl, error);
 }
 
 void PrintRenderStats(const RenderStats &stats, double wallSeconds) {
@@ -62,6 +116,7 @@ void PrintRenderStats(const RenderStats &stats, double wallSeconds) {
                "rays %lld, peak RSS %.1f MB\n",
                wallSeconds, stats.buildSeconds, stats.seconds, stats.samplesPerSecond, raysPerSecond,
                static_cast<long long>(stats.rays), double(stats.peakRSSBytes) / (1024.0 * 1024.0));
+  if (stats.filmWidth > 0) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
 }
 
 }  // namespace lsc

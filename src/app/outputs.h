@@ -16,8 +16,17 @@ RenderOptions MakeRenderOptions(const CommandLine &cl);
 std::string OutputFileName(const SceneDescription &scene, const CommandLine &cl);
 bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
                        std::string *error);
+// Renders the scene and writes `path` as WriteRenderOutput does. A film
+// over the budget (--film-memory) is banded: with EXR its rows stream into
+// the file as they complete (LightGroupExrStream, committed at the end);
+// other formats keep only the beauty (float RGB) of the whole image.
+// False on failure, with *error empty when the render's own diagnostics
+// already said why.
+bool RenderToOutput(const SceneDescription &scene, const std::string &path, const CommandLine &cl,
+                    const RenderOptions &options, RenderStats *stats, std::string *error);
 // One line that bench/render.sh reads:
-// "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB".
+// "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB",
+// then "lsc-pbrt film: ..." (FilmMemoryReport).
 void PrintRenderStats(const RenderStats &stats, double wallSeconds);
 
 }  // namespace lsc

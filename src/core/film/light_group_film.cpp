@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace lsc {
 
 LightGroupFilm::LightGroupFilm(const FilmParams &params, const Filter &filter, std::vector<LightGroup> groups,
-                               int halves)
+                               int halves, int windowRows)
     : params_(params), filterRadius_(filter.radius),
       invFilterRadius_(1 / filter.radius.x, 1 / filter.radius.y) {
   cropped_.pMin = {int(std::ceil(float(params.xResolution) * params.crop[0])),
@@ -22,7 +23,8 @@ LightGroupFilm::LightGroupFilm(const FilmParams &params, const Filter &filter, s
               (float(y) + 0.5f) * filter.radius.y / FilterTableWidth);
       filterTable_[o] = filter.Evaluate(p);
     }
-  image_ = LightGroupImage(cropped_.Width(), cropped_.Height(), std::move(groups), halves);
+  const int rows = windowRows < 0 ? cropped_.Height() : std::min(windowRows, cropped_.Height());
+  image_ = LightGroupImage(cropped_.Width(), rows, std::move(groups), halves);
   image_.fullWidth = params.xResolution;
   image_.fullHeight = params.yResolution;
   image_.originX = cropped_.pMin.x;
@@ -38,16 +40,44 @@ Bounds2i LightGroupFilm::SampleBounds() const {
   return b;
 }
 
+// Pixels [*p0, *p1) along one axis that samples in [s0, s1) reach through
+// the filter, clipped to the cropped image [c0, c1).
+static void FilterReach(int s0, int s1, float radius, int c0, int c1, int *p0, int *p1) {
+  *p0 = std::max(int(std::ceil(float(s0) - 0.5f - radius)), c0);
+  *p1 = std::max(*p0, std::min(int(std::floor(float(s1) - 0.5f + radius)) + 1, c1));
+}
+
+void LightGroupFilm::TileRows(int sy0, int sy1, int *y0, int *y1) const {
+  FilterReach(sy0, sy1, filterRadius_.y, cropped_.pMin.y, cropped_.pMax.y, y0, y1);
+  *y0 -= cropped_.pMin.y;
+  *y1 -= cropped_.pMin.y;
+}
+
+void LightGroupFilm::SetWindowRows(int rows) {
+  rows = std::clamp(rows, 0, cropped_.Height());
+  if (rows == image_.Height() && windowY0_ == 0) return;
+  LightGroupImage w(cropped_.Width(), rows, image_.Groups(), image_.NumHalves());
+  w.fullWidth = image_.fullWidth;
+  w.fullHeight = image_.fullHeight;
+  w.originX = image_.originX;
+  w.originY = image_.originY;
+  w.samplesPerPixel = image_.samplesPerPixel;
+  w.seed = image_.seed;
+  image_ = LightGroupImage();  // free the old storage first
+  image_ = std::move(w);
+  windowY0_ = 0;
+}
+
+void LightGroupFilm::SlideWindow(int y) {
+  if (y <= windowY0_) return;
+  image_.ShiftRowsUp(y - windowY0_);
+  windowY0_ = y;
+}
+
 void LightGroupFilm::InitTile(const Bounds2i &sb, Tile *tile) const {
   Bounds2i b;
-  b.pMin = {int(std::ceil(float(sb.pMin.x) - 0.5f - filterRadius_.x)),
-            int(std::ceil(float(sb.pMin.y) - 0.5f - filterRadius_.y))};
-  b.pMax = {int(std::floor(float(sb.pMax.x) - 0.5f + filterRadius_.x)) + 1,
-            int(std::floor(float(sb.pMax.y) - 0.5f + filterRadius_.y)) + 1};
-  b.pMin.x = std::max(b.pMin.x, cropped_.pMin.x);
-  b.pMin.y = std::max(b.pMin.y, cropped_.pMin.y);
-  b.pMax.x = std::max(b.pMin.x, std::min(b.pMax.x, cropped_.pMax.x));
-  b.pMax.y = std::max(b.pMin.y, std::min(b.pMax.y, cropped_.pMax.y));
+  FilterReach(sb.pMin.x, sb.pMax.x, filterRadius_.x, cropped_.pMin.x, cropped_.pMax.x, &b.pMin.x, &b.pMax.x);
+  FilterReach(sb.pMin.y, sb.pMax.y, filterRadius_.y, cropped_.pMin.y, cropped_.pMax.y, &b.pMin.y, &b.pMax.y);
   tile->film_ = this;
   tile->bounds_ = b;
   tile->nGroups_ = image_.NumGroups();
@@ -110,13 +140,17 @@ void LightGroupFilm::MergeTile(const Tile &t) {
   if (b.Area() == 0) return;
   const size_t np = size_t(b.Area());
   const int W = image_.Width();
+  // Row of the window that holds image row y.
+  const int rowOrigin = cropped_.pMin.y + windowY0_;
+  if (b.pMin.y < rowOrigin || b.pMax.y > rowOrigin + image_.Height())
+    throw std::logic_error("LightGroupFilm::MergeTile: tile rows outside the film's window of rows");
   for (int h = 0; h < t.halves_; ++h) {
     float *wDst = image_.Weight(h);
     const float *wSrc = &t.weights_[size_t(h) * np];
     for (int y = b.pMin.y; y < b.pMax.y; ++y)
       for (int x = b.pMin.x; x < b.pMax.x; ++x) {
         size_t src = size_t(y - b.pMin.y) * size_t(b.Width()) + size_t(x - b.pMin.x);
-        size_t dst = size_t(y - cropped_.pMin.y) * size_t(W) + size_t(x - cropped_.pMin.x);
+        size_t dst = size_t(y - rowOrigin) * size_t(W) + size_t(x - cropped_.pMin.x);
         wDst[dst] += wSrc[src];
       }
     for (int g = 0; g < t.nGroups_; ++g) {
@@ -124,7 +158,7 @@ void LightGroupFilm::MergeTile(const Tile &t) {
       const float *sSrc = &t.sums_[(size_t(h) * size_t(t.nGroups_) + size_t(g)) * np * 3];
       for (int y = b.pMin.y; y < b.pMax.y; ++y) {
         size_t src = (size_t(y - b.pMin.y) * size_t(b.Width())) * 3;
-        size_t dst = (size_t(y - cropped_.pMin.y) * size_t(W) + size_t(b.pMin.x - cropped_.pMin.x)) * 3;
+        size_t dst = (size_t(y - rowOrigin) * size_t(W) + size_t(b.pMin.x - cropped_.pMin.x)) * 3;
         for (int i = 0; i < b.Width() * 3; ++i) sDst[dst + size_t(i)] += sSrc[src + size_t(i)];
       }
     }

@@ -4,9 +4,9 @@
 // Each camera sample is splatted with the reconstruction filter (via a
 // precomputed 16x16 table, as pbrt-v3) over the pixels within the filter
 // radius, into a FilmTile owned by one worker. Tiles are merged into the
-// LightGroupImage by MergeTile(); the renderer schedules tiles so that tiles
-// that are merged concurrently never overlap (see render.cpp), which keeps
-// the result bit-identical for any thread count.
+// LightGroupImage by MergeTile(), which is not thread-safe for overlapping
+// tiles: the renderer merges tiles one at a time in tile order (render.cpp),
+// which keeps the result bit-identical for any thread count.
 //
 // Light-tracing integrators (BDPT, later): contributions that land on
 // arbitrary pixels should go through AddSplat(), which accumulates into a
@@ -51,7 +51,10 @@ class LightGroupFilm {
  public:
   static constexpr int FilterTableWidth = 16;
 
-  LightGroupFilm(const FilmParams &params, const Filter &filter, std::vector<LightGroup> groups, int halves);
+  // windowRows >= 0: allocate only that many rows (see SetWindowRows);
+  // -1: the whole image.
+  LightGroupFilm(const FilmParams &params, const Filter &filter, std::vector<LightGroup> groups, int halves,
+                 int windowRows = -1);
 
   const FilmParams &Params() const { return params_; }
   const Bounds2i &CroppedPixelBounds() const { return cropped_; }
@@ -83,6 +86,19 @@ class LightGroupFilm {
   void AddSplat(Vec2f pFilm, int group, const Spectrum &v);
   void FinishSplats(float splatScale);
 
+  // Rolling window of rows (banded rendering, render.cpp): the image then
+  // holds only rows [WindowY0(), WindowY0() + Image().Height()) of the
+  // cropped image (row 0 = the crop's top row); MergeTile() adds into those.
+  // By default the window is the whole image. Splats need the whole image.
+  void SetWindowRows(int rows);  // reallocates the image with `rows` rows, at y0 = 0
+  int WindowY0() const { return windowY0_; }
+  // Moves the window down to start at row y (>= WindowY0()): rows above y
+  // are dropped, the rows that enter at the bottom start at zero.
+  void SlideWindow(int y);
+  // The cropped image's rows [y0, y1) that tiles whose samples lie in
+  // sample rows [sy0, sy1) reach through the filter (InitTile's bounds).
+  void TileRows(int sy0, int sy1, int *y0, int *y1) const;
+
   LightGroupImage &Image() { return image_; }
   LightGroupImage TakeImage() { return std::move(image_); }
 
@@ -92,6 +108,7 @@ class LightGroupFilm {
   float filterTable_[FilterTableWidth * FilterTableWidth];
   Bounds2i cropped_;
   LightGroupImage image_;
+  int windowY0_ = 0;
   std::mutex splatMutex_;
   std::vector<float> splats_;  // [group][pixel][3], allocated on first splat
 };

@@ -1,5 +1,7 @@
 #include "film/light_group_image.h"
 
+#include <cstring>
+
 namespace lsc {
 
 LightGroupImage::LightGroupImage(int width, int height, std::vector<LightGroup> groups, int halves)
@@ -9,34 +11,48 @@ LightGroupImage::LightGroupImage(int width, int height, std::vector<LightGroup> 
   weights_.assign(size_t(halves_) * size_t(NumPixels()), 0.f);
 }
 
-std::vector<float> LightGroupImage::GroupRGB(int group, int half) const {
-  std::vector<float> out(size_t(NumPixels()) * 3, 0.f);
-  int h0 = half < 0 ? 0 : half, h1 = half < 0 ? halves_ : half + 1;
-  for (int p = 0; p < NumPixels(); ++p) {
+// Normalised RGB of one group for pixels [p0, p1), into out.
+static void GroupRGBPixels(const LightGroupImage &img, int group, int half, size_t p0, size_t p1, float *out) {
+  int h0 = half < 0 ? 0 : half, h1 = half < 0 ? img.NumHalves() : half + 1;
+  for (size_t p = p0; p < p1; ++p) {
     double w = 0, r = 0, g = 0, b = 0;
     for (int h = h0; h < h1; ++h) {
-      const float *s = Sum(h, group) + size_t(p) * 3;
+      const float *s = img.Sum(h, group) + p * 3;
       r += s[0]; g += s[1]; b += s[2];
-      w += Weight(h)[p];
+      w += img.Weight(h)[p];
     }
+    float *o = out + (p - p0) * 3;
+    o[0] = o[1] = o[2] = 0.f;
     if (w != 0) {
-      out[size_t(p) * 3 + 0] = float(r / w);
-      out[size_t(p) * 3 + 1] = float(g / w);
-      out[size_t(p) * 3 + 2] = float(b / w);
+      o[0] = float(r / w);
+      o[1] = float(g / w);
+      o[2] = float(b / w);
     }
   }
+}
+
+std::vector<float> LightGroupImage::GroupRGB(int group, int half) const {
+  std::vector<float> out(size_t(NumPixels()) * 3, 0.f);
+  GroupRGBPixels(*this, group, half, 0, size_t(NumPixels()), out.data());
   return out;
 }
 
 std::vector<float> LightGroupImage::Combine(const std::vector<float> &scales, int half) const {
   std::vector<float> out(size_t(NumPixels()) * 3, 0.f);
+  CombineRows(0, height_, out.data(), scales, half);
+  return out;
+}
+
+void LightGroupImage::CombineRows(int y0, int y1, float *out, const std::vector<float> &scales, int half) const {
+  const size_t p0 = size_t(y0) * size_t(width_), p1 = size_t(y1) * size_t(width_), n = (p1 - p0) * 3;
+  std::fill(out, out + n, 0.f);
+  std::vector<float> rgb(n);
   for (int g = 0; g < NumGroups(); ++g) {
     float s = scales.empty() ? 1.f : scales[size_t(g)];
     if (s == 0) continue;
-    std::vector<float> rgb = GroupRGB(g, half);
-    for (size_t i = 0; i < out.size(); ++i) out[i] += s * rgb[i];
+    GroupRGBPixels(*this, g, half, p0, p1, rgb.data());
+    for (size_t i = 0; i < n; ++i) out[i] += s * rgb[i];
   }
-  return out;
 }
 
 void LightGroupImage::SetNormalized(int half, int group, const std::vector<float> &rgb) {
@@ -47,6 +63,20 @@ void LightGroupImage::SetNormalized(int half, int group, const std::vector<float
 void LightGroupImage::SetUnitWeights(int half) {
   float *w = Weight(half);
   for (int p = 0; p < NumPixels(); ++p) w[p] = 1.f;
+}
+
+void LightGroupImage::ShiftRowsUp(int firstRow) {
+  firstRow = std::clamp(firstRow, 0, height_);
+  if (firstRow == 0) return;
+  const size_t W = size_t(width_), keep = size_t(height_ - firstRow), drop = size_t(firstRow);
+  auto shift = [&](float *plane, size_t channels) {
+    std::memmove(plane, plane + drop * W * channels, keep * W * channels * sizeof(float));
+    std::fill(plane + keep * W * channels, plane + size_t(height_) * W * channels, 0.f);
+  };
+  for (int h = 0; h < halves_; ++h) {
+    shift(Weight(h), 1);
+    for (int g = 0; g < NumGroups(); ++g) shift(Sum(h, g), 3);
+  }
 }
 
 }  // namespace lsc

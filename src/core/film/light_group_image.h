@@ -8,6 +8,7 @@
 // per pixel, so that independent renders (or the two half-sample sets used for
 // noise estimation) merge exactly: value = sum / weight.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -52,12 +53,22 @@ class LightGroupImage {
   std::vector<float> GroupRGB(int group, int half = -1) const;
   // The beauty for scales s (s.size() == NumGroups(); empty = all 1).
   std::vector<float> Combine(const std::vector<float> &scales = {}, int half = -1) const;
+  // The same values for rows [y0, y1) only, into out (width*(y1-y0)*3).
+  void CombineRows(int y0, int y1, float *out, const std::vector<float> &scales = {}, int half = -1) const;
   // Replaces the contents by normalised values with unit weight (used when
   // reading an EXR that stores normalised layers).
   void SetNormalized(int half, int group, const std::vector<float> &rgb);
   void SetUnitWeights(int half);
 
   size_t MemoryBytes() const { return (sums_.size() + weights_.size()) * sizeof(float); }
+  // What an image of that shape takes (sums + weights), without allocating it.
+  static size_t BytesFor(int width, int height, int groups, int halves) {
+    return size_t(std::max(0, width)) * size_t(std::max(0, height)) * size_t(std::max(1, halves)) *
+           (size_t(std::max(0, groups)) * 3 + 1) * sizeof(float);
+  }
+  // Moves rows [firstRow, Height()) to the top and zeroes the rows freed at
+  // the bottom, in every half and group (the film's rolling window of rows).
+  void ShiftRowsUp(int firstRow);
 
  private:
   int width_ = 0, height_ = 0, halves_ = 1;

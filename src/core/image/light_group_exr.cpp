@@ -90,86 +90,162 @@ bool ReadRows(ExrInput *in, int y0, int y1, std::vector<float> *buf, std::string
   }
 }
 
-// Writes an EXR row chunk by row chunk: fill(y0, y1, rows) must fill
-// `rows` with rows [y0, y1) of the data window, interleaved float in the
-// order of `names`. OpenEXR converts pixel types only when reading, so
-// half channels are converted here into a second, half-sized buffer; UINT
-// channels are stored as float.
+// An EXR being written row chunk by row chunk, in increasing y: Open()
+// writes the header (channels in the order of `names`), Buffer() is one
+// chunk of interleaved float rows to fill, Write(n) stores its first n rows.
+// OpenEXR converts pixel types only when reading, so half channels are
+// converted here into a second, half-sized buffer; UINT channels are stored
+// as float. Finish() writes the offset table and checks the file.
+class ExrRowWriter {
+ public:
+  bool Open(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
+            const std::vector<Imf::PixelType> &types, int rowsPerChunk, std::string *why) {
+    InitExrThreads();
+    try {
+      path_ = path;
+      names_ = names;
+      C_ = int(names.size());
+      halfIndex_.assign(size_t(C_), -1);
+      numHalf_ = 0;
+      for (int c = 0; c < C_; ++c) {
+        const bool half = types[size_t(c)] == Imf::HALF;
+        if (half) halfIndex_[size_t(c)] = numHalf_++;
+        header.channels().insert(names[size_t(c)], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
+      }
+      SetExrCapDate(&header);
+      dw_ = header.dataWindow();
+      W_ = dw_.max.x - dw_.min.x + 1;
+      H_ = dw_.max.y - dw_.min.y + 1;
+      rowsPerChunk_ = std::max(1, rowsPerChunk);
+      out_ = std::make_unique<Imf::OutputFile>(path.c_str(), header);
+      buf_.assign(size_t(rowsPerChunk_) * size_t(W_) * size_t(C_), 0.f);
+      halfBuf_.resize(size_t(rowsPerChunk_) * size_t(W_) * size_t(numHalf_));
+      return true;
+    } catch (const std::exception &e) {
+      *why = e.what();
+      return false;
+    }
+  }
+  int RowsPerChunk() const { return rowsPerChunk_; }
+  int NextRow() const { return nextRow_; }
+  int Height() const { return H_; }
+  float *Buffer() { return buf_.data(); }
+  bool Write(int n, std::string *why) {
+    try {
+      if (!out_ || n < 0 || n > rowsPerChunk_ || nextRow_ + n > H_) {
+        *why = "internal error: EXR rows written out of range";
+        return false;
+      }
+      const size_t np = size_t(n) * size_t(W_);
+      if (numHalf_ > 0)
+        for (size_t p = 0; p < np; ++p)
+          for (int c = 0; c < C_; ++c)
+            if (int hc = halfIndex_[size_t(c)]; hc >= 0)
+              halfBuf_[p * size_t(numHalf_) + size_t(hc)] = Imath::half(buf_[p * size_t(C_) + size_t(c)]);
+      Imf::FrameBuffer fb;
+      const size_t halfStride = sizeof(Imath::half) * size_t(numHalf_);
+      const int y0 = nextRow_;
+      for (int c = 0; c < C_; ++c) {
+        if (int hc = halfIndex_[size_t(c)]; hc >= 0)
+          fb.insert(names_[size_t(c)], Imf::Slice::Make(Imf::HALF, halfBuf_.data() + hc,
+                                                        Imath::V2i(dw_.min.x, dw_.min.y + y0), W_, 1, halfStride,
+                                                        halfStride * size_t(W_)));
+        else
+          fb.insert(names_[size_t(c)], InterleavedFloatSlice(buf_.data(), dw_, dw_.min.y + y0, C_, c));
+      }
+      out_->setFrameBuffer(fb);
+      out_->writePixels(n);
+      nextRow_ += n;
+      return true;
+    } catch (const std::exception &e) {
+      *why = e.what();
+      return false;
+    }
+  }
+  bool Finish(std::string *why) {
+    if (nextRow_ != H_) {
+      *why = "only " + std::to_string(nextRow_) + " of " + std::to_string(H_) + " rows were written";
+      return false;
+    }
+    try {
+      out_.reset();  // the destructor writes the offset table (errors swallowed; checked below)
+    } catch (const std::exception &e) {
+      *why = e.what();
+      return false;
+    }
+    return ExrFileIsComplete(path_, why);
+  }
+
+ private:
+  std::string path_;
+  std::unique_ptr<Imf::OutputFile> out_;
+  std::vector<std::string> names_;
+  std::vector<int> halfIndex_;
+  int C_ = 0, numHalf_ = 0, W_ = 0, H_ = 0, rowsPerChunk_ = 1, nextRow_ = 0;
+  Imath::Box2i dw_;
+  std::vector<float> buf_;
+  std::vector<Imath::half> halfBuf_;
+};
+
+// Writes a whole EXR: fill(y0, y1, rows, why) fills `rows` with rows [y0, y1)
+// of the data window, interleaved float in the order of `names`.
 template <typename Fill>
 bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
                   const std::vector<Imf::PixelType> &types, int rowsPerChunk, Fill &&fill, std::string *why) {
-  InitExrThreads();
-  try {
-    const int C = int(names.size());
-    std::vector<int> halfIndex(size_t(C), -1);
-    int numHalf = 0;
-    for (int c = 0; c < C; ++c) {
-      const bool half = types[size_t(c)] == Imf::HALF;
-      if (half) halfIndex[size_t(c)] = numHalf++;
-      header.channels().insert(names[size_t(c)], Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
-    }
-    SetExrCapDate(&header);
-    const Imath::Box2i dw = header.dataWindow();
-    const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
-    // Scoped: the destructor writes the offset table (errors swallowed; checked below).
-    auto out = std::make_unique<Imf::OutputFile>(path.c_str(), header);
-    std::vector<float> buf(size_t(rowsPerChunk) * size_t(W) * size_t(C));
-    std::vector<Imath::half> halfBuf(size_t(rowsPerChunk) * size_t(W) * size_t(numHalf));
-    for (int y0 = 0; y0 < H; y0 += rowsPerChunk) {
-      const int y1 = std::min(H, y0 + rowsPerChunk);
-      if (!fill(y0, y1, buf.data(), why)) return false;
-      const size_t np = size_t(y1 - y0) * size_t(W);
-      if (numHalf > 0)
-        for (size_t p = 0; p < np; ++p)
-          for (int c = 0; c < C; ++c)
-            if (int hc = halfIndex[size_t(c)]; hc >= 0)
-              halfBuf[p * size_t(numHalf) + size_t(hc)] = Imath::half(buf[p * size_t(C) + size_t(c)]);
-      Imf::FrameBuffer fb;
-      const size_t halfStride = sizeof(Imath::half) * size_t(numHalf);
-      for (int c = 0; c < C; ++c) {
-        if (int hc = halfIndex[size_t(c)]; hc >= 0)
-          fb.insert(names[size_t(c)], Imf::Slice::Make(Imf::HALF, halfBuf.data() + hc, Imath::V2i(dw.min.x, dw.min.y + y0),
-                                                       W, 1, halfStride, halfStride * size_t(W)));
-        else
-          fb.insert(names[size_t(c)], InterleavedFloatSlice(buf.data(), dw, dw.min.y + y0, C, c));
-      }
-      out->setFrameBuffer(fb);
-      out->writePixels(y1 - y0);
-    }
-    out.reset();
-    return ExrFileIsComplete(path, why);
-  } catch (const std::exception &e) {
-    *why = e.what();
-    return false;
+  ExrRowWriter w;
+  if (!w.Open(path, std::move(header), names, types, rowsPerChunk, why)) return false;
+  for (int y0 = 0; y0 < w.Height(); y0 += w.RowsPerChunk()) {
+    const int y1 = std::min(w.Height(), y0 + w.RowsPerChunk());
+    if (!fill(y0, y1, w.Buffer(), why) || !w.Write(y1 - y0, why)) return false;
   }
+  return w.Finish(why);
 }
 
 }  // namespace
 
-bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, std::string *error,
-                        const ExrWriteOptions &options) {
+// The light-group EXR of WriteLightGroupExr, streamed: the header (channels,
+// metadata) from the image's shape, then rows converted from a
+// LightGroupImage's accumulators chunk by chunk.
+struct LightGroupExrStream::Impl {
+  std::unique_ptr<AtomicFile> file;
+  ExrRowWriter writer;
+  int W = 0, H = 0, G = 0, NH = 1, C = 0;
+  bool groups = false, halves = false;
+  std::vector<double> wsum;
+  std::string path;
+};
+
+LightGroupExrStream::LightGroupExrStream() = default;
+LightGroupExrStream::~LightGroupExrStream() = default;
+
+bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &shape, int height,
+                               std::string *error, const ExrWriteOptions &options) {
   auto fail = [&](const std::string &why) {
+    impl_.reset();
     if (error) *error = path + ": " + why;
     return false;
   };
-  const int W = image.Width(), H = image.Height(), G = image.NumGroups();
+  impl_ = std::make_unique<Impl>();
+  Impl &m = *impl_;
+  m.path = path;
+  const int W = shape.Width(), H = height, G = shape.NumGroups();
   if (W <= 0 || H <= 0) return fail("cannot write an empty light-group image");
-  if (image.NumHalves() != 1 && image.NumHalves() != 2)
-    return fail("light-group image has " + std::to_string(image.NumHalves()) + " halves (expected 1 or 2)");
+  if (shape.NumHalves() != 1 && shape.NumHalves() != 2)
+    return fail("light-group image has " + std::to_string(shape.NumHalves()) + " halves (expected 1 or 2)");
   const bool groups = options.writeGroups && G > 0;
-  const bool halves = groups && options.writeHalves && image.NumHalves() == 2;
+  const bool halves = groups && options.writeHalves && shape.NumHalves() == 2;
 
   // Channel list: beauty, groups, halves.
   std::vector<std::string> names = {"R", "G", "B"};
   if (groups)
     for (int g = 0; g < G; ++g) {
-      if (image.Groups()[size_t(g)].name.empty()) return fail("light group " + std::to_string(g) + " has no name");
-      for (const char *c : kRGB) names.push_back(image.Groups()[size_t(g)].name + "." + c);
+      if (shape.Groups()[size_t(g)].name.empty()) return fail("light group " + std::to_string(g) + " has no name");
+      for (const char *c : kRGB) names.push_back(shape.Groups()[size_t(g)].name + "." + c);
     }
   if (halves)
     for (int h = 0; h < 2; ++h)
       for (int g = 0; g < G; ++g)
-        for (const char *c : kRGB) names.push_back(kHalfPrefix[h] + image.Groups()[size_t(g)].name + "." + c);
+        for (const char *c : kRGB) names.push_back(kHalfPrefix[h] + shape.Groups()[size_t(g)].name + "." + c);
   {
     std::set<std::string> seen;
     for (const std::string &n : names)
@@ -180,20 +256,20 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
   std::vector<Imf::PixelType> types(size_t(C), Imf::FLOAT);
   for (int c = 0; c < C; ++c)
     if (c < 3 ? options.halfFloatBeauty : options.halfFloatGroups) types[size_t(c)] = Imf::HALF;
-  const Imath::V2i origin(image.originX, image.originY);
-  Imf::Header header(Imath::Box2i(Imath::V2i(0, 0), Imath::V2i((image.fullWidth > 0 ? image.fullWidth : W) - 1,
-                                                              (image.fullHeight > 0 ? image.fullHeight : H) - 1)),
+  const Imath::V2i origin(shape.originX, shape.originY);
+  Imf::Header header(Imath::Box2i(Imath::V2i(0, 0), Imath::V2i((shape.fullWidth > 0 ? shape.fullWidth : W) - 1,
+                                                              (shape.fullHeight > 0 ? shape.fullHeight : H) - 1)),
                      Imath::Box2i(origin, origin + Imath::V2i(W - 1, H - 1)));
   std::string why;
   if (!SetExrCompression(&header, options.compression, &why)) return fail(why);
   SetExrString(&header, "lsc:format", kFormatTag);
-  SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(image.samplesPerPixel, 0, INT32_MAX)));
-  SetExrString(&header, "lsc:seed", std::to_string(image.seed));
+  SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(shape.samplesPerPixel, 0, INT32_MAX)));
+  SetExrString(&header, "lsc:seed", std::to_string(shape.seed));
   SetExrInt(&header, "lsc:halves", halves ? 2 : 1);
   if (!options.sceneHash.empty()) SetExrString(&header, "lsc:sceneHash", options.sceneHash);
   if (groups) {
     std::vector<std::string> gn, gl;
-    for (const LightGroup &lg : image.Groups()) {
+    for (const LightGroup &lg : shape.Groups()) {
       gn.push_back(lg.name);
       gl.push_back(JoinInts(lg.lights));
     }
@@ -202,17 +278,50 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
   }
   if (halves) {
     std::vector<int64_t> hs = options.halfSamples.size() == 2 ? options.halfSamples
-                                                               : DefaultHalfSamples(image.samplesPerPixel);
+                                                               : DefaultHalfSamples(shape.samplesPerPixel);
     for (int64_t &v : hs) v = std::max<int64_t>(0, v);
     SetExrInts(&header, "lsc:halfSpp", hs);
   }
 
-  const int NH = image.NumHalves();
+  m.W = W;
+  m.H = H;
+  m.G = G;
+  m.NH = shape.NumHalves();
+  m.C = C;
+  m.groups = groups;
+  m.halves = halves;
   const int rows = ChunkRows(size_t(W) * size_t(C) * sizeof(float), H);
-  std::vector<double> wsum(size_t(rows) * size_t(W));
-  auto fill = [&](int y0, int y1, float *buf, std::string *) {
-    const size_t p0 = size_t(y0) * size_t(W), np = size_t(y1 - y0) * size_t(W);
+  m.wsum.resize(size_t(rows) * size_t(W));
+  m.file = std::make_unique<AtomicFile>(path);
+  if (!m.writer.Open(m.file->TempPath(), header, names, types, rows, &why)) return fail(why);
+  return true;
+}
+
+int LightGroupExrStream::NextRow() const { return impl_ ? impl_->writer.NextRow() : 0; }
+
+bool LightGroupExrStream::Append(const LightGroupImage &image, int firstRow, int numRows, std::string *error) {
+  if (!impl_) {
+    if (error) *error = "light-group EXR stream is not open";
+    return false;
+  }
+  Impl &m = *impl_;
+  auto fail = [&](const std::string &why) {
+    if (error) *error = m.path + ": " + why;
+    impl_.reset();  // removes the temporary file
+    return false;
+  };
+  if (image.Width() != m.W || image.NumGroups() != m.G || image.NumHalves() != m.NH || firstRow < 0 ||
+      numRows < 0 || firstRow + numRows > image.Height() || m.writer.NextRow() + numRows > m.H)
+    return fail("internal error: rows appended do not match the image being written");
+  const int W = m.W, G = m.G, NH = m.NH, C = m.C;
+  const bool groups = m.groups, halves = m.halves;
+  std::string why;
+  for (int r0 = 0; r0 < numRows; r0 += m.writer.RowsPerChunk()) {
+    const int r1 = std::min(numRows, r0 + m.writer.RowsPerChunk());
+    float *buf = m.writer.Buffer();
+    const size_t p0 = size_t(firstRow + r0) * size_t(W), np = size_t(r1 - r0) * size_t(W);
     std::fill(buf, buf + ptrdiff_t(np * size_t(C)), 0.f);
+    std::vector<double> &wsum = m.wsum;
     for (size_t i = 0; i < np; ++i) {
       double w = 0;
       for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
@@ -255,11 +364,32 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
           }
       }
     }
-    return true;
-  };
-  AtomicFile af(path);
-  if (!WriteExrRows(af.TempPath(), header, names, types, rows, fill, &why)) return fail(why);
-  return af.Commit(error);
+    if (!m.writer.Write(r1 - r0, &why)) return fail(why);
+  }
+  return true;
+}
+
+bool LightGroupExrStream::Commit(std::string *error) {
+  if (!impl_) {
+    if (error) *error = "light-group EXR stream is not open";
+    return false;
+  }
+  std::string why;
+  if (!impl_->writer.Finish(&why)) {
+    if (error) *error = impl_->path + ": " + why;
+    impl_.reset();
+    return false;
+  }
+  bool ok = impl_->file->Commit(error);
+  impl_.reset();
+  return ok;
+}
+
+bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, std::string *error,
+                        const ExrWriteOptions &options) {
+  LightGroupExrStream stream;
+  return stream.Open(path, image, image.Height(), error, options) &&
+         stream.Append(image, 0, image.Height(), error) && stream.Commit(error);
 }
 
 bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::string *error) {

@@ -46,6 +46,7 @@
 // "zip" (16-row blocks) +296 MiB / +299 MiB.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,36 @@ struct LightGroupExrInfo {
 
 bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, std::string *error,
                         const ExrWriteOptions &options = {});
+
+// The same file, written while it is being rendered (banded film,
+// render.h): Open() writes the header, Append() adds completed rows in
+// increasing y, Commit() finishes the file and renames it over `path`
+// (AtomicFile: until then the output lives in a temporary beside it, which
+// a failure or destruction without Commit() removes). WriteLightGroupExr is
+// Open + Append(all rows) + Commit, so both write identical bytes.
+class LightGroupExrStream {
+ public:
+  LightGroupExrStream();
+  ~LightGroupExrStream();
+  LightGroupExrStream(const LightGroupExrStream &) = delete;
+  LightGroupExrStream &operator=(const LightGroupExrStream &) = delete;
+
+  // `shape` gives everything but the pixels and the height: width, groups,
+  // halves, fullWidth/fullHeight, originX/originY, samplesPerPixel, seed.
+  // The image written has `height` rows.
+  bool Open(const std::string &path, const LightGroupImage &shape, int height, std::string *error,
+            const ExrWriteOptions &options = {});
+  // Writes rows [firstRow, firstRow + numRows) of `rows` (same width, groups
+  // and halves as the shape) as the file's next rows. On failure the stream
+  // is closed and its temporary removed.
+  bool Append(const LightGroupImage &rows, int firstRow, int numRows, std::string *error);
+  int NextRow() const;  // rows written so far
+  bool Commit(std::string *error);  // fails unless all rows were written
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Reads what WriteLightGroupExr wrote (groups in order, halves, metadata), or
 // any multi-layer EXR (scanline or tiled): then every layer with R, G and B

@@ -1,7 +1,7 @@
 #include "render/render.h"
 
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <atomic>
@@ -84,77 +84,205 @@ struct TileJob {
   int index;
 };
 
-void RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
-                 std::atomic<int64_t> *cameraSamples) {
-  const int tileSize = 16;
+// How the tile renderer holds the film: the whole image, or a window of
+// `windowRows` rows that slides down and streams finished rows to `sink`.
+struct FilmPlan {
+  bool banded = false;
+  int windowRows = 0;
+  FilmRowSink *sink = nullptr;
+};
+
+constexpr int kTileSize = 16;
+
+// Tiles of the sample bounds, in the order they are merged (row-major).
+std::vector<TileJob> MakeTiles(const LightGroupFilm &film) {
   Bounds2i sb = film.SampleBounds();
-  int ntx = (sb.Width() + tileSize - 1) / tileSize, nty = (sb.Height() + tileSize - 1) / tileSize;
-  if (ntx <= 0 || nty <= 0 || !scene.sampler) return;
-  // Phase period: tiles c apart never share pixels through the filter.
-  Vec2f r = scene.filter->radius;
-  int c = 1 + int(std::ceil((2 * std::max(r.x, r.y) + 2) / float(tileSize)));
-  std::vector<std::vector<TileJob>> phases(size_t(c * c));
+  int ntx = (sb.Width() + kTileSize - 1) / kTileSize, nty = (sb.Height() + kTileSize - 1) / kTileSize;
+  std::vector<TileJob> tiles;
+  if (ntx <= 0 || nty <= 0) return tiles;
+  tiles.reserve(size_t(ntx) * size_t(nty));
   for (int ty = 0; ty < nty; ++ty)
     for (int tx = 0; tx < ntx; ++tx) {
       TileJob j;
-      j.bounds.pMin = {sb.pMin.x + tx * tileSize, sb.pMin.y + ty * tileSize};
-      j.bounds.pMax = {std::min(j.bounds.pMin.x + tileSize, sb.pMax.x), std::min(j.bounds.pMin.y + tileSize, sb.pMax.y)};
+      j.bounds.pMin = {sb.pMin.x + tx * kTileSize, sb.pMin.y + ty * kTileSize};
+      j.bounds.pMax = {std::min(j.bounds.pMin.x + kTileSize, sb.pMax.x), std::min(j.bounds.pMin.y + kTileSize, sb.pMax.y)};
       j.index = ty * ntx + tx;
-      phases[size_t((tx % c) + c * (ty % c))].push_back(j);
+      tiles.push_back(j);
     }
-  ProgressBar progress(int64_t(ntx) * nty, "Rendering", opts.quiet);
+  return tiles;
+}
+
+// The most image rows one tile row reaches through the filter: the smallest
+// window a banded film can have.
+int MinWindowRows(const LightGroupFilm &film) {
+  Bounds2i sb = film.SampleBounds();
+  int most = 0;
+  for (int y = sb.pMin.y; y < sb.pMax.y; y += kTileSize) {
+    int y0, y1;
+    film.TileRows(y, std::min(y + kTileSize, sb.pMax.y), &y0, &y1);
+    most = std::max(most, y1 - y0);
+  }
+  return std::max(most, 1);
+}
+
+int Parallelism() {
+  return std::max<int>(1, int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
+int TilesInFlight() { return 4 * Parallelism(); }
+
+// One tile in flight: rendered in parallel, merged in tile order.
+struct TileWork {
+  TileJob job;
+  LightGroupFilm::Tile tile;
+  int64_t samples = 0;
+};
+
+void RenderTile(const Scene &scene, const Integrator &integrator, const LightGroupFilm &film, TileWork *w) {
+  const TileJob &job = w->job;
   const Sampler &proto = *scene.sampler;
   const float rayDiffScale = std::max(.125f, 1 / std::sqrt(float(proto.samplesPerPixel)));
-  const bool halves = film.NumHalves() > 1;
-  for (auto &phase : phases) {
-    tbb::parallel_for(size_t(0), phase.size(), [&](size_t k) {
-      const TileJob &job = phase[k];
-      MemoryArena arena;
-      GroupRadiance L;
-      L.entries.reserve(16);
-      LightGroupFilm::Tile tile;
-      film.InitTile(job.bounds, &tile);
-      std::unique_ptr<Sampler> sampler = proto.Clone(uint64_t(job.index) + 1);
-      int64_t n = 0;
-      for (int y = job.bounds.pMin.y; y < job.bounds.pMax.y; ++y)
-        for (int x = job.bounds.pMin.x; x < job.bounds.pMax.x; ++x) {
-          Point2i pixel{x, y};
-          sampler->StartPixel(pixel);
-          do {
-            CameraSample cs;
-            Vec2f j = sampler->Get2D();
-            cs.pFilm = Vec2f(float(x) + j.x, float(y) + j.y);
-            cs.time = sampler->Get1D();
-            cs.pLens = sampler->Get2D();
-            RayDifferential ray;
-            float w = scene.camera->GenerateRayDifferential(cs, &ray);
-            ray.medium = scene.cameraMedium;
-            ray.ScaleDifferentials(rayDiffScale);
-            L.Clear();
-            if (w > 0) {
-              integrator.Li(ray, scene, *sampler, arena, &L);
-              if (w != 1) L.Scale(w);
-              Spectrum total = L.Total();
-              float y = total.Luminance();
-              if (total.HasNaN() || y < -1e-5f || std::isinf(y)) L.Clear();  // pbrt-v3 drops such samples
-            }
-            const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves ? 2 : 1);
-            tile.AddSample(cs.pFilm, L, half);
-            arena.Reset();
-            ++n;
-          } while (sampler->StartNextSample());
+  const int halves = film.NumHalves() > 1 ? 2 : 1;
+  MemoryArena arena;
+  GroupRadiance L;
+  L.entries.reserve(16);
+  LightGroupFilm::Tile &tile = w->tile;
+  film.InitTile(job.bounds, &tile);
+  std::unique_ptr<Sampler> sampler = proto.Clone(uint64_t(job.index) + 1);
+  int64_t n = 0;
+  for (int y = job.bounds.pMin.y; y < job.bounds.pMax.y; ++y)
+    for (int x = job.bounds.pMin.x; x < job.bounds.pMax.x; ++x) {
+      Point2i pixel{x, y};
+      sampler->StartPixel(pixel);
+      do {
+        CameraSample cs;
+        Vec2f j = sampler->Get2D();
+        cs.pFilm = Vec2f(float(x) + j.x, float(y) + j.y);
+        cs.time = sampler->Get1D();
+        cs.pLens = sampler->Get2D();
+        RayDifferential ray;
+        float wt = scene.camera->GenerateRayDifferential(cs, &ray);
+        ray.medium = scene.cameraMedium;
+        ray.ScaleDifferentials(rayDiffScale);
+        L.Clear();
+        if (wt > 0) {
+          integrator.Li(ray, scene, *sampler, arena, &L);
+          if (wt != 1) L.Scale(wt);
+          Spectrum total = L.Total();
+          float lum = total.Luminance();
+          if (total.HasNaN() || lum < -1e-5f || std::isinf(lum)) L.Clear();  // pbrt-v3 drops such samples
         }
-      film.MergeTile(tile);  // tiles of one phase are disjoint: no lock needed
-      cameraSamples->fetch_add(n, std::memory_order_relaxed);
-      progress.Update();
-    });
+        const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves);
+        tile.AddSample(cs.pFilm, L, half);
+        arena.Reset();
+        ++n;
+      } while (sampler->StartNextSample());
+    }
+  w->samples = n;
+}
+
+// Renders every tile once. A pipeline: tiles are taken in order, rendered
+// in parallel, and merged one at a time in the same order (serial_in_order),
+// so each pixel sums its tiles in tile order whatever the thread count or
+// the film's window. Banded: before a tile is merged, rows above the first
+// row its tile row reaches are final (later tiles start no higher); when the
+// tile would not fit in the window, those rows go to the sink and the
+// window slides down to that row.
+bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
+                 const FilmPlan &plan, std::atomic<int64_t> *cameraSamples, RenderStats *stats, std::string *error) {
+  std::vector<TileJob> tiles = MakeTiles(film);
+  const int H = film.CroppedPixelBounds().Height();
+  std::string sinkError;          // written by the merge stage only
+  std::atomic<bool> failed{false};  // read by the input stage
+  int flushes = 0;
+  auto flush = [&](int y1) {
+    const int y0 = film.WindowY0();
+    if (y1 <= y0 || failed) return;
+    if (!plan.sink->Rows(film.Image(), 0, y0, y1 - y0, &sinkError)) {
+      if (sinkError.empty()) sinkError = "the film's row sink failed";
+      failed = true;
+    }
+    ++flushes;
+    film.SlideWindow(y1);
+  };
+  if (!tiles.empty() && scene.sampler) {
+    ProgressBar progress(int64_t(tiles.size()), "Rendering", opts.quiet);
+    const int tokens = TilesInFlight();
+    std::vector<std::unique_ptr<TileWork>> pool;
+    std::vector<TileWork *> freeList;
+    std::mutex poolMutex;
+    size_t next = 0;
+    tbb::parallel_pipeline(
+        size_t(tokens),
+        tbb::make_filter<void, TileWork *>(tbb::filter_mode::serial_in_order,
+                                           [&](tbb::flow_control &fc) -> TileWork * {
+                                             if (next >= tiles.size() || failed) {
+                                               fc.stop();
+                                               return nullptr;
+                                             }
+                                             TileWork *w;
+                                             {
+                                               std::lock_guard<std::mutex> l(poolMutex);
+                                               if (freeList.empty()) {
+                                                 pool.push_back(std::make_unique<TileWork>());
+                                                 freeList.push_back(pool.back().get());
+                                               }
+                                               w = freeList.back();
+                                               freeList.pop_back();
+                                             }
+                                             w->job = tiles[next++];
+                                             return w;
+                                           }) &
+            tbb::make_filter<TileWork *, TileWork *>(tbb::filter_mode::parallel,
+                                                     [&](TileWork *w) {
+                                                       RenderTile(scene, integrator, film, w);
+                                                       return w;
+                                                     }) &
+            tbb::make_filter<TileWork *, void>(tbb::filter_mode::serial_in_order, [&](TileWork *w) {
+              if (!failed) {
+                if (plan.banded) {
+                  int y0, y1;
+                  film.TileRows(w->job.bounds.pMin.y, w->job.bounds.pMax.y, &y0, &y1);
+                  if (y1 > film.WindowY0() + film.Image().Height()) flush(y0);
+                }
+                if (!failed) film.MergeTile(w->tile);
+              }
+              cameraSamples->fetch_add(w->samples, std::memory_order_relaxed);
+              progress.Update();
+              std::lock_guard<std::mutex> l(poolMutex);
+              freeList.push_back(w);
+            }));
+    progress.Done();
+    if (stats) {
+      size_t most = 0;
+      for (auto &w : pool) most = std::max(most, LightGroupImage::BytesFor(w->tile.PixelBounds().Width(),
+                                                                           w->tile.PixelBounds().Height(),
+                                                                           film.NumGroups(), film.NumHalves()));
+      stats->tileBufferBytes = most * pool.size();
+    }
   }
-  progress.Done();
+  if (plan.banded) flush(H);
+  if (stats) stats->bandFlushes = flushes;
+  if (failed) {
+    *error = sinkError;
+    return false;
+  }
+  return true;
+}
+
+std::string MiB(size_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
+  return buf;
+}
+
+std::string FilmShape(int groups, int halves, int w, int h) {
+  return std::to_string(groups) + " group" + (groups == 1 ? "" : "s") + " x " + std::to_string(halves) + " half" +
+         (halves == 1 ? "" : "s") + " x " + std::to_string(w) + "x" + std::to_string(h) + " px";
 }
 
 }  // namespace
 
-LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, RenderStats *stats) {
+LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, RenderStats *stats, FilmRowSink *sink) {
   auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<tbb::global_control> threads;
   if (opts.nThreads > 0)
@@ -193,17 +321,69 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   (void)empty;
 
   LightGroupFilm film(scene->filmParams, *scene->filter,
-                      integrator ? integrator->FilmGroups(*scene) : scene->lightGroups, opts.halves ? 2 : 1);
+                      integrator ? integrator->FilmGroups(*scene) : scene->lightGroups, opts.halves ? 2 : 1,
+                      /*windowRows=*/0);  // allocated below, once the plan is known
+  const LightGroupImage &shape = film.Image();  // groups, halves, width: no rows yet
+  const int H = film.CroppedPixelBounds().Height();
+  const size_t fullBytes = LightGroupImage::BytesFor(shape.Width(), H, shape.NumGroups(), shape.NumHalves());
+  const size_t budget = opts.filmMemoryBytes;
+  const bool canRender = integrator && scene->sampler && scene->camera;
+  const bool custom = integrator && integrator->HasCustomRender();
+  FilmPlan plan;
+  if (canRender && budget > 0 && fullBytes > budget) {
+    const std::string needs = "the film needs " + MiB(fullBytes) + " (" +
+                              FilmShape(shape.NumGroups(), shape.NumHalves(), shape.Width(), H) +
+                              "), over the film memory budget of " + MiB(budget) + " (--film-memory)";
+    if (custom) {
+      ctx.Warning(ie.span, needs + ", but integrator \"" + type +
+                               "\" splats light paths to arbitrary pixels and keeps the whole film in memory");
+    } else if (!sink) {
+      ctx.Warning(SourceSpan{}, needs + ", but " +
+                                    (opts.wholeFilmReason.empty() ? std::string("this command needs the whole film in memory")
+                                                                  : opts.wholeFilmReason) +
+                                    ": keeping it whole");
+    } else {
+      const size_t rowBytes = LightGroupImage::BytesFor(shape.Width(), 1, shape.NumGroups(), shape.NumHalves());
+      const int minRows = MinWindowRows(film);
+      int rows = int(std::min<size_t>(budget / rowBytes, size_t(H)));
+      if (rows < minRows) {
+        ctx.Warning(SourceSpan{}, "film memory budget of " + MiB(budget) + " holds " + std::to_string(rows) +
+                                      " rows; the filter and 16-pixel tiles need a window of at least " +
+                                      std::to_string(minRows) + " rows (" + MiB(rowBytes * size_t(minRows)) +
+                                      "): using that");
+        rows = minRows;
+      }
+      if (rows < H) {
+        plan.banded = true;
+        plan.windowRows = rows;
+        plan.sink = sink;
+      }
+    }
+  }
+  film.SetWindowRows(plan.banded ? plan.windowRows : H);
   auto t1 = std::chrono::steady_clock::now();
   std::atomic<int64_t> cameraSamples{0};
-  if (integrator && scene->sampler && scene->camera) {
+  std::string sinkError;
+  if (canRender) {
     integrator->Preprocess(*scene, *scene->sampler);
-    if (integrator->HasCustomRender()) integrator->Render(*scene, film, opts);
-    else RenderTiles(*scene, *integrator, film, opts, &cameraSamples);
+    if (custom) {
+      integrator->Render(*scene, film, opts);
+    } else {
+      if (plan.banded) {
+        film.Image().samplesPerPixel = scene->sampler->samplesPerPixel;
+        film.Image().seed = opts.seed;
+        if (!sink->Begin(film.Image(), H, &sinkError) && sinkError.empty())
+          sinkError = "the film's row sink failed";
+      }
+      if (sinkError.empty()) RenderTiles(*scene, *integrator, film, opts, plan, &cameraSamples, stats, &sinkError);
+      if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
+    }
   } else {
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
   auto t2 = std::chrono::steady_clock::now();
+  const size_t heldBytes = film.Image().MemoryBytes();
+  if (plan.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
 
   LightGroupImage img = film.TakeImage();
   // Integrators that count their own samples (sppm: iterations, mlt:
@@ -218,6 +398,16 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
     stats->samplesPerSecond = rs > 0 ? double(stats->cameraSamples) / rs : 0;
     stats->rays = scene->RayCount();
     stats->peakRSSBytes = PeakRSSBytes();
+    stats->filmWidth = img.Width();
+    stats->filmHeight = H;
+    stats->filmGroups = img.NumGroups();
+    stats->filmHalves = img.NumHalves();
+    stats->fullFilmBytes = fullBytes;
+    stats->filmBytes = heldBytes;
+    stats->filmBudgetBytes = budget;
+    stats->banded = plan.banded;
+    stats->windowRows = plan.banded ? plan.windowRows : stats->filmHeight;
+    stats->sinkError = sinkError;
     stats->warnings = stats->errors = 0;
     for (auto &d : ctx.diagnostics) {
       if (d.severity == Diagnostic::Severity::Warning) ++stats->warnings;
@@ -225,6 +415,21 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
     }
   }
   return img;
+}
+
+std::string FilmMemoryReport(const RenderStats &s) {
+  std::string r = "film: " + FilmShape(s.filmGroups, s.filmHalves, s.filmWidth, s.filmHeight) + " = " +
+                  MiB(s.fullFilmBytes);
+  if (s.banded)
+    r += "; banded: a window of " + std::to_string(s.windowRows) + " rows (" + MiB(s.filmBytes) + ") streamed to disk in " +
+         std::to_string(s.bandFlushes) + " bands";
+  else
+    r += ", whole in memory";
+  r += s.filmBudgetBytes > 0 ? " (budget " + MiB(s.filmBudgetBytes) + ")" : " (no budget)";
+  if (s.tileBufferBytes > 0) r += "; tiles in flight " + MiB(s.tileBufferBytes);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "; peak RSS %.1f MiB", double(s.peakRSSBytes) / double(1 << 20));
+  return r + buf;
 }
 
 }  // namespace lsc

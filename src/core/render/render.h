@@ -2,12 +2,22 @@
 //
 // Tiles of 16x16 pixels are rendered in parallel (TBB); each tile uses a
 // sampler clone seeded by (seed, tile index) and splats into its own film
-// tile. Tiles are scheduled in phases by (tx mod c, ty mod c) with c chosen
-// from the filter radius so that tiles rendered in the same phase never
-// touch the same pixel: the image is then bit-identical for any number of
-// threads.
+// tile. Tiles are merged into the film one at a time in tile order (a TBB
+// pipeline with a serial in-order merge stage and a few tiles in flight), so
+// the image is bit-identical for any number of threads.
+//
+// Bounded film memory (auto-tiling to disk): when the whole film (groups x
+// halves x pixels) would exceed RenderOptions::filmMemoryBytes and the
+// caller passes a FilmRowSink, the film keeps only a rolling window of rows
+// (a horizontal band) and hands each row to the sink once no tile still to
+// come reaches it through the filter. Tiles are merged in tile order, one at
+// a time, in both modes (a pipeline: tiles render in parallel, merge in
+// order), so a pixel receives its tiles' sums in the same order whatever
+// the window and the thread count: banded and whole-film renders are
+// bit-identical, and every camera sample is taken exactly once.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "film/light_group_image.h"
@@ -27,6 +37,28 @@ struct RenderOptions {
   // Per SceneDescription::lights index, empty = all 1: multiplies emitted
   // power (verification renders). A light with scale 0 is left out.
   std::vector<float> lightScale;
+  // Budget for the film's accumulation buffers (bytes; 0 = unlimited).
+  // Over it, a render given a FilmRowSink is banded (see above); one that
+  // cannot be (no sink, or an integrator with its own Render() that splats
+  // to arbitrary pixels) keeps the whole film and warns.
+  size_t filmMemoryBytes = kDefaultFilmMemoryBytes;
+  static constexpr size_t kDefaultFilmMemoryBytes = size_t(1024) << 20;
+  // Said in that warning when there is no sink: why the caller needs the
+  // whole film (e.g. the LSC fits all group buffers at once).
+  std::string wholeFilmReason;
+};
+
+// Receives the rows of a banded render, each row once, in increasing y.
+class FilmRowSink {
+ public:
+  virtual ~FilmRowSink() = default;
+  // Before the first row. `shape` is the film's window: its width, groups,
+  // halves, fullWidth/fullHeight, originX/originY, samplesPerPixel and seed
+  // describe the image, which has `height` rows (its own rows do not).
+  virtual bool Begin(const LightGroupImage &shape, int height, std::string *error) = 0;
+  // Image rows [y, y + n) (row 0 = the crop's top row) are final; they are
+  // rows [windowRow, windowRow + n) of `window`.
+  virtual bool Rows(const LightGroupImage &window, int windowRow, int y, int n, std::string *error) = 0;
 };
 
 struct RenderStats {
@@ -35,9 +67,27 @@ struct RenderStats {
   size_t peakRSSBytes = 0;
   double buildSeconds = 0;
   int warnings = 0, errors = 0;
+  // The film: its shape, what the whole film takes, what was held.
+  int filmWidth = 0, filmHeight = 0, filmGroups = 0, filmHalves = 0;
+  size_t fullFilmBytes = 0;   // groups x halves x pixels, sums and weights
+  size_t filmBytes = 0;       // the window actually held (= fullFilmBytes unless banded)
+  size_t tileBufferBytes = 0; // tiles in flight (rendered, not yet merged), at most
+  size_t filmBudgetBytes = 0;
+  bool banded = false;
+  int windowRows = 0;         // banded: rows held at once
+  int bandFlushes = 0;        // banded: times rows went to the sink
+  std::string sinkError;      // the sink's error, if it failed (the render stopped)
 };
 
-LightGroupImage Render(const SceneDescription &desc, const RenderOptions &options, RenderStats *stats = nullptr);
+// Render the scene. With `sink` and a film over the budget the render is
+// banded: rows go to the sink and the returned image has no rows (only its
+// shape and metadata); otherwise the returned image is the whole film.
+LightGroupImage Render(const SceneDescription &desc, const RenderOptions &options, RenderStats *stats = nullptr,
+                       FilmRowSink *sink = nullptr);
+
+// One line (no newline) on the film's memory: its storage (groups x halves x
+// pixels), whether and how it was banded, the peak RSS. Printed after a render.
+std::string FilmMemoryReport(const RenderStats &stats);
 
 // Peak resident set size of this process (VmHWM), 0 if unknown.
 size_t PeakRSSBytes();
