@@ -22,10 +22,18 @@ class PathIntegrator : public Integrator {
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
+      // The hit's light distribution is looked up (and its record fetched
+      // into the cache) before the BSDF is built: the spatial voxel grid is
+      // a cache miss per vertex, which the BSDF work now hides.
+      const Distribution1D *lightDistrib = nullptr;
+      if (found && bounces < maxDepth) {
+        lightDistrib = &lightDistribution.Lookup(isect.p);
+        __builtin_prefetch(lightDistrib);
+      }
       SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
                                        [&](const SurfaceInteraction &it) {
-                                         UniformSampleOneLight(it, scene, sampler, &lightDistribution.Lookup(it.p),
-                                                               path.beta, L);
+                                         // `it` is isect, whose point the BSDF setup leaves as it was
+                                         UniformSampleOneLight(it, scene, sampler, lightDistrib, path.beta, L);
                                        });
       if (step == SurfaceStep::Terminated) break;
       if (step == SurfaceStep::Crossed) {

@@ -13,6 +13,12 @@ void SpecularBounce(const RayDifferential &ray, const SurfaceInteraction &isect,
   Vec3f wo = isect.wo, wi;
   float pdf;
   uint8_t type = uint8_t((transmit ? BSDF_TRANSMISSION : BSDF_REFLECTION) | BSDF_SPECULAR);
+  // Without such a lobe Sample_f returns nothing whatever u is: only its
+  // sample dimensions are consumed.
+  if (isect.bsdf->NumComponents(type) == 0) {
+    sampler.Skip2D();
+    return;
+  }
   Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdf, type);
   Vec3f ns = isect.shading.n;
   if (!(pdf > 0 && !f.IsBlack() && AbsDot(wi, ns) != 0)) return;

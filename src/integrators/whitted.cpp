@@ -33,7 +33,10 @@ class WhittedIntegrator : public Integrator {
       Vec3f wi;
       float pdf;
       VisibilityTester vis;
-      Spectrum Li = light->Sample_Li(isect, sampler.Get2D(), &wi, &pdf, &vis);
+      Vec2f u(0, 0);  // delta lights ignore it (light.h)
+      if (IsDeltaLight(light->flags)) sampler.Skip2D();
+      else u = sampler.Get2D();
+      Spectrum Li = light->Sample_Li(isect, u, &wi, &pdf, &vis);
       if (Li.IsBlack() || pdf == 0) continue;
       Spectrum f = isect.bsdf->f(wo, wi);
       if (!f.IsBlack() && vis.Unoccluded(scene)) L->Add(light->group, beta * f * Li * (AbsDot(wi, n) / pdf));

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sampler/lowdiscrepancy.h"
@@ -365,6 +366,109 @@ TEST_CASE("lowdiscrepancy: radical inverses and pbrt-v3's default permutations")
   // A permutation that swaps digits 0 and 1 in base 2: 0 -> 0.111... = 1.
   uint16_t swap01[2] = {1, 0};
   CHECK(ScrambledRadicalInverse(0, 0, swap01) == doctest::Approx(1.0).epsilon(1e-6));
+}
+
+// The radical inverses divide by multiplication below 2^32 and by plain
+// division above: both must give exactly the digits of the textbook loop,
+// for every prime base and at the values where the fast path switches.
+TEST_CASE("lowdiscrepancy: radical inverses equal the plain-division digit loop bit for bit") {
+  RNG rng;
+  auto perms = ComputeRadicalInversePermutations(rng);
+  auto reference = [](int baseIndex, uint64_t a, const uint16_t *perm) {
+    const uint64_t base = uint64_t(Prime(baseIndex));
+    const float invBase = 1.f / float(base);
+    uint64_t reversed = 0;
+    float invBaseN = 1;
+    while (a) {
+      uint64_t next = a / base, digit = a - next * base;
+      reversed = reversed * base + (perm ? perm[digit] : digit);
+      invBaseN *= invBase;
+      a = next;
+    }
+    if (!perm) return std::min(float(reversed) * invBaseN, OneMinusEpsilon);
+    return std::min(invBaseN * (float(reversed) + invBase * float(perm[0]) / (1 - invBase)), OneMinusEpsilon);
+  };
+  RNG values(12345);
+  std::vector<uint64_t> as = {0, 1, 2, 3, 4294967294ull, 4294967295ull, 4294967296ull, 4294967297ull,
+                              (1ull << 40) + 17, ~0ull};
+  for (int i = 0; i < 40; ++i) as.push_back(values.UniformUInt32());
+  for (int i = 0; i < 10; ++i) as.push_back((uint64_t(values.UniformUInt32()) << 32) | values.UniformUInt32());
+  int mismatches = 0;
+  for (int b = 1; b < kPrimeTableSize; ++b) {
+    // Multiples of the base and their neighbours stress the quotient's rounding.
+    const uint64_t p = uint64_t(Prime(b));
+    std::vector<uint64_t> here = as;
+    for (uint64_t k : {uint64_t(1), p, p * p, UINT32_MAX / p}) {
+      here.push_back(k * p);
+      here.push_back(k * p - 1);
+      here.push_back(k * p + 1);
+    }
+    const uint16_t *perm = &perms[size_t(PrimeSum(b))];
+    for (uint64_t a : here) {
+      if (RadicalInverse(b, a) != reference(b, a, nullptr)) ++mismatches;
+      if (ScrambledRadicalInverse(b, a, perm) != reference(b, a, perm)) ++mismatches;
+    }
+  }
+  CHECK(mismatches == 0);
+}
+
+TEST_CASE("lowdiscrepancy: permutations drawn on demand equal the ones drawn all at once") {
+  for (uint64_t seq : {uint64_t(0), uint64_t(7)}) {
+    RNG rng;
+    if (seq) rng.SetSequence(seq);
+    LazyRadicalInversePermutations lazy(rng);
+    auto all = ComputeRadicalInversePermutations(rng);
+    // Out of order (a high dimension first draws every one below it), then
+    // from two threads at once.
+    int mismatches = 0;
+    auto check = [&](int d, int *bad) {
+      const uint16_t *p = lazy.ForDimension(d);
+      for (int j = 0; j < Prime(d); ++j)
+        if (p[j] != all[size_t(PrimeSum(d) + j)]) ++*bad;
+    };
+    check(40, &mismatches);
+    check(3, &mismatches);
+    int bad0 = 0, bad1 = 0;
+    std::thread t0([&] { for (int d = 0; d < kPrimeTableSize; d += 2) check(d, &bad0); });
+    std::thread t1([&] { for (int d = kPrimeTableSize - 1; d > 0; d -= 2) check(d, &bad1); });
+    t0.join();
+    t1.join();
+    CHECK(mismatches + bad0 + bad1 == 0);
+  }
+}
+
+// Skip2D stands for a Get2D whose value is not used: every later value must
+// be the one the sampler gives after a real Get2D, for every sampler, with
+// and without requested arrays (the global samplers skip their block).
+TEST_CASE("sampler: Skip2D leaves the later dimensions where Get2D does") {
+  for (const char *name : kAllSamplers)
+    for (bool arrays : {false, true}) {
+      CAPTURE(name);
+      CAPTURE(arrays);
+      Made a = Make(name, 16, 3), b = Make(name, 16, 3);
+      if (arrays)
+        for (Sampler *s : {a.sampler.get(), b.sampler.get()}) {
+          s->Request2DArray(s->RoundCount(4));
+          s->Request1DArray(s->RoundCount(2));
+        }
+      int mismatches = 0;
+      for (Point2i p : {Point2i{0, 0}, Point2i{5, 3}}) {
+        a.sampler->StartPixel(p);
+        b.sampler->StartPixel(p);
+        do {
+          for (int k = 0; k < 6; ++k) {
+            // k even: one 2D skipped in b (at the camera dimensions, across
+            // the array block and beyond); then both must agree.
+            Vec2f va = a.sampler->Get2D();
+            if (k % 2 == 0) b.sampler->Skip2D();
+            else if (b.sampler->Get2D().x != va.x) ++mismatches;
+            if (a.sampler->Get1D() != b.sampler->Get1D()) ++mismatches;
+          }
+          b.sampler->StartNextSample();
+        } while (a.sampler->StartNextSample());
+      }
+      CHECK(mismatches == 0);
+    }
 }
 
 TEST_CASE("rng: PCG32 matches the reference sequence of pbrt-v3's default RNG") {

@@ -84,8 +84,9 @@ class Quadric : public AnalyticShape {
     for (int i = 0; i < n; ++i) {
       if (t[i] <= 0 || t[i] > r.tMax) continue;
       double p[3];
-      double phi = RefinedHit(r, t[i], p);
-      if (!Clipped(p, phi)) {
+      r.At(t[i], p);
+      self().Refine(p);
+      if (!Clipped(p)) {
         *tHit = float(t[i]);
         return true;
       }
@@ -137,11 +138,14 @@ class Quadric : public AnalyticShape {
     self().Refine(p);
     return self().PhiAt(p);
   }
-  bool Clipped(const double p[3], double phi) const {
-    return p[2] < zClipMin_ || p[2] > zClipMax_ || phi > phiMax || self().ClippedBy(p);
+  // The azimuth (an atan2) is only needed when phiMax can clip: every PhiAt
+  // is in [0, 2 pi], so a phiMax of at least 2 pi clips nothing.
+  bool Clipped(const double p[3]) const {
+    return p[2] < zClipMin_ || p[2] > zClipMax_ || (!fullPhi_ && self().PhiAt(p) > phiMax) || self().ClippedBy(p);
   }
 
   double zClipMin_, zClipMax_;
+  bool fullPhi_ = double(phiMax) >= 2 * M_PI;
 };
 
 }  // namespace lsc

@@ -164,8 +164,16 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
   float lightPdf;
   const Light *light = ChooseLight(scene, sampler.Get1D(), distrib, &lightPdf);
   if (!light) return;
-  Vec2f uLight = sampler.Get2D();
-  Vec2f uScattering = sampler.Get2D();
+  Vec2f uLight(0, 0), uScattering(0, 0);
+  if (IsDeltaLight(light->flags)) {
+    // A delta light's Sample_Li ignores u and EstimateDirect samples no
+    // BSDF for it: the dimensions are consumed, not computed.
+    sampler.Skip2D();
+    sampler.Skip2D();
+  } else {
+    uLight = sampler.Get2D();
+    uScattering = sampler.Get2D();
+  }
   Spectrum Ld = EstimateDirect(it, uScattering, *light, uLight, scene);
   L->Add(light->group, beta * Ld / lightPdf);
 }
@@ -178,8 +186,14 @@ void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sa
     const Vec2f *uLightArray = sampler.Get2DArray(nSamples);
     const Vec2f *uScatteringArray = sampler.Get2DArray(nSamples);
     if (!uLightArray || !uScatteringArray) {
-      Vec2f uLight = sampler.Get2D();
-      Vec2f uScattering = sampler.Get2D();
+      Vec2f uLight(0, 0), uScattering(0, 0);
+      if (IsDeltaLight(light.flags)) {  // u unused (UniformSampleOneLight)
+        sampler.Skip2D();
+        sampler.Skip2D();
+      } else {
+        uLight = sampler.Get2D();
+        uScattering = sampler.Get2D();
+      }
       L->Add(light.group, beta * EstimateDirect(it, uScattering, light, uLight, scene));
     } else {
       Spectrum Ld(0.f);

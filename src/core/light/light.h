@@ -47,7 +47,8 @@ class Light {
         worldToLight(Inverse(lightToWorld)) {}
   virtual ~Light() = default;
   // Incident radiance at ref from a sampled point on the light; *pdf is
-  // w.r.t. solid angle (1 for delta lights).
+  // w.r.t. solid angle (1 for delta lights). Delta lights (IsDeltaLight)
+  // ignore u: integrators skip computing it (Sampler::Skip2D).
   virtual Spectrum Sample_Li(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf,
                              VisibilityTester *vis) const = 0;
   // Density of Sample_Li choosing direction wi; `hit` is the point where a

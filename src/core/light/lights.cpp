@@ -1,5 +1,6 @@
 // pbrt-v3's point, spot, distant, infinite (constant or lat-long map) and
 // diffuse area lights.
+#include <algorithm>
 #include <filesystem>
 
 #include "light/light.h"
@@ -178,7 +179,9 @@ std::shared_ptr<Light> CreateDistant(const LightEntity &e, const TextureParams &
 class InfiniteAreaLight : public Light {
  public:
   InfiniteAreaLight(const Transform &l2w, int w, int h, std::vector<Spectrum> texels, int nSamples)
-      : Light(LIGHT_INFINITE, l2w, nSamples), Lmap(w, h, texels.data()) {
+      : Light(LIGHT_INFINITE, l2w, nSamples), Lmap(w, h, texels.data()),
+        constantL(std::all_of(texels.begin(), texels.end(), [&](const Spectrum &t) { return t == texels[0]; })),
+        L0(texels.empty() ? Spectrum(0.f) : texels[0]) {
     // Sampling distribution: luminance of the filtered map at twice its
     // resolution, weighted by sin(theta) (pbrt-v3).
     int width = 2 * Lmap.Width(), height = 2 * Lmap.Height();
@@ -208,7 +211,7 @@ class InfiniteAreaLight : public Light {
     vis->p1 = Interaction();
     vis->p1.p = ref.p + *wi * (2 * worldRadius);
     vis->p1.time = ref.time;
-    return Lmap.Lookup(uv);
+    return Radiance(uv);
   }
   float Pdf_Li(const Interaction &, const Vec3f &w, const Interaction *) const override {
     Vec3f wi = worldToLight.ApplyVector(w);
@@ -217,9 +220,13 @@ class InfiniteAreaLight : public Light {
     return distribution.Pdf(Vec2f(phi * Inv2Pi, theta * InvPi)) / (2 * Pi * Pi * sinTheta);
   }
   Spectrum Le(const RayDifferential &ray) const override {
+    if (constantL) return L0;  // no direction needed (most scenes' "infinite" has no map)
     Vec3f w = Normalize(worldToLight.ApplyVector(ray.d));
     return Lmap.Lookup(Vec2f(SphericalPhi(w) * Inv2Pi, SphericalTheta(w) * InvPi));
   }
+  // The map's radiance at uv; a map of one value is that value wherever it
+  // is looked up (the bilinear lookup's weights sum to 1 up to rounding).
+  Spectrum Radiance(Vec2f uv) const { return constantL ? L0 : Lmap.Lookup(uv); }
   Spectrum Power() const override { return Pi * worldRadius * worldRadius * Lmap.Lookup(Vec2f(.5f, .5f), .5f); }
   // A direction from the map distribution, then an origin on the disk of the
   // world's radius perpendicular to it, outside the scene (pbrt-v3).
@@ -242,7 +249,7 @@ class InfiniteAreaLight : public Light {
     *ray = Ray(pDisk + worldRadius * -d, d, INFINITY, time);
     *pdfDir = sinTheta == 0 ? 0 : mapPdf / (2 * Pi * Pi * sinTheta);
     *pdfPos = 1 / (Pi * worldRadius * worldRadius);
-    return Lmap.Lookup(uv);
+    return Radiance(uv);
   }
   void Pdf_Le(const Ray &ray, const Vec3f &, float *pdfPos, float *pdfDir) const override {
     Vec3f d = Normalize(-worldToLight.ApplyVector(ray.d));
@@ -252,6 +259,8 @@ class InfiniteAreaLight : public Light {
     *pdfPos = 1 / (Pi * worldRadius * worldRadius);
   }
   MIPMap<Spectrum> Lmap;
+  const bool constantL;  // every texel equal: Le and Sample_Li skip the lookup
+  const Spectrum L0;
   Distribution2D distribution;
   Vec3f worldCenter;
   float worldRadius = 1;

@@ -51,4 +51,9 @@ Vec2f GlobalSampler::Get2D() {
   return p;
 }
 
+void GlobalSampler::Skip2D() {  // Get2D's dimension bookkeeping alone
+  if (dimension_ + 1 >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
+  dimension_ += 2;
+}
+
 }  // namespace lsc

@@ -17,6 +17,7 @@ class GlobalSampler : public Sampler {
   bool SetSampleNumber(int64_t sampleNum) override;
   float Get1D() override;
   Vec2f Get2D() override;
+  void Skip2D() override;
 
   // Global index of the current pixel's sampleNum-th sample.
   virtual int64_t GetIndexForSample(int64_t sampleNum) const = 0;

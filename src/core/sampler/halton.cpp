@@ -41,15 +41,16 @@ uint64_t MultiplicativeInverse(int64_t a, int64_t n) {
   return uint64_t(Mod(x, n));
 }
 
-// Permutation tables are 7 MB and a pure function of the seed: share them.
-std::shared_ptr<const std::vector<uint16_t>> PermutationsForSeed(uint64_t seed) {
+// Permutation tables (7 MB when all 1000 are drawn, drawn on demand) are a
+// pure function of the seed: share them.
+std::shared_ptr<const LazyRadicalInversePermutations> PermutationsForSeed(uint64_t seed) {
   static std::mutex mutex;
-  static std::map<uint64_t, std::weak_ptr<const std::vector<uint16_t>>> cache;
+  static std::map<uint64_t, std::weak_ptr<const LazyRadicalInversePermutations>> cache;
   std::lock_guard<std::mutex> lock(mutex);
   if (auto p = cache[seed].lock()) return p;
   RNG rng;
   if (seed != 0) rng.SetSequence(seed);
-  auto p = std::make_shared<const std::vector<uint16_t>>(ComputeRadicalInversePermutations(rng));
+  auto p = std::make_shared<const LazyRadicalInversePermutations>(rng);
   cache[seed] = p;
   return p;
 }
@@ -103,13 +104,13 @@ class HaltonSampler final : public GlobalSampler {
     if (dim == 0) return RadicalInverse(0, uint64_t(index) >> baseExponents_[0]);
     if (dim == 1) return RadicalInverse(1, uint64_t(index) / uint64_t(baseScales_[1]));
     if (dim >= kPrimeTableSize) return HashedUniformFloat(seed_, uint64_t(index), uint64_t(dim));
-    return ScrambledRadicalInverse(dim, uint64_t(index), &(*perms_)[size_t(PrimeSum(dim))]);
+    return ScrambledRadicalInverse(dim, uint64_t(index), perms_->ForDimension(dim));
   }
 
  private:
   bool sampleAtPixelCenter_;
   uint64_t seed_;
-  std::shared_ptr<const std::vector<uint16_t>> perms_;
+  std::shared_ptr<const LazyRadicalInversePermutations> perms_;
   int baseScales_[2] = {1, 1}, baseExponents_[2] = {0, 0};
   int64_t sampleStride_ = 1;
   uint64_t multInverse_[2] = {0, 0};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 
 #include "sampler/sobol_directions.h"
 
@@ -13,6 +14,11 @@ namespace {
 struct PrimeTables {
   std::array<int, kPrimeTableSize> primes{};
   std::array<int, kPrimeTableSize> sums{};
+  // ceil(2^64 / prime): with it, DigitStep divides 32-bit values by the
+  // prime with one multiplication instead of a 64-bit division (the
+  // radical inverses' hot loop is otherwise bound by the divider).
+  std::array<uint64_t, kPrimeTableSize> magic{};
+  std::array<float, kPrimeTableSize> invPrimes{};  // 1.f / float(prime), as the loops computed it
   PrimeTables() {
     int count = 0;
     for (int c = 2; count < kPrimeTableSize; ++c) {
@@ -23,6 +29,10 @@ struct PrimeTables {
     }
     int s = 0;
     for (int i = 0; i < kPrimeTableSize; ++i) { sums[i] = s; s += primes[i]; }
+    for (int i = 0; i < kPrimeTableSize; ++i) {
+      magic[i] = UINT64_MAX / uint64_t(primes[i]) + 1;
+      invPrimes[i] = 1.f / float(primes[i]);
+    }
   }
 };
 const PrimeTables &Primes() {
@@ -39,6 +49,20 @@ inline uint64_t ReverseBits64(uint64_t v) {
   return (v >> 32) | (v << 32);
 }
 
+// Splits off the lowest base-`base` digit of *a: returns it and leaves the
+// quotient in *a. Values below 2^32 use Lemire, Kaser and Kurz's exact
+// division by multiplication ("Faster Remainder by Direct Computation",
+// 2019): for 32-bit n, n / d == (ceil(2^64 / d) * n) >> 64. Larger values
+// (indices beyond 2^32) take the plain division; the digits are the same.
+inline uint64_t DigitStep(uint64_t *a, uint64_t base, uint64_t magic) {
+  uint64_t q;
+  if (*a <= UINT32_MAX) q = uint64_t((unsigned __int128)magic * *a >> 64);
+  else q = *a / base;
+  uint64_t digit = *a - q * base;
+  *a = q;
+  return digit;
+}
+
 }  // namespace
 
 int Prime(int index) { return Primes().primes[size_t(index)]; }
@@ -51,35 +75,49 @@ float RadicalInverse(int baseIndex, uint64_t a) {
     float v = float(double(ReverseBits64(a)) * 0x1p-64);
     return std::min(v, OneMinusEpsilon);
   }
-  const uint64_t base = uint64_t(Prime(baseIndex));
-  const float invBase = 1.f / float(base);
+  const PrimeTables &t = Primes();
+  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
+  const float invBase = t.invPrimes[size_t(baseIndex)];
   uint64_t reversedDigits = 0;
   float invBaseN = 1;
   while (a) {
-    uint64_t next = a / base;
-    uint64_t digit = a - next * base;
+    uint64_t digit = DigitStep(&a, base, magic);
     reversedDigits = reversedDigits * base + digit;
     invBaseN *= invBase;
-    a = next;
   }
   return std::min(float(reversedDigits) * invBaseN, OneMinusEpsilon);
 }
 
 float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm) {
-  const uint64_t base = uint64_t(Prime(baseIndex));
-  const float invBase = 1.f / float(base);
+  const PrimeTables &t = Primes();
+  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
+  const float invBase = t.invPrimes[size_t(baseIndex)];
   uint64_t reversedDigits = 0;
   float invBaseN = 1;
   while (a) {
-    uint64_t next = a / base;
-    uint64_t digit = a - next * base;
+    uint64_t digit = DigitStep(&a, base, magic);
     reversedDigits = reversedDigits * base + perm[digit];
     invBaseN *= invBase;
-    a = next;
   }
   // The infinite tail of permuted zero digits: perm[0] * sum_k invBase^k.
   return std::min(invBaseN * (float(reversedDigits) + invBase * float(perm[0]) / (1 - invBase)),
                   OneMinusEpsilon);
+}
+
+LazyRadicalInversePermutations::LazyRadicalInversePermutations(const RNG &rng)
+    : rng_(rng), perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]) {
+  for (int i = 0; i < kPrimeTableSize; ++i) offsets_[size_t(i)] = uint32_t(PrimeSum(i));
+}
+
+void LazyRadicalInversePermutations::DrawUpTo(int dim) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (int i = ready_.load(std::memory_order_relaxed); i <= dim; ++i) {
+    uint16_t *p = &perms_[offsets_[size_t(i)]];
+    const int b = Prime(i);
+    for (int j = 0; j < b; ++j) p[j] = uint16_t(j);
+    Shuffle(p, b, 1, rng_);
+    ready_.store(i + 1, std::memory_order_release);
+  }
 }
 
 uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits) {

@@ -4,7 +4,11 @@
 // generation with random digital scrambling, and the inverse mapping from a
 // pixel + sample number to a global Sobol' index. Semantics follow pbrt-v3.
 #pragma once
+#include <array>
+#include <atomic>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "math/vecmath.h"
@@ -28,6 +32,30 @@ uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits);
 // One random permutation of {0..b-1} per prime base b, concatenated (use
 // PrimeSum(i) as the offset of dimension i's table), drawn as pbrt-v3 does.
 std::vector<uint16_t> ComputeRadicalInversePermutations(RNG &rng);
+
+// The same tables, drawn on demand: dimension d's permutation is the one
+// ComputeRadicalInversePermutations(rng) would give (the generator is
+// consumed base by base in the same order), but only the dimensions a
+// render asks for are drawn. A render uses tens of dimensions; drawing all
+// 1000 (3.7M values, 7 MB) cost more start-up time than the whole image of
+// a small scene. Thread-safe: readers of dimensions already drawn take no lock.
+class LazyRadicalInversePermutations {
+ public:
+  explicit LazyRadicalInversePermutations(const RNG &rng);
+  // Permutation of the digits of base Prime(dim), dim < kPrimeTableSize.
+  const uint16_t *ForDimension(int dim) const {
+    if (dim >= ready_.load(std::memory_order_acquire)) DrawUpTo(dim);
+    return &perms_[offsets_[size_t(dim)]];
+  }
+
+ private:
+  void DrawUpTo(int dim) const;
+  mutable std::mutex mutex_;
+  mutable RNG rng_;
+  mutable std::atomic<int> ready_{0};  // dimensions [0, ready_) are drawn
+  std::unique_ptr<uint16_t[]> perms_;  // uninitialised beyond them (never touched)
+  std::array<uint32_t, kPrimeTableSize> offsets_;  // PrimeSum(dim): where dim's table starts
+};
 
 // ---- Sobol' ------------------------------------------------------------------
 inline constexpr int kNumSobolDimensions = 1024;  // as pbrt-v3

@@ -34,6 +34,11 @@ class Sampler {
   virtual bool SetSampleNumber(int64_t sampleNum);
   virtual float Get1D() = 0;
   virtual Vec2f Get2D() = 0;
+  // Consumes the dimensions Get2D would, without computing them, for a
+  // value the caller would not use (keeps every later dimension where it
+  // was, so the image is the same). Samplers whose values cost nothing
+  // extra, or whose state must advance, keep this default.
+  virtual void Skip2D() { Get2D(); }
 
   // Arrays must be requested before the first StartPixel; counts may be
   // rounded (RoundCount) as pbrt-v3's samplers do.

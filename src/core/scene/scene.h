@@ -94,6 +94,13 @@ class Scene {
   std::vector<std::shared_ptr<AnalyticShape>> analyticShapes;
 
   mutable tbb::enumerable_thread_specific<int64_t> rayCounter{int64_t(0)};
+
+ private:
+  // ++ of this thread's rayCounter slot; the slot is cached per thread
+  // (keyed by uid_, never reused) so the hot path skips TBB's hash lookup.
+  void CountRay() const;
+  const uint64_t uid_ = NextUid();
+  static uint64_t NextUid();
 };
 
 }  // namespace lsc

@@ -1,5 +1,6 @@
 #include "scene/scene_builder.h"
 
+#include <atomic>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -76,6 +77,26 @@ Scene::~Scene() {
   if (device) rtcReleaseDevice(device);
 }
 
+uint64_t Scene::NextUid() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Scene::CountRay() const {
+  // TBB keeps each thread's element at a fixed address for the container's
+  // lifetime; uid_ is unique per Scene, so a cached slot is never stale.
+  struct Cache {
+    uint64_t scene = 0;
+    int64_t *slot = nullptr;
+  };
+  thread_local Cache cache;
+  if (cache.scene != uid_) {
+    cache.slot = &rayCounter.local();
+    cache.scene = uid_;
+  }
+  ++*cache.slot;
+}
+
 int64_t Scene::RayCount() const {
   int64_t n = 0;
   for (auto v : rayCounter) n += v;
@@ -111,7 +132,7 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
 }
 
 bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
-  ++rayCounter.local();
+  CountRay();
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRayHit rh;
@@ -158,7 +179,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
 }
 
 bool Scene::IntersectP(const Ray &r) const {
-  ++rayCounter.local();
+  CountRay();
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRay ray;
