@@ -56,13 +56,7 @@ struct CollectRows : FilmRowSink {
   int nextRow = 0, calls = 0;
   bool inOrder = true;
   bool Begin(const LightGroupImage &shape, int height, std::string *) override {
-    image = LightGroupImage(shape.Width(), height, shape.Groups(), shape.NumHalves());
-    image.fullWidth = shape.fullWidth;
-    image.fullHeight = shape.fullHeight;
-    image.originX = shape.originX;
-    image.originY = shape.originY;
-    image.samplesPerPixel = shape.samplesPerPixel;
-    image.seed = shape.seed;
+    image = shape.EmptyLike(height);
     return true;
   }
   bool Rows(const LightGroupImage &w, int wr, int y, int n, std::string *) override {

@@ -56,15 +56,9 @@ void LightGroupFilm::TileRows(int sy0, int sy1, int *y0, int *y1) const {
 void LightGroupFilm::SetWindowRows(int rows) {
   rows = std::clamp(rows, 0, cropped_.Height());
   if (rows == image_.Height() && windowY0_ == 0) return;
-  LightGroupImage w(cropped_.Width(), rows, image_.Groups(), image_.NumHalves());
-  w.fullWidth = image_.fullWidth;
-  w.fullHeight = image_.fullHeight;
-  w.originX = image_.originX;
-  w.originY = image_.originY;
-  w.samplesPerPixel = image_.samplesPerPixel;
-  w.seed = image_.seed;
+  LightGroupImage shape = image_.EmptyLike(0);
   image_ = LightGroupImage();  // free the old storage first
-  image_ = std::move(w);
+  image_ = shape.EmptyLike(rows);
   windowY0_ = 0;
 }
 

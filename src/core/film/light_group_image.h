@@ -61,6 +61,18 @@ class LightGroupImage {
   void SetUnitWeights(int half);
 
   size_t MemoryBytes() const { return (sums_.size() + weights_.size()) * sizeof(float); }
+  // An image of `height` zero rows with this one's width, groups, halves,
+  // windows and metadata (the film's window of rows, a band's receiver).
+  LightGroupImage EmptyLike(int height) const {
+    LightGroupImage w(width_, height, groups_, halves_);
+    w.fullWidth = fullWidth;
+    w.fullHeight = fullHeight;
+    w.originX = originX;
+    w.originY = originY;
+    w.samplesPerPixel = samplesPerPixel;
+    w.seed = seed;
+    return w;
+  }
   // What an image of that shape takes (sums + weights), without allocating it.
   static size_t BytesFor(int width, int height, int groups, int halves) {
     return size_t(std::max(0, width)) * size_t(std::max(0, height)) * size_t(std::max(1, halves)) *
