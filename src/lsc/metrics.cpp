@@ -8,6 +8,7 @@
 #include <array>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -175,6 +176,7 @@ PerceptualMetrics::PerceptualMetrics(int width, int height, const float *target,
     sum += double(std::fabs(t[0])) + std::fabs(t[1]) + std::fabs(t[2]);
   }
   targetSumAbs_ = sum;
+  crossSlopes_ = std::make_shared<CrossSlopes>();
 }
 
 namespace {
@@ -308,31 +310,52 @@ namespace {
 // In-place (2r+1)^2 box mean (clipped at the borders) of an image with C
 // interleaved channels; tmp has the same size.
 void BoxMean(float *img, float *tmp, int W, int H, int C, int r) {
+  // Horizontal pass: all channels of a pixel together, one running sum each.
   tbb::parallel_for(0, H, [&](int y) {
     const float *in = img + size_t(y) * W * C;
     float *out = tmp + size_t(y) * W * C;
-    for (int c = 0; c < C; ++c) {
-      double acc = 0;
-      int cnt = 0;
-      for (int x = 0; x <= std::min(r, W - 1); ++x) { acc += in[x * C + c]; ++cnt; }
-      for (int x = 0; x < W; ++x) {
-        out[x * C + c] = float(acc / cnt);
-        int add = x + r + 1, rem = x - r;
-        if (add < W) { acc += in[add * C + c]; ++cnt; }
-        if (rem >= 0) { acc -= in[rem * C + c]; --cnt; }
+    std::vector<double> acc(size_t(C), 0.0);
+    int cnt = 0;
+    for (int x = 0; x <= std::min(r, W - 1); ++x, ++cnt)
+      for (int c = 0; c < C; ++c) acc[size_t(c)] += in[x * C + c];
+    for (int x = 0; x < W; ++x) {
+      for (int c = 0; c < C; ++c) out[x * C + c] = float(acc[size_t(c)] / cnt);
+      int add = x + r + 1, rem = x - r;
+      if (add < W) {
+        for (int c = 0; c < C; ++c) acc[size_t(c)] += in[add * C + c];
+        ++cnt;
+      }
+      if (rem >= 0) {
+        for (int c = 0; c < C; ++c) acc[size_t(c)] -= in[rem * C + c];
+        --cnt;
       }
     }
   });
-  tbb::parallel_for(0, W, [&](int x) {
-    for (int c = 0; c < C; ++c) {
-      double acc = 0;
-      int cnt = 0;
-      for (int y = 0; y <= std::min(r, H - 1); ++y) { acc += tmp[(size_t(y) * W + x) * C + c]; ++cnt; }
-      for (int y = 0; y < H; ++y) {
-        img[(size_t(y) * W + x) * C + c] = float(acc / cnt);
-        int add = y + r + 1, rem = y - r;
-        if (add < H) { acc += tmp[(size_t(add) * W + x) * C + c]; ++cnt; }
-        if (rem >= 0) { acc -= tmp[(size_t(rem) * W + x) * C + c]; --cnt; }
+  // Vertical pass row by row over strips of columns, one running sum per
+  // column and channel (the same additions in the same order as a walk down
+  // each column, but streaming rows through the cache).
+  tbb::parallel_for(tbb::blocked_range<int>(0, W, 32), [&](const tbb::blocked_range<int> &cols) {
+    const size_t x0 = size_t(cols.begin()) * C, len = size_t(cols.end() - cols.begin()) * C;
+    const size_t row = size_t(W) * C;
+    std::vector<double> acc(len, 0.0);
+    int cnt = 0;
+    for (int y = 0; y <= std::min(r, H - 1); ++y, ++cnt) {
+      const float *in = tmp + size_t(y) * row + x0;
+      for (size_t k = 0; k < len; ++k) acc[k] += in[k];
+    }
+    for (int y = 0; y < H; ++y) {
+      float *out = img + size_t(y) * row + x0;
+      for (size_t k = 0; k < len; ++k) out[k] = float(acc[k] / cnt);
+      int add = y + r + 1, rem = y - r;
+      if (add < H) {
+        const float *in = tmp + size_t(add) * row + x0;
+        for (size_t k = 0; k < len; ++k) acc[k] += in[k];
+        ++cnt;
+      }
+      if (rem >= 0) {
+        const float *in = tmp + size_t(rem) * row + x0;
+        for (size_t k = 0; k < len; ++k) acc[k] -= in[k];
+        --cnt;
       }
     }
   });
@@ -346,29 +369,66 @@ inline float SqrtPos(float v) { return v > 0 ? std::sqrt(v) : 0.f; }
 // pure noise look like a change (measured: mean deltaE 0.6 for a noisy twin
 // merge with finite differences). Channels the display clips (t e >= 1) are
 // linearised at the clip point: a dimming there counts (conservative).
-inline Lab LabDifferential(const float *t, float e, const float *d) {
+// Split in two: the slopes at t (CrossSlopesAt, once per target) and their
+// application to d (per candidate).
+inline void LabDifferentialSlopes(const float *t, float e, float *s) {
   const float r = Clamp01(t[0] * e), g = Clamp01(t[1] * e), b = Clamp01(t[2] * e);
-  const float dr = d[0] * e, dg = d[1] * e, db = d[2] * e;
   auto fPrime = [](float u) {  // derivative of LabF
     constexpr float k = 6.f / 29.f;
     if (!(u > k * k * k)) return 1.f / (3.f * k * k);
     float c = FastCbrt(u);
     return 1.f / (3.f * c * c);
   };
-  float X = kM[0][0] * r + kM[0][1] * g + kM[0][2] * b, dX = kM[0][0] * dr + kM[0][1] * dg + kM[0][2] * db;
-  float Y = kM[1][0] * r + kM[1][1] * g + kM[1][2] * b, dY = kM[1][0] * dr + kM[1][1] * dg + kM[1][2] * db;
-  float Z = kM[2][0] * r + kM[2][1] * g + kM[2][2] * b, dZ = kM[2][0] * dr + kM[2][1] * dg + kM[2][2] * db;
-  float fx = fPrime(X / kXn) * dX / kXn, fy = fPrime(Y / kYn) * dY / kYn, fz = fPrime(Z / kZn) * dZ / kZn;
+  float X = kM[0][0] * r + kM[0][1] * g + kM[0][2] * b;
+  float Y = kM[1][0] * r + kM[1][1] * g + kM[1][2] * b;
+  float Z = kM[2][0] * r + kM[2][1] * g + kM[2][2] * b;
+  s[0] = fPrime(X / kXn);
+  s[1] = fPrime(Y / kYn);
+  s[2] = fPrime(Z / kZn);
+}
+inline Lab LabDifferential(const float *s, float e, const float *d) {
+  const float dr = d[0] * e, dg = d[1] * e, db = d[2] * e;
+  float dX = kM[0][0] * dr + kM[0][1] * dg + kM[0][2] * db;
+  float dY = kM[1][0] * dr + kM[1][1] * dg + kM[1][2] * db;
+  float dZ = kM[2][0] * dr + kM[2][1] * dg + kM[2][2] * db;
+  float fx = s[0] * dX / kXn, fy = s[1] * dY / kYn, fz = s[2] * dZ / kZn;
   return Lab{116.f * fy, 500.f * (fx - fy), 200.f * (fy - fz)};
 }
 
-// First-order change of the display luminance (see DisplayLuminance).
-inline float DisplayLuminanceDifferential(const float *t, float e, const float *d) {
+// Slope (times exposure) of the display luminance (see DisplayLuminance) at
+// t: its first-order change is this times Rec709Luminance(d).
+inline float DisplayLuminanceSlope(const float *t, float e) {
   float y = Clamp01(e * Rec709Luminance(t[0], t[1], t[2]));
   float slope = y <= 0.0031308f ? 12.92f : (1.055f / 2.4f) * std::pow(y, 1.f / 2.4f - 1.f);
-  return slope * e * Rec709Luminance(d[0], d[1], d[2]);
+  return slope * e;
 }
+
+// Floats per pixel of the cross slopes: 3 Lab, 1 display luminance.
+constexpr int kSlopes = 4;
 }  // namespace
+
+struct PerceptualMetrics::CrossSlopes {
+  std::once_flag once;
+  std::vector<float> v;
+};
+
+const float *PerceptualMetrics::CrossSlopesAt() const {
+  const size_t n = size_t(width_) * size_t(height_);
+  auto fill = [&](std::vector<float> &v) {
+    v.resize(n * kSlopes);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t> &r) {
+      for (size_t p = r.begin(); p < r.end(); ++p) {
+        const float *t = target_ + 3 * p;
+        float *s = v.data() + kSlopes * p;
+        LabDifferentialSlopes(t, exposure_, s);
+        s[3] = DisplayLuminanceSlope(t, exposure_);
+      }
+    });
+  };
+  if (!crossSlopes_) return nullptr;  // default-constructed: no pixels
+  std::call_once(crossSlopes_->once, [&] { fill(crossSlopes_->v); });
+  return crossSlopes_->v.data();
+}
 
 MetricValues PerceptualMetrics::EvaluateCross(const float *candA, const float *candB, int radius,
                                               CrossScratch *scratch) const {
@@ -380,14 +440,15 @@ MetricValues PerceptualMetrics::EvaluateCross(const float *candA, const float *c
   scratch->tmp.resize(n * C);
   float *q = scratch->q.data();
   const float e = exposure_;
+  const float *slopes = CrossSlopesAt();
   tbb::parallel_for(size_t(0), n, [&](size_t p) {
-    const float *a = candA + 3 * p, *b = candB + 3 * p, *t = target_ + 3 * p;
+    const float *a = candA + 3 * p, *b = candB + 3 * p, *t = target_ + 3 * p, *s = slopes + kSlopes * p;
     const float dA[3] = {a[0] - t[0], a[1] - t[1], a[2] - t[2]}, dB[3] = {b[0] - t[0], b[1] - t[1], b[2] - t[2]};
-    Lab la = LabDifferential(t, e, dA), lb = LabDifferential(t, e, dB);
+    Lab la = LabDifferential(s, e, dA), lb = LabDifferential(s, e, dB);
     float *o = q + C * p;
     o[0] = la.L * lb.L + la.a * lb.a + la.b * lb.b;
     for (int c = 0; c < 3; ++c) o[1 + c] = dA[c] * dB[c];
-    o[4] = DisplayLuminanceDifferential(t, e, dA) * DisplayLuminanceDifferential(t, e, dB);
+    o[4] = (s[3] * Rec709Luminance(dA[0], dA[1], dA[2])) * (s[3] * Rec709Luminance(dB[0], dB[1], dB[2]));
     for (int c = 0; c < 5; ++c) {
       if (!(o[c] == o[c]) || std::isinf(o[c])) o[c] = 1e30f;  // NaN/Inf in a candidate: never within bounds
       o[5 + c] = o[c] * o[c];

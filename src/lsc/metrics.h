@@ -19,6 +19,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -140,6 +141,12 @@ class PerceptualMetrics {
   std::vector<float> targetY_;         // display luminance
   std::vector<float> mask_;
   double targetSumAbs_ = 0;
+  // EvaluateCross's per-pixel slopes at the target (the Lab Jacobian's cube
+  // root derivatives and the display-luminance slope), computed on its first
+  // call and shared by copies (they depend on the target only).
+  struct CrossSlopes;
+  std::shared_ptr<CrossSlopes> crossSlopes_;
+  const float *CrossSlopesAt() const;
 
   template <typename DiffAt>
   MetricValues EvaluateDiffs(const DiffAt &diffAt) const;

@@ -29,30 +29,47 @@ BoundsChecker::BoundsChecker(const ScaleProblem &problem)
   scratch_.resize(n);
 }
 
-void BoundsChecker::CombineInto(const GroupImageView &view, const std::vector<float> &target,
-                                const std::vector<float> &scales) {
-  size_t nonzero = 0, changed = 0;
-  delta_.resize(scales.size());
-  for (size_t g = 0; g < scales.size(); ++g) {
+const float *BoundsChecker::Combine(const GroupImageView &view, const std::vector<float> &target,
+                                   const std::vector<float> &scales, Combination *last) {
+  const size_t G = scales.size();
+  size_t nonzero = 0, changed = 0, fromLast = G + 1;
+  for (size_t g = 0; g < G; ++g) {
     nonzero += scales[g] != 0;
-    delta_[g] = scales[g] - 1.f;
-    changed += delta_[g] != 0;
+    changed += scales[g] != 1.f;
   }
-  if (changed < nonzero) view.CombineDelta(target.data(), delta_.data(), scratch_.data());
-  else view.Combine(scales.data(), scratch_.data());
+  if (last->scales.size() == G && last->image.size() == target.size()) {  // a last candidate exists
+    fromLast = 0;
+    for (size_t g = 0; g < G; ++g) fromLast += scales[g] != last->scales[g];
+    if (fromLast == 0) return last->image.data();
+  }
+  // Cheapest of: sum of the non-zero groups, the target plus the changed
+  // ones, the last candidate plus the ones that differ from it.
+  last->spare.resize(target.size());
+  delta_.resize(G);
+  if (fromLast < std::min(changed, nonzero)) {
+    for (size_t g = 0; g < G; ++g) delta_[g] = scales[g] - last->scales[g];
+    view.CombineDelta(last->image.data(), delta_.data(), last->spare.data());
+  } else if (changed < nonzero) {
+    for (size_t g = 0; g < G; ++g) delta_[g] = scales[g] - 1.f;
+    view.CombineDelta(target.data(), delta_.data(), last->spare.data());
+  } else {
+    view.Combine(scales.data(), last->spare.data());
+  }
+  std::swap(last->image, last->spare);
+  last->scales = scales;
+  return last->image.data();
 }
 
 BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, bool stopEarly, bool checkFull) {
   Result r;
   if (noiseAware_) {
     const size_t n = scratch_.size();
-    CombineInto(viewA_, targetA_, scales);
-    std::swap(scratch_, scratchA_);                 // scratchA_ = C_A
-    CombineInto(checkView_, checkTarget_, scales);  // scratch_ = C_B
+    const float *cA = Combine(viewA_, targetA_, scales, &lastA_);
+    const float *cB = Combine(checkView_, checkTarget_, scales, &lastCheck_);
     // Both halves' changes around the merged target: T + D_A, T + D_B, and
     // their mean for the plain merged comparison.
     for (size_t i = 0; i < n; ++i) {
-      float dA = scratchA_[i] - targetA_[i], dB = scratch_[i] - checkTarget_[i];
+      float dA = cA[i] - targetA_[i], dB = cB[i] - checkTarget_[i];
       scratchA_[i] = fullTarget_[i] + dA;
       scratch_[i] = fullTarget_[i] + dB;
       merged_[i] = fullTarget_[i] + 0.5f * (dA + dB);
@@ -67,8 +84,7 @@ BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, boo
     }
     return r;
   }
-  CombineInto(checkView_, checkTarget_, scales);
-  r.check = checkMetrics_.Evaluate(scratch_.data());
+  r.check = checkMetrics_.Evaluate(Combine(checkView_, checkTarget_, scales, &lastCheck_));
   ++evaluations_;
   bool ok = r.check.Within(problem_->bounds);
   if (!twoHalves_) {
@@ -78,8 +94,7 @@ BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, boo
     return r;
   }
   if (checkFull && (ok || !stopEarly)) {
-    CombineInto(fullView_, fullTarget_, scales);
-    r.full = fullMetrics_.Evaluate(scratch_.data());
+    r.full = fullMetrics_.Evaluate(Combine(fullView_, fullTarget_, scales, &lastFull_));
     r.fullEvaluated = true;
     ++evaluations_;
     ok = ok && r.full.Within(problem_->bounds);

@@ -110,7 +110,17 @@ class BoundsChecker {
  private:
   const ScaleProblem *problem_;
   GroupImageView checkView_, fullView_;
-  void CombineInto(const GroupImageView &view, const std::vector<float> &target, const std::vector<float> &scales);
+  // The last candidate combined on one view, kept so that the next one is
+  // built from it when it differs in fewer groups than from the target (the
+  // optimizers' greedy steps change one or two scales at a time).
+  struct Combination {
+    std::vector<float> scales, image, spare;
+  };
+  // The candidate's image on `view` (= target + sum (s_g - 1) group_g); valid
+  // until the next call with the same Combination.
+  const float *Combine(const GroupImageView &view, const std::vector<float> &target, const std::vector<float> &scales,
+                       Combination *last);
+  Combination lastCheck_, lastFull_, lastA_;
   std::vector<float> checkTarget_, fullTarget_, scratch_, delta_;
   // Noise-aware mode.
   GroupImageView viewA_;

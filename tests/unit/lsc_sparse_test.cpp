@@ -155,3 +155,31 @@ TEST_CASE("lsc sparse: noise-aware check merges noisy twins but keeps a real fai
   CHECK(plain.GroupsOn() >= s.GroupsOn());
   CHECK(plain.scales[3] > 0.f);
 }
+
+TEST_CASE("lsc bounds checker: a candidate built from the previous one matches a fresh check") {
+  // The checker combines a candidate from the last one when they differ in
+  // few groups (a greedy step); the metrics must be those of a fresh
+  // combination, in noise-aware and in plain two-half mode.
+  const int W = 48, H = 40;
+  std::vector<std::vector<float>> g;
+  for (int i = 0; i < 6; ++i) g.push_back(SmoothImage(W, H, 60 + i, 0.15f, 1.f, 0.6f + 0.05f * i, 0.4f));
+  LightGroupImage img = MakeLightGroupImage(W, H, g, 2, 0.03f, 5);
+  for (bool noiseAware : {true, false}) {
+    ScaleProblem p;
+    p.buffers = &img;
+    p.noiseAware = noiseAware;
+    const std::vector<std::vector<float>> seq = {
+        {1.3f, 0.7f, 0, 1, 1.2f, 0}, {1.3f, 0.7f, 0, 1, 1.5f, 0}, {1.3f, 0, 0, 1, 1.5f, 0}, {1, 1, 1, 1, 1, 1},
+        {1, 1, 1, 0, 1, 1}, {1.3f, 0, 0, 1, 1.5f, 0}};
+    BoundsChecker chained(p);
+    for (const std::vector<float> &s : seq) {
+      BoundsChecker::Result a = chained.Check(s, false), b = BoundsChecker(p).Check(s, false);
+      CHECK(a.within == b.within);
+      CHECK(a.check.meanDeltaE == doctest::Approx(b.check.meanDeltaE).epsilon(1e-5));
+      CHECK(a.check.p99DeltaE == doctest::Approx(b.check.p99DeltaE).epsilon(1e-3));
+      CHECK(a.check.relL1 == doctest::Approx(b.check.relL1).epsilon(1e-5));
+      CHECK(a.full.meanDeltaE == doctest::Approx(b.full.meanDeltaE).epsilon(1e-5));
+      CHECK(a.full.relL1 == doctest::Approx(b.full.relL1).epsilon(1e-5));
+    }
+  }
+}
