@@ -128,7 +128,8 @@ int MinWindowRows(const LightGroupFilm &film) {
 int Parallelism() {
   return std::max<int>(1, int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
 }
-int TilesInFlight() { return 4 * Parallelism(); }
+// Enough that a slow tile holding up the in-order merge rarely idles a thread.
+int TilesInFlight() { return std::max(16, 4 * Parallelism()); }
 
 // One tile in flight: rendered in parallel, merged in tile order.
 struct TileWork {
