@@ -99,10 +99,7 @@ bool RenderToOutput(const SceneDescription &scene, const std::string &path, cons
   OutputRowSink sink(path, cl);
   LightGroupImage image = Render(scene, options, stats, &sink);
   if (stats->banded) {
-    if (!stats->sinkError.empty()) {  // the render stopped; its diagnostics said so
-      *error = stats->sinkError;
-      return false;
-    }
+    if (!stats->sinkError.empty()) return false;  // the render stopped; its error diagnostic said why
     return sink.Finish(error);
   }
   if (stats->errors > 0 && image.NumPixels() == 0) return false;

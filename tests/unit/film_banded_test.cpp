@@ -300,6 +300,28 @@ TEST_CASE("cli: --film-memory bands the render into the EXR and the PNG with the
   CHECK(ia.pixels == ib.pixels);
   CHECK(ia.width == 256);
 
+  // A write that fails mid-stream (file-size limit, as a full disk): an
+  // error naming the file, the old file untouched, no temporary left.
+  {
+    const std::string before = [&] {
+      std::ifstream f(banded, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(f), {});
+    }();
+    const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f 200; exec " + std::string(LSC_PBRT_EXE) +
+                            " --quiet --spp 1 --seed 9 --film-memory 1 --outfile " + banded + " " + scene.string() +
+                            "\" 2>&1";
+    FILE *p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    std::string msg;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) msg.append(buf, n);
+    CHECK(pclose(p) != 0);
+    CHECK_MESSAGE(msg.find(banded) != std::string::npos, msg);
+    std::ifstream f(banded, std::ios::binary);
+    CHECK(std::string(std::istreambuf_iterator<char>(f), {}) == before);
+    for (auto &e : fs::directory_iterator(d)) CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+  }
   CHECK(run("--film-memory lots --outfile " + banded, &out) != 0);
   CHECK(out.find("--film-memory expects") != std::string::npos);
   fs::remove_all(d);

@@ -277,8 +277,7 @@ std::string MiB(size_t bytes) {
 }
 
 std::string FilmShape(int groups, int halves, int w, int h) {
-  return std::to_string(groups) + " group" + (groups == 1 ? "" : "s") + " x " + std::to_string(halves) + " half" +
-         (halves == 1 ? "" : "s") + " x " + std::to_string(w) + "x" + std::to_string(h) + " px";
+  return std::to_string(groups) + " group" + (groups == 1 ? "" : "s") + " x " + std::to_string(halves) + (halves == 1 ? " half" : " halves") + " x " + std::to_string(w) + "x" + std::to_string(h) + " px";
 }
 
 }  // namespace
