@@ -6,7 +6,9 @@
 // "ga" at the thesis's settings (15 chromosomes; 100, 500, 1000 generations).
 // Targets (issue 4): sparse < 2 s, ga 15 x 1000 < 30 s.
 //
-//   bench_lsc_optimizers [--width W --height H --lights N --seed S]
+//   bench_lsc_optimizers [--width W --height H --lights N --seed S --repeat R --ga 0|1]
+// --repeat R: sparse runs R times (the table shows the fastest; every run
+// must give the same scales, checked); --ga 0 skips the GA rows.
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -42,11 +44,15 @@ static std::vector<float> Footprint(int W, int H, uint64_t seed, float intensity
 int main(int argc, char **argv) {
   int W = 640, H = 480, N = 100;
   uint64_t seed = 1;
+  int repeat = 3;
+  bool runGa = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--width")) W = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--height")) H = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--lights")) N = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::atoi(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--ga")) runGa = std::atoi(argv[i + 1]) != 0;
   }
   auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> g;
@@ -97,13 +103,54 @@ int main(int argc, char **argv) {
       double cpu = double(std::clock() - k0) / CLOCKS_PER_SEC / reps;
       std::printf("metrics: one %dx%d evaluation %.2f ms wall, %.2f ms cpu (mean dE %.3f)\n", W, H, 1e3 * wall,
                   1e3 * cpu, sink / reps);
+      // The noise-aware evaluation (two halves' changes, 7x7 windows) and
+      // one combination of half the groups, the two parts of a check.
+      std::vector<float> cA = GroupImageView(img, 0).Combine(half);
+      PerceptualMetrics::CrossScratch cs;
+      k0 = std::clock();
+      w0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < reps; ++i) sink += m.EvaluateCross(cA.data(), c.data(), 3, &cs).meanDeltaE;
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / reps;
+      cpu = double(std::clock() - k0) / CLOCKS_PER_SEC / reps;
+      std::printf("metrics: one noise-aware (cross, 7x7) evaluation %.2f ms wall, %.2f ms cpu\n", 1e3 * wall, 1e3 * cpu);
+      GroupImageView vB(img, 1);
+      k0 = std::clock();
+      w0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < reps; ++i) vB.Combine(half.data(), c.data());
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / reps;
+      cpu = double(std::clock() - k0) / CLOCKS_PER_SEC / reps;
+      std::printf("combine: %d groups of one half %.2f ms wall, %.2f ms cpu\n", N / 2, 1e3 * wall, 1e3 * cpu);
     }
     std::printf("bounds checker setup %.3f s; one check (half B + full) with %d groups %.3f s, with %d groups %.3f s\n\n",
                 std::chrono::duration<double>(c1 - c0).count(), N, std::chrono::duration<double>(c2 - c1).count(),
                 N / 2, std::chrono::duration<double>(c3 - c2).count());
   }
-  cpu0 = std::clock();
-  row("sparse", SparseScaleSolver().Solve(p));
+  {
+    // Best of `repeat` (the machine is shared); every run must agree.
+    ScaleSolution best;
+    std::clock_t bestCpu = 0;
+    for (int r = 0; r < repeat; ++r) {
+      std::clock_t k0 = std::clock();
+      ScaleSolution s = SparseScaleSolver().Solve(p);
+      std::clock_t k = std::clock() - k0;
+      if (r > 0 && s.scales != best.scales) {
+        std::printf("sparse: run %d gave different scales than run 1 (not deterministic)\n", r + 1);
+        return 1;
+      }
+      std::printf("sparse run %d: %.3f s wall, %.3f s cpu\n", r + 1, s.seconds, double(k) / CLOCKS_PER_SEC);
+      if (r == 0 || s.seconds < best.seconds) {
+        best = s;
+        bestCpu = k;
+      }
+    }
+    cpu0 = std::clock() - bestCpu;
+    row(repeat > 1 ? ("sparse (best of " + std::to_string(repeat) + ")").c_str() : "sparse", best);
+    std::printf("    kept group:scale");
+    for (size_t g = 0; g < best.scales.size(); ++g)
+      if (best.scales[g] != 0) std::printf(" %zu:%g", g, best.scales[g]);
+    std::printf("\n");
+  }
+  if (!runGa) return 0;
   for (int gens : {100, 500, 1000}) {
     GeneticOptions o;
     o.generations = gens;

@@ -1,20 +1,34 @@
-// bench/lsc_thesis: the thesis's LSC experiments (its Figures 18-20) on our
-// luxballs33, dragon50 and fish100.
+// bench/lsc_thesis: the thesis's LSC experiments (its Figures 18-20) on every
+// bundled many-light scene, and issue 4's claim that "sparse" beats "ga" at
+// the thesis's settings (fewer lights at equal or smaller error).
 //
 // Per scene the light-group buffers are rendered ONCE (two half-sample sets,
-// the scene's own integrator; by default 256 spp at 200x150, because at the
-// scenes' own 32 spp the two halves differ by more than the LSC's bounds) and
-// written as a light-group EXR;
+// the scene's own integrator; by default 256 spp at half resolution, because
+// at the scenes' own 16-32 spp the two halves differ by more than the LSC's
+// bounds) and written as a light-group EXR;
 // every optimizer run then works on those buffers, exactly what
 //   lsc-pbrt --lsc --lsc-buffers <scene>.exr --lsc-optimizer ga
 //            --lsc-ga-generations N --lsc-ga-population 15 --lsc-ga-seed S
-//            --lsc-verify off scenes/<scene>/<scene>.pbrt
+//            --lsc-verify off <scene>.pbrt
 // does, through the library (LightSourceCleaner::Run, no scene written).
 // The GA runs in float mode ("include light-group scales") with 15
 // chromosomes for 100, 500 and 1000 generations, each for several seeds
-// (median and range of lights kept); "sparse" runs once (deterministic).
+// (median and range of lights kept); "sparse" runs once at lsc's default
+// bounds (deterministic).
 //
-//   bench_lsc_thesis [--seeds 1,2,3 --generations 100,500,1000 --res-scale 1]
+// The comparison. The GA works to its own threshold (the thesis's simple
+// difference), so its answers land at various errors; sparse at the default
+// bounds may keep fewer lights at a larger error. So for EVERY GA result,
+// sparse runs again with its bounds tightened to that result's achieved
+// error (mean dE, p99 dE and relL1 of the GA's answer, the same noise-aware
+// decision metric, bounds rounded down to float): the claim holds for that
+// result when sparse keeps fewer lights there, at <= the GA's error on all
+// three. A scene's verdict: every GA result beaten.
+//
+//   bench_lsc_thesis [--scenes a,b --seeds 1,2,3 --generations 100,500,1000 --res-scale 0.5]
+#include <cmath>
+#include <limits>
+
 #include "bench_common.h"
 #include "lsc/light_source_cleaner.h"
 
@@ -22,6 +36,12 @@ using namespace lsc;
 using namespace lsc::bench;
 
 namespace {
+
+// Every bundled scene with many lights (scenes/README.md): the thesis's
+// three, the README demo and the render-time study scenes with their 17
+// unnecessary lights.
+constexpr const char *kDefaultScenes =
+    "luxballs33,dragon50,fish100,demo,balls_extra,dragon_extra,corridor_extra,cherry_extra,watch_extra";
 
 struct ThesisFigure {
   const char *scene;
@@ -33,6 +53,21 @@ int ThesisLights(const std::string &scene, int gens) {
   for (const ThesisFigure &f : kThesis)
     if (scene == f.scene) return gens == 100 ? f.g100 : gens == 500 ? f.g500 : gens == 1000 ? f.g1000 : -1;
   return -1;
+}
+
+// scenes/<name>/<name>.pbrt, or scenes/<base>/<name>.pbrt for a variant
+// "<base>_<variant>" (balls_extra -> scenes/balls/balls_extra.pbrt).
+fs::path SceneFile(const std::string &name) {
+  fs::path root = RepoRoot() / "scenes";
+  fs::path f = root / name / (name + ".pbrt");
+  if (fs::exists(f)) return f;
+  size_t us = name.rfind('_');
+  if (us != std::string::npos) {
+    fs::path v = root / name.substr(0, us) / (name + ".pbrt");
+    if (fs::exists(v)) return v;
+  }
+  throw std::runtime_error("no scene \"" + name + "\": expected " + f.string() + " (or scenes/<base>/" + name +
+                           ".pbrt for a variant <base>_<variant>)");
 }
 
 struct Run {
@@ -53,21 +88,48 @@ struct Row {
   std::string scene, optimizer;
   int gens = 0, before = 0, thesis = -1;
   std::vector<Run> runs;
+  std::vector<Run> sparseAt;  // ga rows: sparse at each run's achieved error (same order as runs)
 };
+
+// The largest float <= v (bounds must not be looser than the GA's value),
+// and > 0 (Bounds::Validate): an error of exactly 0 becomes the smallest
+// normal float, which only "keep everything" meets.
+float BoundAt(double v) {
+  float f = float(v);
+  if (double(f) > v) f = std::nextafter(f, 0.f);
+  return std::max(f, std::numeric_limits<float>::min());
+}
+
+// sparse (at the GA's error) vs the GA's result: -1 loses, 0 ties (same
+// lights, <= error), 1 wins (fewer lights, <= error).
+int Compare(const Run &sparse, const Run &ga) {
+  bool le = sparse.m.meanDeltaE <= ga.m.meanDeltaE && sparse.m.p99DeltaE <= ga.m.p99DeltaE && sparse.m.relL1 <= ga.m.relL1;
+  if (!le) return -1;
+  return sparse.lights < ga.lights ? 1 : sparse.lights == ga.lights ? 0 : -1;
+}
+
+std::string LightsCell(const std::vector<Run> &runs, int before) {
+  std::vector<double> l;
+  for (const Run &x : runs) l.push_back(x.lights);
+  double lo = *std::min_element(l.begin(), l.end()), hi = *std::max_element(l.begin(), l.end());
+  return std::to_string(before) + " -> " + Fmt("%g", Median(l)) +
+         (runs.size() > 1 ? " [" + Fmt("%g", lo) + "-" + Fmt("%g", hi) + "]" : "");
+}
 
 }  // namespace
 
 int main(int argc, char **argv) {
-  Flags flags("bench_lsc_thesis", "The thesis's LSC experiments: ga (float, 15 chromosomes) and sparse on luxballs33, "
-                                  "dragon50, fish100.");
-  flags.Declare("scenes", "luxballs33,dragon50,fish100", "scenes (scenes/<name>/<name>.pbrt)");
+  Flags flags("bench_lsc_thesis", "The thesis's LSC experiments: ga (float, 15 chromosomes) vs sparse on the bundled "
+                                  "many-light scenes, and sparse at each GA result's error.");
+  flags.Declare("scenes", kDefaultScenes, "scenes (scenes/<name>/<name>.pbrt or scenes/<base>/<base>_<variant>.pbrt)");
   flags.Declare("generations", "100,500,1000", "GA generation counts");
   flags.Declare("seeds", "1,2,3", "GA seeds (median and range over them)");
   flags.Declare("population", "15", "GA chromosomes");
-  flags.Declare("spp", "256", "buffer samples per pixel (-1: the scene's sampler, 32)");
-  flags.Declare("res-scale", "0.5", "film resolution scale (the scenes are 400x300)");
+  flags.Declare("spp", "256", "buffer samples per pixel (-1: the scene's sampler)");
+  flags.Declare("res-scale", "0.5", "film resolution scale (the scenes are 320x240 or 400x300)");
   flags.Declare("nthreads", "2", "threads");
   flags.Declare("seed", "1", "buffer render seed");
+  flags.Declare("reuse-buffers", "0", "1: reuse <out>/<scene>.exr when its .key (scene, spp, scale, seed) matches");
   flags.Declare("out", (RepoRoot() / "bench/results/lsc_thesis").string(), "output folder");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
@@ -78,34 +140,53 @@ int main(int argc, char **argv) {
     const double t0 = WallSeconds();
     std::printf("bench_lsc_thesis: %s\n", MachineLine().c_str());
     std::printf("ga: float mode, %d chromosomes, seeds %s; bounds: lsc defaults (mean dE <= 1, p99 dE <= 2.3, "
-                "relL1 <= 0.02) for sparse, the GA's own threshold (simple difference < 0.01) for ga\n\n",
+                "relL1 <= 0.02) for sparse, the GA's own threshold (simple difference < 0.01) for ga; "
+                "sparse@ga: sparse with the bounds set to each GA result's mean dE / p99 dE / relL1\n\n",
                 flags.Int("population"), flags.Str("seeds").c_str());
     std::vector<Row> rows;
     Csv csv(out / "lsc_thesis.csv");
     csv.Row({"scene", "optimizer", "generations", "seed", "lights_before", "lights_after", "thesis_lights",
              "within_bounds", "mean_dE", "p99_dE", "relL1", "simple_difference", "merged_mean_dE", "seconds"});
+    std::vector<std::string> scenes = flags.List("scenes");
 
-    for (const std::string &name : flags.List("scenes")) {
-      fs::path file = RepoRoot() / "scenes" / name / (name + ".pbrt");
+    for (const std::string &name : scenes) {
+      fs::path file = SceneFile(name);
       auto scene = LoadScene(file);
       ScaleResolution(scene.get(), flags.Num("res-scale"));
       int spp = flags.Int("spp");
       if (spp <= 0) spp = IntParam(scene->sampler.params, "pixelsamples", 16);
-      TimedRender buf = RenderScene(*scene, spp, uint64_t(flags.Int("seed")), threads, /*halves=*/true);
-      fs::path exr = out / (name + ".exr");
-      std::string err;
-      if (!WriteLightGroupExr(exr.string(), buf.image, &err)) std::printf("warning: %s\n", err.c_str());
-      // Read back, as --lsc-buffers would: the runs below use the file's buffers.
+      fs::path exr = out / (name + ".exr"), keyFile = out / (name + ".key");
+      const std::string key = "lsc_thesis v1 " + file.string() + " spp " + std::to_string(spp) + " res-scale " +
+                              flags.Str("res-scale") + " seed " + flags.Str("seed");
       LightGroupImage buffers;
-      if (!ReadLightGroupExr(exr.string(), &buffers, &err)) throw std::runtime_error(err);
+      std::string err;
+      bool reused = false;
+      if (flags.Int("reuse-buffers")) {
+        std::ifstream k(keyFile);
+        std::string have((std::istreambuf_iterator<char>(k)), std::istreambuf_iterator<char>());
+        reused = have == key && fs::exists(exr) && ReadLightGroupExr(exr.string(), &buffers, &err);
+      }
+      TimedRender buf;
+      if (!reused) {
+        buf = RenderScene(*scene, spp, uint64_t(flags.Int("seed")), threads, /*halves=*/true);
+        if (!WriteLightGroupExr(exr.string(), buf.image, &err)) std::printf("warning: %s\n", err.c_str());
+        else std::ofstream(keyFile) << key;
+        buf.image = LightGroupImage();
+        // Read back, as --lsc-buffers would: the runs below use the file's buffers.
+        if (!ReadLightGroupExr(exr.string(), &buffers, &err)) throw std::runtime_error(err);
+      }
       CheckBuffersMatchScene(*scene, buffers);
       const int before = int(scene->lights.size());
-      std::printf("%s: %d lights, buffers %dx%d %d spp (2 halves) in %.1f s wall / %.1f CPU s -> %s\n", name.c_str(),
-                  before, buffers.Width(), buffers.Height(), spp, buf.wall, buf.cpu, exr.c_str());
-      buf.image = LightGroupImage();
+      if (reused)
+        std::printf("%s: %d lights, buffers %dx%d %d spp (2 halves) reused from %s\n", name.c_str(), before,
+                    buffers.Width(), buffers.Height(), spp, exr.c_str());
+      else
+        std::printf("%s: %d lights, buffers %dx%d %d spp (2 halves) in %.1f s wall / %.1f CPU s -> %s\n", name.c_str(),
+                    before, buffers.Width(), buffers.Height(), spp, buf.wall, buf.cpu, exr.c_str());
       std::fflush(stdout);
 
-      auto runOnce = [&](const std::string &opt, int gens, uint64_t gaSeed) {
+      std::map<std::string, bool> said;
+      auto runOnce = [&](const std::string &opt, int gens, uint64_t gaSeed, const Bounds *bounds) {
         LscOptions o;
         o.optimizer = opt;
         o.writeScene = false;
@@ -115,16 +196,17 @@ int main(int argc, char **argv) {
         o.ga.populationSize = flags.Int("population");
         o.ga.generations = gens;
         o.ga.seed = gaSeed;
+        if (bounds) o.bounds = *bounds;
         double w0 = WallSeconds();
         LscResult r = LightSourceCleaner(o).Run(*scene, buffers);
         // Say what the LSC said (e.g. "spp too low for the bounds"), once per scene and optimizer.
-        static std::map<std::string, bool> said;
-        if (!said[name + opt]) {
-          said[name + opt] = true;
-          for (const std::string &w : r.warnings) std::printf("  %s %s: warning: %s\n", name.c_str(), opt.c_str(), w.c_str());
-          if (!r.optimizerNotes.empty())
+        const std::string label = bounds ? "sparse@ga" : opt;
+        if (!said[label]) {
+          said[label] = true;
+          for (const std::string &w : r.warnings) std::printf("  %s %s: warning: %s\n", name.c_str(), label.c_str(), w.c_str());
+          if (!r.optimizerNotes.empty() && !bounds)
             std::printf("  %s %s: %s\n", name.c_str(), opt.c_str(), r.optimizerNotes.c_str());
-          if (r.hasNoiseFloor)
+          if (r.hasNoiseFloor && opt == "sparse" && !bounds)
             std::printf("  %s: noise floor (half A vs B) mean dE %.3f, p99 dE %.3f, relL1 %.4f\n", name.c_str(),
                         r.noiseFloor.meanDeltaE, r.noiseFloor.p99DeltaE, r.noiseFloor.relL1);
         }
@@ -134,34 +216,47 @@ int main(int argc, char **argv) {
         run.m = r.checkMetrics;  // the decision metric: noise-aware estimate of the true change
         run.merged = r.fullMetrics;
         run.seconds = WallSeconds() - w0;
-        csv.Row({name, opt, std::to_string(gens), std::to_string(gaSeed), std::to_string(before),
+        csv.Row({name, label, std::to_string(gens), std::to_string(gaSeed), std::to_string(before),
                  std::to_string(run.lights), std::to_string(ThesisLights(name, gens)), run.within ? "1" : "0",
                  Fmt("%.4f", run.m.meanDeltaE), Fmt("%.4f", run.m.p99DeltaE), Fmt("%.5f", run.m.relL1),
                  Fmt("%.6f", run.m.simpleDifference), Fmt("%.4f", run.merged.meanDeltaE), Fmt("%.3f", run.seconds)});
         return run;
       };
 
-      Row sparse{name, "sparse", 0, before, -1, {}};
-      sparse.runs.push_back(runOnce("sparse", 0, 0));
+      Row sparse{name, "sparse", 0, before, -1, {}, {}};
+      sparse.runs.push_back(runOnce("sparse", 0, 0, nullptr));
       rows.push_back(sparse);
       for (const std::string &g : flags.List("generations")) {
         int gens = std::stoi(g);
-        Row row{name, "ga", gens, before, ThesisLights(name, gens), {}};
-        for (const std::string &s : flags.List("seeds")) row.runs.push_back(runOnce("ga", gens, std::stoull(s)));
+        Row row{name, "ga", gens, before, ThesisLights(name, gens), {}, {}};
+        for (const std::string &s : flags.List("seeds")) {
+          Run ga = runOnce("ga", gens, std::stoull(s), nullptr);
+          Bounds at;
+          at.maxMeanDeltaE = BoundAt(ga.m.meanDeltaE);
+          at.maxP99DeltaE = BoundAt(ga.m.p99DeltaE);
+          at.maxRelL1 = BoundAt(ga.m.relL1);
+          Run sp = runOnce("sparse", gens, std::stoull(s), &at);
+          std::printf("  ga %4d gen. seed %s: %3d lights (mean dE %.3f, p99 %.2f, relL1 %.4f); sparse there: %3d "
+                      "(%.3f, %.2f, %.4f) %s\n",
+                      gens, s.c_str(), ga.lights, ga.m.meanDeltaE, ga.m.p99DeltaE, ga.m.relL1, sp.lights,
+                      sp.m.meanDeltaE, sp.m.p99DeltaE, sp.m.relL1,
+                      Compare(sp, ga) > 0 ? "fewer" : Compare(sp, ga) == 0 ? "TIE" : "NOT FEWER");
+          row.runs.push_back(ga);
+          row.sparseAt.push_back(sp);
+        }
         rows.push_back(row);
         std::printf("  ga %4d generations done (%.0f s so far)\n", gens, WallSeconds() - t0);
         std::fflush(stdout);
       }
     }
 
-    std::printf("\n%-11s %-7s %5s %-18s %7s %8s %8s %9s %10s %9s %7s %8s\n", "scene", "optim.", "gens", "lights (median [range])",
-                "thesis", "mean dE", "p99 dE", "relL1", "simpleDiff", "merged dE", "bounds", "time s");
-    std::ofstream dat(out / "lsc_thesis.dat");
-    for (const Row &r : rows) {
-      std::vector<double> lights, mean, p99, rel, sd, sec, merged;
+    std::printf("\n%-14s %-9s %5s %-23s %7s %8s %8s %9s %10s %9s %7s %8s\n", "scene", "optim.", "gens",
+                "lights (median [range])", "thesis", "mean dE", "p99 dE", "relL1", "simpleDiff", "merged dE", "bounds",
+                "time s");
+    auto printRow = [&](const Row &r, const std::string &label, const std::vector<Run> &runs, bool thesis) {
+      std::vector<double> mean, p99, rel, sd, sec, merged;
       int within = 0;
-      for (const Run &x : r.runs) {
-        lights.push_back(x.lights);
+      for (const Run &x : runs) {
         mean.push_back(x.m.meanDeltaE);
         p99.push_back(x.m.p99DeltaE);
         rel.push_back(x.m.relL1);
@@ -170,40 +265,77 @@ int main(int argc, char **argv) {
         sec.push_back(x.seconds);
         within += x.within;
       }
-      double med = Median(lights), lo = *std::min_element(lights.begin(), lights.end()),
-             hi = *std::max_element(lights.begin(), lights.end());
-      std::string l = std::to_string(r.before) + " -> " + Fmt("%g", med) +
-                      (r.runs.size() > 1 ? " [" + Fmt("%g", lo) + "-" + Fmt("%g", hi) + "]" : "");
-      std::string th = r.thesis >= 0 ? std::to_string(r.before) + "->" + std::to_string(r.thesis) : "-";
-      std::printf("%-11s %-7s %5s %-23s %7s %8.3f %8.3f %9.5f %10.6f %9.3f %3d/%-3zu %8.2f\n", r.scene.c_str(),
-                  r.optimizer.c_str(), r.gens ? std::to_string(r.gens).c_str() : "-", l.c_str(), th.c_str(),
-                  Median(mean), Median(p99), Median(rel), Median(sd), Median(merged), within, r.runs.size(), Median(sec));
-      // Plot rows: thesis (no range), ga median [min, max], sparse.
-      if (r.optimizer == "ga") {
-        int sparseLights = 0;
-        for (const Row &s : rows)
-          if (s.scene == r.scene && s.optimizer == "sparse") sparseLights = s.runs[0].lights;
-        double t = r.thesis >= 0 ? r.thesis : 0;
-        dat << '"' << r.scene << "\\n" << r.gens << " gen.\" " << t << " " << t << " " << t << " " << med << " " << lo << " "
-            << hi << " " << sparseLights << " " << sparseLights << " " << sparseLights << " " << r.before << " "
-            << r.before << " " << r.before << "\n";
-      }
+      std::string th = thesis && r.thesis >= 0 ? std::to_string(r.before) + "->" + std::to_string(r.thesis) : "-";
+      std::printf("%-14s %-9s %5s %-23s %7s %8.3f %8.3f %9.5f %10.6f %9.3f %3d/%-3zu %8.2f\n", r.scene.c_str(),
+                  label.c_str(), r.gens ? std::to_string(r.gens).c_str() : "-", LightsCell(runs, r.before).c_str(),
+                  th.c_str(), Median(mean), Median(p99), Median(rel), Median(sd), Median(merged), within, runs.size(),
+                  Median(sec));
+    };
+    std::ofstream dat(out / "lsc_thesis.dat");
+    for (const Row &r : rows) {
+      printRow(r, r.optimizer, r.runs, true);
+      if (r.optimizer != "ga") continue;
+      printRow(r, "sparse@ga", r.sparseAt, false);
+      // Plot rows: thesis (no range), ga median [min, max], sparse at the GA's error [min, max], before.
+      auto stats = [](const std::vector<Run> &runs, double *med, double *lo, double *hi) {
+        std::vector<double> l;
+        for (const Run &x : runs) l.push_back(x.lights);
+        *med = Median(l);
+        *lo = *std::min_element(l.begin(), l.end());
+        *hi = *std::max_element(l.begin(), l.end());
+      };
+      double med, lo, hi, smed, slo, shi;
+      stats(r.runs, &med, &lo, &hi);
+      stats(r.sparseAt, &smed, &slo, &shi);
+      double t = r.thesis >= 0 ? r.thesis : 0;
+      dat << '"' << r.scene << "\\n" << r.gens << "\" " << t << " " << t << " " << t << " " << med << " " << lo << " "
+          << hi << " " << smed << " " << slo << " " << shi << " " << r.before << " " << r.before << " " << r.before
+          << "\n";
     }
+    dat.close();
     std::printf("(metrics: the lsc's noise-aware estimate of the true change from the two half-sample sets, the "
                 "decision metric; 'merged dE': plain mean deltaE on the merged buffers, noise included; 'bounds' = runs "
-                "within lsc's perceptual bounds)\ntotal wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "lsc_thesis.csv").c_str());
-    dat.close();
+                "within their bounds: lsc's defaults for sparse and ga, the GA result's own error for sparse@ga)\n\n");
+
+    // Verdicts: per GA result, sparse at its error keeps fewer lights (win),
+    // as many (tie) or more / a larger error (loss).
+    int scenesHold = 0;
+    std::printf("claim \"sparse keeps fewer lights than ga at equal or smaller error\" (every GA result, sparse with "
+                "the bounds set to that result's error):\n");
+    for (const std::string &name : scenes) {
+      int wins = 0, ties = 0, losses = 0, gaLights = 0, spLights = 0;
+      for (const Row &r : rows)
+        if (r.scene == name && r.optimizer == "ga")
+          for (size_t i = 0; i < r.runs.size(); ++i) {
+            int c = Compare(r.sparseAt[i], r.runs[i]);
+            wins += c > 0;
+            ties += c == 0;
+            losses += c < 0;
+            gaLights += r.runs[i].lights;
+            spLights += r.sparseAt[i].lights;
+          }
+      const int total = wins + ties + losses;
+      const bool holds = total > 0 && wins == total;
+      scenesHold += holds;
+      std::printf("  %-14s %s: fewer lights on %d/%d GA results, tie %d, not fewer %d (lights summed over them: sparse "
+                  "%d, ga %d)\n",
+                  name.c_str(), holds ? "HOLDS      " : "DOES NOT HOLD", wins, total, ties, losses, spLights, gaLights);
+    }
+    std::printf("claim holds on %d/%zu scenes\n", scenesHold, scenes.size());
+    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - t0, (out / "lsc_thesis.csv").c_str());
     {
       std::ofstream gp(out / "lsc_thesis.gp");
-      gp << "set terminal pngcairo size 1100,480 font 'sans,9' noenhanced\n"
+      gp << "set terminal pngcairo size 1600,520 font 'sans,8' noenhanced\n"
          << "set output '" << (out / "lsc_thesis.png").string() << "'\n"
-         << "set title 'Lights kept: thesis GA vs our GA (float, 15 chromosomes; median, range over seeds) vs sparse'\n"
+         << "set title \"Lights kept: thesis GA vs our GA (float, 15 chromosomes) vs sparse at each GA result's error "
+            "(median, range over seeds)\"\n"
          << "set style data histograms\nset style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'lights kept'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\nset bmargin 5\n"
+         << "set ylabel 'lights kept'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\n"
+         << "set bmargin 5\nset xtics rotate by -45\n"
          << "plot '" << (out / "lsc_thesis.dat").string()
          << "' using 11:12:13:xtic(1) title 'lights before' lc rgb '#bbbbbb', "
             "'' using 2:3:4 title 'thesis GA' lc rgb '#888888', "
-            "'' using 5:6:7 title 'our GA' lc rgb '#d9534f', '' using 8:9:10 title 'sparse' lc rgb '#3a7dc9'\n";
+            "'' using 5:6:7 title 'our GA' lc rgb '#d9534f', '' using 8:9:10 title \"sparse at the GA's error\" lc rgb '#3a7dc9'\n";
     }
     Plot(out / "lsc_thesis.gp", out / "lsc_thesis.png");
   } catch (const std::exception &e) {
