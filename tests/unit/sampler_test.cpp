@@ -404,12 +404,28 @@ TEST_CASE("lowdiscrepancy: radical inverses equal the plain-division digit loop 
       here.push_back(k * p + 1);
     }
     const uint16_t *perm = &perms[size_t(PrimeSum(b))];
+    // The digit-pair table of the small bases (as the halton sampler uses them).
+    std::vector<uint16_t> pairs;
+    if (Prime(b) <= kMaxPairBase) {
+      pairs.resize(size_t(p * p));
+      PairPermutation(int(p), perm, pairs.data());
+    }
     for (uint64_t a : here) {
       if (RadicalInverse(b, a) != reference(b, a, nullptr)) ++mismatches;
       if (ScrambledRadicalInverse(b, a, perm) != reference(b, a, perm)) ++mismatches;
+      if (!pairs.empty() && ScrambledRadicalInverse(b, a, perm, pairs.data()) != reference(b, a, perm)) ++mismatches;
     }
   }
   CHECK(mismatches == 0);
+  // Every index below 3^8 in the pair bases, digit by digit.
+  LazyRadicalInversePermutations lazy(RNG{});
+  for (int b = 1; Prime(b) <= kMaxPairBase; ++b)
+    for (uint64_t a = 0; a < 6561; ++a)
+      if (ScrambledRadicalInverse(b, a, lazy.ForDimension(b), lazy.PairsForDimension(b)) !=
+          reference(b, a, lazy.ForDimension(b)))
+        ++mismatches;
+  CHECK(mismatches == 0);
+  CHECK(lazy.PairsForDimension(11) == nullptr);  // base 37: no pair table
 }
 
 TEST_CASE("lowdiscrepancy: permutations drawn on demand equal the ones drawn all at once") {

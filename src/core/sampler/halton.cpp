@@ -104,7 +104,7 @@ class HaltonSampler final : public GlobalSampler {
     if (dim == 0) return RadicalInverse(0, uint64_t(index) >> baseExponents_[0]);
     if (dim == 1) return RadicalInverse(1, uint64_t(index) / uint64_t(baseScales_[1]));
     if (dim >= kPrimeTableSize) return HashedUniformFloat(seed_, uint64_t(index), uint64_t(dim));
-    return ScrambledRadicalInverse(dim, uint64_t(index), perms_->ForDimension(dim));
+    return ScrambledRadicalInverse(dim, uint64_t(index), perms_->ForDimension(dim), perms_->PairsForDimension(dim));
   }
 
  private:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 
 #include "sampler/sobol_directions.h"
 
@@ -19,6 +20,11 @@ struct PrimeTables {
   // radical inverses' hot loop is otherwise bound by the divider).
   std::array<uint64_t, kPrimeTableSize> magic{};
   std::array<float, kPrimeTableSize> invPrimes{};  // 1.f / float(prime), as the loops computed it
+  // ceil(2^64 / prime^2) for the bases that have digit-pair tables, and
+  // their tables without permutation (RadicalInverse's).
+  std::array<uint64_t, kPrimeTableSize> magicSquared{};
+  std::array<uint16_t, kPairTableEntries> identityPairs{};
+  std::array<uint32_t, kPairBaseCount> pairOffsets{};
   PrimeTables() {
     int count = 0;
     for (int c = 2; count < kPrimeTableSize; ++c) {
@@ -32,7 +38,18 @@ struct PrimeTables {
     for (int i = 0; i < kPrimeTableSize; ++i) {
       magic[i] = UINT64_MAX / uint64_t(primes[i]) + 1;
       invPrimes[i] = 1.f / float(primes[i]);
+      if (i < kPairBaseCount) magicSquared[i] = UINT64_MAX / (uint64_t(primes[i]) * uint64_t(primes[i])) + 1;
     }
+    if (primes[kPairBaseCount - 1] != kMaxPairBase || primes[kPairBaseCount] <= kMaxPairBase) std::abort();
+    std::array<uint16_t, kMaxPairBase> identity{};
+    for (int j = 0; j < kMaxPairBase; ++j) identity[size_t(j)] = uint16_t(j);
+    uint32_t o = 0;
+    for (int i = 0; i < kPairBaseCount; ++i) {
+      pairOffsets[size_t(i)] = o;
+      PairPermutation(primes[i], identity.data(), &identityPairs[o]);
+      o += uint32_t(primes[i] * primes[i]);
+    }
+    if (o != kPairTableEntries) std::abort();
   }
 };
 const PrimeTables &Primes() {
@@ -63,6 +80,35 @@ inline uint64_t DigitStep(uint64_t *a, uint64_t base, uint64_t magic) {
   return digit;
 }
 
+// The digits of a in base Prime(baseIndex), each replaced by perm[digit]
+// (itself when perm is null), in reversed order as an integer; *invBaseN =
+// 1 / base^(number of digits), multiplied up digit by digit. With `pairs`
+// (PairPermutation of perm) two digits are taken per step while at least
+// two remain: the same integer and the same float products.
+inline uint64_t ReverseDigits(const PrimeTables &t, int baseIndex, uint64_t a, const uint16_t *perm,
+                              const uint16_t *pairs, float *invBaseN) {
+  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
+  const float invBase = t.invPrimes[size_t(baseIndex)];
+  uint64_t reversed = 0;
+  float inv = 1;
+  if (pairs) {
+    const uint64_t base2 = base * base, magic2 = t.magicSquared[size_t(baseIndex)];
+    while (a >= base) {
+      uint64_t r = DigitStep(&a, base2, magic2);
+      reversed = reversed * base2 + pairs[r];
+      inv *= invBase;
+      inv *= invBase;
+    }
+  }
+  while (a) {
+    uint64_t digit = DigitStep(&a, base, magic);
+    reversed = reversed * base + (perm ? perm[digit] : digit);
+    inv *= invBase;
+  }
+  *invBaseN = inv;
+  return reversed;
+}
+
 }  // namespace
 
 int Prime(int index) { return Primes().primes[size_t(index)]; }
@@ -76,37 +122,25 @@ float RadicalInverse(int baseIndex, uint64_t a) {
     return std::min(v, OneMinusEpsilon);
   }
   const PrimeTables &t = Primes();
-  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
-  const float invBase = t.invPrimes[size_t(baseIndex)];
-  uint64_t reversedDigits = 0;
-  float invBaseN = 1;
-  while (a) {
-    uint64_t digit = DigitStep(&a, base, magic);
-    reversedDigits = reversedDigits * base + digit;
-    invBaseN *= invBase;
-  }
+  const uint16_t *pairs = baseIndex < kPairBaseCount ? &t.identityPairs[t.pairOffsets[size_t(baseIndex)]] : nullptr;
+  float invBaseN;
+  uint64_t reversedDigits = ReverseDigits(t, baseIndex, a, nullptr, pairs, &invBaseN);
   return std::min(float(reversedDigits) * invBaseN, OneMinusEpsilon);
 }
 
 float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm) {
-  const PrimeTables &t = Primes();
-  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
-  const float invBase = t.invPrimes[size_t(baseIndex)];
-  uint64_t reversedDigits = 0;
-  float invBaseN = 1;
-  while (a) {
-    uint64_t digit = DigitStep(&a, base, magic);
-    reversedDigits = reversedDigits * base + perm[digit];
-    invBaseN *= invBase;
-  }
-  // The infinite tail of permuted zero digits: perm[0] * sum_k invBase^k.
-  return std::min(invBaseN * (float(reversedDigits) + invBase * float(perm[0]) / (1 - invBase)),
-                  OneMinusEpsilon);
+  return ScrambledRadicalInverse(baseIndex, a, perm, nullptr);
 }
 
 LazyRadicalInversePermutations::LazyRadicalInversePermutations(const RNG &rng)
     : rng_(rng), perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]) {
   for (int i = 0; i < kPrimeTableSize; ++i) offsets_[size_t(i)] = uint32_t(PrimeSum(i));
+  uint32_t o = 0;
+  for (int i = 0; i < kPairBaseCount; ++i) {
+    pairOffsets_[size_t(i)] = o;
+    o += uint32_t(Prime(i) * Prime(i));
+  }
+  if (o != pairs_.size()) std::abort();  // kPairTableEntries does not match kPairBaseCount
 }
 
 void LazyRadicalInversePermutations::DrawUpTo(int dim) const {
@@ -116,8 +150,22 @@ void LazyRadicalInversePermutations::DrawUpTo(int dim) const {
     const int b = Prime(i);
     for (int j = 0; j < b; ++j) p[j] = uint16_t(j);
     Shuffle(p, b, 1, rng_);
+    if (i < kPairBaseCount) PairPermutation(b, p, &pairs_[pairOffsets_[size_t(i)]]);
     ready_.store(i + 1, std::memory_order_release);
   }
+}
+
+void PairPermutation(int base, const uint16_t *perm, uint16_t *pairPerm) {
+  for (int r = 0; r < base * base; ++r) pairPerm[r] = uint16_t(perm[r % base] * base + perm[r / base]);
+}
+
+float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm, const uint16_t *pairPerm) {
+  const PrimeTables &t = Primes();
+  const float invBase = t.invPrimes[size_t(baseIndex)];
+  float invBaseN;
+  uint64_t reversedDigits = ReverseDigits(t, baseIndex, a, perm, pairPerm, &invBaseN);
+  return std::min(invBaseN * (float(reversedDigits) + invBase * float(perm[0]) / (1 - invBase)),
+                  OneMinusEpsilon);
 }
 
 uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits) {

@@ -26,6 +26,15 @@ float RadicalInverse(int baseIndex, uint64_t a);
 // Same with every digit d replaced by perm[d] (also the infinitely many
 // trailing zero digits, which contribute perm[0] / (base - 1) ulps).
 float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm);
+// The same value, two digits per step: pairPerm[r] (r < base^2) is
+// perm[r % base] * base + perm[r / base], the two permuted digits of r in
+// reversed order (PairPermutation builds it). Bit-identical to the above;
+// for the small bases (up to kMaxPairBase), which have the most digits.
+inline constexpr int kMaxPairBase = 31;
+inline constexpr int kPairBaseCount = 11;     // the primes 2..31
+inline constexpr int kPairTableEntries = 3358;  // sum of their squares
+float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm, const uint16_t *pairPerm);
+void PairPermutation(int base, const uint16_t *perm, uint16_t *pairPerm);
 // The inverse of the radical inverse for `nDigits` digits: maps the digit
 // reversal back to an integer.
 uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits);
@@ -47,6 +56,12 @@ class LazyRadicalInversePermutations {
     if (dim >= ready_.load(std::memory_order_acquire)) DrawUpTo(dim);
     return &perms_[offsets_[size_t(dim)]];
   }
+  // Its pair table (PairPermutation) when Prime(dim) <= kMaxPairBase, else
+  // nullptr; draws the permutation first like ForDimension.
+  const uint16_t *PairsForDimension(int dim) const {
+    if (dim >= ready_.load(std::memory_order_acquire)) DrawUpTo(dim);
+    return dim < kPairBaseCount ? &pairs_[pairOffsets_[size_t(dim)]] : nullptr;
+  }
 
  private:
   void DrawUpTo(int dim) const;
@@ -55,6 +70,8 @@ class LazyRadicalInversePermutations {
   mutable std::atomic<int> ready_{0};  // dimensions [0, ready_) are drawn
   std::unique_ptr<uint16_t[]> perms_;  // uninitialised beyond them (never touched)
   std::array<uint32_t, kPrimeTableSize> offsets_;  // PrimeSum(dim): where dim's table starts
+  mutable std::array<uint16_t, kPairTableEntries> pairs_;
+  std::array<uint32_t, kPairBaseCount> pairOffsets_;
 };
 
 // ---- Sobol' ------------------------------------------------------------------
