@@ -425,7 +425,8 @@ TEST_CASE("lowdiscrepancy: radical inverses equal the plain-division digit loop 
           reference(b, a, lazy.ForDimension(b)))
         ++mismatches;
   CHECK(mismatches == 0);
-  CHECK(lazy.PairsForDimension(11) == nullptr);  // base 37: no pair table
+  CHECK(Prime(kPairBaseCount - 1) == kMaxPairBase);
+  CHECK(lazy.PairsForDimension(kPairBaseCount) == nullptr);  // the next base has no pair table
 }
 
 TEST_CASE("lowdiscrepancy: permutations drawn on demand equal the ones drawn all at once") {

@@ -30,9 +30,9 @@ float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm);
 // perm[r % base] * base + perm[r / base], the two permuted digits of r in
 // reversed order (PairPermutation builds it). Bit-identical to the above;
 // for the small bases (up to kMaxPairBase), which have the most digits.
-inline constexpr int kMaxPairBase = 31;
-inline constexpr int kPairBaseCount = 11;     // the primes 2..31
-inline constexpr int kPairTableEntries = 3358;  // sum of their squares
+inline constexpr int kMaxPairBase = 61;
+inline constexpr int kPairBaseCount = 18;       // the primes 2..61
+inline constexpr int kPairTableEntries = 20477;  // sum of their squares (40 KB)
 float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm, const uint16_t *pairPerm);
 void PairPermutation(int base, const uint16_t *perm, uint16_t *pairPerm);
 // The inverse of the radical inverse for `nDigits` digits: maps the digit
