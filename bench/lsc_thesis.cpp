@@ -204,7 +204,7 @@ int main(int argc, char **argv) {
         if (!said[label]) {
           said[label] = true;
           for (const std::string &w : r.warnings) std::printf("  %s %s: warning: %s\n", name.c_str(), label.c_str(), w.c_str());
-          if (!r.optimizerNotes.empty() && !bounds)
+          if (!r.optimizerNotes.empty())
             std::printf("  %s %s: %s\n", name.c_str(), opt.c_str(), r.optimizerNotes.c_str());
           if (r.hasNoiseFloor && opt == "sparse" && !bounds)
             std::printf("  %s: noise floor (half A vs B) mean dE %.3f, p99 dE %.3f, relL1 %.4f\n", name.c_str(),

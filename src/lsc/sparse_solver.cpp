@@ -92,6 +92,88 @@ bool BestRemoval(const GramSystem &sys, const std::vector<double> &x, int exact,
   return bestJ >= 0;
 }
 
+
+// Removal of j from x where only the groups in `partners` are refit (NNLS on
+// that small subset, every other kept group keeps its scale): the reduced
+// system is G_SS y = b_S - G_SF x_F. Returns E of the result.
+double LocalRefitWithout(const GramSystem &sys, const std::vector<double> &x, int j, const std::vector<int> &partners,
+                         std::vector<double> &out) {
+  out = x;
+  out[size_t(j)] = 0;
+  const int m = int(partners.size());
+  if (m == 0) return sys.Error(out);
+  GramSystem sub;
+  sub.n = m;
+  sub.G.resize(size_t(m) * m);
+  sub.b.resize(size_t(m));
+  for (int r = 0; r < m; ++r) {
+    int pr = partners[size_t(r)];
+    for (int c = 0; c < m; ++c) sub.G[size_t(r) * m + c] = sys.At(pr, partners[size_t(c)]);
+    double rhs = sys.b[size_t(pr)];
+    for (int i = 0; i < sys.n; ++i)
+      if (out[size_t(i)] > 0 && std::find(partners.begin(), partners.end(), i) == partners.end())
+        rhs -= sys.At(pr, i) * out[size_t(i)];
+    sub.b[size_t(r)] = rhs;
+  }
+  std::vector<int> all(static_cast<size_t>(m));
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<double> y(static_cast<size_t>(m));
+  for (int r = 0; r < m; ++r) y[size_t(r)] = out[size_t(partners[size_t(r)])];
+  SolveNNLS(sub, all, y);
+  for (int r = 0; r < m; ++r) out[size_t(partners[size_t(r)])] = y[size_t(r)];
+  return sys.Error(out);
+}
+
+// Local removal candidates for j (see SparseSolverOptions::localRemovalChecks):
+// partners chosen by forward selection on the surrogate, one to `maxPartners`,
+// plus the runner-up single partners. Appends (surrogate error, j, state).
+struct LocalCandidate {
+  double error;
+  int removed;
+  std::vector<double> x;
+};
+void LocalRemovals(const GramSystem &sys, const std::vector<double> &x, int j, int maxPartners,
+                   std::vector<LocalCandidate> &out) {
+  std::vector<int> K;
+  for (int i : Support(x))
+    if (i != j) K.push_back(i);
+  std::vector<int> chosen;
+  std::vector<double> trial;
+  for (int m = 1; m <= maxPartners && m <= int(K.size()); ++m) {
+    std::vector<std::pair<double, int>> ranked;
+    for (int i : K) {
+      if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
+      std::vector<int> S = chosen;
+      S.push_back(i);
+      ranked.push_back({LocalRefitWithout(sys, x, j, S, trial), i});
+    }
+    if (ranked.empty()) break;
+    std::sort(ranked.begin(), ranked.end());
+    // The runner-up single partners too: the surrogate's best partner is not
+    // always the one that keeps p99 (the metrics are per pixel, it is not).
+    const int singles = m == 1 ? std::min<int>(3, int(ranked.size())) : 1;
+    for (int r = 0; r < singles; ++r) {
+      std::vector<int> S = chosen;
+      S.push_back(ranked[size_t(r)].second);
+      LocalCandidate c{0, j, {}};
+      c.error = LocalRefitWithout(sys, x, j, S, c.x);
+      out.push_back(std::move(c));
+    }
+    chosen.push_back(ranked[0].second);
+  }
+}
+
+
+// How far outside the bounds: the largest metric / bound of the bounds in use
+// (<= 1 inside, ignoring the optional tile and mask bounds).
+double BoundsRatio(const MetricValues &m, const Bounds &b) {
+  double r = 0;
+  if (b.useMeanDeltaE) r = std::max(r, m.meanDeltaE / std::max(1e-9f, b.maxMeanDeltaE));
+  if (b.useP99DeltaE) r = std::max(r, m.p99DeltaE / std::max(1e-9f, b.maxP99DeltaE));
+  if (b.useRelL1) r = std::max(r, m.relL1 / std::max(1e-9f, b.maxRelL1));
+  return r;
+}
+
 }  // namespace
 
 ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
@@ -111,9 +193,8 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     for (int i = 0; i < n; ++i) s[size_t(freeGroups[size_t(i)])] = RoundScale(float(x[size_t(i)]));
     return s;
   };
-  auto finish = [&](const std::vector<float> &scales) {
+  auto finishWith = [&](const std::vector<float> &scales, const BoundsChecker::Result &r) {
     sol.scales = scales;
-    BoundsChecker::Result r = checker.Check(scales, false);
     sol.withinBounds = r.within;
     sol.checkMetrics = r.check;
     sol.fullMetrics = r.full;
@@ -121,6 +202,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return sol;
   };
+  auto finish = [&](const std::vector<float> &scales) { return finishWith(scales, checker.Check(scales, false)); };
   if (n == 0) {
     sol.notes = "no removable light group";
     return finish(sol.scales);
@@ -307,9 +389,123 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     }
     if (snapped) sol.notes += std::to_string(snapped) + " scales snapped to whole numbers; ";
   }
+  // Local removals: remove one light and let only a few partners take over
+  // its light (every other kept light keeps its scale, usually the whole
+  // number just snapped to). A full NNLS refit spreads the change over every
+  // kept light, which keeps the least-squares error low but not the p99 of
+  // per-pixel deltaE; a GA finds answers like "drop light 5, raise light 4
+  // to 1.28" that no full refit reaches. Candidates are ranked on the
+  // surrogate, at most localRemovalChecks true checks in all.
+  // The answer so far, checked before the local moves below: the checker
+  // builds each candidate from the last one, so after other candidates the
+  // same scales can differ by rounding, which decides at bounds of zero (a
+  // removed twin: 2 x A vs A + A). Without a local removal this stays the
+  // final check, as it was without the local moves.
+  const std::vector<float> beforeLocal = scales;
+  const BoundsChecker::Result beforeLocalCheck = checker.Check(scales, false);
+  int removedLocal = 0;
+  {
+    auto tLocal = std::chrono::steady_clock::now();
+    const int evalsBefore = checker.Evaluations();
+    // A check costs about its pixel count: the budget is set for 640x480
+    // and grows on smaller images (at most 8x); the search runs only below
+    // 640x480 (all of localSearchChecks from 320x192 down).
+    const double pixelRatio = 640.0 * 480.0 / std::max(1.0, double(problem.buffers->NumPixels()));
+    int budget = int(options_.localRemovalChecks * std::clamp(pixelRatio, 1.0, 8.0));
+    int searchBudget = int(options_.localSearchChecks * std::clamp((pixelRatio - 1) / 4, 0.0, 1.0));
+    while (budget > 0) {
+      std::vector<double> xs(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i) xs[size_t(i)] = scales[size_t(freeGroups[size_t(i)])];
+      std::vector<LocalCandidate> cand;
+      for (int j : Support(xs)) LocalRemovals(sys, xs, j, options_.localRefitPartners, cand);
+      std::stable_sort(cand.begin(), cand.end(), [](const LocalCandidate &a, const LocalCandidate &b) {
+        return a.error < b.error || (a.error == b.error && a.removed < b.removed);
+      });
+      bool removedOne = false;
+      std::vector<std::vector<float>> tried;
+      std::vector<std::pair<double, std::vector<float>>> near;  // failed candidates: (bounds ratio, scales)
+      for (const LocalCandidate &c : cand) {
+        if (budget <= 0) break;
+        std::vector<float> trial = toScales(c.x);
+        if (std::find(tried.begin(), tried.end(), trial) != tried.end()) continue;
+        tried.push_back(trial);
+        --budget;
+        BoundsChecker::Result r0 = checker.Check(trial, false, false);
+        if (r0.within) {
+          scales = trial;
+          accepted.push_back(c.x);
+          removedOne = true;
+          ++removedLocal;
+          break;
+        }
+        near.push_back({BoundsRatio(r0.check, problem.bounds), trial});
+      }
+      // None passes: polish the nearest few on the true metrics, moving
+      // only the scales they changed (coordinate search, steps 0.1 -> 0.025).
+      std::stable_sort(near.begin(), near.end(),
+                       [](const auto &a, const auto &b) { return a.first < b.first; });
+      for (size_t t = 0; t < near.size() && t < size_t(options_.localSearchStarts) && !removedOne &&
+                         near[t].first <= options_.localSearchMaxRatio;
+           ++t) {
+        std::vector<float> cur = near[t].second;
+        double ratio = near[t].first;
+        std::vector<int> moved;
+        for (int g = 0; g < G; ++g)
+          if (cur[size_t(g)] > 0 && cur[size_t(g)] != scales[size_t(g)]) moved.push_back(g);
+        for (float step = 0.1f; step > 0.02f && searchBudget > 0 && !removedOne; step *= 0.5f) {
+          bool better = true;
+          while (better && searchBudget > 0 && !removedOne) {
+            better = false;
+            for (int g : moved) {
+              for (float dir : {1.f, -1.f}) {
+                if (searchBudget <= 0 || removedOne) break;
+                std::vector<float> trial = cur;
+                trial[size_t(g)] = RoundScale(std::max(0.05f, cur[size_t(g)] + dir * step));
+                if (trial == cur) continue;
+                --searchBudget;
+                BoundsChecker::Result r = checker.Check(trial, false, false);
+                if (r.within) {
+                  std::vector<double> xs2(static_cast<size_t>(n));
+                  for (int i = 0; i < n; ++i) xs2[size_t(i)] = trial[size_t(freeGroups[size_t(i)])];
+                  scales = trial;
+                  accepted.push_back(xs2);
+                  removedOne = true;
+                  ++removedLocal;
+                  break;
+                }
+                double q = BoundsRatio(r.check, problem.bounds);
+                if (q < ratio) {
+                  ratio = q;
+                  cur = trial;
+                  better = true;
+                  break;
+                }
+              }
+            }
+          }
+        }
+      }
+      if (!removedOne) break;
+    }
+    std::snprintf(buf, sizeof(buf), "local removals: %d lights, %d true evaluations in %.2f s; ", removedLocal,
+                  checker.Evaluations() - evalsBefore, since(tLocal));
+    sol.notes += buf;
+  }
+  BoundsChecker::Result finalCheck = beforeLocalCheck;
+  if (removedLocal > 0) {
+    // Accepted on the check half alone; with the merged image too, or undone.
+    finalCheck = checker.Check(scales, false);
+    if (!finalCheck.within && beforeLocalCheck.within) {
+      scales = beforeLocal;
+      finalCheck = beforeLocalCheck;
+      sol.notes += "local removals undone (failed with the merged image); ";
+    }
+  }
   // The search accepted on the check half alone; the answer must also pass
   // on the merged image. Walk back through the accepted states if not.
-  if (problem.buffers->NumHalves() >= 2 && !problem.noiseAware && !checker.Check(scales, false).within) {
+  bool steppedBack = false;
+  if (problem.buffers->NumHalves() >= 2 && !problem.noiseAware && !finalCheck.within) {
+    steppedBack = true;
     scales.assign(size_t(G), 1.f);
     for (auto it = accepted.rbegin(); it != accepted.rend(); ++it) {
       std::vector<float> c = toScales(*it);
@@ -320,7 +516,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     }
     sol.notes += "sparsest state failed on the merged image, stepped back; ";
   }
-  ScaleSolution out = finish(scales);
+  ScaleSolution out = steppedBack ? finish(scales) : finishWith(scales, finalCheck);
   if (!out.withinBounds && best < 0) {
     // Nothing removable passes: the original scales are the trivial answer.
     out.notes += "no removal keeps the bounds; ";

@@ -38,6 +38,15 @@
 // 6. Simplest scales: each kept light's scale is set to its nearest whole
 //    number >= 1 (1 = its statement stays untouched, 2 = it replaces a
 //    coincident twin) when the true bounds still hold, closest first.
+// 7. Local removals: from the snapped scales, remove one light and refit only
+//    the 1-3 lights that best take over its light on the surrogate (forward
+//    selection; everyone else keeps its scale). Full refits spread the change
+//    over every light and lose on the per-pixel p99; this is the move a GA
+//    makes ("drop light 5, raise light 4 to 1.28"). Candidates ranked on the
+//    surrogate; when none passes but one is within 2x of the bounds, a
+//    coordinate search on the true metrics over the scales it changed
+//    (steps 0.1, 0.05, 0.025) polishes it. Bounded: localRemovalChecks +
+//    localSearchChecks true checks in all.
 // With two half-sample sets and ScaleProblem::noiseAware (default), the
 // surrogate is fitted on half A and the true checks are noise-aware
 // (scale_problem.h).
@@ -55,6 +64,11 @@ struct SparseSolverOptions {
   int trueChecksPerStep = 4;    // greedy continuation: true checks tried per step
   int swapRounds = 6;           // swap refinement: rounds (each removes one light net)
   int swapCandidates = 3;       // removed groups tried per round
+  int localRemovalChecks = 8;   // local removals (step 7): true checks in all at 640x480 (up to 8x on smaller images)
+  int localRefitPartners = 3;   // local removals: at most this many partners refit
+  int localSearchStarts = 2;    // nearest failed candidates polished on the true metrics
+  double localSearchMaxRatio = 2.0;  // ... only when within 2x of the bounds (metric / bound)
+  int localSearchChecks = 40;   // ... true checks for that in all at <= 320x192 (none from 640x480 up)
   ProgressCallback progress;    // after every elimination step
 };
 

@@ -183,3 +183,53 @@ TEST_CASE("lsc bounds checker: a candidate built from the previous one matches a
     }
   }
 }
+
+// Issue 4 (corridor_extra, watch_extra): a light whose removal only its
+// partners' scales must take over, with the rest untouched. C lights the
+// whole image; A (reddish) and B (white) light the same patch R (10 % of the
+// pixels); D (red) lights R and a small region S (1.6 %). Removing A with a
+// full NNLS refit of B, C and D changes the background C as well (every
+// pixel) and fails the bounds, so the elimination keeps all four. Raising
+// only B (and D for R's colour), C left at 1, stays within them.
+TEST_CASE("lsc sparse: a removal that only its partners take over (local refit)") {
+  const int W = 64, H = 48;
+  const size_t N = size_t(W) * H * 3;
+  auto rect = [&](int x0, int y0, int x1, int y1, float r, float g, float b) {
+    std::vector<float> v(N, 0.f);
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        float *p = &v[(size_t(y) * W + x) * 3];
+        p[0] = r, p[1] = g, p[2] = b;
+      }
+    return v;
+  };
+  auto add = [](std::vector<float> a, const std::vector<float> &b) {
+    for (size_t i = 0; i < a.size(); ++i) a[i] += b[i];
+    return a;
+  };
+  std::vector<std::vector<float>> g;
+  g.push_back(rect(0, 0, W, H, 0.2f, 0.2f, 0.2f));              // 0: C, background
+  g.push_back(rect(10, 10, 30, 26, 0.2f, 0.15f, 0.15f));         // 1: A, reddish on R (320 px)
+  g.push_back(rect(10, 10, 30, 26, 0.2f, 0.2f, 0.2f));           // 2: B, white on R
+  g.push_back(add(rect(10, 10, 30, 26, 0.1f, 0.01f, 0.01f),      // 3: D, red on R ...
+                  rect(40, 20, 48, 26, 0.07f, 0.007f, 0.007f)));  //    ... and on S (48 px)
+  LightGroupImage img = MakeLightGroupImage(W, H, g);
+  ScaleProblem p = Problem(img);
+  SparseSolverOptions noLocal;
+  noLocal.localRemovalChecks = 0;
+  noLocal.localSearchChecks = 0;
+  ScaleSolution without = SparseScaleSolver(noLocal).Solve(p);
+  ScaleSolution with = SparseScaleSolver().Solve(p);
+  MESSAGE("without local refits: " << without.GroupsOn() << " groups; with: " << with.GroupsOn() << " groups, mean dE "
+                                   << with.checkMetrics.meanDeltaE << " p99 " << with.checkMetrics.p99DeltaE
+                                   << " relL1 " << with.checkMetrics.relL1 << "; " << with.notes);
+  CHECK(without.withinBounds);
+  CHECK(without.GroupsOn() == 4);
+  REQUIRE(with.withinBounds);
+  CHECK(with.GroupsOn() == 3);
+  CHECK(with.scales[0] == 1.f);  // the background keeps its statement
+  CHECK(with.scales[1] == 0.f);  // A removed ...
+  CHECK(with.scales[2] > 1.f);   // ... B takes over
+  // Deterministic.
+  CHECK(SparseScaleSolver().Solve(p).scales == with.scales);
+}
