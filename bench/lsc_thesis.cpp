@@ -25,12 +25,27 @@
 // result when sparse keeps fewer lights there, at <= the GA's error on all
 // three. A scene's verdict: every GA result beaten.
 //
+// Optimality check (--optimality-check 1, off by default): for every tie
+// (sparse@ga keeps as many lights as the GA result), enumerate EVERY subset
+// of one light fewer among the free groups, fit each by NNLS on the sparse
+// solver's surrogate (the same Lab-weighted Gram of half A), and check the
+// best --optimality-top of them on the true, noise-aware bounds at that GA
+// result's error, with their NNLS scales and, within 2x of the bounds, a
+// coordinate search on the true metrics over all their scales. Evidence, not
+// proof: a subset ranked below the top N on the surrogate is not checked.
+//
 //   bench_lsc_thesis [--scenes a,b --seeds 1,2,3 --generations 100,500,1000 --res-scale 0.5]
 #include <cmath>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
+
 #include "bench_common.h"
+#include "lsc/gram.h"
 #include "lsc/light_source_cleaner.h"
+#include "lsc/scene_rewriter.h"
+#include "lsc/sparse_solver.h"
 
 using namespace lsc;
 using namespace lsc::bench;
@@ -116,6 +131,181 @@ std::string LightsCell(const std::vector<Run> &runs, int before) {
          (runs.size() > 1 ? " [" + Fmt("%g", lo) + "-" + Fmt("%g", hi) + "]" : "");
 }
 
+
+// The ScaleProblem LightSourceCleaner::Run builds (its fixed groups: no
+// light, or a light the rewriter cannot edit), at the given bounds.
+ScaleProblem ProblemFor(const SceneDescription &scene, const LightGroupImage &buffers, const Bounds &bounds,
+                        const std::vector<std::vector<int>> &groupLights) {
+  ScaleProblem P;
+  P.buffers = &buffers;
+  P.bounds = bounds;
+  SceneRewriter rewriter(scene);
+  const std::vector<LightEditability> &ed = rewriter.Editability();
+  P.fixedGroups.assign(size_t(buffers.NumGroups()), false);
+  for (int g = 0; g < buffers.NumGroups(); ++g) {
+    if (groupLights[size_t(g)].empty()) P.fixedGroups[size_t(g)] = true;
+    for (int l : groupLights[size_t(g)])
+      if (!ed[size_t(l)].removable || !ed[size_t(l)].scalable) P.fixedGroups[size_t(g)] = true;
+  }
+  return P;
+}
+
+struct SubsetFit {
+  double error;
+  std::vector<int> subset;  // local indices into the free groups, ascending
+  std::vector<double> x;    // NNLS scales (full length, zero outside the subset)
+  bool operator<(const SubsetFit &o) const { return error < o.error || (error == o.error && subset < o.subset); }
+};
+
+struct OptimalityResult {
+  long long enumerated = 0;
+  int checked = 0, searched = 0, passed = 0, trueChecks = 0;
+  double bestRatio = INFINITY, seconds = 0, enumSeconds = 0;
+  MetricValues best;
+  std::vector<float> bestScales;
+};
+
+// Every k-subset of the free groups on the sparse solver's surrogate, the
+// best `top` of them on the true bounds (see the file comment).
+OptimalityResult SearchOneFewer(const ScaleProblem &P, int k, int top, int searchChecks) {
+  const double t0 = WallSeconds();
+  OptimalityResult R;
+  const int G = P.NumGroups();
+  std::vector<int> freeGroups;
+  for (int g = 0; g < G; ++g)
+    if (!P.IsFixed(g)) freeGroups.push_back(g);
+  const int n = int(freeGroups.size());
+  if (k < 1 || k > n) return R;
+  // The surrogate exactly as SparseScaleSolver::Solve builds it (default options).
+  GroupImageView fitView(*P.buffers, P.FitHalf());
+  const int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), SparseSolverOptions{}.gramMaxPixels);
+  DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
+  const GramSystem sys = BuildLabWeightedGram(basis, freeGroups, P.fixedGroups, P.exposure);
+  // One task per (first, second) index pair; each keeps its own best `top`
+  // under the total order SubsetFit::operator<, so the merge is deterministic.
+  std::vector<std::pair<int, int>> heads;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) heads.push_back({a, b});
+  if (k == 1) heads = {};
+  std::vector<std::vector<SubsetFit>> local(heads.size());
+  std::vector<long long> counts(heads.size(), 0);
+  auto keep = [top](std::vector<SubsetFit> &best, SubsetFit &&f) {
+    if (int(best.size()) < top) {
+      best.push_back(std::move(f));
+      std::push_heap(best.begin(), best.end());
+    } else if (f < best.front()) {
+      std::pop_heap(best.begin(), best.end());
+      best.back() = std::move(f);
+      std::push_heap(best.begin(), best.end());
+    }
+  };
+  tbb::parallel_for(size_t(0), heads.size(), [&](size_t h) {
+    std::vector<int> idx(static_cast<size_t>(k));
+    idx[0] = heads[h].first;
+    idx[1] = heads[h].second;
+    for (int r = 2; r < k; ++r) idx[size_t(r)] = idx[size_t(r) - 1] + 1;
+    if (idx[size_t(k) - 1] >= n) return;
+    std::vector<double> x(static_cast<size_t>(n));
+    for (;;) {
+      std::fill(x.begin(), x.end(), 0.0);
+      double e = SolveNNLS(sys, idx, x);
+      ++counts[h];
+      if (int(local[h].size()) < top || e <= local[h].front().error) keep(local[h], SubsetFit{e, idx, x});
+      // Next combination of the tail (positions 2..k-1).
+      int r = k - 1;
+      while (r >= 2 && idx[size_t(r)] == n - k + r) --r;
+      if (r < 2) break;
+      ++idx[size_t(r)];
+      for (int q = r + 1; q < k; ++q) idx[size_t(q)] = idx[size_t(q) - 1] + 1;
+    }
+  });
+  if (k == 1)
+    for (int a = 0; a < n; ++a) {
+      local.emplace_back();
+      std::vector<double> x(size_t(n), 0.0);
+      double e = SolveNNLS(sys, {a}, x);
+      local.back().push_back({e, {a}, x});
+      counts.push_back(1);
+    }
+  std::vector<SubsetFit> all;
+  for (auto &l : local)
+    for (auto &f : l) all.push_back(std::move(f));
+  for (long long c : counts) R.enumerated += c;
+  std::sort(all.begin(), all.end());
+  if (int(all.size()) > top) all.resize(size_t(top));
+  R.enumSeconds = WallSeconds() - t0;
+
+  // True checks: the NNLS scales, then a coordinate search on the nearest.
+  BoundsChecker checker(P);
+  auto toScales = [&](const std::vector<double> &x) {
+    std::vector<float> s(size_t(G), 1.f);
+    for (int i = 0; i < n; ++i) s[size_t(freeGroups[size_t(i)])] = RoundScale(float(x[size_t(i)]));
+    return s;
+  };
+  auto note = [&](const std::vector<float> &s, const BoundsChecker::Result &r) {
+    double q = BoundsRatio(r.check, P.bounds);
+    if (r.within) ++R.passed;
+    if (q < R.bestRatio) {
+      R.bestRatio = q;
+      R.best = r.check;
+      R.bestScales = s;
+    }
+    return q;
+  };
+  std::vector<std::pair<double, size_t>> near;
+  for (size_t i = 0; i < all.size(); ++i) {
+    std::vector<float> s = toScales(all[i].x);
+    BoundsChecker::Result r = checker.Check(s, false, false);
+    ++R.checked;
+    double q = note(s, r);
+    if (q <= SparseSolverOptions{}.localSearchMaxRatio) near.push_back({q, i});
+  }
+  std::stable_sort(near.begin(), near.end());
+  // Coordinate search (as in the solver's step 7, steps 0.1 -> 0.025) over
+  // the subset's scales, on the nearest candidates, searchChecks in all.
+  int budget = searchChecks;
+  for (size_t t = 0; t < near.size() && budget > 0 && R.passed == 0; ++t) {
+    ++R.searched;
+    std::vector<float> cur = toScales(all[near[t].second].x);
+    double ratio = near[t].first;
+    std::vector<int> moved;
+    for (int i : all[near[t].second].subset) moved.push_back(freeGroups[size_t(i)]);
+    // The budget shared by the nearest (at most 4) starts.
+    const int startBudget = budget, perStart = std::max(20, searchChecks / int(std::min<size_t>(near.size(), 4)));
+    for (float step = 0.1f; step > 0.02f && budget > 0 && R.passed == 0; step *= 0.5f) {
+      bool better = true;
+      while (better && budget > 0 && startBudget - budget < perStart && R.passed == 0) {
+        better = false;
+        for (int g : moved) {
+          for (float dir : {1.f, -1.f}) {
+            std::vector<float> trial = cur;
+            trial[size_t(g)] = RoundScale(std::max(0.05f, cur[size_t(g)] + dir * step));
+            if (trial == cur || budget <= 0) continue;
+            --budget;
+            BoundsChecker::Result r = checker.Check(trial, false, false);
+            double q = note(trial, r);
+            if (r.within || q < ratio) {
+              ratio = q;
+              cur = trial;
+              better = true;
+              break;
+            }
+          }
+          if (better) break;
+        }
+      }
+    }
+  }
+  if (R.passed > 0) {
+    // Accepted on the check alone; the final answer also with the merged image, as the solver does.
+    BoundsChecker::Result r = checker.Check(R.bestScales, false);
+    if (!r.within) R.passed = 0;
+  }
+  R.trueChecks = checker.Evaluations();
+  R.seconds = WallSeconds() - t0;
+  return R;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -130,6 +320,11 @@ int main(int argc, char **argv) {
   flags.Declare("nthreads", "2", "threads");
   flags.Declare("seed", "1", "buffer render seed");
   flags.Declare("reuse-buffers", "0", "1: reuse <out>/<scene>.exr when its .key (scene, spp, scale, seed) matches");
+  flags.Declare("optimality-check", "0",
+                "1: for each sparse@ga tie, enumerate every subset with one light fewer on the sparse surrogate and "
+                "true-check the best --optimality-top (opt-in; slow)");
+  flags.Declare("optimality-top", "300", "optimality check: subsets (best on the surrogate) checked on the true bounds");
+  flags.Declare("optimality-search-checks", "400", "optimality check: true checks for the coordinate search per tie");
   flags.Declare("out", (RepoRoot() / "bench/results/lsc_thesis").string(), "output folder");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
@@ -175,7 +370,7 @@ int main(int argc, char **argv) {
         // Read back, as --lsc-buffers would: the runs below use the file's buffers.
         if (!ReadLightGroupExr(exr.string(), &buffers, &err)) throw std::runtime_error(err);
       }
-      CheckBuffersMatchScene(*scene, buffers);
+      const std::vector<std::vector<int>> groupLights = CheckBuffersMatchScene(*scene, buffers);
       const int before = int(scene->lights.size());
       if (reused)
         std::printf("%s: %d lights, buffers %dx%d %d spp (2 halves) reused from %s\n", name.c_str(), before,
@@ -241,6 +436,33 @@ int main(int argc, char **argv) {
                       gens, s.c_str(), ga.lights, ga.m.meanDeltaE, ga.m.p99DeltaE, ga.m.relL1, sp.lights,
                       sp.m.meanDeltaE, sp.m.p99DeltaE, sp.m.relL1,
                       Compare(sp, ga) > 0 ? "fewer" : Compare(sp, ga) == 0 ? "TIE" : "NOT FEWER");
+          if (flags.Int("optimality-check") && Compare(sp, ga) == 0) {
+            ScaleProblem P = ProblemFor(*scene, buffers, at, groupLights);
+            int fixedLights = 0;
+            bool oneEach = true;
+            for (int g = 0; g < P.NumGroups(); ++g)
+              if (P.IsFixed(g)) fixedLights += int(groupLights[size_t(g)].size());
+              else oneEach = oneEach && groupLights[size_t(g)].size() == 1;
+            const int k = sp.lights - 1 - fixedLights;
+            if (!oneEach) {
+              std::printf("    optimality: skipped (a free group holds several lights)\n");
+            } else {
+              OptimalityResult o =
+                  SearchOneFewer(P, k, flags.Int("optimality-top"), flags.Int("optimality-search-checks"));
+              std::string kept;
+              for (int g = 0; g < P.NumGroups(); ++g)
+                if (!o.bestScales.empty() && o.bestScales[size_t(g)] > 0 && !P.IsFixed(g))
+                  kept += " " + buffers.Groups()[size_t(g)].name + "=" + Fmt("%.3g", o.bestScales[size_t(g)]);
+              std::printf("    optimality (%d lights: %d free groups + %d fixed): %lld subsets enumerated in %.1f s, "
+                          "best %d true-checked, %d coordinate searches, %d true checks; %s; best: mean dE %.3f, p99 "
+                          "%.2f, relL1 %.4f (%.2fx the bounds %.3f/%.2f/%.4f) at%s (%.1f s)\n",
+                          sp.lights - 1, k, fixedLights, o.enumerated, o.enumSeconds, o.checked, o.searched,
+                          o.trueChecks, o.passed ? "A PASSING SOLUTION WITH ONE LIGHT FEWER" : "none passes",
+                          o.best.meanDeltaE, o.best.p99DeltaE, o.best.relL1, o.bestRatio, at.maxMeanDeltaE,
+                          at.maxP99DeltaE, at.maxRelL1, kept.c_str(), o.seconds);
+            }
+            std::fflush(stdout);
+          }
           row.runs.push_back(ga);
           row.sparseAt.push_back(sp);
         }

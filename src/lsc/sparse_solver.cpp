@@ -164,8 +164,8 @@ void LocalRemovals(const GramSystem &sys, const std::vector<double> &x, int j, i
 }
 
 
-// How far outside the bounds: the largest metric / bound of the bounds in use
-// (<= 1 inside, ignoring the optional tile and mask bounds).
+}  // namespace
+
 double BoundsRatio(const MetricValues &m, const Bounds &b) {
   double r = 0;
   if (b.useMeanDeltaE) r = std::max(r, m.meanDeltaE / std::max(1e-9f, b.maxMeanDeltaE));
@@ -173,8 +173,6 @@ double BoundsRatio(const MetricValues &m, const Bounds &b) {
   if (b.useRelL1) r = std::max(r, m.relL1 / std::max(1e-9f, b.maxRelL1));
   return r;
 }
-
-}  // namespace
 
 ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
   auto t0 = std::chrono::steady_clock::now();

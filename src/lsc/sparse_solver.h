@@ -72,6 +72,11 @@ struct SparseSolverOptions {
   ProgressCallback progress;    // after every elimination step
 };
 
+// How far outside the bounds: the largest metric / bound of the bounds in use
+// (<= 1 inside, ignoring the optional tile and mask bounds). Step 7 polishes
+// candidates with a ratio <= localSearchMaxRatio.
+double BoundsRatio(const MetricValues &m, const Bounds &b);
+
 class SparseScaleSolver {
  public:
   explicit SparseScaleSolver(SparseSolverOptions options = {}) : options_(std::move(options)) {}
