@@ -90,6 +90,7 @@ struct Run {
   bool within = false;
   MetricValues m, merged;
   double seconds = 0;
+  std::vector<float> scales;  // per group
 };
 
 double Median(std::vector<double> v) {
@@ -161,13 +162,17 @@ struct OptimalityResult {
   long long enumerated = 0;
   int checked = 0, searched = 0, passed = 0, trueChecks = 0;
   double bestRatio = INFINITY, seconds = 0, enumSeconds = 0;
+  // Surrogate RMS (dL*) of the best and the last true-checked subset, and of
+  // the reference answer (the tie's scales) for scale.
+  double firstRms = 0, lastRms = 0, referenceRms = 0;
   MetricValues best;
   std::vector<float> bestScales;
 };
 
 // Every k-subset of the free groups on the sparse solver's surrogate, the
 // best `top` of them on the true bounds (see the file comment).
-OptimalityResult SearchOneFewer(const ScaleProblem &P, int k, int top, int searchChecks) {
+OptimalityResult SearchOneFewer(const ScaleProblem &P, int k, int top, int searchChecks,
+                                const std::vector<float> &reference) {
   const double t0 = WallSeconds();
   OptimalityResult R;
   const int G = P.NumGroups();
@@ -234,6 +239,13 @@ OptimalityResult SearchOneFewer(const ScaleProblem &P, int k, int top, int searc
   std::sort(all.begin(), all.end());
   if (int(all.size()) > top) all.resize(size_t(top));
   R.enumSeconds = WallSeconds() - t0;
+  auto rms = [&](double e) { return std::sqrt(std::max(0.0, e) / double(basis.Stride())); };
+  if (!all.empty()) R.firstRms = rms(all.front().error), R.lastRms = rms(all.back().error);
+  {
+    std::vector<double> xr(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) xr[size_t(i)] = reference[size_t(freeGroups[size_t(i)])];
+    R.referenceRms = rms(sys.Error(xr));
+  }
 
   // True checks: the NNLS scales, then a coordinate search on the nearest.
   BoundsChecker checker(P);
@@ -411,6 +423,7 @@ int main(int argc, char **argv) {
         run.m = r.checkMetrics;  // the decision metric: noise-aware estimate of the true change
         run.merged = r.fullMetrics;
         run.seconds = WallSeconds() - w0;
+        run.scales = r.groupScales;
         csv.Row({name, label, std::to_string(gens), std::to_string(gaSeed), std::to_string(before),
                  std::to_string(run.lights), std::to_string(ThesisLights(name, gens)), run.within ? "1" : "0",
                  Fmt("%.4f", run.m.meanDeltaE), Fmt("%.4f", run.m.p99DeltaE), Fmt("%.5f", run.m.relL1),
@@ -448,18 +461,18 @@ int main(int argc, char **argv) {
               std::printf("    optimality: skipped (a free group holds several lights)\n");
             } else {
               OptimalityResult o =
-                  SearchOneFewer(P, k, flags.Int("optimality-top"), flags.Int("optimality-search-checks"));
+                  SearchOneFewer(P, k, flags.Int("optimality-top"), flags.Int("optimality-search-checks"), sp.scales);
               std::string kept;
               for (int g = 0; g < P.NumGroups(); ++g)
                 if (!o.bestScales.empty() && o.bestScales[size_t(g)] > 0 && !P.IsFixed(g))
                   kept += " " + buffers.Groups()[size_t(g)].name + "=" + Fmt("%.3g", o.bestScales[size_t(g)]);
               std::printf("    optimality (%d lights: %d free groups + %d fixed): %lld subsets enumerated in %.1f s, "
                           "best %d true-checked, %d coordinate searches, %d true checks; %s; best: mean dE %.3f, p99 "
-                          "%.2f, relL1 %.4f (%.2fx the bounds %.3f/%.2f/%.4f) at%s (%.1f s)\n",
+                          "%.2f, relL1 %.4f (%.2fx the bounds %.3f/%.2f/%.4f) at%s (%.1f s); surrogate RMS dL* of the checked subsets %.3f-%.3f, of the tie's answer %.3f\n",
                           sp.lights - 1, k, fixedLights, o.enumerated, o.enumSeconds, o.checked, o.searched,
                           o.trueChecks, o.passed ? "A PASSING SOLUTION WITH ONE LIGHT FEWER" : "none passes",
                           o.best.meanDeltaE, o.best.p99DeltaE, o.best.relL1, o.bestRatio, at.maxMeanDeltaE,
-                          at.maxP99DeltaE, at.maxRelL1, kept.c_str(), o.seconds);
+                          at.maxP99DeltaE, at.maxRelL1, kept.c_str(), o.seconds, o.firstRms, o.lastRms, o.referenceRms);
             }
             std::fflush(stdout);
           }
