@@ -11,7 +11,9 @@ std::string ChannelSafeName(const std::string &s) {
     bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
     out += ok ? c : '_';
   }
-  if (out.empty()) out = "_";
+  // push_back, not out = "_": g++ 12 -O3 reports a false -Wrestrict on the
+  // inlined string assignment (GCC bug 105329).
+  if (out.empty()) out.push_back('_');
   return out;
 }
 
