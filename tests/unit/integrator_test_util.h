@@ -149,17 +149,6 @@ inline Agreement Agree(const Estimate &a, const Estimate &b) {
   return r;
 }
 
-inline bool SameBits(const LightGroupImage &a, const LightGroupImage &b) {
-  if (a.NumGroups() != b.NumGroups() || a.NumPixels() != b.NumPixels() || a.NumHalves() != b.NumHalves())
-    return false;
-  for (int h = 0; h < a.NumHalves(); ++h) {
-    if (std::memcmp(a.Weight(h), b.Weight(h), sizeof(float) * size_t(a.NumPixels())) != 0) return false;
-    for (int g = 0; g < a.NumGroups(); ++g)
-      if (std::memcmp(a.Sum(h, g), b.Sum(h, g), sizeof(float) * 3 * size_t(a.NumPixels())) != 0) return false;
-  }
-  return true;
-}
-
 inline double MeanOf(const std::vector<float> &v) {
   double s = 0;
   for (float x : v) s += x;

@@ -8,6 +8,7 @@
 #include "render_test_util.h"
 
 using namespace lsc;
+using lsc::test::SameBits;
 
 static const char *kScene = R"(
 LookAt 0 2 -5  0 0.5 0  0 1 0
@@ -29,16 +30,6 @@ Material "matte"
 Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-5 -0.7 -5  5 -0.7 -5  5 -0.7 5  -5 -0.7 5]
 WorldEnd
 )";
-
-static bool SameBits(const LightGroupImage &a, const LightGroupImage &b) {
-  if (a.NumGroups() != b.NumGroups() || a.NumPixels() != b.NumPixels() || a.NumHalves() != b.NumHalves()) return false;
-  for (int h = 0; h < a.NumHalves(); ++h) {
-    if (std::memcmp(a.Weight(h), b.Weight(h), sizeof(float) * size_t(a.NumPixels())) != 0) return false;
-    for (int g = 0; g < a.NumGroups(); ++g)
-      if (std::memcmp(a.Sum(h, g), b.Sum(h, g), sizeof(float) * 3 * size_t(a.NumPixels())) != 0) return false;
-  }
-  return true;
-}
 
 TEST_CASE("render: same seed gives bit-identical images with 1 and 2 threads") {
   auto desc = test::ParseScene(kScene);

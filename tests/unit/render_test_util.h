@@ -1,6 +1,7 @@
 // Helpers shared by the render_* tests: parse a scene from text, render it.
 #pragma once
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,20 @@ inline LightGroupImage RenderText(const std::string &text, RenderOptions opts = 
   auto desc = ParseScene(text);
   opts.quiet = true;
   return Render(*desc, opts);
+}
+
+// Bit-for-bit equality of two renders: shape, every half's weights and every
+// group's sums (determinism and banded-vs-whole-film tests).
+inline bool SameBits(const LightGroupImage &a, const LightGroupImage &b) {
+  if (a.NumGroups() != b.NumGroups() || a.Width() != b.Width() || a.Height() != b.Height() ||
+      a.NumHalves() != b.NumHalves())
+    return false;
+  for (int h = 0; h < a.NumHalves(); ++h) {
+    if (std::memcmp(a.Weight(h), b.Weight(h), sizeof(float) * size_t(a.NumPixels())) != 0) return false;
+    for (int g = 0; g < a.NumGroups(); ++g)
+      if (std::memcmp(a.Sum(h, g), b.Sum(h, g), sizeof(float) * 3 * size_t(a.NumPixels())) != 0) return false;
+  }
+  return true;
 }
 
 // Mean and standard error of the mean over all pixels of one channel of rgb.
