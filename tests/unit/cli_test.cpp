@@ -3,7 +3,6 @@
 #include <doctest/doctest.h>
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -15,29 +14,15 @@
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
 #include "parser/parser.h"
+#include "process_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace lsc;
+using namespace lsc::test;
 
 namespace {
 
-struct RunResult {
-  int exitCode = -1;
-  std::string output;  // stdout + stderr
-};
-
-RunResult Run(const std::string &args) {
-  std::string cmd = std::string(LSC_PBRT_EXE) + " " + args + " 2>&1";
-  RunResult r;
-  FILE *p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  int status = pclose(p);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  return r;
-}
+RunResult Run(const std::string &args) { return RunLscPbrt(args); }
 
 fs::path TempDir(const std::string &name) {
   fs::path d = fs::temp_directory_path() / ("lsc_cli_" + name + "_" + std::to_string(getpid()));
@@ -83,15 +68,9 @@ TEST_CASE("cli: a malformed scene gives file:line:col and exit code 1, nothing w
 
 TEST_CASE("cli: reads the scene from standard input when no file is given") {
   fs::path d = TempDir("stdin");
-  std::string cmd = "printf 'WorldBegin\\nWorldEnd\\n' | " + std::string(LSC_PBRT_EXE) + " --cat";
-  FILE *p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  std::string out;
-  char buf[256];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  CHECK(pclose(p) == 0);
-  CHECK(out.find("WorldBegin") != std::string::npos);
+  RunResult r = RunShell("printf 'WorldBegin\\nWorldEnd\\n' | " + std::string(LSC_PBRT_EXE) + " --cat");
+  CHECK(r.exitCode == 0);
+  CHECK(r.output.find("WorldBegin") != std::string::npos);
   fs::remove_all(d);
 }
 
@@ -186,10 +165,6 @@ TEST_CASE("cli: an output cut short by a full disk is an error and the old file 
   // Imf::OutputFile's destructor writes, which a disk limit cannot target.)
   fs::path d = TempDir("diskfull");
   const std::string scene = (kScenes / "simple/simple.pbrt").string();
-  auto slurp = [](const fs::path &p) {
-    std::ifstream f(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-  };
   for (const char *name : {"beauty.exr", "groups.exr"}) {
     CAPTURE(name);
     const std::string out = (d / name).string();
@@ -202,26 +177,16 @@ TEST_CASE("cli: an output cut short by a full disk is an error and the old file 
     const auto full = fs::file_size(d / "size.exr");
     r = Run("--quiet --spp 1 --outfile " + out + groups + " " + scene);
     REQUIRE_MESSAGE(r.exitCode == 0, r.output);
-    const std::string before = slurp(out);
-    REQUIRE(before != slurp(d / "size.exr"));
+    const std::string before = ReadFileBytes(out);
+    REQUIRE(before != ReadFileBytes(d / "size.exr"));
     for (uintmax_t kib : {(full - 1) / 1024, full / 2048}) {
       CAPTURE(kib);
       REQUIRE(kib > 0);
-      const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
-                              std::string(LSC_PBRT_EXE) + " --outfile " + out + args + "\" 2>&1";
-      FILE *p = popen(cmd.c_str(), "r");
-      REQUIRE(p != nullptr);
-      std::string output;
-      char buf[4096];
-      size_t n;
-      while ((n = fread(buf, 1, sizeof buf, p)) > 0) output.append(buf, n);
-      int status = pclose(p);
-      CHECK_MESSAGE((WIFEXITED(status) && WEXITSTATUS(status) != 0), output);
-      CHECK_MESSAGE(output.find(out) != std::string::npos, output);  // names the file
-      CHECK(slurp(out) == before);
-      int temps = 0;
-      for (auto &e : fs::directory_iterator(d)) temps += e.path().filename().string().find(".tmp.") != std::string::npos;
-      CHECK(temps == 0);
+      r = RunLscPbrtWithFileSizeLimit(kib, "--outfile " + out + args);
+      CHECK_MESSAGE((r.exitCode != 0 && r.exitCode != 128), r.output);
+      CHECK_MESSAGE(r.output.find(out) != std::string::npos, r.output);  // names the file
+      CHECK(ReadFileBytes(out) == before);
+      CHECK(CountAtomicTempFiles(d) == 0);
     }
   }
   fs::remove_all(d);

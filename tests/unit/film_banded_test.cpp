@@ -16,9 +16,11 @@
 
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
+#include "process_test_util.h"
 #include "render_test_util.h"
 
 using namespace lsc;
+using lsc::test::SameBits;
 namespace fs = std::filesystem;
 
 namespace {
@@ -73,18 +75,6 @@ struct CollectRows : FilmRowSink {
     return true;
   }
 };
-
-bool SameBits(const LightGroupImage &a, const LightGroupImage &b) {
-  if (a.NumGroups() != b.NumGroups() || a.Width() != b.Width() || a.Height() != b.Height() ||
-      a.NumHalves() != b.NumHalves())
-    return false;
-  for (int h = 0; h < a.NumHalves(); ++h) {
-    if (std::memcmp(a.Weight(h), b.Weight(h), sizeof(float) * size_t(a.NumPixels())) != 0) return false;
-    for (int g = 0; g < a.NumGroups(); ++g)
-      if (std::memcmp(a.Sum(h, g), b.Sum(h, g), sizeof(float) * 3 * size_t(a.NumPixels())) != 0) return false;
-  }
-  return true;
-}
 
 double SumOf(const LightGroupImage &img) {
   double s = 0;
@@ -266,14 +256,9 @@ TEST_CASE("cli: --film-memory bands the render into the EXR and the PNG with the
   // 256x160 px, 3 groups, 2 halves off: 1.6 MiB of film, over a 1 MiB budget.
   std::ofstream(scene) << Scene(R"(PixelFilter "gaussian" "float xwidth" [3] "float ywidth" [3])", "", "path", 256, 160);
   auto run = [&](const std::string &args, std::string *out) {
-    std::string cmd = std::string(LSC_PBRT_EXE) + " --spp 1 --seed 3 " + args + " " + scene.string() + " 2>&1";
-    FILE *p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    char buf[4096];
-    size_t n;
-    out->clear();
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-    return pclose(p);
+    test::RunResult r = test::RunLscPbrt("--spp 1 --seed 3 " + args + " " + scene.string());
+    *out = r.output;
+    return r.exitCode;
   };
   std::string out;
   const std::string whole = (d / "whole.exr").string(), banded = (d / "banded.exr").string();
@@ -303,24 +288,13 @@ TEST_CASE("cli: --film-memory bands the render into the EXR and the PNG with the
   // A write that fails mid-stream (file-size limit, as a full disk): an
   // error naming the file, the old file untouched, no temporary left.
   {
-    const std::string before = [&] {
-      std::ifstream f(banded, std::ios::binary);
-      return std::string(std::istreambuf_iterator<char>(f), {});
-    }();
-    const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f 200; exec " + std::string(LSC_PBRT_EXE) +
-                            " --quiet --spp 1 --seed 9 --film-memory 1 --outfile " + banded + " " + scene.string() +
-                            "\" 2>&1";
-    FILE *p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string msg;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) msg.append(buf, n);
-    CHECK(pclose(p) != 0);
-    CHECK_MESSAGE(msg.find(banded) != std::string::npos, msg);
-    std::ifstream f(banded, std::ios::binary);
-    CHECK(std::string(std::istreambuf_iterator<char>(f), {}) == before);
-    for (auto &e : fs::directory_iterator(d)) CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+    const std::string before = test::ReadFileBytes(banded);
+    test::RunResult r = test::RunLscPbrtWithFileSizeLimit(
+        200, "--quiet --spp 1 --seed 9 --film-memory 1 --outfile " + banded + " " + scene.string());
+    CHECK(r.exitCode != 0);
+    CHECK_MESSAGE(r.output.find(banded) != std::string::npos, r.output);
+    CHECK(test::ReadFileBytes(banded) == before);
+    CHECK(test::CountAtomicTempFiles(d) == 0);
   }
   CHECK(run("--film-memory lots --outfile " + banded, &out) != 0);
   CHECK(out.find("--film-memory expects") != std::string::npos);

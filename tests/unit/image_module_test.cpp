@@ -5,7 +5,6 @@
 #include <doctest/doctest.h>
 
 #include <OpenImageIO/imageio.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -19,10 +18,12 @@
 #include "image/light_group_exr.h"
 #include "image/oiio_module.h"
 #include "image/png_io.h"
+#include "process_test_util.h"
 
 namespace fs = std::filesystem;
 namespace OIIO = OIIO_NAMESPACE;
 using namespace lsc;
+using namespace lsc::test;
 
 namespace {
 
@@ -36,23 +37,7 @@ struct TempDir {
   std::string operator/(const std::string &name) const { return (path / name).string(); }
 };
 
-struct RunResult {
-  int exitCode = -1;
-  std::string output;
-};
-
-RunResult Run(const std::string &env, const std::string &args) {
-  std::string cmd = env + " " + std::string(LSC_PBRT_EXE) + " " + args + " 2>&1";
-  RunResult r;
-  FILE *p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  int status = pclose(p);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  return r;
-}
+RunResult Run(const std::string &env, const std::string &args) { return RunLscPbrt(args, env); }
 
 // A small scene whose quad is textured by `texture`, written as <dir>/s.pbrt.
 std::string TexturedScene(const TempDir &dir, const std::string &texture) {

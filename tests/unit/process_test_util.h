@@ -1,0 +1,62 @@
+// Helpers for tests that run the lsc-pbrt executable (LSC_PBRT_EXE) in a
+// child process: its exit code and output, a simulated full disk, and the
+// files an atomic write must (not) leave behind.
+#pragma once
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace lsc::test {
+
+struct RunResult {
+  int exitCode = -1;   // 128 when the process did not exit normally
+  std::string output;  // stdout + stderr
+};
+
+// Runs a shell command line and collects its stdout and stderr.
+inline RunResult RunShell(const std::string &command) {
+  RunResult r;
+  FILE *p = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  int status = pclose(p);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  return r;
+}
+
+// lsc-pbrt with `args`; `env` ("NAME=value ...") is set for it alone.
+inline RunResult RunLscPbrt(const std::string &args, const std::string &env = "") {
+  return RunShell((env.empty() ? "" : env + " ") + std::string(LSC_PBRT_EXE) + " " + args);
+}
+
+// lsc-pbrt under a file-size limit of `kib` KiB (bash's ulimit -f) with
+// SIGXFSZ ignored: every write past the limit fails with EFBIG, as on a full
+// disk. `args` must not contain double quotes.
+inline RunResult RunLscPbrtWithFileSizeLimit(uintmax_t kib, const std::string &args) {
+  return RunShell("bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
+                  std::string(LSC_PBRT_EXE) + " " + args + "\"");
+}
+
+inline std::string ReadFileBytes(const std::filesystem::path &path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// Temporaries of atomic writes (util/atomic_file.h: "<path>.tmp.<pid>") in dir.
+inline int CountAtomicTempFiles(const std::filesystem::path &dir) {
+  int n = 0;
+  for (auto &e : std::filesystem::directory_iterator(dir))
+    n += e.path().filename().string().find(".tmp.") != std::string::npos;
+  return n;
+}
+
+}  // namespace lsc::test
