@@ -191,6 +191,12 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     for (int i = 0; i < n; ++i) s[size_t(freeGroups[size_t(i)])] = RoundScale(float(x[size_t(i)]));
     return s;
   };
+  // Its inverse: the free groups' scales of a full scale vector.
+  auto toFree = [&](const std::vector<float> &scales) {
+    std::vector<double> x(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) x[size_t(i)] = scales[size_t(freeGroups[size_t(i)])];
+    return x;
+  };
   auto finishWith = [&](const std::vector<float> &scales, const BoundsChecker::Result &r) {
     sol.scales = scales;
     sol.withinBounds = r.within;
@@ -411,15 +417,21 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     const double pixelRatio = 640.0 * 480.0 / std::max(1.0, double(problem.buffers->NumPixels()));
     int budget = int(options_.localRemovalChecks * std::clamp(pixelRatio, 1.0, 8.0));
     int searchBudget = int(options_.localSearchChecks * std::clamp((pixelRatio - 1) / 4, 0.0, 1.0));
+    bool removedOne = false;
+    auto accept = [&](const std::vector<float> &trial, std::vector<double> state) {
+      scales = trial;
+      accepted.push_back(std::move(state));
+      removedOne = true;
+      ++removedLocal;
+    };
     while (budget > 0) {
-      std::vector<double> xs(static_cast<size_t>(n));
-      for (int i = 0; i < n; ++i) xs[size_t(i)] = scales[size_t(freeGroups[size_t(i)])];
+      const std::vector<double> xs = toFree(scales);
       std::vector<LocalCandidate> cand;
       for (int j : Support(xs)) LocalRemovals(sys, xs, j, options_.localRefitPartners, cand);
       std::stable_sort(cand.begin(), cand.end(), [](const LocalCandidate &a, const LocalCandidate &b) {
         return a.error < b.error || (a.error == b.error && a.removed < b.removed);
       });
-      bool removedOne = false;
+      removedOne = false;
       std::vector<std::vector<float>> tried;
       std::vector<std::pair<double, std::vector<float>>> near;  // failed candidates: (bounds ratio, scales)
       for (const LocalCandidate &c : cand) {
@@ -430,10 +442,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
         --budget;
         BoundsChecker::Result r0 = checker.Check(trial, false, false);
         if (r0.within) {
-          scales = trial;
-          accepted.push_back(c.x);
-          removedOne = true;
-          ++removedLocal;
+          accept(trial, c.x);
           break;
         }
         near.push_back({BoundsRatio(r0.check, problem.bounds), trial});
@@ -463,12 +472,7 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
                 --searchBudget;
                 BoundsChecker::Result r = checker.Check(trial, false, false);
                 if (r.within) {
-                  std::vector<double> xs2(static_cast<size_t>(n));
-                  for (int i = 0; i < n; ++i) xs2[size_t(i)] = trial[size_t(freeGroups[size_t(i)])];
-                  scales = trial;
-                  accepted.push_back(xs2);
-                  removedOne = true;
-                  ++removedLocal;
+                  accept(trial, toFree(trial));
                   break;
                 }
                 double q = BoundsRatio(r.check, problem.bounds);

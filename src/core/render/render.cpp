@@ -427,9 +427,7 @@ std::string FilmMemoryReport(const RenderStats &s) {
     r += ", whole in memory";
   r += s.filmBudgetBytes > 0 ? " (budget " + MiB(s.filmBudgetBytes) + ")" : " (no budget)";
   if (s.tileBufferBytes > 0) r += "; tiles in flight " + MiB(s.tileBufferBytes);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "; peak RSS %.1f MiB", double(s.peakRSSBytes) / double(1 << 20));
-  return r + buf;
+  return r + "; peak RSS " + MiB(s.peakRSSBytes);
 }
 
 }  // namespace lsc
