@@ -45,6 +45,13 @@ const char *kWorld = R"(WorldBegin
 LightSource "infinite" "rgb L" [1 1 1]
 Material "matte" "rgb Kd" [0 0 0]
 )";
+// The CTM of MovingDisk: x from -0.5 at shutter open to +0.5 at close.
+const char *kMoveAlongX = R"(ActiveTransform StartTime
+Translate -0.5 0 0
+ActiveTransform EndTime
+Translate 0.5 0 0
+ActiveTransform All
+)";
 
 // covered(x, y, t): is world point (x, y) hidden at shutter fraction t.
 // pbrt's LookAt from +z with up +y makes camera x = world -x, so raster x
@@ -158,12 +165,7 @@ TEST_CASE("animated transform: motion bounds hold the moving box") {
 TEST_CASE("motion blur: a translating sphere covers each pixel for the analytic fraction of the shutter") {
   std::string scene = std::string(kHeader) + kCamera + kWorld + R"(
 AttributeBegin
-ActiveTransform StartTime
-Translate -0.5 0 0
-ActiveTransform EndTime
-Translate 0.5 0 0
-ActiveTransform All
-Shape "sphere" "float radius" 0.3
+)" + kMoveAlongX + R"(Shape "sphere" "float radius" 0.3
 AttributeEnd
 WorldEnd
 )";
@@ -176,12 +178,7 @@ ObjectBegin "ball"
 Shape "sphere" "float radius" 0.3
 ObjectEnd
 AttributeBegin
-ActiveTransform StartTime
-Translate -0.5 0 0
-ActiveTransform EndTime
-Translate 0.5 0 0
-ActiveTransform All
-ObjectInstance "ball"
+)" + kMoveAlongX + R"(ObjectInstance "ball"
 AttributeEnd
 WorldEnd
 )";

@@ -75,10 +75,8 @@ void CheckBSDF(const std::string &label, const std::string &materialText, const 
       if (side == 1) wo.z = -wo.z;  // from below: transmissive models and two-sided behaviour
       CAPTURE(th);
       CAPTURE(side);
-      SurfaceInteraction si = FlatInteraction();
-      si.wo = wo;
       arena.Reset();
-      material->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+      SurfaceInteraction si = ScatteringAtFlat(*material, wo, arena);
       REQUIRE(si.bsdf);
       const BSDF &bsdf = *si.bsdf;
 
@@ -285,9 +283,7 @@ TEST_CASE("material: hair material through the plugin (melanin) conserves energy
   auto m = scene.LastMaterial();
   REQUIRE(m);
   MemoryArena arena;
-  SurfaceInteraction si = FlatInteraction(Vec2f(0.5f, 0.3f));
-  si.wo = Normalize(Vec3f(0.3f, 0.2f, 0.9f));
-  m->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+  SurfaceInteraction si = ScatteringAtFlat(*m, Normalize(Vec3f(0.3f, 0.2f, 0.9f)), arena, Vec2f(0.5f, 0.3f));
   REQUIRE(si.bsdf);
   std::mt19937_64 rng(3);
   double sum[3] = {0, 0, 0};
@@ -315,9 +311,7 @@ TEST_CASE("material: mix weights the first material by amount (pbrt-v3 MixMateri
     auto m = scene.LastMaterial();
     REQUIRE(m);
     MemoryArena arena;
-    SurfaceInteraction si = FlatInteraction();
-    si.wo = Vec3f(0, 0, 1);
-    m->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+    SurfaceInteraction si = ScatteringAtFlat(*m, Vec3f(0, 0, 1), arena);
     Spectrum f = si.bsdf->f(si.wo, Normalize(Vec3f(0.2f, 0.1f, 1.f)));
     Spectrum expect = amount == 1 ? Spectrum(0.8f, 0.1f, 0.1f) : Spectrum(0.1f, 0.1f, 0.8f);
     for (int c = 0; c < 3; ++c) CHECK(f[c] == doctest::Approx(expect[c] * InvPi).epsilon(1e-5));
@@ -365,9 +359,7 @@ TEST_CASE("material: subsurface and kdsubsurface boundaries pass the BSDF checks
     auto m = scene.LastMaterial();
     REQUIRE(m);
     MemoryArena arena;
-    SurfaceInteraction si = FlatInteraction();
-    si.wo = Vec3f(0, 0, 1);
-    m->ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+    SurfaceInteraction si = ScatteringAtFlat(*m, Vec3f(0, 0, 1), arena);
     CHECK(si.bsdf);
     CHECK(si.bssrdf);
   }

@@ -69,6 +69,16 @@ inline SurfaceInteraction FlatInteraction(Vec2f uv = Vec2f(0.5f, 0.5f), Vec3f p 
   return si;
 }
 
+// The material's scattering functions at FlatInteraction(uv), seen from wo
+// (radiance transport, allowMultipleLobes as the path integrator passes it).
+inline SurfaceInteraction ScatteringAtFlat(const Material &material, Vec3f wo, MemoryArena &arena,
+                                           Vec2f uv = Vec2f(0.5f, 0.5f)) {
+  SurfaceInteraction si = FlatInteraction(uv);
+  si.wo = wo;
+  material.ComputeScatteringFunctions(&si, arena, TransportMode::Radiance, true);
+  return si;
+}
+
 inline Vec3f UniformSphere(std::mt19937_64 &rng) {
   std::uniform_real_distribution<float> U(0.f, 1.f);
   float z = 1 - 2 * U(rng), r = std::sqrt(std::max(0.f, 1 - z * z)), phi = 2 * Pi * U(rng);
