@@ -14,6 +14,7 @@
 
 #include "image/image_io.h"
 #include "image/pfm.h"
+#include "file_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace lsc;
@@ -26,20 +27,8 @@ extern "C" const char *__lsan_default_suppressions() { return "leak:PNGInput::Pn
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/lsc_image_io_test_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string &name) const { return (path / name).string(); }
-  // Any leftover temporaries of atomic writes?
-  bool HasTempFiles() const {
-    for (auto &e : fs::directory_iterator(path))
-      if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
-    return false;
-  }
+struct TempDir : test::ScopedTempDir {
+  TempDir() : ScopedTempDir("lsc_image_io_test") {}
 };
 
 Image RandomImage(int w, int h, int c, float lo, float hi, unsigned seed) {

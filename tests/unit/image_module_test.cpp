@@ -27,14 +27,8 @@ using namespace lsc::test;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/lsc_image_module_test_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string &name) const { return (path / name).string(); }
+struct TempDir : test::ScopedTempDir {
+  TempDir() : ScopedTempDir("lsc_image_module_test") {}
 };
 
 RunResult Run(const std::string &env, const std::string &args) { return RunLscPbrt(args, env); }

@@ -13,6 +13,7 @@
 
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
+#include "file_test_util.h"
 
 namespace fs = std::filesystem;
 namespace OIIO = OIIO_NAMESPACE;
@@ -20,14 +21,8 @@ using namespace lsc;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/lsc_lgexr_test_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string &name) const { return (path / name).string(); }
+struct TempDir : test::ScopedTempDir {
+  TempDir() : ScopedTempDir("lsc_lgexr_test") {}
 };
 
 // A film-like image: random filter-weighted sums and weights per half, one

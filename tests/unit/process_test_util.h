@@ -1,6 +1,5 @@
 // Helpers for tests that run the lsc-pbrt executable (LSC_PBRT_EXE) in a
-// child process: its exit code and output, a simulated full disk, and the
-// files an atomic write must (not) leave behind.
+// child process: its exit code and output, and a simulated full disk.
 #pragma once
 #include <doctest/doctest.h>
 
@@ -8,10 +7,9 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
+
+#include "file_test_util.h"
 
 namespace lsc::test {
 
@@ -44,19 +42,6 @@ inline RunResult RunLscPbrt(const std::string &args, const std::string &env = ""
 inline RunResult RunLscPbrtWithFileSizeLimit(uintmax_t kib, const std::string &args) {
   return RunShell("bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " +
                   std::string(LSC_PBRT_EXE) + " " + args + "\"");
-}
-
-inline std::string ReadFileBytes(const std::filesystem::path &path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-// Temporaries of atomic writes (util/atomic_file.h: "<path>.tmp.<pid>") in dir.
-inline int CountAtomicTempFiles(const std::filesystem::path &dir) {
-  int n = 0;
-  for (auto &e : std::filesystem::directory_iterator(dir))
-    n += e.path().filename().string().find(".tmp.") != std::string::npos;
-  return n;
 }
 
 }  // namespace lsc::test
