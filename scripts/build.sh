@@ -8,7 +8,14 @@ jobs=${LSC_JOBS:-$(nproc)}
 # CI builds for a generic x86-64 so results do not depend on the build host's CPU flags.
 native=ON
 [ "${CI:-}" = true ] && native=OFF
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DLSC_NATIVE=$native >/dev/null
+# ccache, when installed, makes rebuilds (and builds of several checkouts of
+# this repository: paths are taken relative to it) cheap; CI has none.
+launcher=()
+if command -v ccache >/dev/null 2>&1 && [ "${LSC_CCACHE:-1}" = 1 ]; then
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DLSC_NATIVE=$native "${launcher[@]}" >/dev/null
 targets=()
 for t in "$@"; do targets+=(--target "$t"); done
 cmake --build "$build" -j "$jobs" "${targets[@]}"
