@@ -9,20 +9,44 @@ packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libo
 if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then packages+=(chromium); fi
 # The benchmarks' plots (bench/README.md).
 if [ "${LSC_WITH_BENCH:-0}" = 1 ]; then packages+=(gnuplot-nox); fi
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
-fi
-echo "install-deps: installing ${missing[*]}" >&2
+# The farm test (tests/slurm) runs a single-node Slurm: optional, because a
+# machine without them (no root, no network) only skips that test.
+optional=()
+if [ "${LSC_WITH_SLURM:-0}" = 1 ]; then optional+=(slurmctld slurmd slurm-client munge); fi
+
+missing_of() {
+  local p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO=sudo
 export DEBIAN_FRONTEND=noninteractive
+updated=0
 # Update the package lists only when an install from the current lists fails
 # (a fresh machine has empty lists; a kept one usually has usable ones).
-if ! $SUDO apt-get install -y --no-install-recommends "${missing[@]}"; then
-  $SUDO apt-get update
-  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+install() {
+  $SUDO apt-get install -y --no-install-recommends "$@" && return 0
+  if [ $updated = 0 ]; then
+    updated=1
+    $SUDO apt-get update || return 1
+    $SUDO apt-get install -y --no-install-recommends "$@" && return 0
+  fi
+  return 1
+}
+mapfile -t missing < <(missing_of "${packages[@]}")
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  install "${missing[@]}"
+fi
+if [ ${#optional[@]} -gt 0 ]; then
+  mapfile -t missing < <(missing_of "${optional[@]}")
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "install-deps: installing ${missing[*]} (optional)" >&2
+    # (The test starts its own daemons with its own configuration; a munged
+    # that the packages started is used, and left running.)
+    install "${missing[@]}" ||
+      echo "install-deps: warning: could not install ${missing[*]}; the Slurm test will be skipped" >&2
+  fi
 fi

@@ -64,6 +64,22 @@ Light groups:
                        rendered in bands of rows that stream into the EXR
                        (same image, bit for bit); bdpt, mlt, sppm and the
                        LSC keep the whole film and warn.
+  --halves on|off      Keep two half-sample sets (the first and the second half
+                       of each pixel's samples) and write them as layers
+                       halfA.<group>, halfB.<group> (default off; the LSC
+                       fits on one and checks on the other).
+Rendering on a cluster (README "Rendering on a cluster"):
+  --sample-range <A:B | i/n>
+                       Render only units [A, B) of the integrator's split unit
+                       (samples of every pixel; mlt: chains; sppm: iterations),
+                       or part i of n equal parts, into a partial EXR holding
+                       unnormalised sums (needs an .exr output).
+  --merge <out.exr> <part.exr>...
+                       Merge partial renders of one scene into the file a
+                       single render would write; an error names any missing
+                       or overlapping range, or a part of another scene.
+  --merge-incomplete   With --merge: write the union of an incomplete set as a
+                       partial render instead of failing.
 Light Source Cleaner:
   --lsc                Render the light groups, find the fewest lights (with
                        scales) that leave the image perceptually unchanged,
@@ -112,8 +128,10 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
     else if (a == "--toply") cl->toPly = true;
     else if (a == "--list-lights") cl->listLights = true;
     else if (a == "--lsc") cl->lsc = true;
+    else if (a == "--merge-incomplete") cl->mergeIncomplete = true;
     else if (a == "--nthreads" || a == "--outfile" || a == "--spp" || a == "--seed" ||
-             a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory") {
+             a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory" || a == "--halves" ||
+             a == "--sample-range" || a == "--merge") {
       if (!value(&v)) return false;
       if (a == "--nthreads") {
         if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
@@ -129,6 +147,15 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
       } else if (a == "--lightgroups") {
         if (v != "on" && v != "off") { *error = "--lightgroups expects on or off, got '" + v + "'"; return false; }
         cl->lightGroups = v == "on";
+      } else if (a == "--halves") {
+        if (v != "on" && v != "off") { *error = "--halves expects on or off, got '" + v + "'"; return false; }
+        cl->halves = v == "on";
+      } else if (a == "--sample-range") {
+        std::string why;
+        if (!ParseSampleRange(v, &cl->sampleRange, &why)) { *error = "--sample-range " + why; return false; }
+      } else if (a == "--merge") {
+        if (v.empty()) { *error = "--merge expects the output file name"; return false; }
+        cl->mergeOut = v;
       } else if (a == "--film-memory") {
         if (!ParseInt(v, 0, 1LL << 40, &n)) {
           *error = "--film-memory expects a budget in MiB (0 = unlimited), got '" + v + "'";
@@ -169,6 +196,12 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
       cl->files.push_back(a);
     }
   }
+  if (cl->sampleRange.active && cl->lsc)
+    return *error = "--sample-range renders a part of a render; run the LSC on the merged parts "
+                    "(--merge, then --lsc-buffers)", false;
+  if (!cl->mergeOut.empty() && (cl->lsc || cl->sampleRange.active || cl->cat || cl->toPly || cl->listLights))
+    return *error = "--merge takes only partial renders (and --merge-incomplete, --quiet)", false;
+  if (cl->mergeIncomplete && cl->mergeOut.empty()) return *error = "--merge-incomplete needs --merge", false;
   return true;
 }
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "film/render_part.h"
+
 namespace lsc {
 
 struct CommandLine {
@@ -20,6 +22,12 @@ struct CommandLine {
   float crop[4] = {0, 1, 0, 1};
   bool lightGroups = true;
   long long filmMemoryMiB = 1024;   // --film-memory: film budget in MiB, 0 = unlimited
+  bool halves = false;              // --halves on: keep and write the two half-sample sets
+
+  // Rendering on a farm (README "Rendering on a cluster").
+  SampleRangeRequest sampleRange;   // --sample-range A:B | i/n: render a part
+  std::string mergeOut;             // --merge OUT: merge the parts given as files into OUT
+  bool mergeIncomplete = false;     // --merge-incomplete: a gap is not an error (writes a part)
 
   // Light Source Cleaner.
   bool lsc = false;

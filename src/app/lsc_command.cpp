@@ -83,7 +83,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     if (buffers.NumPixels() == 0) return 1;
     if (!cl.quiet) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
     if (!cl.outFile.empty()) {
-      if (!WriteRenderOutput(cl.outFile, buffers, cl, &error)) {
+      if (!WriteRenderOutput(cl.outFile, buffers, scene, cl, &error)) {
         std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
         return 1;
       }

@@ -9,6 +9,7 @@
 #include "app/lsc_command.h"
 #include "app/outputs.h"
 #include "app/toply.h"
+#include "image/light_group_exr.h"
 #include "parser/parser.h"
 #include "render/render.h"
 #include "scene/light_groups.h"
@@ -50,6 +51,34 @@ int ListLights(const SceneDescription &desc, const CommandLine &cl) {
   return 0;
 }
 
+// --merge OUT PART...: parts of one render into the file the whole render
+// writes (light_group_exr.h, MergePartialExrs).
+int Merge(const CommandLine &cl) {
+  if (cl.files.empty()) {
+    std::fprintf(stderr, "lsc-pbrt: error: --merge %s: no partial renders given\n", cl.mergeOut.c_str());
+    return 1;
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  PartialMergeOptions mo;
+  mo.allowIncomplete = cl.mergeIncomplete;
+  PartialMergeReport report;
+  std::string error;
+  if (!MergePartialExrs(cl.files, cl.mergeOut, mo, &report, &error)) {
+    std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
+    return 1;
+  }
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!report.complete)
+    std::fprintf(stderr, "lsc-pbrt: warning: %s: a partial merge: %s %s of 0:%lld are missing\n",
+                 cl.mergeOut.c_str(), report.part.unit.c_str(), FormatRanges(report.missing).c_str(),
+                 static_cast<long long>(report.part.total));
+  if (!cl.quiet)
+    std::fprintf(stderr, "lsc-pbrt merge: %zu parts, %s %s of 0:%lld -> %s in %.3f s\n", cl.files.size(),
+                 report.part.unit.c_str(), FormatRanges(report.part.ranges).c_str(),
+                 static_cast<long long>(report.part.total), cl.mergeOut.c_str(), s);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -63,6 +92,11 @@ int main(int argc, char **argv) {
   if (cl.help) {
     std::fputs(UsageText().c_str(), stdout);
     return 0;
+  }
+  if (!cl.mergeOut.empty()) return Merge(cl);
+  if (cl.sampleRange.active) {  // the tile renderer's part is still to come
+    std::fprintf(stderr, "lsc-pbrt: error: --sample-range is not implemented yet\n");
+    return 1;
   }
   std::vector<std::string> files = cl.files;
   if (files.empty()) files.push_back("-");  // pbrt-v3 reads standard input

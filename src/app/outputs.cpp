@@ -4,6 +4,7 @@
 
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
+#include "parser/scene_hash.h"
 
 namespace lsc {
 
@@ -17,6 +18,7 @@ RenderOptions MakeRenderOptions(const CommandLine &cl) {
   ro.haveCrop = cl.haveCrop;
   for (int i = 0; i < 4; ++i) ro.crop[i] = cl.crop[i];
   ro.filmMemoryBytes = size_t(cl.filmMemoryMiB) << 20;
+  ro.halves = cl.halves;
   return ro;
 }
 
@@ -40,9 +42,15 @@ static bool EndsWith(const std::string &s, const std::string &suffix) {
   return true;
 }
 
-static ExrWriteOptions OutputExrOptions(const CommandLine &cl) {
+// Every EXR says which scene, integrator and settings made it, so that
+// parts of a render can be checked to belong together (--merge) and
+// buffers to the scene they are used with (--lsc-buffers).
+static ExrWriteOptions OutputExrOptions(const CommandLine &cl, const SceneDescription &scene) {
   ExrWriteOptions eo;
   eo.writeGroups = cl.lightGroups;
+  eo.sceneHash = SceneHashString(scene);
+  eo.integrator = scene.integrator.type.empty() ? "path" : scene.integrator.type;
+  eo.settings = RenderSettingsText(cl);
   return eo;
 }
 
@@ -56,9 +64,15 @@ static Image BeautyShape(const LightGroupImage &image, int height) {
   return beauty;
 }
 
-bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
-                       std::string *error) {
-  if (EndsWith(path, ".exr")) return WriteLightGroupExr(path, image, error, OutputExrOptions(cl));
+std::string RenderSettingsText(const CommandLine &cl) { return std::string("quick=") + (cl.quick ? "1" : "0"); }
+
+bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const SceneDescription &scene,
+                       const CommandLine &cl, std::string *error) {
+  if (EndsWith(path, ".exr")) return WriteLightGroupExr(path, image, error, OutputExrOptions(cl, scene));
+  if (image.part.IsPartial()) {
+    *error = path + ": a partial render (--sample-range) is written as EXR only (its sums are what --merge adds)";
+    return false;
+  }
   Image beauty = BeautyShape(image, image.Height());
   beauty.pixels = image.Combine();
   return WriteImage(path, beauty, error);
@@ -70,9 +84,10 @@ namespace {
 // other formats, into the beauty, written when the render is done.
 class OutputRowSink : public FilmRowSink {
  public:
-  OutputRowSink(const std::string &path, const CommandLine &cl) : path_(path), cl_(cl), exr_(EndsWith(path, ".exr")) {}
+  OutputRowSink(const std::string &path, const SceneDescription &scene, const CommandLine &cl)
+      : path_(path), scene_(scene), cl_(cl), exr_(EndsWith(path, ".exr")) {}
   bool Begin(const LightGroupImage &shape, int height, std::string *error) override {
-    if (exr_) return stream_.Open(path_, shape, height, error, OutputExrOptions(cl_));
+    if (exr_) return stream_.Open(path_, shape, height, error, OutputExrOptions(cl_, scene_));
     beauty_ = BeautyShape(shape, height);
     return true;
   }
@@ -85,6 +100,7 @@ class OutputRowSink : public FilmRowSink {
 
  private:
   std::string path_;
+  const SceneDescription &scene_;
   const CommandLine &cl_;
   bool exr_;
   LightGroupExrStream stream_;
@@ -96,14 +112,18 @@ class OutputRowSink : public FilmRowSink {
 bool RenderToOutput(const SceneDescription &scene, const std::string &path, const CommandLine &cl,
                     const RenderOptions &options, RenderStats *stats, std::string *error) {
   error->clear();
-  OutputRowSink sink(path, cl);
+  if (cl.sampleRange.active && !EndsWith(path, ".exr")) {
+    *error = path + ": --sample-range writes a partial render, which needs an .exr output (--outfile part.exr)";
+    return false;
+  }
+  OutputRowSink sink(path, scene, cl);
   LightGroupImage image = Render(scene, options, stats, &sink);
   if (stats->banded) {
     if (!stats->sinkError.empty()) return false;  // the render stopped; its error diagnostic said why
     return sink.Finish(error);
   }
   if (stats->errors > 0 && image.NumPixels() == 0) return false;
-  return WriteRenderOutput(path, image, cl, error);
+  return WriteRenderOutput(path, image, scene, cl, error);
 }
 
 void PrintRenderStats(const RenderStats &stats, double wallSeconds) {

@@ -14,8 +14,13 @@ namespace lsc {
 RenderOptions MakeRenderOptions(const CommandLine &cl);
 // --outfile, else Film "filename", else pbrt-v3's default "pbrt.exr".
 std::string OutputFileName(const SceneDescription &scene, const CommandLine &cl);
-bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const CommandLine &cl,
-                       std::string *error);
+// With EXR the file records the scene's hash, the integrator and
+// RenderSettingsText (light_group_exr.h: lsc:sceneHash, ...).
+bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const SceneDescription &scene,
+                       const CommandLine &cl, std::string *error);
+// The options that change pixels and no other attribute records
+// (EXR lsc:settings): "quick=0".
+std::string RenderSettingsText(const CommandLine &cl);
 // Renders the scene and writes `path` as WriteRenderOutput does. A film
 // over the budget (--film-memory) is banded: with EXR its rows stream into
 // the file as they complete (LightGroupExrStream, committed at the end);

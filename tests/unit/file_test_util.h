@@ -15,7 +15,7 @@ inline std::string ReadFileBytes(const std::filesystem::path &path) {
   return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
-// Temporaries of atomic writes (util/atomic_file.h: "<path>.tmp.<pid>") in dir.
+// Temporaries of atomic writes (util/atomic_file.h: "<path>.tmp.<host>.<pid>") in dir.
 inline int CountAtomicTempFiles(const std::filesystem::path &dir) {
   int n = 0;
   for (auto &e : std::filesystem::directory_iterator(dir))

@@ -76,7 +76,30 @@ void LightGroupImage::ShiftRowsUp(int firstRow) {
   for (int h = 0; h < halves_; ++h) {
     shift(Weight(h), 1);
     for (int g = 0; g < NumGroups(); ++g) shift(Sum(h, g), 3);
+    if (HasSplats())
+      for (int g = 0; g < NumGroups(); ++g) shift(Splat(h, g), 3);
   }
+}
+
+void LightGroupImage::FoldSplats() {
+  if (!HasSplats()) return;
+  const size_t np = size_t(NumPixels());
+  for (int h = 0; h < halves_; ++h) {
+    const float scale = size_t(h) < splatScale.size() ? splatScale[size_t(h)] : 0.f;
+    const float *w = Weight(h);
+    for (int g = 0; g < NumGroups(); ++g) {
+      float *dst = Sum(h, g);
+      const float *src = Splat(h, g);
+      for (size_t p = 0; p < np; ++p) {
+        const float k = w[p] * scale;
+        for (int c = 0; c < 3; ++c) dst[p * 3 + size_t(c)] += k * src[p * 3 + size_t(c)];
+      }
+    }
+  }
+  splats_.clear();
+  splats_.shrink_to_fit();
+  hasSplats_ = false;
+  splatScale.clear();
 }
 
 }  // namespace lsc

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "film/render_part.h"
+
 namespace lsc {
 
 struct LightGroup {
@@ -42,6 +44,10 @@ class LightGroupImage {
   // Samples per pixel actually taken (all halves together), for merging.
   int64_t samplesPerPixel = 0;
   uint64_t seed = 0;
+  // A part of a render (--sample-range): which units it holds. Its sums and
+  // weights are those units' alone; samplesPerPixel and seed are the whole
+  // render's (what the merged file records).
+  RenderPart part;
 
   // Unnormalised accumulators. sums: [half][group][pixel][3]; weights: [half][pixel].
   float *Sum(int half, int group) { return &sums_[(size_t(half) * groups_.size() + size_t(group)) * size_t(NumPixels()) * 3]; }
@@ -60,7 +66,23 @@ class LightGroupImage {
   void SetNormalized(int half, int group, const std::vector<float> &rgb);
   void SetUnitWeights(int half);
 
-  size_t MemoryBytes() const { return (sums_.size() + weights_.size()) * sizeof(float); }
+  // Light-tracing splats kept apart from the sums (a part of a bdpt render):
+  // a splat adds weight * splatScale[half] * splat to a pixel's sum, which
+  // needs the weight of the whole render, known only once the parts are
+  // merged. Empty unless AllocateSplats() was called.
+  bool HasSplats() const { return hasSplats_; }
+  void AllocateSplats() {
+    splats_.assign(sums_.size(), 0.f);
+    hasSplats_ = true;
+  }
+  float *Splat(int half, int group) { return &splats_[(size_t(half) * groups_.size() + size_t(group)) * size_t(NumPixels()) * 3]; }
+  const float *Splat(int half, int group) const { return &splats_[(size_t(half) * groups_.size() + size_t(group)) * size_t(NumPixels()) * 3]; }
+  std::vector<float> splatScale;  // per half
+  // sum += (weight * splatScale[half]) * splat, as SplatImage::AddTo; then
+  // the splats are dropped.
+  void FoldSplats();
+
+  size_t MemoryBytes() const { return (sums_.size() + weights_.size() + splats_.size()) * sizeof(float); }
   // An image of `height` zero rows with this one's width, groups, halves,
   // windows and metadata (the film's window of rows, a band's receiver).
   LightGroupImage EmptyLike(int height) const {
@@ -71,6 +93,9 @@ class LightGroupImage {
     w.originY = originY;
     w.samplesPerPixel = samplesPerPixel;
     w.seed = seed;
+    w.part = part;
+    w.splatScale = splatScale;
+    if (HasSplats()) w.AllocateSplats();
     return w;
   }
   // What an image of that shape takes (sums + weights), without allocating it.
@@ -87,6 +112,8 @@ class LightGroupImage {
   std::vector<LightGroup> groups_;
   std::vector<float> sums_;
   std::vector<float> weights_;
+  std::vector<float> splats_;
+  bool hasSplats_ = false;
 };
 
 }  // namespace lsc

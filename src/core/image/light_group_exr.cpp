@@ -2,10 +2,12 @@
 
 #include <ImfChannelList.h>
 #include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
 #include <half.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -203,6 +205,46 @@ bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector
 
 }  // namespace
 
+// A part's accumulator channels after R, G, B, per half h (X = A, B):
+// sumX.<group>.R/G/B, weightX, then with splats splatX.<group>.R/G/B.
+const char *const kSumPrefix[2] = {"sumA.", "sumB."};
+const char *const kWeightName[2] = {"weightA", "weightB"};
+const char *const kSplatPrefix[2] = {"splatA.", "splatB."};
+
+std::vector<std::string> PartialChannels(const LightGroupImage &shape) {
+  std::vector<std::string> names;
+  for (int h = 0; h < shape.NumHalves() && h < 2; ++h) {
+    for (const LightGroup &lg : shape.Groups())
+      for (const char *c : kRGB) names.push_back(kSumPrefix[h] + lg.name + "." + c);
+    names.push_back(kWeightName[h]);
+    if (shape.HasSplats())
+      for (const LightGroup &lg : shape.Groups())
+        for (const char *c : kRGB) names.push_back(kSplatPrefix[h] + lg.name + "." + c);
+  }
+  return names;
+}
+// Channels per half in that layout.
+int PartialHalfChannels(int groups, bool splats) { return 3 * groups + 1 + (splats ? 3 * groups : 0); }
+
+// Floats as text that reads back to the same bits ("%.9g").
+std::string FormatFloats(const std::vector<float> &v) {
+  std::string s;
+  char buf[32];
+  for (size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g", double(v[i]));
+    if (i) s += ' ';
+    s += buf;
+  }
+  return s;
+}
+std::vector<float> ParseFloats(const std::string &s) {
+  std::vector<float> out;
+  std::istringstream in(s);
+  double v;
+  while (in >> v) out.push_back(float(v));
+  return out;
+}
+
 // The light-group EXR of WriteLightGroupExr, streamed: the header (channels,
 // metadata) from the image's shape, then rows converted from a
 // LightGroupImage's accumulators chunk by chunk.
@@ -211,6 +253,8 @@ struct LightGroupExrStream::Impl {
   ExrRowWriter writer;
   int W = 0, H = 0, G = 0, NH = 1, C = 0;
   bool groups = false, halves = false;
+  bool partial = false, splats = false;  // a part's accumulators (PartialChannels)
+  double previewSplatScale[2] = {0, 0};  // a part's preview: splats as if the part were the whole render
   std::vector<double> wsum;
   std::string path;
 };
@@ -232,20 +276,27 @@ bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &s
   if (W <= 0 || H <= 0) return fail("cannot write an empty light-group image");
   if (shape.NumHalves() != 1 && shape.NumHalves() != 2)
     return fail("light-group image has " + std::to_string(shape.NumHalves()) + " halves (expected 1 or 2)");
-  const bool groups = options.writeGroups && G > 0;
-  const bool halves = groups && options.writeHalves && shape.NumHalves() == 2;
+  const bool partial = shape.part.IsPartial();
+  // A part keeps every group and half: they are what the merge adds up.
+  const bool groups = (options.writeGroups || partial) && G > 0;
+  const bool halves = groups && (options.writeHalves || partial) && shape.NumHalves() == 2;
+  if (partial && G == 0) return fail("a partial render needs light groups to store");
 
-  // Channel list: beauty, groups, halves.
+  // Channel list: beauty, groups, halves (a part: beauty, then its accumulators).
   std::vector<std::string> names = {"R", "G", "B"};
-  if (groups)
+  if (partial) {
+    for (const std::string &n : PartialChannels(shape)) names.push_back(n);
+  } else if (groups)
     for (int g = 0; g < G; ++g) {
       if (shape.Groups()[size_t(g)].name.empty()) return fail("light group " + std::to_string(g) + " has no name");
       for (const char *c : kRGB) names.push_back(shape.Groups()[size_t(g)].name + "." + c);
     }
-  if (halves)
+  if (halves && !partial)
     for (int h = 0; h < 2; ++h)
       for (int g = 0; g < G; ++g)
         for (const char *c : kRGB) names.push_back(kHalfPrefix[h] + shape.Groups()[size_t(g)].name + "." + c);
+  for (const LightGroup &lg : shape.Groups())
+    if (lg.name.empty()) return fail("a light group has no name");
   {
     std::set<std::string> seen;
     for (const std::string &n : names)
@@ -267,6 +318,14 @@ bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &s
   SetExrString(&header, "lsc:seed", std::to_string(shape.seed));
   SetExrInt(&header, "lsc:halves", halves ? 2 : 1);
   if (!options.sceneHash.empty()) SetExrString(&header, "lsc:sceneHash", options.sceneHash);
+  if (!options.integrator.empty()) SetExrString(&header, "lsc:integrator", options.integrator);
+  if (!options.settings.empty()) SetExrString(&header, "lsc:settings", options.settings);
+  if (partial) {
+    SetExrString(&header, "lsc:sampleRanges", FormatRanges(shape.part.ranges));
+    SetExrString(&header, "lsc:rangeUnit", shape.part.unit);
+    SetExrString(&header, "lsc:rangeTotal", std::to_string(shape.part.total));
+    if (shape.HasSplats()) SetExrString(&header, "lsc:splatScale", FormatFloats(shape.splatScale));
+  }
   if (groups) {
     std::vector<std::string> gn, gl;
     for (const LightGroup &lg : shape.Groups()) {
@@ -290,6 +349,15 @@ bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &s
   m.C = C;
   m.groups = groups;
   m.halves = halves;
+  m.partial = partial;
+  m.splats = partial && shape.HasSplats();
+  if (m.splats) {
+    // The preview shows the part as a render of its own units: its splats
+    // count for total / covered as many (they were scaled for the whole).
+    const double f = shape.part.Covered() > 0 ? double(shape.part.total) / double(shape.part.Covered()) : 0;
+    for (int h = 0; h < shape.NumHalves() && h < 2; ++h)
+      m.previewSplatScale[h] = f * (size_t(h) < shape.splatScale.size() ? shape.splatScale[size_t(h)] : 0.f);
+  }
   const int rows = ChunkRows(size_t(W) * size_t(C) * sizeof(float), H);
   m.wsum.resize(size_t(rows) * size_t(W));
   m.file = std::make_unique<AtomicFile>(path);
@@ -311,11 +379,49 @@ bool LightGroupExrStream::Append(const LightGroupImage &image, int firstRow, int
     return false;
   };
   if (image.Width() != m.W || image.NumGroups() != m.G || image.NumHalves() != m.NH || firstRow < 0 ||
-      numRows < 0 || firstRow + numRows > image.Height() || m.writer.NextRow() + numRows > m.H)
+      numRows < 0 || firstRow + numRows > image.Height() || m.writer.NextRow() + numRows > m.H ||
+      (m.splats && !image.HasSplats()))
     return fail("internal error: rows appended do not match the image being written");
   const int W = m.W, G = m.G, NH = m.NH, C = m.C;
   const bool groups = m.groups, halves = m.halves;
   std::string why;
+  if (m.partial) {
+    // The accumulators as they are, and a preview beauty: the part as a
+    // render of its own units.
+    const int HC = PartialHalfChannels(G, m.splats);
+    for (int r0 = 0; r0 < numRows; r0 += m.writer.RowsPerChunk()) {
+      const int r1 = std::min(numRows, r0 + m.writer.RowsPerChunk());
+      float *buf = m.writer.Buffer();
+      const size_t p0 = size_t(firstRow + r0) * size_t(W), np = size_t(r1 - r0) * size_t(W);
+      for (size_t i = 0; i < np; ++i) {
+        float *px = &buf[i * size_t(C)];
+        double w = 0, beauty[3] = {0, 0, 0};
+        for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
+        for (int h = 0; h < NH; ++h) {
+          float *dst = px + 3 + size_t(h) * size_t(HC);
+          const double wh = image.Weight(h)[p0 + i];
+          for (int g = 0; g < G; ++g) {
+            const float *sum = image.Sum(h, g) + (p0 + i) * 3;
+            for (int c = 0; c < 3; ++c) {
+              dst[3 * g + c] = sum[c];
+              beauty[c] += sum[c];
+            }
+            if (m.splats) {
+              const float *sp = image.Splat(h, g) + (p0 + i) * 3;
+              for (int c = 0; c < 3; ++c) {
+                dst[3 * G + 1 + 3 * g + c] = sp[c];
+                beauty[c] += wh * m.previewSplatScale[h] * sp[c];
+              }
+            }
+          }
+          dst[3 * G] = float(wh);
+        }
+        for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(beauty[c] / w) : 0.f;
+      }
+      if (!m.writer.Write(r1 - r0, &why)) return fail(why);
+    }
+    return true;
+  }
   for (int r0 = 0; r0 < numRows; r0 += m.writer.RowsPerChunk()) {
     const int r1 = std::min(numRows, r0 + m.writer.RowsPerChunk());
     float *buf = m.writer.Buffer();
@@ -411,6 +517,10 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
   std::map<std::string, int> channel;
   for (size_t c = 0; c < in.channels.size(); ++c) channel[in.channels[c]] = int(c);
 
+  if (std::string ranges = ExrString(spec, "lsc:sampleRanges"); !ranges.empty())
+    return fail("a partial render (" + ExrString(spec, "lsc:rangeUnit", "units") + " " + ranges + " of " +
+                ExrString(spec, "lsc:rangeTotal", "?") +
+                ", --sample-range): merge the parts with lsc-pbrt --merge OUT.exr PART.exr... first");
   LightGroupExrInfo meta;
   meta.writtenByLsc = ExrString(spec, "lsc:format") == kFormatTag;
   meta.sceneHash = ExrString(spec, "lsc:sceneHash");
@@ -639,6 +749,233 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
   if (!WriteExrRows(af.TempPath(), header, i0.channels, i0.types, rows, fill, &why))
     return fail(failedInput.empty() ? output : failedInput, why);
   return af.Commit(error);
+}
+
+namespace {
+
+// What a part's header says, as text, for the checks that the parts of a
+// merge belong to one render.
+std::string AttributeText(const Imf::Header &h, const char *name) {
+  const Imf::Attribute *a = h.findTypedAttribute<Imf::StringAttribute>(name);
+  if (a) return ExrString(h, name);
+  std::vector<std::string> strings = ExrStrings(h, name);
+  if (!strings.empty()) {
+    std::string s;
+    for (size_t i = 0; i < strings.size(); ++i) s += (i ? "|" : "") + strings[i];
+    return s;
+  }
+  std::vector<int64_t> ints = ExrInts(h, name);
+  std::string s;
+  for (size_t i = 0; i < ints.size(); ++i) s += (i ? " " : "") + std::to_string(ints[i]);
+  return s;
+}
+
+std::string WindowText(const Imath::Box2i &b) {
+  return "(" + std::to_string(b.min.x) + "," + std::to_string(b.min.y) + ")-(" + std::to_string(b.max.x) + "," +
+         std::to_string(b.max.y) + ")";
+}
+
+}  // namespace
+
+bool MergePartialExrs(const std::vector<std::string> &inputs, const std::string &output,
+                      const PartialMergeOptions &options, PartialMergeReport *report, std::string *error) {
+  auto fail = [&](const std::string &who, const std::string &why) {
+    if (error) *error = who + ": " + why;
+    return false;
+  };
+  if (inputs.empty()) return fail(output, "no partial renders to merge");
+  const size_t N = inputs.size();
+  std::vector<ExrInput> in(N);
+  std::vector<std::vector<SampleRange>> ranges(N);
+  for (size_t i = 0; i < N; ++i) {
+    std::string why;
+    if (!OpenExr(inputs[i], &in[i], &why)) return fail(inputs[i], why);
+    const Imf::Header &h = in[i].Header();
+    const std::string r = ExrString(h, "lsc:sampleRanges");
+    if (r.empty())
+      return fail(inputs[i], ExrString(h, "lsc:format") == kFormatTag
+                                 ? "not a partial render (no lsc:sampleRanges): only parts written with "
+                                   "--sample-range can be merged exactly"
+                                 : "not a light-group EXR written by lsc-pbrt --sample-range");
+    if (!ParseRanges(r, &ranges[i])) return fail(inputs[i], "malformed lsc:sampleRanges \"" + r + "\"");
+  }
+
+  // Same render: scene, settings, seed, sample count, groups, windows, layout.
+  const Imf::Header &h0 = in[0].Header();
+  static const struct {
+    const char *name, *what;
+  } kSame[] = {{"lsc:sceneHash", "another scene (its SceneDescription hash differs)"},
+               {"lsc:integrator", "another integrator"},
+               {"lsc:settings", "other render settings"},
+               {"lsc:seed", "another seed"},
+               {"lsc:spp", "another sample count"},
+               {"lsc:halfSpp", "other half-sample counts"},
+               {"lsc:rangeUnit", "another split unit"},
+               {"lsc:rangeTotal", "another total of units"},
+               {"lsc:groups", "other light groups"},
+               {"lsc:groupLights", "other lights in its groups"},
+               {"lsc:halves", "another number of half-sample sets"},
+               {"lsc:splatScale", "another splat scale"}};
+  for (size_t i = 1; i < N; ++i) {
+    const Imf::Header &h = in[i].Header();
+    for (const auto &k : kSame) {
+      std::string a = AttributeText(h0, k.name), b = AttributeText(h, k.name);
+      if (a != b)
+        return fail(inputs[i], std::string("a part of ") + k.what + " than " + inputs[0] + " (" + k.name + " \"" + b +
+                                   "\" vs \"" + a + "\")");
+    }
+    if (in[i].displayWindow != in[0].displayWindow || in[i].dataWindow != in[0].dataWindow)
+      return fail(inputs[i], "image windows " + WindowText(in[i].displayWindow) + " / " + WindowText(in[i].dataWindow) +
+                                 " differ from " + inputs[0] + "'s " + WindowText(in[0].displayWindow) + " / " +
+                                 WindowText(in[0].dataWindow) + " (another resolution or crop window)");
+    if (in[i].channels != in[0].channels) return fail(inputs[i], "channels differ from " + inputs[0]);
+  }
+  if (ExrString(h0, "lsc:sceneHash").empty())
+    return fail(inputs[0], "no lsc:sceneHash: cannot tell which scene the part belongs to");
+
+  // Ranges: disjoint, and (unless allowed) covering every unit.
+  RenderPart part;
+  part.unit = ExrString(h0, "lsc:rangeUnit", "samples");
+  part.total = std::strtoll(ExrString(h0, "lsc:rangeTotal", "0").c_str(), nullptr, 10);
+  struct Owned {
+    SampleRange r;
+    size_t input;
+  };
+  std::vector<Owned> owned;
+  for (size_t i = 0; i < N; ++i)
+    for (const SampleRange &r : ranges[i]) {
+      if (r.end > part.total)
+        return fail(inputs[i], part.unit + " " + FormatRanges({r}) + " lie outside the render's 0:" +
+                                   std::to_string(part.total));
+      owned.push_back({r, i});
+    }
+  std::sort(owned.begin(), owned.end(), [](const Owned &a, const Owned &b) {
+    return a.r.begin != b.r.begin ? a.r.begin < b.r.begin : a.r.end < b.r.end;
+  });
+  for (size_t k = 1; k < owned.size(); ++k)
+    for (size_t j = 0; j < k; ++j) {
+      const Owned &a = owned[j], &b = owned[k];
+      if (a.r.Size() > 0 && b.r.Size() > 0 && b.r.begin < a.r.end)
+        return fail(inputs[b.input], part.unit + " " + FormatRanges({b.r}) + " overlap " + part.unit + " " +
+                                         FormatRanges({a.r}) + " of " + inputs[a.input] +
+                                         (a.input == b.input ? "" : " (the same part twice, or parts of two splits?)"));
+    }
+  for (const Owned &o : owned) part.ranges.push_back(o.r);
+  part.ranges = NormalizeRanges(part.ranges);
+  const std::vector<SampleRange> missing = part.Missing();
+  if (report) {
+    report->part = part;
+    report->missing = missing;
+    report->complete = missing.empty();
+  }
+  if (!missing.empty() && !options.allowIncomplete)
+    return fail(output, "missing " + part.unit + " " + FormatRanges(missing) + " of 0:" + std::to_string(part.total) +
+                            " (the parts cover " + FormatRanges(part.ranges) +
+                            "); render them with --sample-range, or pass --merge-incomplete to write a partial merge");
+
+  // The merged image's shape and metadata: the first part's.
+  const int W = in[0].width, H = in[0].height;
+  const int NH = ExrInt(h0, "lsc:halves", 1) == 2 ? 2 : 1;
+  std::vector<LightGroup> groups;
+  {
+    std::vector<std::string> names = ExrStrings(h0, "lsc:groups"), lights = ExrStrings(h0, "lsc:groupLights");
+    for (size_t g = 0; g < names.size(); ++g) groups.push_back({names[g], g < lights.size() ? SplitInts(lights[g]) : std::vector<int>{}});
+  }
+  const int G = int(groups.size());
+  if (G == 0) return fail(inputs[0], "no light groups (lsc:groups)");
+  const bool splats = !ExrString(h0, "lsc:splatScale").empty();
+  LightGroupImage shape(W, 0, groups, NH);
+  shape.fullWidth = in[0].displayWindow.max.x - in[0].displayWindow.min.x + 1;
+  shape.fullHeight = in[0].displayWindow.max.y - in[0].displayWindow.min.y + 1;
+  shape.originX = in[0].dataWindow.min.x - in[0].displayWindow.min.x;
+  shape.originY = in[0].dataWindow.min.y - in[0].displayWindow.min.y;
+  shape.samplesPerPixel = ExrInt(h0, "lsc:spp", 0);
+  shape.seed = std::strtoull(ExrString(h0, "lsc:seed").c_str(), nullptr, 10);
+  if (splats) {
+    shape.AllocateSplats();
+    shape.splatScale = ParseFloats(ExrString(h0, "lsc:splatScale"));
+    shape.splatScale.resize(size_t(NH), 0.f);
+  }
+  if (!missing.empty()) shape.part = part;
+  ExrWriteOptions wo;
+  wo.compression = options.compression;
+  wo.sceneHash = ExrString(h0, "lsc:sceneHash");
+  wo.integrator = ExrString(h0, "lsc:integrator");
+  wo.settings = ExrString(h0, "lsc:settings");
+  if (NH == 2) wo.halfSamples = ExrInts(h0, "lsc:halfSpp");
+
+  // Where each accumulator is in a part's channels (all parts have the same).
+  const size_t C = in[0].channels.size();
+  std::map<std::string, size_t> channel;
+  for (size_t c = 0; c < C; ++c) channel[in[0].channels[c]] = c;
+  std::vector<size_t> sumCh(size_t(NH) * size_t(G) * 3), weightCh(static_cast<size_t>(NH));
+  std::vector<size_t> splatCh(splats ? sumCh.size() : 0);
+  for (int h = 0; h < NH; ++h) {
+    auto find = [&](const std::string &n, size_t *at) {
+      auto it = channel.find(n);
+      if (it == channel.end()) return false;
+      *at = it->second;
+      return true;
+    };
+    if (!find(kWeightName[h], &weightCh[size_t(h)])) return fail(inputs[0], std::string("missing channel ") + kWeightName[h]);
+    for (int g = 0; g < G; ++g)
+      for (int c = 0; c < 3; ++c) {
+        const size_t k = (size_t(h) * size_t(G) + size_t(g)) * 3 + size_t(c);
+        std::string n = kSumPrefix[h] + groups[size_t(g)].name + "." + kRGB[c];
+        if (!find(n, &sumCh[k])) return fail(inputs[0], "missing channel " + n);
+        if (splats) {
+          n = kSplatPrefix[h] + groups[size_t(g)].name + "." + kRGB[c];
+          if (!find(n, &splatCh[k])) return fail(inputs[0], "missing channel " + n);
+        }
+      }
+  }
+
+  // Parts in range order; every accumulator summed in double, then rounded
+  // once to the film's float (see light_group_exr.h: exactness).
+  std::vector<size_t> order;
+  for (const Owned &o : owned)
+    if (std::find(order.begin(), order.end(), o.input) == order.end()) order.push_back(o.input);
+  LightGroupExrStream out;
+  if (!out.Open(output, shape, H, error, wo)) return false;
+  const int rows = ChunkRows(size_t(W) * C * sizeof(float) * 3, H);
+  std::vector<float> buf;
+  std::vector<double> acc;
+  const size_t perPixel = size_t(NH) * (size_t(G) * 3 * (splats ? 2 : 1) + 1);
+  for (int y0 = 0; y0 < H; y0 += rows) {
+    const int y1 = std::min(H, y0 + rows);
+    const size_t np = size_t(y1 - y0) * size_t(W);
+    acc.assign(np * perPixel, 0.0);
+    for (size_t i : order) {
+      std::string why;
+      if (!ReadRows(&in[i], y0, y1, &buf, &why)) return fail(inputs[i], why);
+      for (size_t p = 0; p < np; ++p) {
+        const float *px = &buf[p * C];
+        double *a = &acc[p * perPixel];
+        size_t k = 0;
+        for (size_t c : sumCh) a[k++] += double(px[c]);
+        for (size_t c : weightCh) a[k++] += double(px[c]);
+        for (size_t c : splatCh) a[k++] += double(px[c]);
+      }
+    }
+    LightGroupImage chunk = shape.EmptyLike(y1 - y0);
+    const size_t nSum = sumCh.size();
+    for (size_t p = 0; p < np; ++p) {
+      const double *a = &acc[p * perPixel];
+      for (int h = 0; h < NH; ++h) {
+        chunk.Weight(h)[p] = float(a[nSum + size_t(h)]);
+        for (int g = 0; g < G; ++g) {
+          const size_t k = (size_t(h) * size_t(G) + size_t(g)) * 3;
+          for (int c = 0; c < 3; ++c) {
+            chunk.Sum(h, g)[p * 3 + size_t(c)] = float(a[k + size_t(c)]);
+            if (splats) chunk.Splat(h, g)[p * 3 + size_t(c)] = float(a[nSum + size_t(NH) + k + size_t(c)]);
+          }
+        }
+      }
+    }
+    if (missing.empty()) chunk.FoldSplats();  // the whole render: as its integrator folds them
+    if (!out.Append(chunk, 0, chunk.Height(), error)) return false;
+  }
+  return out.Commit(error);
 }
 
 }  // namespace lsc

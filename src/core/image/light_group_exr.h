@@ -66,6 +66,10 @@ struct ExrWriteOptions {
   // per-block buffers are 16x smaller (see Memory above).
   std::string compression = "zips";
   std::string sceneHash;            // written as lsc:sceneHash when non-empty
+  std::string integrator;           // lsc:integrator when non-empty ("path", ...)
+  // lsc:settings when non-empty: the render options that change pixels and
+  // are not recorded otherwise (lsc-pbrt: "quick=0"); parts must agree.
+  std::string settings;
   // Samples per pixel of each half. Empty: halfA = ceil(spp/2),
   // halfB = floor(spp/2) (even/odd sample indices).
   std::vector<int64_t> halfSamples;
@@ -140,5 +144,43 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
 // inputs' seeds ("a+b+..."). Pixel types follow the first input.
 bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output,
                          std::string *error, const std::string &compression = "zips");
+
+// Parts of one render (lsc-pbrt --sample-range) merged into the file the
+// whole render writes. A part's file (lsc:sampleRanges present) holds, per
+// half X = A, B: sumX.<group>.R/G/B (unnormalised filter-weighted sums),
+// weightX (filter-weight sums), and for light-tracing integrators that
+// splat (bdpt) splatX.<group>.R/G/B, plus a preview beauty R, G, B (the part
+// as a render of its own units). Metadata: lsc:sampleRanges ("0:4"),
+// lsc:rangeUnit ("samples", "chains", "iterations"), lsc:rangeTotal, and
+// lsc:splatScale; lsc:spp, lsc:halfSpp and lsc:seed are the whole render's.
+//
+// Checks: every input is a part; all have the same lsc:sceneHash,
+// integrator, settings, seed, sample counts, groups, windows and channels
+// (an error names the file and the attribute); ranges do not overlap; they
+// cover 0:total unless options.allowIncomplete, which writes the union as a
+// part again (merge trees, previews). The error for a gap lists the missing
+// ranges.
+//
+// Exactness: parts are read in range order and each accumulator is summed
+// over the parts in double and rounded once to float, then normalised as
+// WriteLightGroupExr does. A single render sums the same float terms in
+// float in another order (pixel by pixel within a tile, tile by tile), so
+// pixels agree to float rounding, not bit for bit, except where each
+// accumulator of the merge gets at most one non-zero part (e.g. two parts
+// split at the halves' boundary: each half's sums are one part's). Bound,
+// for non-negative terms (radiance with a non-negative filter): a relative
+// difference of at most about 2 n 2^-24 per sum and per weight, n the
+// number of terms (samples times filter footprint).
+struct PartialMergeOptions {
+  bool allowIncomplete = false;
+  std::string compression = "zips";
+};
+struct PartialMergeReport {
+  RenderPart part;                   // unit, total and the ranges covered
+  std::vector<SampleRange> missing;  // empty when complete
+  bool complete = false;
+};
+bool MergePartialExrs(const std::vector<std::string> &inputs, const std::string &output,
+                      const PartialMergeOptions &options, PartialMergeReport *report, std::string *error);
 
 }  // namespace lsc

@@ -8,7 +8,13 @@
 namespace lsc {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
-  tempPath_ = path_ + ".tmp." + std::to_string(long(getpid()));
+  // The host name too: on a shared file system (a render farm) two
+  // processes on different machines can have the same pid.
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || !host[0]) std::strcpy(host, "host");
+  for (char *c = host; *c; ++c)
+    if (*c == '/' || *c == ' ') *c = '_';
+  tempPath_ = path_ + ".tmp." + host + "." + std::to_string(long(getpid()));
 }
 
 AtomicFile::~AtomicFile() { Abort(); }

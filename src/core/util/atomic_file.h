@@ -1,6 +1,6 @@
 // AtomicFile: write a file so that readers never see a partial result.
 //
-// Output goes to "<path>.tmp.<pid>" in the same directory (same file system,
+// Output goes to "<path>.tmp.<host>.<pid>" in the same directory (same file system,
 // so rename() is atomic) and is renamed over <path> by Commit(). If the
 // writer fails or the object is destroyed without Commit(), the temporary
 // file is removed: a crashed or failed write leaves the old file (or none).
