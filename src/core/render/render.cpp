@@ -280,14 +280,14 @@ std::string FilmShape(int groups, int halves, int w, int h) {
   return std::to_string(groups) + " group" + (groups == 1 ? "" : "s") + " x " + std::to_string(halves) + (halves == 1 ? " half" : " halves") + " x " + std::to_string(w) + "x" + std::to_string(h) + " px";
 }
 
-}  // namespace
+// What the whole film (every row, group and half) takes.
+size_t FullFilmBytes(LightGroupFilm &film) {
+  const LightGroupImage &shape = film.Image();
+  return LightGroupImage::BytesFor(shape.Width(), film.CroppedPixelBounds().Height(), shape.NumGroups(),
+                                   shape.NumHalves());
+}
 
-LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, RenderStats *stats, FilmRowSink *sink) {
-  auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<tbb::global_control> threads;
-  if (opts.nThreads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(opts.nThreads));
-
+BuildOptions SceneBuildOptions(const RenderOptions &opts) {
   BuildOptions bo;
   bo.quiet = opts.quiet;
   bo.quick = opts.quick;
@@ -296,95 +296,132 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   bo.seed = opts.seed;
   bo.haveCrop = opts.haveCrop;
   for (int i = 0; i < 4; ++i) bo.crop[i] = opts.crop[i];
-  std::unique_ptr<Scene> scene = BuildScene(desc, bo);
-  SceneBuildContext &ctx = *scene->ctx;
+  return bo;
+}
 
-  // Integrator by name; the ones lsc lacks fall back to path.
-  const Entity &ie = desc.integrator;
-  std::string type = ie.type.empty() ? "path" : ie.type;
+// The scene's integrator by name. One lsc lacks falls back to "path" with
+// the scene's parameters (maxdepth, which all of them have, is kept; the
+// rest are not reported as unused: they belong to the other integrator).
+std::unique_ptr<Integrator> CreateIntegrator(const Entity &ie, const Scene &scene, SceneBuildContext &ctx) {
+  const std::string type = ie.type.empty() ? "path" : ie.type;
   const IntegratorFactory *f = IntegratorRegistry::Instance().Find(type);
-  ParamSet empty;
-  const ParamSet *iparams = &ie.params;
-  if (!f) {
+  const bool supported = f != nullptr;
+  if (!supported) {
     ctx.Warning(ie.span, "integrator \"" + type + "\" is not supported yet; using \"path\" with its maxdepth");
     f = IntegratorRegistry::Instance().Find("path");
-    // Keep maxdepth (all of these integrators have it), report the rest as unused.
-    iparams = &ie.params;
   }
   std::unique_ptr<Integrator> integrator;
   if (f) {
-    TextureParams tp(*iparams, ctx, ie.span);
-    integrator = (*f)(tp, *scene);
+    TextureParams tp(ie.params, ctx, ie.span);
+    integrator = (*f)(tp, scene);
   }
-  if (IntegratorRegistry::Instance().Find(type)) WarnUnusedParameters(ie.params, ctx);
+  if (supported) WarnUnusedParameters(ie.params, ctx);
   else ie.params.MarkAllUsed();
-  (void)empty;
+  return integrator;
+}
 
-  LightGroupFilm film(scene->filmParams, *scene->filter,
-                      integrator ? integrator->FilmGroups(*scene) : scene->lightGroups, opts.halves ? 2 : 1,
-                      /*windowRows=*/0);  // allocated below, once the plan is known
+// How the film is held: whole, or banded (a window of rows streamed to the
+// sink) when it is over the memory budget and the render allows it. Warns
+// when it is over the budget but must stay whole.
+FilmPlan PlanFilm(LightGroupFilm &film, const Integrator &integrator, const Entity &ie,
+                  const RenderOptions &opts, FilmRowSink *sink, SceneBuildContext &ctx) {
+  FilmPlan plan;
   const LightGroupImage &shape = film.Image();  // groups, halves, width: no rows yet
   const int H = film.CroppedPixelBounds().Height();
-  const size_t fullBytes = LightGroupImage::BytesFor(shape.Width(), H, shape.NumGroups(), shape.NumHalves());
+  const size_t fullBytes = FullFilmBytes(film);
   const size_t budget = opts.filmMemoryBytes;
-  const bool canRender = integrator && scene->sampler && scene->camera;
-  const bool custom = integrator && integrator->HasCustomRender();
-  FilmPlan plan;
-  if (canRender && budget > 0 && fullBytes > budget) {
-    const std::string needs = "the film needs " + MiB(fullBytes) + " (" +
-                              FilmShape(shape.NumGroups(), shape.NumHalves(), shape.Width(), H) +
-                              "), over the film memory budget of " + MiB(budget) + " (--film-memory)";
-    if (custom) {
-      ctx.Warning(ie.span, needs + ", but integrator \"" + type +
-                               "\" splats light paths to arbitrary pixels and keeps the whole film in memory");
-    } else if (!sink) {
-      ctx.Warning(SourceSpan{}, needs + ", but " +
-                                    (opts.wholeFilmReason.empty() ? std::string("this command needs the whole film in memory")
-                                                                  : opts.wholeFilmReason) +
-                                    ": keeping it whole");
-    } else {
-      const size_t rowBytes = LightGroupImage::BytesFor(shape.Width(), 1, shape.NumGroups(), shape.NumHalves());
-      const int minRows = MinWindowRows(film);
-      int rows = int(std::min<size_t>(budget / rowBytes, size_t(H)));
-      if (rows < minRows) {
-        ctx.Warning(SourceSpan{}, "film memory budget of " + MiB(budget) + " holds " + std::to_string(rows) +
-                                      " rows; the filter and 16-pixel tiles need a window of at least " +
-                                      std::to_string(minRows) + " rows (" + MiB(rowBytes * size_t(minRows)) +
-                                      "): using that");
-        rows = minRows;
-      }
-      if (rows < H) {
-        plan.banded = true;
-        plan.windowRows = rows;
-        plan.sink = sink;
-      }
-    }
+  if (budget == 0 || fullBytes <= budget) return plan;
+  const std::string needs = "the film needs " + MiB(fullBytes) + " (" +
+                            FilmShape(shape.NumGroups(), shape.NumHalves(), shape.Width(), H) +
+                            "), over the film memory budget of " + MiB(budget) + " (--film-memory)";
+  if (integrator.HasCustomRender()) {
+    ctx.Warning(ie.span, needs + ", but integrator \"" + (ie.type.empty() ? std::string("path") : ie.type) +
+                             "\" splats light paths to arbitrary pixels and keeps the whole film in memory");
+    return plan;
   }
+  if (!sink) {
+    ctx.Warning(SourceSpan{}, needs + ", but " +
+                                  (opts.wholeFilmReason.empty() ? std::string("this command needs the whole film in memory")
+                                                                : opts.wholeFilmReason) +
+                                  ": keeping it whole");
+    return plan;
+  }
+  const size_t rowBytes = LightGroupImage::BytesFor(shape.Width(), 1, shape.NumGroups(), shape.NumHalves());
+  const int minRows = MinWindowRows(film);
+  int rows = int(std::min<size_t>(budget / rowBytes, size_t(H)));
+  if (rows < minRows) {
+    ctx.Warning(SourceSpan{}, "film memory budget of " + MiB(budget) + " holds " + std::to_string(rows) +
+                                  " rows; the filter and 16-pixel tiles need a window of at least " +
+                                  std::to_string(minRows) + " rows (" + MiB(rowBytes * size_t(minRows)) +
+                                  "): using that");
+    rows = minRows;
+  }
+  if (rows < H) {
+    plan.banded = true;
+    plan.windowRows = rows;
+    plan.sink = sink;
+  }
+  return plan;
+}
+
+// Renders into `film`: the integrator's own Render() (bdpt, mlt, sppm) or
+// the tile renderer. Returns the sink's error, empty when all went well.
+std::string RenderFilm(const Scene &scene, Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
+                       const FilmPlan &plan, std::atomic<int64_t> *cameraSamples, RenderStats *stats) {
+  integrator.Preprocess(scene, *scene.sampler);
+  if (integrator.HasCustomRender()) {
+    integrator.Render(scene, film, opts);
+    return {};
+  }
+  std::string sinkError;
+  if (plan.banded) {
+    film.Image().samplesPerPixel = scene.sampler->samplesPerPixel;
+    film.Image().seed = opts.seed;
+    if (!plan.sink->Begin(film.Image(), film.CroppedPixelBounds().Height(), &sinkError) && sinkError.empty())
+      sinkError = "the film's row sink failed";
+  }
+  if (sinkError.empty()) RenderTiles(scene, integrator, film, opts, plan, cameraSamples, stats, &sinkError);
+  return sinkError;
+}
+
+}  // namespace
+
+// The steps of a render, as pbrt-v4's RenderCPU: build the scene, create
+// the integrator (with its fallback), plan the film, render, report.
+LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, RenderStats *stats, FilmRowSink *sink) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<tbb::global_control> threads;
+  if (opts.nThreads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(opts.nThreads));
+
+  std::unique_ptr<Scene> scene = BuildScene(desc, SceneBuildOptions(opts));
+  SceneBuildContext &ctx = *scene->ctx;
+  std::unique_ptr<Integrator> integrator = CreateIntegrator(desc.integrator, *scene, ctx);
+
+  // The film, without rows until the plan says how many it holds.
+  LightGroupFilm film(scene->filmParams, *scene->filter,
+                      integrator ? integrator->FilmGroups(*scene) : scene->lightGroups, opts.halves ? 2 : 1,
+                      /*windowRows=*/0);
+  const int H = film.CroppedPixelBounds().Height();
+  const size_t fullBytes = FullFilmBytes(film);
+  const bool canRender = integrator && scene->sampler && scene->camera;
+  const FilmPlan plan = canRender ? PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx) : FilmPlan{};
   film.SetWindowRows(plan.banded ? plan.windowRows : H);
-  auto t1 = std::chrono::steady_clock::now();
+
+  const auto t1 = std::chrono::steady_clock::now();
   std::atomic<int64_t> cameraSamples{0};
   std::string sinkError;
   if (canRender) {
-    integrator->Preprocess(*scene, *scene->sampler);
-    if (custom) {
-      integrator->Render(*scene, film, opts);
-    } else {
-      if (plan.banded) {
-        film.Image().samplesPerPixel = scene->sampler->samplesPerPixel;
-        film.Image().seed = opts.seed;
-        if (!sink->Begin(film.Image(), H, &sinkError) && sinkError.empty())
-          sinkError = "the film's row sink failed";
-      }
-      if (sinkError.empty()) RenderTiles(*scene, *integrator, film, opts, plan, &cameraSamples, stats, &sinkError);
-      if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
-    }
+    sinkError = RenderFilm(*scene, *integrator, film, opts, plan, &cameraSamples, stats);
+    if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
   } else {
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
-  auto t2 = std::chrono::steady_clock::now();
+  const auto t2 = std::chrono::steady_clock::now();
+
+  // Report.
   const size_t heldBytes = film.Image().MemoryBytes();
   if (plan.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
-
   LightGroupImage img = film.TakeImage();
   // Integrators that count their own samples (sppm: iterations, mlt:
   // mutations per pixel) record them; the others take the sampler's.
@@ -393,7 +430,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   if (stats) {
     stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
     stats->seconds = std::chrono::duration<double>(t2 - t0).count();
-    double rs = std::chrono::duration<double>(t2 - t1).count();
+    const double rs = std::chrono::duration<double>(t2 - t1).count();
     stats->cameraSamples = cameraSamples.load();
     stats->samplesPerSecond = rs > 0 ? double(stats->cameraSamples) / rs : 0;
     stats->rays = scene->RayCount();
@@ -404,9 +441,9 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
     stats->filmHalves = img.NumHalves();
     stats->fullFilmBytes = fullBytes;
     stats->filmBytes = heldBytes;
-    stats->filmBudgetBytes = budget;
+    stats->filmBudgetBytes = opts.filmMemoryBytes;
     stats->banded = plan.banded;
-    stats->windowRows = plan.banded ? plan.windowRows : stats->filmHeight;
+    stats->windowRows = plan.banded ? plan.windowRows : H;
     stats->sinkError = sinkError;
     stats->warnings = stats->errors = 0;
     for (auto &d : ctx.diagnostics) {
