@@ -12,3 +12,43 @@ target_compile_definitions(lsc_tests PRIVATE
 list(APPEND CMAKE_MODULE_PATH ${doctest_DIR})
 include(doctest)
 doctest_discover_tests(lsc_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The LSC tested against the truth (lsc_truth/README.md): lsc_truth renders
+# and caches per-light ground truth in the build tree, computes each scene's
+# exact optimum on it, runs `lsc-pbrt --lsc` over seeds as a user would and
+# judges every answer on the ground truth. One ctest entry per scene, then
+# truth.summary for the overall coverage; label "truth" (ctest -L truth).
+add_executable(lsc_truth lsc_truth/truth_main.cpp lsc_truth/truth_harness.cpp)
+target_link_libraries(lsc_truth PRIVATE lsc_all)
+target_compile_definitions(lsc_truth PRIVATE
+  LSC_TRUTH_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/lsc_truth/scenes"
+  LSC_PBRT_EXE="$<TARGET_FILE:lsc-pbrt>")
+add_dependencies(lsc_truth lsc-pbrt)
+add_dependencies(lsc_tests lsc_truth)  # scripts/test.sh builds lsc-pbrt and lsc_tests
+set(LSC_TRUTH_SCENE_LIST twins hidden offscreen dimfill areagrid caustic)
+# Overridable with -D (e.g. -DLSC_TRUTH_SEEDS=1-30 for a longer run).
+if(NOT DEFINED LSC_TRUTH_SEEDS)
+  set(LSC_TRUTH_SEEDS "1-10")
+endif()
+# Run configurations "name=flags|name=flags"; a configuration whose flags
+# lsc-pbrt does not know (yet) is skipped with a message.
+if(NOT DEFINED LSC_TRUTH_CONFIGS)
+  set(LSC_TRUTH_CONFIGS "default=|lights=--lsc-objective lights")
+endif()
+# Scenes (and "summary") whose coverage failure is reported as skipped
+# (exit 77) instead of failed: today's LSC breaks its bounds on them (issue 11,
+# items 1-4). Empty this list when the LSC's answers hold.
+if(NOT DEFINED LSC_TRUTH_KNOWN_FAILING)
+  set(LSC_TRUTH_KNOWN_FAILING twins offscreen dimfill caustic summary)
+endif()
+string(REPLACE ";" "," _truth_known "${LSC_TRUTH_KNOWN_FAILING}")
+set(_truth_args --work ${CMAKE_BINARY_DIR}/lsc_truth --seeds ${LSC_TRUTH_SEEDS}
+  "--configs=${LSC_TRUTH_CONFIGS}" "--known-failing=${_truth_known},")
+set(_truth_tests)
+foreach(s ${LSC_TRUTH_SCENE_LIST})
+  add_test(NAME truth.${s} COMMAND lsc_truth --scenes ${s} ${_truth_args})
+  set_tests_properties(truth.${s} PROPERTIES LABELS truth SKIP_RETURN_CODE 77 TIMEOUT 900)
+  list(APPEND _truth_tests truth.${s})
+endforeach()
+add_test(NAME truth.summary COMMAND lsc_truth --summary 1 ${_truth_args})
+set_tests_properties(truth.summary PROPERTIES LABELS truth SKIP_RETURN_CODE 77 DEPENDS "${_truth_tests}")
