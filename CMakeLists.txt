@@ -106,3 +106,11 @@ foreach(src ${LSC_BENCH_SOURCES})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE lsc_all)
 endforeach()
+# bench_truth is the truth test's harness (tests/lsc_truth) with bench defaults.
+if(TARGET bench_truth)
+  target_sources(bench_truth PRIVATE tests/lsc_truth/truth_cli.cpp tests/lsc_truth/truth_harness.cpp)
+  target_include_directories(bench_truth PRIVATE tests/lsc_truth)
+  target_compile_definitions(bench_truth PRIVATE
+    LSC_TRUTH_SCENES="${PROJECT_SOURCE_DIR}/tests/lsc_truth/scenes" LSC_PBRT_EXE="$<TARGET_FILE:lsc-pbrt>")
+  add_dependencies(bench_truth lsc-pbrt)
+endif()

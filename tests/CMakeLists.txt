@@ -18,7 +18,7 @@ doctest_discover_tests(lsc_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # exact optimum on it, runs `lsc-pbrt --lsc` over seeds as a user would and
 # judges every answer on the ground truth. One ctest entry per scene, then
 # truth.summary for the overall coverage; label "truth" (ctest -L truth).
-add_executable(lsc_truth lsc_truth/truth_main.cpp lsc_truth/truth_harness.cpp)
+add_executable(lsc_truth lsc_truth/truth_main.cpp lsc_truth/truth_cli.cpp lsc_truth/truth_harness.cpp)
 target_link_libraries(lsc_truth PRIVATE lsc_all)
 target_compile_definitions(lsc_truth PRIVATE
   LSC_TRUTH_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/lsc_truth/scenes"
@@ -47,7 +47,8 @@ set(_truth_args --work ${CMAKE_BINARY_DIR}/lsc_truth --seeds ${LSC_TRUTH_SEEDS}
 set(_truth_tests)
 foreach(s ${LSC_TRUTH_SCENE_LIST})
   add_test(NAME truth.${s} COMMAND lsc_truth --scenes ${s} ${_truth_args})
-  set_tests_properties(truth.${s} PROPERTIES LABELS truth SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # A generous timeout: on a heavily shared machine a scene takes 5-10 min (2-3 CPU-min).
+  set_tests_properties(truth.${s} PROPERTIES LABELS truth SKIP_RETURN_CODE 77 TIMEOUT 3000)
   list(APPEND _truth_tests truth.${s})
 endforeach()
 add_test(NAME truth.summary COMMAND lsc_truth --summary 1 ${_truth_args})

@@ -238,6 +238,7 @@ GroundTruth LoadOrRenderGroundTruth(const fs::path &scene, const GroundTruthOpti
         for (int h = 0; h < 2; ++h) img.SetNormalized(h, g, one.GroupRGB(g, h));
       }
       for (int h = 0; h < 2; ++h) img.SetUnitWeights(h);
+      img.samplesPerPixel = o.spp;
     }
     gt.renderSeconds = Seconds(t0);
     gt.renderCpuSeconds = CpuSeconds() - c0;
