@@ -53,3 +53,11 @@ foreach(s ${LSC_TRUTH_SCENE_LIST})
 endforeach()
 add_test(NAME truth.summary COMMAND lsc_truth --summary 1 ${_truth_args})
 set_tests_properties(truth.summary PROPERTIES LABELS truth SKIP_RETURN_CODE 77 DEPENDS "${_truth_tests}")
+
+# The farm workflow on a real single-node Slurm started by the test itself
+# (tests/slurm/slurm_test.sh): skipped, with a message, where Slurm is not
+# installed. RUN_SERIAL: it starts daemons and uses every core.
+add_test(NAME "slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued"
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:lsc-pbrt> ${CMAKE_BINARY_DIR}/slurm-test)
+set_tests_properties("slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued" PROPERTIES
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 600)

@@ -94,10 +94,6 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (!cl.mergeOut.empty()) return Merge(cl);
-  if (cl.sampleRange.active) {  // the tile renderer's part is still to come
-    std::fprintf(stderr, "lsc-pbrt: error: --sample-range is not implemented yet\n");
-    return 1;
-  }
   std::vector<std::string> files = cl.files;
   if (files.empty()) files.push_back("-");  // pbrt-v3 reads standard input
 

@@ -19,6 +19,7 @@ RenderOptions MakeRenderOptions(const CommandLine &cl) {
   for (int i = 0; i < 4; ++i) ro.crop[i] = cl.crop[i];
   ro.filmMemoryBytes = size_t(cl.filmMemoryMiB) << 20;
   ro.halves = cl.halves;
+  ro.sampleRange = cl.sampleRange;
   return ro;
 }
 

@@ -7,6 +7,12 @@
 // film tile as a GroupRadiance; t = 1 splats are recorded per group and
 // half (splat_list.h) and folded in at the end.
 //
+// A part (--sample-range A:B) takes sample indices [A, B) of every pixel;
+// its light-tracing splats stay apart from the sums (LightGroupImage
+// splats, scaled for the whole render's samples), since folding them in
+// needs the filter weights of all parts (LightGroupImage::FoldSplats, done
+// by the merge).
+//
 // Work units are 16-pixel strips of the 16x16 tiles; a strip uses the
 // sampler clone of its tile (as the render driver does). Units run in
 // parallel in waves and are merged strictly in unit order, so the image is
@@ -111,6 +117,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
 
   const Sampler &proto = *scene.sampler;
   const int64_t spp = proto.samplesPerPixel;
+  const SampleRange range = opts.sampleRange.active ? opts.sampleRange.range : SampleRange{0, spp};
   const float raySpread = 1 / std::sqrt(float(spp));
   const int halves = film.NumHalves();
   const Bounds2i &cropped = film.CroppedPixelBounds();
@@ -142,6 +149,8 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
       for (int x = unit.bounds.pMin.x; x < unit.bounds.pMax.x; ++x) {
         Point2i pixel{x, unit.bounds.pMin.y};
         sampler->StartPixel(pixel);
+        if (range.begin >= range.end) continue;
+        if (range.begin > 0) sampler->SetSampleNumber(range.begin);
         do {
           const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves);
           Vec2f j = sampler->Get2D();
@@ -182,7 +191,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
           res.tile.AddSample(pFilm, L, half);
           arena.Reset();
           ++res.samples;
-        } while (sampler->StartNextSample());
+        } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
       }
     });
     for (size_t k = 0; k < n; ++k) {  // unit order: deterministic sums
@@ -207,7 +216,10 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
     double nh = halves == 1 ? double(spp) : double(h == 0 ? (spp + 1) / 2 : spp / 2);
     halfScale[size_t(h)] = nh > 0 ? float(double(film.Params().scale) * fullArea / (nh * sampledArea)) : 0.f;
   }
-  splatImage.AddTo(&film.Image(), halfScale, true);
+  if (opts.sampleRange.active)
+    splatImage.StoreInto(&film.Image(), halfScale);
+  else
+    splatImage.AddTo(&film.Image(), halfScale, true);
 
   if (visualize) {
     // One image per strategy, named as pbrt-v3 names them, in the working

@@ -43,6 +43,14 @@
 // parallel (TBB) in waves and their splats are replayed in chain order, so
 // the image depends on the seed only. Halves: chain i feeds half i mod 2.
 //
+// A part (--sample-range A:B) runs chains [A, B) of `chains` (the split
+// unit, Integrator::SplitUnits): every part draws the same bootstrap (same
+// seed, so the same b and the same starting states) and its chains are the
+// whole render's chains A..B-1, with their mutation counts; its weights are
+// its chains' share of all mutations. Merged parts are the whole render up
+// to the order of the float sums (chain by chain within a part, part by
+// part across them). The bootstrap is every part's fixed cost.
+//
 // Light tracing (t = 1) splats are scaled by (full-frame pixels) / (sampled
 // pixels), see bdpt.cpp: 1 for the usual full frame with a box filter.
 #include <tbb/blocked_range.h>
@@ -185,6 +193,12 @@ class MLTIntegrator : public Integrator {
   void Li(const RayDifferential &, const Scene &, Sampler &, MemoryArena &, GroupRadiance *, int) const override {}
   bool HasCustomRender() const override { return true; }
   void Render(const Scene &scene, LightGroupFilm &film, const RenderOptions &opts) override;
+  RenderPart SplitUnits(const Scene &, const RenderOptions &) const override {
+    RenderPart p;
+    p.unit = "chains";
+    p.total = nChains;
+    return p;
+  }
 
   int maxDepth, nBootstrap, nChains, mutationsPerPixel;
   float sigma, largeStepProbability;
@@ -300,8 +314,10 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   std::vector<SplatList> lists(size_t(std::min(waveSize, nChains)));
   std::vector<int64_t> halfMutations(size_t(halves), 0);
   int lastPercent = -1;
-  for (int c0 = 0; c0 < nChains; c0 += waveSize) {
-    int n = std::min(waveSize, nChains - c0);
+  const int chain0 = opts.sampleRange.active ? int(opts.sampleRange.range.begin) : 0;
+  const int chain1 = opts.sampleRange.active ? int(opts.sampleRange.range.end) : nChains;
+  for (int c0 = chain0; c0 < chain1; c0 += waveSize) {
+    int n = std::min(waveSize, chain1 - c0);
     tbb::parallel_for(0, n, [&](int k) {
       const int i = c0 + k;
       SplatList &out = lists[size_t(k)];
@@ -349,7 +365,7 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
                                            int64_t(i) * nTotalMutations / nChains;
     }
     if (!opts.quiet) {
-      int percent = int(100 * int64_t(c0 + n) / nChains);
+      int percent = int(100 * int64_t(c0 + n - chain0) / std::max(1, chain1 - chain0));
       if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
       lastPercent = percent;
     }

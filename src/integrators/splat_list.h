@@ -11,6 +11,7 @@
 // Halves: each splat belongs to one half-sample set, so the two halves stay
 // independent estimates (needed for noise-aware fitting and tests).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -92,6 +93,18 @@ class SplatImage {
         }
       }
     }
+  }
+  // Keeps the sums apart in img's splat planes (a part of a render: the
+  // weights to fold them with are known once all parts are merged,
+  // LightGroupImage::FoldSplats, which computes what AddTo(byWeight) does).
+  void StoreInto(LightGroupImage *img, const std::vector<float> &halfScale) const {
+    img->AllocateSplats();
+    img->splatScale = halfScale;
+    if (sums_.empty()) return;
+    for (int h = 0; h < halves_ && h < img->NumHalves(); ++h)
+      for (int g = 0; g < groups_ && g < img->NumGroups(); ++g)
+        std::copy_n(&sums_[(size_t(h) * size_t(groups_) + size_t(g)) * size_t(pixels_) * 3], size_t(pixels_) * 3,
+                    img->Splat(h, g));
   }
 
  private:

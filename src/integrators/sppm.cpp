@@ -72,6 +72,17 @@
 // the odd samples of a Halton pixel are systematically offset within it). The same mapping is
 // used without halves, so the merged image does not depend on `halves`.
 //
+// A part (--sample-range A:B) runs iterations [A, B) of the split unit
+// `iterations` (Integrator::SplitUnits) with the whole render's camera
+// samples, photons and halves for those iteration indices, but its own
+// radius progression, starting from "radius": a radius depends on the
+// photons of every earlier iteration, which another part traced. So a
+// merge of parts is NOT the whole render: it is the average of independent
+// progressive renders of fewer iterations each, consistent as each part's
+// iterations grow, with the blur bias of a B - A iteration render (larger
+// radii) instead of that of the whole. Splitting SPPM is a quality trade:
+// use few parts with many iterations each.
+//
 // Determinism: camera paths depend on (seed, pixel, sample index) only;
 // photons on (seed, photon index); photon hits are recorded per chunk of
 // photons and concatenated in chunk order, sorted into a hashed grid by a
@@ -146,6 +157,12 @@ class SPPMIntegrator : public Integrator {
   void Li(const RayDifferential &, const Scene &, Sampler &, MemoryArena &, GroupRadiance *, int) const override {}
   bool HasCustomRender() const override { return true; }
   void Render(const Scene &scene, LightGroupFilm &film, const RenderOptions &opts) override;
+  RenderPart SplitUnits(const Scene &, const RenderOptions &opts) const override {
+    RenderPart p;
+    p.unit = "iterations";
+    p.total = opts.sppOverride > 0 ? opts.sppOverride : iterations;
+    return p;
+  }
 
   int iterations, maxDepth, photonsPerIteration;
   float initialRadius;
@@ -285,7 +302,9 @@ void SPPMIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   std::vector<PhotonHit> sortedHits;
   std::vector<uint32_t> hitBucket, bucketStart;
 
-  for (int iter = 0; iter < nIter; ++iter) {
+  const int iter0 = opts.sampleRange.active ? int(opts.sampleRange.range.begin) : 0;
+  const int iter1 = opts.sampleRange.active ? int(opts.sampleRange.range.end) : nIter;
+  for (int iter = iter0; iter < iter1; ++iter) {
     const int half = halves > 1 ? (iter & 1) : 0;
     const int64_t sampleIndex = CameraSampleIndex(iter, nIter);
     float *weight = img.Weight(half);

@@ -5,6 +5,13 @@
 
 namespace lsc {
 
+RenderPart Integrator::SplitUnits(const Scene &scene, const RenderOptions &) const {
+  RenderPart p;
+  p.unit = "samples";
+  p.total = scene.sampler ? scene.sampler->samplesPerPixel : 0;
+  return p;
+}
+
 Spectrum SurfaceLe(const SurfaceInteraction &si, const Vec3f &w) {
   return si.areaLight ? si.areaLight->L(si, w) : Spectrum(0.f);
 }

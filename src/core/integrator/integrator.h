@@ -46,7 +46,13 @@ class Integrator {
   // not light transport (AO) return their own (one group).
   virtual std::vector<LightGroup> FilmGroups(const Scene &scene) const { return scene.lightGroups; }
   virtual bool HasCustomRender() const { return false; }
+  // Renders units [opts.sampleRange.range) only when opts.sampleRange.active
+  // (resolved by the driver from SplitUnits: explicit units, never i/n).
   virtual void Render(const Scene &, LightGroupFilm &, const RenderOptions &) {}
+  // The unit a render is split in for --sample-range and how many the
+  // whole render has (RenderPart without ranges): by default the sampler's
+  // samples per pixel; mlt: chains; sppm: iterations.
+  virtual RenderPart SplitUnits(const Scene &scene, const RenderOptions &opts) const;
 };
 
 using IntegratorFactory = std::unique_ptr<Integrator> (*)(const TextureParams &tp, const Scene &scene);

@@ -138,7 +138,11 @@ struct TileWork {
   int64_t samples = 0;
 };
 
-void RenderTile(const Scene &scene, const Integrator &integrator, const LightGroupFilm &film, TileWork *w) {
+// `range`: the sample indices of every pixel to take (all of them, or a
+// part's, --sample-range); sample i is the same in both (samplers are
+// functions of seed, pixel and sample index).
+void RenderTile(const Scene &scene, const Integrator &integrator, const LightGroupFilm &film, SampleRange range,
+                TileWork *w) {
   const TileJob &job = w->job;
   const Sampler &proto = *scene.sampler;
   const float rayDiffScale = std::max(.125f, 1 / std::sqrt(float(proto.samplesPerPixel)));
@@ -154,6 +158,8 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
     for (int x = job.bounds.pMin.x; x < job.bounds.pMax.x; ++x) {
       Point2i pixel{x, y};
       sampler->StartPixel(pixel);
+      if (range.begin >= range.end) continue;
+      if (range.begin > 0) sampler->SetSampleNumber(range.begin);
       do {
         CameraSample cs;
         Vec2f j = sampler->Get2D();
@@ -176,7 +182,7 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
         tile.AddSample(cs.pFilm, L, half);
         arena.Reset();
         ++n;
-      } while (sampler->StartNextSample());
+      } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
     }
   w->samples = n;
 }
@@ -191,6 +197,8 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
 bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
                  const FilmPlan &plan, std::atomic<int64_t> *cameraSamples, RenderStats *stats, std::string *error) {
   std::vector<TileJob> tiles = MakeTiles(film);
+  const SampleRange range = opts.sampleRange.active ? opts.sampleRange.range
+                                                    : SampleRange{0, scene.sampler ? scene.sampler->samplesPerPixel : 0};
   const int H = film.CroppedPixelBounds().Height();
   std::string sinkError;          // written by the merge stage only
   std::atomic<bool> failed{false};  // read by the input stage
@@ -235,7 +243,7 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
                                            }) &
             tbb::make_filter<TileWork *, TileWork *>(tbb::filter_mode::parallel,
                                                      [&](TileWork *w) {
-                                                       RenderTile(scene, integrator, film, w);
+                                                       RenderTile(scene, integrator, film, range, w);
                                                        return w;
                                                      }) &
             tbb::make_filter<TileWork *, void>(tbb::filter_mode::serial_in_order, [&](TileWork *w) {
@@ -364,6 +372,22 @@ FilmPlan PlanFilm(LightGroupFilm &film, const Integrator &integrator, const Enti
   return plan;
 }
 
+// A part of the render (--sample-range): the integrator's split unit and
+// the part's units in it, written back into opts as explicit units. False,
+// with an error, for a range past the render's units.
+bool ResolveSampleRange(const Integrator &integrator, const Scene &scene, RenderOptions *opts, RenderPart *part,
+                        SceneBuildContext &ctx) {
+  *part = integrator.SplitUnits(scene, *opts);
+  const SampleRange r = opts->sampleRange.Resolve(part->total);
+  part->ranges = {r};
+  opts->sampleRange.byPart = false;
+  opts->sampleRange.range = r;
+  if (r.end <= part->total) return true;
+  ctx.Error(SourceSpan{}, "--sample-range " + FormatRanges({r}) + " reaches past the render's " +
+                              std::to_string(part->total) + " " + part->unit + " (0:" + std::to_string(part->total) + ")");
+  return false;
+}
+
 // Renders into `film`: the integrator's own Render() (bdpt, mlt, sppm) or
 // the tile renderer. Returns the sink's error, empty when all went well.
 std::string RenderFilm(const Scene &scene, Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
@@ -388,8 +412,12 @@ std::string RenderFilm(const Scene &scene, Integrator &integrator, LightGroupFil
 
 // The steps of a render, as pbrt-v4's RenderCPU: build the scene, create
 // the integrator (with its fallback), plan the film, render, report.
-LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, RenderStats *stats, FilmRowSink *sink) {
+LightGroupImage Render(const SceneDescription &desc, const RenderOptions &options, RenderStats *stats,
+                       FilmRowSink *sink) {
   const auto t0 = std::chrono::steady_clock::now();
+  RenderOptions opts = options;  // a part's range is resolved into it below
+  // A part keeps both halves: the merged file needs them for the LSC.
+  if (opts.sampleRange.active) opts.halves = true;
   std::unique_ptr<tbb::global_control> threads;
   if (opts.nThreads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(opts.nThreads));
@@ -397,6 +425,9 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   std::unique_ptr<Scene> scene = BuildScene(desc, SceneBuildOptions(opts));
   SceneBuildContext &ctx = *scene->ctx;
   std::unique_ptr<Integrator> integrator = CreateIntegrator(desc.integrator, *scene, ctx);
+  RenderPart part;
+  const bool rangeOk = !opts.sampleRange.active || !integrator ||
+                       ResolveSampleRange(*integrator, *scene, &opts, &part, ctx);
 
   // The film, without rows until the plan says how many it holds.
   LightGroupFilm film(scene->filmParams, *scene->filter,
@@ -404,9 +435,10 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
                       /*windowRows=*/0);
   const int H = film.CroppedPixelBounds().Height();
   const size_t fullBytes = FullFilmBytes(film);
-  const bool canRender = integrator && scene->sampler && scene->camera;
+  const bool canRender = integrator && scene->sampler && scene->camera && rangeOk;
   const FilmPlan plan = canRender ? PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx) : FilmPlan{};
   film.SetWindowRows(plan.banded ? plan.windowRows : H);
+  film.Image().part = part;  // a banded part's sink writes a part's file
 
   const auto t1 = std::chrono::steady_clock::now();
   std::atomic<int64_t> cameraSamples{0};
@@ -414,7 +446,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   if (canRender) {
     sinkError = RenderFilm(*scene, *integrator, film, opts, plan, &cameraSamples, stats);
     if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
-  } else {
+  } else if (rangeOk) {
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
   const auto t2 = std::chrono::steady_clock::now();
@@ -427,6 +459,8 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &opts, 
   // mutations per pixel) record them; the others take the sampler's.
   if (img.samplesPerPixel <= 0) img.samplesPerPixel = scene->sampler ? scene->sampler->samplesPerPixel : 0;
   img.seed = opts.seed;
+  img.part = part;
+  if (!rangeOk) img = LightGroupImage();  // nothing to write: the error says why
   if (stats) {
     stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
     stats->seconds = std::chrono::duration<double>(t2 - t0).count();

@@ -33,7 +33,12 @@ struct RenderOptions {
   bool quiet = false;        // no progress bar, no diagnostics on stderr
   bool haveCrop = false;     // crop overrides Film "cropwindow"
   float crop[4] = {0, 1, 0, 1};
-  bool halves = false;       // keep two half-sample estimates (even / odd sample index)
+  bool halves = false;       // keep two half-sample estimates (first / second half of each pixel's samples)
+  // A part of the render (--sample-range): only units [A, B) of the
+  // integrator's split unit (Integrator::SplitUnits), or part i of n. The
+  // image then holds that part's accumulators, both halves, and its
+  // RenderPart; a range past the render's units is an error.
+  SampleRangeRequest sampleRange;
   // Per SceneDescription::lights index, empty = all 1: multiplies emitted
   // power (verification renders). A light with scale 0 is left out.
   std::vector<float> lightScale;

@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# The farm workflow on a real Slurm (README "Rendering on a cluster"): a
+# single-node cluster on this machine (munge, slurmctld, slurmd, a
+# slurm.conf generated under WORK), the demo scene as a 4-task array through
+# scripts/slurm/lsc-farm.sh, the afterok merge and the LSC job on the merged
+# buffers; the merged file is compared with a single-process render of the
+# same seed. A second run kills one task mid-run by requeueing it: its part
+# is rendered again and the merged file is identical to the first run's.
+#
+#   tests/slurm/slurm_test.sh LSC_PBRT WORK
+#
+# Exit 77 (ctest: skipped) only when Slurm is not installed or cannot run
+# here (not root); every daemon it started is stopped by its pid at the
+# end, also on failure (tests/slurm/local_slurm.sh).
+set -euo pipefail
+exe=$(realpath "$1")
+work=$2
+root=$(cd "$(dirname "$0")/../.." && pwd)
+scene=$root/scenes/demo/demo.pbrt
+farm=$root/scripts/slurm/lsc-farm.sh
+# Demo scene at 32 spp: each task renders 8 spp (long enough to be caught
+# running), the whole test takes about a minute on 2 cores.
+spp=${LSC_SLURM_TEST_SPP:-32}
+seed=7
+# |merged - single| / max(|merged|, |single|) per channel: the float summation
+# bound of light_group_exr.h, 4 n 2^-24 with n = 16 samples of a half + tiles.
+bound=5e-6
+
+skip() { echo "SKIP: $*"; exit 77; }
+log() { echo "slurm-test: $*"; }
+fail() { echo "slurm-test: FAIL: $*" >&2; exit 1; }
+
+source "$root/tests/slurm/local_slurm.sh"
+command -v idiff >/dev/null && command -v iinfo >/dev/null ||
+  skip "idiff/iinfo not found (openimageio-tools, installed by scripts/install-deps.sh)"
+local_slurm_check
+local_slurm_up "$work"
+work=$LOCAL_SLURM_WORK
+cpus=$LOCAL_SLURM_CPUS
+
+# ---------------------------------------------------------------- helpers
+job_state() { local_slurm_state "$1"; }
+wait_done() { local_slurm_wait "$1" "$2" 300; }
+jobs_of() { source "$1/jobs"; }
+now() { date +%s.%N; }
+secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.1f", b - a }'; }
+# Pixels of two EXRs, every channel: identical (no bound) or within $bound.
+same_pixels() { idiff -q -a -fail 0 -warn 0 "$1" "$2" >/dev/null 2>&1; }
+close_pixels() { idiff -q -a -fail 0 -failrelative "$bound" -warn 0 "$1" "$2" >/dev/null 2>&1; }
+lsc_attrs() { iinfo -v "$1" | grep -E '^\s+lsc:' | sort; }
+
+opts=(--seed "$seed" --spp "$spp")
+t0=$(now)
+"$exe" --quiet --nthreads "$cpus" --halves on "${opts[@]}" --outfile "$work/single.exr" "$scene"
+t1=$(now)
+log "single-process render: $(secs "$t0" "$t1") s"
+
+# ---------------------------------------------------------------- run 1: 4 tasks, merge, LSC
+cd "$work"
+"$farm" submit --tasks 4 --out "$work/farm1" --lsc-pbrt "$exe" --lsc \
+  --lsc-options "--lsc-verify off --lsc-out $work/farm1/demo.lsc.pbrt" "$scene" -- "${opts[@]}"
+jobs_of "$work/farm1"
+wait_done "$MERGE" "merge of run 1"
+wait_done "$LSC" "LSC job of run 1"
+t2=$(now)
+log "run 1 (4 tasks, merge, LSC) done in $(secs "$t1" "$t2") s"
+for i in 0 1 2 3; do
+  grep -q "restart 0" "$work/farm1/logs/task-$i.log" || fail "task $i of run 1 did not run (see its log)"
+done
+[ -f "$work/farm1/merged.exr" ] || fail "run 1 wrote no merged.exr"
+[ -f "$work/farm1/demo.lsc.pbrt" ] || fail "the LSC job wrote no reduced scene"
+grep -q "lights: 12 ->" "$work/farm1/logs/lsc.log" || fail "the LSC job's log has no summary"
+[ "$(lsc_attrs "$work/farm1/merged.exr")" = "$(lsc_attrs "$work/single.exr")" ] ||
+  fail "merged and single-process files differ in their lsc: metadata"
+same_pixels "$work/farm1/merged.exr" "$work/single.exr" &&
+  log "merged == single-process render, bit for bit" ||
+  { close_pixels "$work/farm1/merged.exr" "$work/single.exr" ||
+      fail "merged differs from the single-process render by more than float rounding ($bound relative)";
+    log "merged == single-process render within float rounding (relative $bound; light_group_exr.h)"; }
+
+# ---------------------------------------------------------------- run 2: one task killed mid-run, requeued
+"$farm" submit --tasks 4 --out "$work/farm2" --lsc-pbrt "$exe" "$scene" -- "${opts[@]}"
+jobs_of "$work/farm2"
+victim=${ARRAY}_2
+part=$work/farm2/parts/part-0002.exr
+tlog=$work/farm2/logs/task-2.log
+# Mid-run: lsc-pbrt has started rendering tiles (its progress bar is in the log).
+for _ in $(seq 1500); do
+  [ "$(job_state "$victim")" = RUNNING ] && grep -q "Rendering" "$tlog" 2>/dev/null && break
+  sleep 0.1
+done
+grep -q "Rendering" "$tlog" 2>/dev/null || fail "task 2 of run 2 never started rendering"
+[ -f "$part" ] && fail "task 2 finished before it could be killed: raise LSC_SLURM_TEST_SPP"
+# What a task killed while writing would leave behind: its temporary.
+echo junk > "$part.tmp.deadhost.12345"
+scontrol requeue "$victim" || fail "scontrol requeue $victim failed"
+log "task 2 killed mid-run and requeued"
+for _ in $(seq 300); do [ "$(job_state "$victim")" = PENDING ] && break; sleep 0.1; done
+# A requeued job waits for its credential to expire; start it now.
+scontrol update JobId="$victim" StartTime=now 2>/dev/null || true
+wait_done "$MERGE" "merge of run 2"
+t3=$(now)
+log "run 2 (kill, requeue, merge) done in $(secs "$t2" "$t3") s"
+grep -q "restart 1" "$tlog" || fail "task 2 did not run again after the requeue"
+[ "$(grep -c "task 2 of 4" "$tlog")" -ge 2 ] || fail "task 2's log shows one run only"
+[ -e "$part.tmp.deadhost.12345" ] && fail "the requeued task left the killed run's temporary"
+ls "$work/farm2/parts" | grep -q tmp && fail "temporaries left in $work/farm2/parts"
+same_pixels "$work/farm2/merged.exr" "$work/farm1/merged.exr" || fail "run 2's merged file differs from run 1's"
+[ "$(lsc_attrs "$work/farm2/merged.exr")" = "$(lsc_attrs "$work/farm1/merged.exr")" ] ||
+  fail "run 2's merged metadata differs from run 1's"
+log "requeued run: merged file identical to run 1's"
+log "PASS"
