@@ -141,7 +141,8 @@ cmd_task() {
     exit 0
   fi
   echo "lsc-farm: task $i of $TASKS on $(hostname), job ${SLURM_JOB_ID:-?}, restart ${SLURM_RESTART_COUNT:-0}"
-  "$LSC_PBRT" --nthreads "${SLURM_CPUS_PER_TASK:-1}" --sample-range "$i/$TASKS" --outfile "$part" \
+  local TIMEFORMAT="lsc-farm: task $i: wall %R s, cpu %U s user + %S s system"
+  time "$LSC_PBRT" --nthreads "${SLURM_CPUS_PER_TASK:-1}" --sample-range "$i/$TASKS" --outfile "$part" \
     "${OPTS[@]}" "$SCENE"
 }
 
@@ -152,7 +153,8 @@ cmd_merge() {
     if [ -f "$(part_of "$i")" ]; then parts+=("$(part_of "$i")"); else missing+=("$i"); fi
   done
   [ ${#missing[@]} -eq 0 ] || die "no part from task(s) ${missing[*]} in $dir/parts (see $dir/logs)"
-  "$LSC_PBRT" --merge "$dir/merged.exr" "${parts[@]}"
+  local TIMEFORMAT="lsc-farm: merge: wall %R s, cpu %U s user + %S s system"
+  time "$LSC_PBRT" --merge "$dir/merged.exr" "${parts[@]}"
 }
 
 cmd_lsc() {
