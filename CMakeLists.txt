@@ -77,7 +77,16 @@ add_library(lsc_integrators OBJECT ${LSC_INTEGRATOR_SOURCES} ${CMAKE_BINARY_DIR}
 target_link_libraries(lsc_integrators PUBLIC lsc_core)
 
 file(GLOB_RECURSE LSC_LSC_SOURCES CONFIGURE_DEPENDS src/lsc/*.cpp)
-add_library(lsc_lsc OBJECT ${LSC_LSC_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
+# The light mixer page's script and style (src/lsc/mixer/), compiled in as
+# char arrays: the page is written by the program, nothing is read at run time.
+set(LSC_MIXER_ASSETS "kMixerJs=${PROJECT_SOURCE_DIR}/src/lsc/mixer/mixer.js|kMixerCss=${PROJECT_SOURCE_DIR}/src/lsc/mixer/mixer.css")
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/mixer_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_BINARY_DIR}/mixer_assets.cpp -DNAMESPACE=lsc::mixer_assets
+          "-DASSETS=${LSC_MIXER_ASSETS}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake ${PROJECT_SOURCE_DIR}/src/lsc/mixer/mixer.js
+          ${PROJECT_SOURCE_DIR}/src/lsc/mixer/mixer.css
+  COMMENT "Embedding the light mixer's page assets" VERBATIM)
+add_library(lsc_lsc OBJECT ${LSC_LSC_SOURCES} ${CMAKE_BINARY_DIR}/mixer_assets.cpp ${CMAKE_BINARY_DIR}/lsc_empty.cpp)
 target_link_libraries(lsc_lsc PUBLIC lsc_core)
 
 # Plugins register from static initialisers, so every object file must be

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages lsc needs, only those that are missing.
 # Idempotent: does nothing (not even `apt-get update`) when all are present.
+# LSC_WITH_CHROMIUM=1 adds Chromium and the browser tests' npm packages.
 set -euo pipefail
 packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libopenexr-dev libpng-dev
           zlib1g-dev doctest-dev libtbb-dev python3
@@ -9,6 +10,9 @@ packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libo
 if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then packages+=(chromium); fi
 # The benchmarks' plots (bench/README.md).
 if [ "${LSC_WITH_BENCH:-0}" = 1 ]; then packages+=(gnuplot-nox); fi
+# The browser tests drive Chromium with playwright-core from npm (at the
+# end); Debian's nodejs and npm only where the machine has no node of its own.
+if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ] && ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 # The farm test (tests/slurm) runs a single-node Slurm: optional, because a
 # machine without them (no root, no network) only skips that test.
 optional=()
@@ -48,5 +52,17 @@ if [ ${#optional[@]} -gt 0 ]; then
     # that the packages started is used, and left running.)
     install "${missing[@]}" ||
       echo "install-deps: warning: could not install ${missing[*]}; the Slurm test will be skipped" >&2
+  fi
+fi
+# tests/browser: playwright-core at the version package-lock.json pins
+# (npm ci: exactly the lock), only when it is not there yet. It drives the
+# system's Chromium and never downloads a browser of its own.
+if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then
+  browser="$(cd "$(dirname "$0")/.." && pwd)/tests/browser"
+  want=$(sed -n 's/.*"playwright-core": "\([0-9.]*\)".*/\1/p' "$browser/package.json")
+  have=$(cd "$browser" && node -p "require('./node_modules/playwright-core/package.json').version" 2>/dev/null || true)
+  if [ "$want" != "$have" ]; then
+    echo "install-deps: npm ci in tests/browser (playwright-core $want)" >&2
+    (cd "$browser" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
   fi
 fi

@@ -88,6 +88,15 @@ Light Source Cleaner:
   --lsc-buffers <exr>  Skip rendering: optimise over the light-group layers of
                        an EXR written by an earlier render of the same scene.
   --lsc-<setting> <v>  Any Light Source Cleaner setting (list below).
+Light mixer:
+  --mixer              Write <scene>.mixer.html: relight the render in a browser
+                       (every light group's on/off, solo, gain and colour),
+                       from --lsc-buffers or a new render; with --lsc, the
+                       LSC's answer is a preset of the page.
+  --mixer-out <path>   The page's path.
+  --lsc-apply <json>   Rewrite the scene with a choice saved by the page
+                       (gains and tints) and verify it as the LSC does
+                       (--lsc-out, --lsc-verify, --lsc-in-place apply).
 )" + LscSettingsHelp();
 }
 
@@ -127,11 +136,12 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
     else if (a == "--cat") cl->cat = true;
     else if (a == "--toply") cl->toPly = true;
     else if (a == "--list-lights") cl->listLights = true;
-    else if (a == "--lsc") cl->lsc = true;
+    else if (a == "--lsc") cl->lsc = cl->lscFlag = true;
+    else if (a == "--mixer") cl->mixer = true;
     else if (a == "--merge-incomplete") cl->mergeIncomplete = true;
     else if (a == "--nthreads" || a == "--outfile" || a == "--spp" || a == "--seed" ||
              a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory" || a == "--halves" ||
-             a == "--sample-range" || a == "--merge") {
+             a == "--sample-range" || a == "--merge" || a == "--mixer-out" || a == "--lsc-apply") {
       if (!value(&v)) return false;
       if (a == "--nthreads") {
         if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
@@ -162,6 +172,10 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
           return false;
         }
         cl->filmMemoryMiB = n;
+      } else if (a == "--mixer-out") {
+        cl->mixerOut = v;
+      } else if (a == "--lsc-apply") {
+        cl->lscApply = v;
       } else {
         cl->lscBuffers = v;
         cl->lsc = true;

@@ -33,6 +33,12 @@ struct CommandLine {
   bool lsc = false;
   std::string lscBuffers;           // optimise over an existing EXR instead of rendering
   std::map<std::string, std::string> lscSettings;  // "--lsc-foo V" -> {"foo", "V"}
+  bool lscFlag = false;             // "--lsc" itself was given (not only --lsc-* settings)
+
+  // The light mixer (app/mixer_command.h).
+  bool mixer = false;               // --mixer: write the mixer page
+  std::string mixerOut;             // --mixer-out: its path (default <scene>.mixer.html)
+  std::string lscApply;             // --lsc-apply CHOICE.json: rewrite the scene with the page's choice
 };
 
 // Parses argv; on error returns false with a message naming the option.

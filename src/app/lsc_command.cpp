@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "app/mixer_command.h"
 #include "app/outputs.h"
 #include "image/light_group_exr.h"
 #include "lsc/light_source_cleaner.h"
@@ -105,6 +106,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
   try {
     LscResult result = LightSourceCleaner(options).Run(scene, buffers, render);
     if (!cl.quiet) PrintSummary(result);
+    if (cl.mixer && !WriteMixerPageAfterLsc(scene, buffers, result, cl)) return 1;  // --lsc --mixer
     if (result.verified && !result.verifyPassed) {
       std::fprintf(stderr, "lsc-pbrt: error: verification failed: %s\n", result.verifyMessage.c_str());
       return 1;

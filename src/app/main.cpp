@@ -7,6 +7,7 @@
 
 #include "app/command_line.h"
 #include "app/lsc_command.h"
+#include "app/mixer_command.h"
 #include "app/outputs.h"
 #include "app/toply.h"
 #include "image/light_group_exr.h"
@@ -117,6 +118,9 @@ int main(int argc, char **argv) {
     if (cl.toPly) return RunToPly(*scene, cl.quiet);
     if (cl.listLights) return ListLights(*scene, cl);
 
+    // The light mixer: the page (unless --lsc runs first), or a saved choice.
+    if (!cl.lscApply.empty()) return RunApplyCommand(*scene, cl);
+    if (cl.mixer && !cl.lscFlag && scene->integrator.type != "lsc") return RunMixerCommand(*scene, cl);
     // The scene may ask for the LSC itself: Integrator "lsc".
     if (cl.lsc || scene->integrator.type == "lsc") return RunLscCommand(*scene, cl);
 

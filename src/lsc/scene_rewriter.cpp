@@ -11,6 +11,7 @@
 #include <set>
 
 #include "parser/span_edit.h"
+#include "spectrum/spectrum_conversion.h"
 #include "util/atomic_file.h"
 
 namespace lsc {
@@ -125,9 +126,15 @@ SceneRewriter::SceneRewriter(const SceneDescription &scene) : scene_(scene) {
 }
 
 RewriteResult SceneRewriter::Rewrite(const std::vector<float> &scales, const RewriteOptions &opt) const {
+  std::vector<LightChange> changes(scales.size());
+  for (size_t i = 0; i < scales.size(); ++i) changes[i].scale = scales[i];
+  return Rewrite(changes, opt);
+}
+
+RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, const RewriteOptions &opt) const {
   const SceneDescription &sc = scene_;
-  if (scales.size() != sc.lights.size())
-    throw RewriteError("LSC rewriter: " + std::to_string(scales.size()) + " scales for " +
+  if (changes.size() != sc.lights.size())
+    throw RewriteError("LSC rewriter: " + std::to_string(changes.size()) + " scales for " +
                        std::to_string(sc.lights.size()) + " lights");
   if (!opt.inPlace && opt.outputPath.empty()) throw RewriteError("LSC rewriter: no output path given");
   SpanEditor ed(sc.files);
@@ -137,17 +144,58 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<float> &scales, const Rew
 
   // ---- light edits ----
   for (size_t i = 0; i < sc.lights.size(); ++i) {
-    float s = scales[i];
+    const LightChange &change = changes[i];
+    float s = change.scale;
     const LightEntity &l = sc.lights[i];
     if (!(s >= 0) || !std::isfinite(s))
       throw RewriteError("LSC rewriter: invalid scale " + std::to_string(s) + " for light " + std::to_string(i));
-    if (s == 1.f) continue;
+    for (float t : change.tint)
+      if (!(t >= 0) || !std::isfinite(t))
+        throw RewriteError("LSC rewriter: invalid tint " + std::to_string(t) + " for light " + std::to_string(i));
+    if (!(change.kelvin >= 0) || !std::isfinite(change.kelvin))
+      throw RewriteError("LSC rewriter: invalid temperature " + std::to_string(change.kelvin) + " K for light " +
+                         std::to_string(i));
+    const bool tinted = change.HasTint();
+    if (s == 1.f && !tinted) continue;
     const LightEditability &e = edit_[i];
     const std::string where = sc.Location(l.span);
     if (s == 0) {
       if (!e.removable) throw RewriteError(where + ": light cannot be removed: " + e.reason);
       ed.DeleteStatement(sc.directives[size_t(l.directive)].span);
       ++res.removedLights;
+    } else if (tinted) {
+      if (!e.scalable) throw RewriteError(where + ": light cannot be scaled: " + e.reason);
+      Spectrum t(change.tint[0], change.tint[1], change.tint[2]);
+      if (change.kelvin > 0) t = BlackbodyNormalized(change.kelvin);
+      const Param *p = l.params.FindAnyType("scale");
+      auto rgbText = [](const Spectrum &v) {
+        return "\"rgb scale\" [" + FormatSceneNumber(v.r) + " " + FormatSceneNumber(v.g) + " " + FormatSceneNumber(v.b) + "]";
+      };
+      if (p && p->type == ParamType::RGB && p->numbers.size() == 3) {
+        std::vector<double> v = p->numbers;
+        for (int c = 0; c < 3; ++c) v[size_t(c)] = float(v[size_t(c)]) * (s * t[c]);
+        ed.Replace(p->valueSpan, "[" + FormatSceneNumber(v[0]) + " " + FormatSceneNumber(v[1]) + " " +
+                                     FormatSceneNumber(v[2]) + "]");
+      } else if (p && IsSpectrumType(p->type)) {
+        // xyz, blackbody or an inline sampled spectrum: its RGB, as the
+        // renderer converts it, times s * t.
+        Spectrum old;
+        std::string err;
+        if (!ConvertSpectrumParam(*p, &old, sc.searchDirectory, &err))
+          throw RewriteError(where + ": light cannot be tinted: its \"scale\": " + err);
+        ed.Replace(p->span, rgbText(old * (t * s)));
+      } else {
+        std::string ins = change.kelvin > 0 ? "\"blackbody scale\" [" + FormatSceneNumber(change.kelvin) + " " +
+                                                  FormatSceneNumber(s) + "]"
+                                            : rgbText(t * s);
+        if (p && p->span.Valid()) {
+          ed.Replace(p->span, ins);  // pbrt-v3 ignores a non-spectrum "scale"
+        } else {
+          const SourceSpan &typeSpan = sc.directives[size_t(l.directive)].argSpans[0];
+          ed.Insert(typeSpan.file, typeSpan.end, " " + ins);
+        }
+      }
+      ++res.scaledLights;
     } else {
       if (!e.scalable) throw RewriteError(where + ": light cannot be scaled: " + e.reason);
       const Param *p = l.params.FindAnyType("scale");

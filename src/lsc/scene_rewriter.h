@@ -19,6 +19,14 @@
 //    after the type string; a "scale" of a non-spectrum type (which pbrt-v3
 //    ignores) is replaced by it. A "scale" read from an .spd file cannot be
 //    multiplied in the text: such a light is not scalable.
+// Colour (the light mixer, `--lsc-apply`): a light may also get an RGB tint t,
+// its spectrum multiplied by s * t channel by channel (the renderer is RGB,
+// as pbrt-v3's default build, so the light's image scales exactly by s * t):
+// an rgb "scale" is multiplied per channel; an xyz, blackbody or sampled
+// "scale" is converted to RGB by the renderer's own conversion and replaced
+// by `"rgb scale"`; without a "scale", `"rgb scale" [s*t]` is inserted, or
+// `"blackbody scale" [K s]` when the tint is the blackbody of K kelvin
+// (BlackbodyNormalized(K), so that the file says what the artist chose).
 // Lights inside ObjectBegin blocks, statements that continue across an
 // Include boundary and lights without a source span are not editable: the
 // driver fixes their groups at scale 1; asking to change them is an error.
@@ -77,6 +85,15 @@ struct RewriteResult {
   std::vector<std::string> notes;
 };
 
+// One light's change: its spectrum times scale * tint. kelvin > 0 says that
+// tint is BlackbodyNormalized(kelvin) (the rewriter recomputes it).
+struct LightChange {
+  float scale = 1.f;
+  float tint[3] = {1.f, 1.f, 1.f};
+  float kelvin = 0.f;
+  bool HasTint() const { return kelvin > 0 || tint[0] != 1.f || tint[1] != 1.f || tint[2] != 1.f; }
+};
+
 class SceneRewriter {
  public:
   explicit SceneRewriter(const SceneDescription &scene);
@@ -88,6 +105,10 @@ class SceneRewriter {
   // non-removable light gets 0, a non-scalable light gets s != 1, the sizes
   // differ, or an output would overwrite an input outside in-place mode.
   RewriteResult Rewrite(const std::vector<float> &lightScales, const RewriteOptions &options) const;
+  // The same with a tint per light (see the top of this file); a change with
+  // scale 0 removes the light, one with scale 1 and no tint leaves it alone.
+  // Throws RewriteError also for a non-finite or negative tint.
+  RewriteResult Rewrite(const std::vector<LightChange> &changes, const RewriteOptions &options) const;
 
   // Writes every file atomically: all temporaries first, renamed only when
   // all were written (a failure leaves no partial or new file). Throws

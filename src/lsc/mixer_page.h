@@ -1,0 +1,86 @@
+// The light mixer page: one self-contained HTML file (no network access at
+// view time) that relights a render from its light-group buffers in the
+// browser (src/lsc/mixer/mixer.js, mixer.css, embedded at build time).
+//
+// Data: every group's normalised RGB as half floats (Imath's rounding),
+// sparse, one base64 block per group holding zlib(deflate) of
+//   u32 runs, u32 pixels,
+//   per run u32 (gap from the previous run's end, length): the runs of
+//     pixels that hold light, in row-major order (a dark gap shorter than 4
+//     pixels joins its neighbours); every other pixel is black,
+//   the run pixels' values as six byte planes, the high bytes of R, G, B
+//     then their low bytes, each value minus the previous run pixel's
+//     (mod 2^16): render noise makes the low bytes nearly incompressible,
+//     the split lets deflate find the structure of the high ones.
+// A light lights part of the image and, at few samples per pixel, only
+// some of its pixels: loading and recompositing cost what is lit, not
+// groups x pixels. The browser inflates with DecompressionStream.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "film/light_group_image.h"
+#include "lsc/metrics.h"
+#include "parser/scene_description.h"
+
+namespace lsc {
+
+struct MixerGroupInfo {
+  std::string name;
+  std::string type;       // "point", "area diffuse", "2 x spot", "mixed (3 lights)"
+  std::string location;   // file:line of the first light's statement ("+N" for more)
+  std::vector<int> lights;
+  double share = 0;       // the group's share of the beauty's luminance
+  bool editable = true;   // false: the rewriter cannot scale or remove it
+  std::string note;       // why not
+};
+
+struct MixerPreset {
+  std::string name;            // "LSC answer"
+  std::vector<float> scales;   // one gain per group
+};
+
+struct MixerPageInput {
+  std::string title;       // shown in the header
+  std::string scenePath;   // written into the saved choice
+  int width = 0, height = 0;
+  std::vector<MixerGroupInfo> groups;
+  const LightGroupImage *buffers = nullptr;  // groups' pixels (all halves merged)
+  std::vector<MixerPreset> presets;
+  float exposure = 1.f;    // the LSC's exposure (metrics, heat map, default view)
+  Bounds bounds;           // shown beside the live metrics
+};
+
+struct MixerPageOptions {
+  int zlibLevel = 6;
+  bool leftPredictor = true;
+};
+
+struct MixerPageStats {
+  size_t htmlBytes = 0;        // the whole page
+  size_t dataBytes = 0;        // compressed pixel data (before base64)
+  size_t runPixels = 0;        // pixels stored, summed over groups (the rest are black)
+  size_t halfBytes = 0;        // the same uncompressed (groups x pixels x 3 x 2)
+  size_t floatBytes = 0;       // as float32
+  double encodeSeconds = 0;
+};
+
+// Group rows from the scene and its buffers: names, light types and
+// statements, shares of the beauty's luminance, editability (SceneRewriter).
+// Throws LscError when the buffers do not match the scene.
+std::vector<MixerGroupInfo> MixerGroupsFor(const SceneDescription &scene, const LightGroupImage &buffers);
+
+std::string MixerPageHtml(const MixerPageInput &input, const MixerPageOptions &options = {},
+                          MixerPageStats *stats = nullptr);
+// Writes the page atomically; false and *error on failure.
+bool WriteMixerPage(const std::string &path, const std::string &html, std::string *error);
+// "<dir>/<stem>.mixer.html" of the scene's first file.
+std::string DefaultMixerPagePath(const SceneDescription &scene);
+
+// The table the page uses for blackbody tints: BlackbodyNormalized(T) (the
+// renderer's RGB of pbrt-v3's "blackbody" [T 1]) for T = kMin, kMin + kStep, ..., kMax.
+struct MixerBlackbodyTable {
+  static constexpr int kMin = 1000, kMax = 12000, kStep = 10;
+};
+
+}  // namespace lsc

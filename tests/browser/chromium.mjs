@@ -1,0 +1,57 @@
+// Debian's Chromium, headless, driven over the DevTools protocol by
+// playwright-core (tests/browser/package.json; installed by
+// scripts/install-deps.sh, which never downloads a browser of its own).
+// The flags keep Chromium off the network (this machine has none) and give
+// WebGL2 through SwiftShader, Chromium's software GL, where there is no GPU.
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+export const CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync', '--hide-scrollbars',
+  // WebGL through SwiftShader without a GPU (Chromium deprecates the silent fallback).
+  '--enable-unsafe-swiftshader'];
+
+export function findChromium() {
+  for (const p of [process.env.LSC_CHROMIUM, '/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome'])
+    if (p && fs.existsSync(p)) return p;
+  return null;
+}
+
+// A browser with a fresh, empty profile (removed by close()).
+export async function launch() {
+  const exe = findChromium();
+  if (!exe) throw new Error('no Chromium (apt-get install chromium)');
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'lsc-chromium-'));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: exe, headless: true, args: CHROMIUM_FLAGS, acceptDownloads: true,
+    viewport: { width: 1600, height: 1000 },
+  });
+  const close = async () => { await context.close(); fs.rmSync(profile, { recursive: true, force: true }); };
+  return { context, close };
+}
+
+// Parses "--name value" pairs.
+export function args(argv) {
+  const o = {};
+  for (let i = 0; i < argv.length; ++i)
+    if (argv[i].startsWith('--')) o[argv[i].slice(2)] = i + 1 < argv.length && !argv[i + 1].startsWith('--') ? argv[++i] : true;
+  return o;
+}
+
+// The page's canvas as raw RGBA bytes (what it shows, not a screenshot).
+export async function canvasBytes(page) {
+  const b64 = await page.evaluate(() => {
+    const c = document.getElementById('lsc-canvas');
+    const o = document.createElement('canvas');
+    o.width = c.width; o.height = c.height;
+    const ctx = o.getContext('2d');
+    ctx.drawImage(c, 0, 0);
+    const d = ctx.getImageData(0, 0, o.width, o.height).data;
+    let s = '';
+    for (let i = 0; i < d.length; i += 0x8000) s += String.fromCharCode.apply(null, d.subarray(i, i + 0x8000));
+    return { b64: btoa(s), w: o.width, h: o.height };
+  });
+  return { bytes: Buffer.from(b64.b64, 'base64'), width: b64.w, height: b64.h };
+}

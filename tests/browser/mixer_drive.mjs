@@ -1,0 +1,96 @@
+// Drives light mixer pages as a user would and writes what they showed:
+//   node mixer_drive.mjs --runs RUNS.json
+// RUNS.json: [{"page": "P.html", "out": "DIR", "renderer": "cpu" (optional: WebGL2 otherwise),
+//              "actions": [...], "save": true, "screenshot": "shot.png"}, ...]
+// actions, in order, through the page's own controls:
+//   {"group": NAME, "off": true}     the on/off switch
+//   {"group": NAME, "solo": true}    the solo button
+//   {"group": NAME, "gain": 2.5}     the typed gain
+//   {"group": NAME, "kelvin": 3200}  colour: blackbody, typed temperature
+//   {"group": NAME, "rgb": "#ffaa66"} colour: RGB tint from the colour input
+//   {"preset": NAME}                 the preset menu ("" = original lighting)
+//   {"exposure": EV}                 the typed exposure
+// Per run, DIR gets result.json (renderer, load time and phases, the page's
+// metrics), canvas.rgba (the canvas's pixels, 2W x H RGBA: the image, then
+// the heat map), composite.f32 and original.f32 (the page's float
+// recomposite and original, W x H x 3), choice.json ("Save", with save) and
+// a screenshot. Exit code 1 on any failure.
+import fs from 'node:fs';
+import path from 'node:path';
+import { launch, args, canvasBytes } from './chromium.mjs';
+
+const runs = JSON.parse(fs.readFileSync(args(process.argv.slice(2)).runs, 'utf8'));
+const { context, close } = await launch();
+
+async function floats(page, which) {
+  const b64 = await page.evaluate((w) => {
+    const f = window.lscMixer[w]();
+    const u = new Uint8Array(f.buffer, f.byteOffset, f.byteLength);
+    let s = '';
+    for (let i = 0; i < u.length; i += 0x8000) s += String.fromCharCode.apply(null, u.subarray(i, i + 0x8000));
+    return btoa(s);
+  }, which);
+  return Buffer.from(b64, 'base64');
+}
+
+async function drive(run) {
+  fs.mkdirSync(run.out, { recursive: true });
+  const page = await context.newPage();
+  const logs = [];
+  page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') logs.push(m.type() + ': ' + m.text()); });
+  page.on('pageerror', (e) => logs.push('pageerror: ' + e.message));
+  const url = 'file://' + path.resolve(run.page) + (run.renderer ? '?renderer=' + run.renderer : '');
+  await page.goto(url);
+  await page.evaluate(() => window.lscMixer.ready);
+  const row = (name) => page.locator(`.row[data-name="${name}"]`);
+  for (const x of run.actions || []) {
+    if (x.preset !== undefined) await page.selectOption('#preset', x.preset);
+    if (x.exposure !== undefined) { await page.fill('#exposure-num', String(x.exposure)); await page.press('#exposure-num', 'Enter'); }
+    if (!x.group) continue;
+    const r = row(x.group);
+    if (x.off) await r.locator('.on').uncheck();
+    if (x.solo) await r.locator('.solo').click();
+    if (x.gain !== undefined) { await r.locator('.gnum').fill(String(x.gain)); await r.locator('.gnum').press('Enter'); }
+    if (x.kelvin !== undefined || x.rgb !== undefined) {
+      if (!(await r.evaluate((e) => e.classList.contains('expanded')))) await r.locator('.expand').click();
+      if (x.kelvin !== undefined) {
+        await r.locator('.mode').selectOption('kelvin');
+        await r.locator('.knum').fill(String(x.kelvin));
+        await r.locator('.knum').press('Enter');
+      } else {
+        await r.locator('.mode').selectOption('rgb');
+        await r.locator('.cpick').fill(x.rgb);
+      }
+    }
+  }
+  await page.evaluate(() => window.lscMixer.settled());
+  const result = await page.evaluate(() => {
+    const m = window.lscMixer;
+    return { renderer: m.renderer, glError: m.stats.glError || null, loadMs: m.stats.navigationMs,
+             phases: m.stats.phases, metrics: m.metrics(), width: m.meta.width, height: m.meta.height };
+  });
+  result.logs = logs;
+  const c = await canvasBytes(page);
+  fs.writeFileSync(path.join(run.out, 'canvas.rgba'), c.bytes);
+  fs.writeFileSync(path.join(run.out, 'composite.f32'), await floats(page, 'composite'));
+  fs.writeFileSync(path.join(run.out, 'original.f32'), await floats(page, 'original'));
+  if (run.save) {
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#save')]);
+    await download.saveAs(path.join(run.out, 'choice.json'));
+  }
+  await page.screenshot({ path: path.join(run.out, run.screenshot || 'screenshot.png') });
+  fs.writeFileSync(path.join(run.out, 'result.json'), JSON.stringify(result, null, 1));
+  console.log(JSON.stringify({ out: run.out, renderer: result.renderer, loadMs: result.loadMs, metrics: result.metrics }));
+  await page.close();
+}
+
+let code = 0;
+try {
+  for (const run of runs) await drive(run);
+} catch (e) {
+  console.error('mixer_drive: ' + (e.stack || e.message));
+  code = 1;
+} finally {
+  await close();
+}
+process.exit(code);

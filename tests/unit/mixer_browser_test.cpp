@@ -1,0 +1,303 @@
+// The light mixer end to end in a real headless Chromium (Debian's, driven
+// by playwright-core from tests/browser/): the page is written by lsc-pbrt
+// (--lsc --mixer), a group is switched off, gains and colours are set
+// through the page's controls, with WebGL2 (SwiftShader here) and with the
+// CPU fallback; the canvas's pixels are compared with the C++ recomposite
+// of the same scales, the page's metrics with src/lsc/metrics.h on the
+// page's own images, the LSC preset with the LSC's report; the saved JSON is
+// applied with --lsc-apply, the rewritten scene is rendered and compared
+// with the recomposite by the LSC's noise-aware estimate. Skipped (with a
+// message) when Chromium, node or tests/browser/node_modules is missing.
+#include <doctest/doctest.h>
+
+#include <Imath/half.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "file_test_util.h"
+#include "image/light_group_exr.h"
+#include "lsc/json_value.h"
+#include "lsc/metrics.h"
+#include "lsc/mixer_choice.h"
+#include "lsc/report.h"
+#include "lsc/scale_problem.h"
+#include "mixer_test_util.h"
+#include "process_test_util.h"
+#include "spectrum/spectrum_conversion.h"
+
+using namespace lsc;
+using namespace lsc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string BrowserSkipReason() {
+  bool chromium = false;
+  for (const char *p : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
+    chromium = chromium || fs::exists(p);
+  if (!chromium) return "chromium not installed (LSC_WITH_CHROMIUM=1 scripts/install-deps.sh)";
+  if (RunShell("node --version").exitCode != 0) return "node not installed";
+  if (!fs::exists(fs::path(LSC_SOURCE_DIR) / "tests/browser/node_modules/playwright-core"))
+    return "tests/browser/node_modules missing (scripts/install-deps.sh runs npm ci there)";
+  return "";
+}
+
+std::vector<float> ReadFloats(const fs::path &p) {
+  std::string b = ReadFileBytes(p);
+  std::vector<float> v(b.size() / 4);
+  std::memcpy(v.data(), b.data(), v.size() * 4);
+  return v;
+}
+
+JsonValue ReadJson(const fs::path &p) { return ParseJson(ReadFileBytes(p), p.string()); }
+
+// Largest |canvas - expected| over the pixels of one half of the canvas
+// (0: the image, 1: the heat map) and how many differ by more than `tol`.
+struct CanvasDiff {
+  int maxDiff = 0;
+  size_t over = 0;
+  size_t worst = 0;  // index (3 * pixel + channel) of the largest difference
+};
+CanvasDiff CompareHalf(const std::string &rgba, int W, int H, int which, const std::vector<unsigned char> &expected,
+                       int tol) {
+  CanvasDiff d;
+  REQUIRE(rgba.size() == size_t(8) * W * H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c) {
+        int got = (unsigned char)rgba[(size_t(y) * 2 * W + size_t(which * W + x)) * 4 + size_t(c)];
+        int want = expected[(size_t(y) * W + size_t(x)) * 3 + size_t(c)];
+        int e = std::abs(got - want);
+        if (e > d.maxDiff) {
+          d.maxDiff = e;
+          d.worst = (size_t(y) * W + size_t(x)) * 3 + size_t(c);
+        }
+        d.over += e > tol;
+      }
+  return d;
+}
+
+// The buffers' groups as the page holds them (half floats).
+LightGroupImage HalfQuantized(const LightGroupImage &b) {
+  LightGroupImage q(b.Width(), b.Height(), b.Groups(), 1);
+  for (int g = 0; g < b.NumGroups(); ++g) {
+    std::vector<float> rgb = b.GroupRGB(g, -1);
+    for (float &v : rgb) v = float(Imath::half(v));
+    q.SetNormalized(0, g, rgb);
+  }
+  q.SetUnitWeights(0);
+  return q;
+}
+
+size_t GroupIndex(const LightGroupImage &b, const std::string &name) {
+  for (size_t g = 0; g < b.Groups().size(); ++g)
+    if (b.Groups()[g].name == name) return g;
+  FAIL("no group " << name);
+  return 0;
+}
+
+}  // namespace
+
+TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene renders what the page showed") {
+  std::string skip = BrowserSkipReason();
+  if (!skip.empty()) {
+    MESSAGE("skipping the light mixer's browser test: " << skip);
+    return;
+  }
+  ScopedTempDir dir("lsc_mixer_browser");
+  const fs::path scene = dir.path / "scene.pbrt";
+  WriteTextFile(scene, MixerTestScene(16));
+
+  // The buffers (two half-sample sets), then the LSC over them with the
+  // page (its answer as a preset): the page holds the buffers as read back
+  // from the EXR, as the C++ side below reads them.
+  RunResult render = RunLscPbrt("--quiet --nthreads 2 --mixer --outfile " + dir / "buffers.exr" + " --mixer-out " +
+                                dir / "first.html " + scene.string());
+  REQUIRE_MESSAGE(render.exitCode == 0, render.output);
+  RunResult lsc = RunLscPbrt("--quiet --lsc --mixer --lsc-verify off --lsc-buffers " + dir / "buffers.exr" +
+                             " --mixer-out " + dir / "page.html " + scene.string());
+  REQUIRE_MESSAGE(lsc.exitCode == 0, lsc.output);
+  REQUIRE(fs::exists(dir / "page.html"));
+  REQUIRE(fs::exists(dir / "scene.lsc.json"));
+
+  // Two users: WebGL2 and the CPU fallback, the same actions; a third one
+  // picks the LSC's answer.
+  const std::string actions =
+      R"([{"group": "fill", "off": true}, {"group": "key", "gain": 2.5}, {"group": "spot", "kelvin": 3200},
+          {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3}])";
+  const std::string runs = "[{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "gl" +
+                           "\", \"actions\": " + actions + ", \"save\": true},\n {\"page\": \"" + dir / "page.html" +
+                           "\", \"out\": \"" + dir / "cpu" + "\", \"renderer\": \"cpu\", \"actions\": " + actions +
+                           "},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "lsc" +
+                           "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]}]";
+  // The preset's name is the page's: look it up in the page's metadata.
+  std::string page = ReadFileBytes(dir / "page.html");
+  size_t at = page.find("\"presets\": [{\"name\": \"");
+  REQUIRE(at != std::string::npos);
+  at += std::string("\"presets\": [{\"name\": \"").size();
+  const std::string presetName = page.substr(at, page.find('"', at) - at);
+  std::string runsText = runs;
+  runsText.replace(runsText.find("__LSC__"), 7, presetName);
+  WriteTextFile(dir.path / "runs.json", runsText);
+  RunResult drive = RunShell("timeout 300 node " + std::string(LSC_SOURCE_DIR) + "/tests/browser/mixer_drive.mjs --runs " +
+                             dir / "runs.json");
+  MESSAGE(drive.output);
+  REQUIRE_MESSAGE(drive.exitCode == 0, drive.output);
+  JsonValue gl = ReadJson(dir.path / "gl/result.json"), cpu = ReadJson(dir.path / "cpu/result.json");
+  CHECK(gl.Find("renderer")->string.rfind("WebGL2", 0) == 0);
+  CHECK(cpu.Find("renderer")->string.rfind("CPU", 0) == 0);
+
+  // ---- what the page should show: the C++ recomposite of the buffers ----
+  LightGroupImage buffers;
+  std::string err;
+  REQUIRE(ReadLightGroupExr(dir / "buffers.exr", &buffers, &err));
+  const int W = buffers.Width(), H = buffers.Height();
+  std::vector<Spectrum> s(size_t(buffers.NumGroups()), Spectrum(1.f));
+  s[GroupIndex(buffers, "fill")] = Spectrum(0.f);
+  s[GroupIndex(buffers, "key")] = Spectrum(2.5f);
+  s[GroupIndex(buffers, "spot")] = BlackbodyNormalized(3200);
+  s[GroupIndex(buffers, "sky")] = Spectrum(1.f, SrgbDecode(0xaa / 255.f), SrgbDecode(0x66 / 255.f));
+  s[GroupIndex(buffers, "rim")] = Spectrum(0.3f);
+  const std::vector<float> expected = RecompositeRgb(buffers, s), original = RecompositeRgb(buffers, {});
+  const std::vector<unsigned char> shown = ToDisplayBytes(expected, 1.f);
+  const std::vector<unsigned char> heat = DeltaEHeatMap(original, expected, 1.f, 2 * 2.3f);
+  for (const std::string who : {"gl", "cpu"}) {
+    CAPTURE(who);
+    std::string rgba = ReadFileBytes(dir.path / who / "canvas.rgba");
+    CanvasDiff img = CompareHalf(rgba, W, H, 0, shown, 1);
+    CanvasDiff hm = CompareHalf(rgba, W, H, 1, heat, 1);
+    MESSAGE(who << ": image max |canvas - C++| = " << img.maxDiff << " (" << img.over
+                << " values over 1), heat map max " << hm.maxDiff << " (" << hm.over << " over 1); worst at value "
+                << img.worst << ": C++ " << expected[img.worst] << " -> " << int(shown[img.worst]) << ", page's "
+                << ReadFloats(dir.path / who / "composite.f32")[img.worst]);
+    CHECK(img.maxDiff <= 1);  // within one 8-bit step, every pixel
+    // The heat map's colour ramp is steep (3 x 255 per heatMax of deltaE):
+    // the GPU's pow()-based Lab may differ from the C++ one by a step at a
+    // few pixels; none by more than 2.
+    CHECK(hm.maxDiff <= 2);
+    CHECK(hm.over <= size_t(W) * H * 3 / 1000);
+  }
+  // A wrong mix is seen as such: the canvas is far from the original's display.
+  {
+    CanvasDiff far = CompareHalf(ReadFileBytes(dir.path / "gl/canvas.rgba"), W, H, 0, ToDisplayBytes(original, 1.f), 1);
+    CHECK(far.maxDiff > 20);
+  }
+
+  // ---- the page's metrics are the LSC's (src/lsc/metrics.h) ----
+  for (const std::string who : {"gl", "cpu", "lsc"}) {
+    CAPTURE(who);
+    std::vector<float> comp = ReadFloats(dir.path / who / "composite.f32"), orig = ReadFloats(dir.path / who / "original.f32");
+    REQUIRE(comp.size() == size_t(W) * H * 3);
+    REQUIRE(orig.size() == comp.size());
+    MetricValues m = EvaluateImages(W, H, orig.data(), comp.data(), 1.f);
+    const JsonValue result = ReadJson(dir.path / who / "result.json");
+    const JsonValue &jm = *result.Find("metrics");
+    double jsMean = jm.Find("meanDeltaE")->number, jsP99 = jm.Find("p99DeltaE")->number,
+           jsRel = jm.Find("relL1")->number;
+    MESSAGE(who << ": page mean " << jsMean << " p99 " << jsP99 << " relL1 " << jsRel << "; C++ " << m.meanDeltaE
+                << " / " << m.p99DeltaE << " / " << m.relL1);
+    // Same float32 operations; only the order of the double sums differs
+    // (and a fused multiply-add where the compiler makes one).
+    CHECK(std::fabs(jsMean - m.meanDeltaE) <= 1e-5 * std::max(1.0, m.meanDeltaE));
+    CHECK(std::fabs(jsP99 - m.p99DeltaE) <= 1e-4);
+    CHECK(std::fabs(jsRel - m.relL1) <= 1e-6 * std::max(1.0, m.relL1));
+    // The page's images are the half-float buffers recomposited in float,
+    // group by group, as RecompositeRgb does.
+    LightGroupImage q = HalfQuantized(buffers);
+    std::vector<float> qo = RecompositeRgb(q, {});
+    size_t same = 0, worst = 0;
+    for (size_t i = 0; i < qo.size(); ++i) {
+      same += qo[i] == orig[i];
+      if (std::fabs(qo[i] - orig[i]) > std::fabs(qo[worst] - orig[worst])) worst = i;
+    }
+    MESSAGE("original: " << same << " of " << qo.size() << " bit-identical to the C++ recomposite of the half floats; worst "
+                         << worst << ": " << qo[worst] << " vs the page's " << orig[worst]);
+    CHECK(same == qo.size());
+  }
+  // The LSC preset: the page's metrics match the LSC's merged-image metrics
+  // (the LSC works on float buffers, the page on half floats).
+  {
+    JsonValue report = ReadJson(dir.path / "scene.lsc.json");
+    const JsonValue &full = *report.Find("metrics")->Find("full");
+    const JsonValue result = ReadJson(dir.path / "lsc/result.json");
+    const JsonValue &jm = *result.Find("metrics");
+    MESSAGE("LSC preset: page mean " << jm.Find("meanDeltaE")->number << ", LSC " << full.Find("meanDeltaE")->number);
+    CHECK(std::fabs(jm.Find("meanDeltaE")->number - full.Find("meanDeltaE")->number) <= 0.01);
+    CHECK(std::fabs(jm.Find("relL1")->number - full.Find("relL1")->number) <= 1e-3);
+  }
+
+  // ---- the saved choice ----
+  MixerChoice choice = ReadMixerChoice(dir / "gl/choice.json");
+  std::vector<Spectrum> cs = ChoiceGroupScales(choice, buffers.Groups());
+  for (size_t g = 0; g < cs.size(); ++g) {
+    CAPTURE(buffers.Groups()[g].name);
+    for (int c = 0; c < 3; ++c) CHECK(cs[g][c] == doctest::Approx(s[g][c]).epsilon(1e-6));
+  }
+
+  // ---- apply it, with the CLI's own verification ----
+  RunResult apply = RunLscPbrt("--nthreads 2 --lsc-apply " + dir / "gl/choice.json" + " --lsc-buffers " +
+                               dir / "buffers.exr" + " --lsc-out " + dir / "applied.pbrt " + scene.string());
+  MESSAGE(apply.output);
+  REQUIRE_MESSAGE(apply.exitCode == 0, apply.output);
+  CHECK(apply.output.find("verification: passed") != std::string::npos);
+  // Only light statements changed: the original minus its light lines
+  // equals the rewritten file minus its light lines.
+  auto withoutLights = [](const std::string &text) {
+    std::string out, line;
+    std::istringstream in(text);
+    bool light = false;  // inside a light statement (its continuation lines start with a quote)
+    while (std::getline(in, line)) {
+      size_t first = line.find_first_not_of(" \t");
+      std::string t = first == std::string::npos ? "" : line.substr(first);
+      light = t.rfind("LightSource", 0) == 0 || t.rfind("AreaLightSource", 0) == 0 || (light && t.rfind("\"", 0) == 0);
+      if (!light) out += line + "\n";
+    }
+    return out;
+  };
+  const std::string applied = ReadFileBytes(dir / "applied.pbrt");
+  CHECK(withoutLights(applied) == withoutLights(ReadFileBytes(scene)));
+  CHECK(applied.find("\"lightgroup\" \"fill\"") == std::string::npos);  // gain 0: removed
+  CHECK(applied.find("\"blackbody scale\" [3200 1]") != std::string::npos);
+
+  // ---- render the result and compare it with the recomposite ----
+  RunResult rr = RunLscPbrt("--quiet --nthreads 2 --seed 99 --mixer --outfile " + dir / "applied.exr" +
+                            " --mixer-out " + dir / "applied.html " + dir / "applied.pbrt");
+  REQUIRE_MESSAGE(rr.exitCode == 0, rr.output);
+  LightGroupImage rendered;
+  REQUIRE(ReadLightGroupExr(dir / "applied.exr", &rendered, &err));
+  REQUIRE(rendered.NumHalves() == 2);
+  REQUIRE(buffers.NumHalves() == 2);
+  // The LSC's noise-aware estimate of the true change (PerceptualMetrics::
+  // EvaluateCross): D_h = render_h - recomposite_h of two independent
+  // renders, one per half-sample set; its floor is the same estimate for
+  // the buffers against themselves recomposited with another seed's noise,
+  // here simply two renders of the original: within the bounds.
+  auto cross = [&](const std::vector<Spectrum> &scales) {
+    std::vector<Spectrum> ones(size_t(rendered.NumGroups()), Spectrum(1.f));
+    std::vector<float> t = RecompositeRgb(buffers, scales, -1);
+    std::vector<float> a = RecompositeRgb(rendered, ones, 0), b = RecompositeRgb(rendered, ones, 1);
+    std::vector<float> ta = RecompositeRgb(buffers, scales, 0), tb = RecompositeRgb(buffers, scales, 1);
+    for (size_t i = 0; i < t.size(); ++i) {
+      a[i] = t[i] + (a[i] - ta[i]);
+      b[i] = t[i] + (b[i] - tb[i]);
+    }
+    PerceptualMetrics pm(W, H, t.data(), 1.f);
+    PerceptualMetrics::CrossScratch scratch;
+    return pm.EvaluateCross(a.data(), b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+  };
+  MetricValues right = cross(s);
+  MESSAGE("rendered vs recomposite (noise-aware): mean " << right.meanDeltaE << " p99 " << right.p99DeltaE << " relL1 "
+                                                         << right.relL1);
+  CHECK(right.Within(Bounds{}));
+  // ... and a mix that is not the one applied (the key light 30 % brighter)
+  // is told apart by the same estimate.
+  std::vector<Spectrum> wrong = s;
+  wrong[GroupIndex(buffers, "key")] = Spectrum(2.5f * 1.3f);
+  MetricValues w = cross(wrong);
+  MESSAGE("rendered vs a wrong recomposite: mean " << w.meanDeltaE << " p99 " << w.p99DeltaE << " relL1 " << w.relL1);
+  CHECK(!w.Within(Bounds{}));
+}
