@@ -122,7 +122,13 @@ class Flags {
 // file by absolute path, so __FILE__ names it).
 inline fs::path RepoRoot() {
   if (const char *r = std::getenv("LSC_ROOT")) return r;
-  return fs::path(__FILE__).parent_path().parent_path();
+  fs::path p = fs::path(__FILE__).parent_path().parent_path();
+  // With ccache (scripts/build.sh) __FILE__ is relative to the build
+  // directory, where the executable lives.
+  std::error_code ec;
+  if (p.is_relative())
+    if (fs::path exe = fs::read_symlink("/proc/self/exe", ec); !ec) p = (exe.parent_path() / p).lexically_normal();
+  return p;
 }
 
 inline double CpuSeconds() {

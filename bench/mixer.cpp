@@ -12,6 +12,8 @@
 // (solo), the main thread's busy time, and a screenshot
 // (bench/results/mixer/mixer_webgl2.png, mixer_cpu.png).
 // The machine is shared: wall times vary with its load (printed).
+#include <zlib.h>
+
 #include "bench_common.h"
 #include "lsc/json_value.h"
 #include "lsc/mixer_page.h"
@@ -28,9 +30,10 @@ int main(int argc, char **argv) {
   flags.Declare("frames", "120", "frames of the gain drag");
   flags.Declare("loads", "3", "page loads per renderer (the best is reported; the first pays the cold cache)");
   flags.Declare("reuse-buffers", "1", "1: reuse the rendered buffers when present");
-  flags.Declare("zlib", "6", "zlib level of the page's pixel data");
+  flags.Declare("zlib", "0", "zlib level of the page's pixel data (0: raw, the default of lsc-pbrt --mixer)");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come
   try {
     const fs::path root = RepoRoot(), out = root / "bench/results/mixer";
     fs::create_directories(out);
@@ -70,11 +73,16 @@ int main(int argc, char **argv) {
     const fs::path page = out / (stem + ".mixer.html");
     if (!WriteMixerPage(page.string(), html, &err)) throw std::runtime_error(err);
     auto mib = [](size_t b) { return double(b) / 1048576.0; };
-    std::printf("page %s: %d groups, %dx%d, %.2f MiB (pixel data: %.2f MiB deflated, %.2f MiB as base64; "
-                "raw %.1f MiB as half floats, %.1f MiB as float; %.1f%% of the group pixels lit); written in %.2f s\n",
-                page.string().c_str(), buffers.NumGroups(), W, H, mib(st.htmlBytes), mib(st.dataBytes),
-                mib(st.dataBytes * 4 / 3), mib(st.halfBytes), mib(st.floatBytes),
-                100.0 * double(st.runPixels) / double(std::max<size_t>(1, st.halfBytes / 6)), st.encodeSeconds);
+    // The page as a web server would send it (gzip -6).
+    uLongf gz = compressBound(uLong(html.size()));
+    std::vector<unsigned char> gzBuf(gz);
+    compress2(gzBuf.data(), &gz, reinterpret_cast<const Bytef *>(html.data()), uLong(html.size()), 6);
+    std::printf("page %s: %d groups, %dx%d, %.2f MiB, %.2f MiB gzipped (pixel data: %.2f MiB as sparse half floats, "
+                "%d of %d groups deflated; %.1f%% of the group pixels lit; dense: %.1f MiB as half floats, %.1f MiB "
+                "as float); written in %.2f s\n",
+                page.string().c_str(), buffers.NumGroups(), W, H, mib(st.htmlBytes), mib(gz), mib(st.dataBytes),
+                st.deflatedGroups, buffers.NumGroups(), 100.0 * double(st.runPixels) / double(std::max<size_t>(1, st.halfBytes / 6)),
+                mib(st.halfBytes), mib(st.floatBytes), st.encodeSeconds);
 
     // The group to drag: the largest share.
     size_t drag = 0;
@@ -96,21 +104,27 @@ int main(int argc, char **argv) {
       return 1;
     }
     JsonValue res = ParseJson(ReadCommand("cat " + (out / "browser.json").string()), "browser.json");
-    std::printf("\n| renderer | load (best of %s) | main thread during load | drag frame median / p90 | fps | "
-                "main thread per frame | full recomposite |\n|---|---|---|---|---|---|---|\n",
+    std::printf("\nWall times are what this shared machine gave; CPU times (user + system, /proc) are what the page\n"
+                "cost: the renderer's main thread (the page's script), the GPU process (SwiftShader), all of Chromium.\n\n"
+                "| renderer | load, wall (best of %s) | load CPU: main / GPU / all | drag frame wall median / p90 | fps "
+                "| frame CPU: main / GPU | full recomposite (wall) |\n|---|---|---|---|---|---|---|\n",
                 flags.Str("loads").c_str());
     for (const JsonValue &r : res.items) {
-      double best = 1e30, bestMain = 0;
+      const JsonValue *best = nullptr;
       for (const JsonValue &l : r.Find("loads")->items)
-        if (l.Find("loadMs")->number < best) {
-          best = l.Find("loadMs")->number;
-          bestMain = l.Find("mainThreadMs")->number;
-        }
-      std::printf("| %s | %.2f s | %.2f s | %.1f / %.1f ms | %.0f | %.1f ms | %.0f ms |\n", r.Find("name")->string.c_str(),
-                  best / 1000, bestMain / 1000, r.Find("frameMs")->Find("median")->number,
-                  r.Find("frameMs")->Find("p90")->number, r.Find("fps")->number,
-                  r.Find("mainThreadMsPerFrame")->number, r.Find("fullMs")->Find("median")->number);
+        if (!best || l.Find("loadMs")->number < best->Find("loadMs")->number) best = &l;
+      const JsonValue &c = *best->Find("cpuMs"), &fc = *r.Find("cpuMsPerFrame");
+      std::printf("| %s | %.2f s | %.2f / %.2f / %.2f s | %.1f / %.1f ms | %.0f | %.1f / %.1f ms | %.0f ms |\n",
+                  r.Find("renderer")->string.c_str(), best->Find("loadMs")->number / 1000, c.Find("main")->number / 1000,
+                  c.Find("gpu")->number / 1000, c.Find("total")->number / 1000, r.Find("frameMs")->Find("median")->number,
+                  r.Find("frameMs")->Find("p90")->number, r.Find("fps")->number, fc.Find("main")->number,
+                  fc.Find("gpu")->number, r.Find("fullMs")->Find("median")->number);
     }
+    std::printf("renderers: %s\n", [&] {
+      std::string names;
+      for (const JsonValue &r : res.items) names += (names.empty() ? "" : "; ") + r.Find("name")->string;
+      return names;
+    }().c_str());
     std::printf("\nload %s after the run; screenshots %s, %s; details %s\n", LoadAverage().c_str(),
                 (out / "mixer_webgl2.png").string().c_str(), (out / "mixer_cpu.png").string().c_str(),
                 (out / "browser.json").string().c_str());

@@ -75,9 +75,9 @@ void PutU32(std::vector<unsigned char> *o, uint32_t v) {
   for (int k = 0; k < 4; ++k) o->push_back((unsigned char)(v >> (8 * k)));
 }
 
-// One group's block (see the header), deflated.
+// One group's block (see the header), deflated when that pays.
 std::vector<unsigned char> EncodeGroup(const std::vector<float> &rgb, int width, int height, const MixerPageOptions &o,
-                                       size_t *runPixels) {
+                                       size_t *runPixels, bool *deflated) {
   const size_t n = size_t(width) * size_t(height);
   std::vector<uint16_t> h(3 * n);
   for (size_t i = 0; i < 3 * n; ++i) h[i] = Imath::half(rgb[i]).bits();
@@ -107,26 +107,24 @@ std::vector<unsigned char> EncodeGroup(const std::vector<float> &rgb, int width,
     PutU32(&block, uint32_t(r.second - r.first));
     end = r.second;
   }
-  const size_t planes = block.size();
-  block.resize(planes + 6 * m);
-  for (int c = 0; c < 3; ++c) {
-    unsigned char *hi = block.data() + planes + size_t(c) * m, *lo = block.data() + planes + size_t(3 + c) * m;
-    uint16_t prev = 0;
-    size_t k = 0;
-    for (auto &r : runs)
-      for (size_t p = r.first; p < r.second; ++p, ++k) {
-        uint16_t v = h[3 * p + size_t(c)];
-        uint16_t d = o.leftPredictor ? uint16_t(v - prev) : v;
-        prev = v;
-        hi[k] = (unsigned char)(d >> 8);
-        lo[k] = (unsigned char)(d & 0xff);
-      }
-  }
+  // The run pixels' half floats, interleaved RGB, little-endian: the
+  // browser reads them in place (a Uint16Array over the decoded bytes).
+  for (auto &r : runs)
+    for (size_t i = 3 * r.first; i < 3 * r.second; ++i) {
+      block.push_back((unsigned char)(h[i] & 0xff));
+      block.push_back((unsigned char)(h[i] >> 8));
+    }
+  *deflated = false;
+  if (o.zlibLevel <= 0) return block;
   uLongf len = compressBound(uLong(block.size()));
   std::vector<unsigned char> out(len);
   if (compress2(out.data(), &len, block.data(), uLong(block.size()), o.zlibLevel) != Z_OK)
     throw LscError("mixer page: zlib compression failed");
+  // Inflating in the browser costs more than reading base64: keep the
+  // block raw unless deflate saves a quarter of it.
+  if (double(len) > 0.75 * double(block.size())) return block;
   out.resize(len);
+  *deflated = true;
   return out;
 }
 
@@ -208,11 +206,14 @@ std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt,
   std::ostringstream data, groupsJson;
   for (int g = 0; g < G; ++g) {
     size_t lit = 0;
-    std::vector<unsigned char> z = EncodeGroup(b.GroupRGB(g, -1), in.width, in.height, opt, &lit);
+    bool deflated = false;
+    std::vector<unsigned char> z = EncodeGroup(b.GroupRGB(g, -1), in.width, in.height, opt, &lit, &deflated);
     st.dataBytes += z.size();
     st.runPixels += lit;
+    st.deflatedGroups += deflated;
     data << "<script type=\"application/octet-stream\" id=\"lsc-g" << g << "\">" << Base64Encode(z) << "</script>\n";
-    groupsJson << (g ? ",\n  " : "") << "{\"id\": \"lsc-g" << g << "\", \"bytes\": " << z.size() << "}";
+    groupsJson << (g ? ",\n  " : "") << "{\"id\": \"lsc-g" << g << "\", \"bytes\": " << z.size()
+               << ", \"deflated\": " << (deflated ? "true" : "false") << "}";
   }
   const size_t n = size_t(in.width) * size_t(in.height);
   st.halfBytes = size_t(G) * n * 6;
@@ -243,8 +244,7 @@ std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt,
     for (int g = 0; g < G; ++g) m << (g ? ", " : "") << NumF(pr.scales[size_t(g)]);
     m << "]}";
   }
-  m << "],\n \"blackbody\": " << BlackbodyJson() << ",\n \"data\": {\"encoding\": \"half-planes-deflate\", \"predictor\": "
-    << (opt.leftPredictor ? "\"left\"" : "\"none\"") << ", \"groups\": [\n  " << groupsJson.str() << "]}}";
+  m << "],\n \"blackbody\": " << BlackbodyJson() << ",\n \"data\": {\"encoding\": \"half-runs-1\", \"groups\": [\n  " << groupsJson.str() << "]}}";
 
   const Bounds &bd = in.bounds;
   auto bound = [](bool on, float v) { return on ? NumF(v) : std::string("&ndash;"); };

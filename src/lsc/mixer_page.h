@@ -3,18 +3,19 @@
 // browser (src/lsc/mixer/mixer.js, mixer.css, embedded at build time).
 //
 // Data: every group's normalised RGB as half floats (Imath's rounding),
-// sparse, one base64 block per group holding zlib(deflate) of
+// sparse, one base64 block per group holding
 //   u32 runs, u32 pixels,
 //   per run u32 (gap from the previous run's end, length): the runs of
 //     pixels that hold light, in row-major order (a dark gap shorter than 4
 //     pixels joins its neighbours); every other pixel is black,
-//   the run pixels' values as six byte planes, the high bytes of R, G, B
-//     then their low bytes, each value minus the previous run pixel's
-//     (mod 2^16): render noise makes the low bytes nearly incompressible,
-//     the split lets deflate find the structure of the high ones.
-// A light lights part of the image and, at few samples per pixel, only
-// some of its pixels: loading and recompositing cost what is lit, not
-// groups x pixels. The browser inflates with DecompressionStream.
+//   the run pixels' values, RGB half floats, interleaved,
+// all little-endian: the page reads the values in place. A light lights part
+// of the image and, at few samples per pixel, only some of its pixels:
+// loading and recompositing cost what is lit, not groups x pixels. With
+// zlibLevel > 0 a block is deflated when that makes it a quarter smaller
+// ("deflated" in the page's metadata; the browser inflates it with
+// DecompressionStream, on its main thread, which costs more load time than
+// the larger base64 text does: off by default).
 #pragma once
 #include <string>
 #include <vector>
@@ -52,14 +53,14 @@ struct MixerPageInput {
 };
 
 struct MixerPageOptions {
-  int zlibLevel = 6;
-  bool leftPredictor = true;
+  int zlibLevel = 0;  // 0: raw blocks (the fastest to open)
 };
 
 struct MixerPageStats {
   size_t htmlBytes = 0;        // the whole page
   size_t dataBytes = 0;        // compressed pixel data (before base64)
   size_t runPixels = 0;        // pixels stored, summed over groups (the rest are black)
+  int deflatedGroups = 0;      // groups whose block is deflated
   size_t halfBytes = 0;        // the same uncompressed (groups x pixels x 3 x 2)
   size_t floatBytes = 0;       // as float32
   double encodeSeconds = 0;

@@ -29,7 +29,45 @@ export async function launch() {
     viewport: { width: 1600, height: 1000 },
   });
   const close = async () => { await context.close(); fs.rmSync(profile, { recursive: true, force: true }); };
-  return { context, close };
+  return { context, close, profile };
+}
+
+// CPU time (ms, user + system) of the browser started with this profile and
+// its child processes (/proc): all of them, the renderers' main threads
+// (where the page's script runs) and the GPU process (where
+// SwiftShader draws). On a loaded machine the wall time of a page is what
+// the scheduler gave; these are what the page cost.
+export function chromiumCpu(profile) {
+  const tick = 1000 / 100;  // USER_HZ
+  const procs = new Map();
+  for (const d of fs.readdirSync('/proc')) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const st = fs.readFileSync(`/proc/${d}/stat`, 'utf8'), close = st.lastIndexOf(')');
+      const f = st.slice(close + 2).split(' ');
+      procs.set(+d, { ppid: +f[1], ms: (+f[11] + +f[12]) * tick, cmd: fs.readFileSync(`/proc/${d}/cmdline`, 'utf8') });
+    } catch { /* gone */ }
+  }
+  const root = [...procs.entries()].find(([, p]) => p.cmd.includes('--user-data-dir=' + profile) && !p.cmd.includes('--type='));
+  const out = { total: 0, main: 0, gpu: 0 };
+  if (!root) return out;
+  const ours = new Set([root[0]]);
+  for (let grew = true; grew;) {
+    grew = false;
+    for (const [pid, p] of procs) if (!ours.has(pid) && ours.has(p.ppid)) { ours.add(pid); grew = true; }
+  }
+  for (const pid of ours) {
+    const p = procs.get(pid);
+    out.total += p.ms;
+    if (p.cmd.includes('--type=gpu-process')) out.gpu += p.ms;
+    if (!p.cmd.includes('--type=renderer')) continue;
+    try {  // the main thread (CrRendererMain) is the process's first thread
+      const st = fs.readFileSync(`/proc/${pid}/task/${pid}/stat`, 'utf8'), close = st.lastIndexOf(')');
+      const f = st.slice(close + 2).split(' ');
+      out.main += (+f[11] + +f[12]) * tick;
+    } catch { /* gone */ }
+  }
+  return out;
 }
 
 // Parses "--name value" pairs.

@@ -3,46 +3,46 @@
 // (navigation start to the first recomposited frame with its metrics, and
 // its phases), the frame time of a gain drag on one group (each frame
 // waited for, the GPU's work included), the time of a full recomposite (a
-// solo switch), the renderer's main-thread busy time (DevTools' TaskDuration)
-// and a screenshot of the page after the drag.
+// solo switch), the CPU time these took (the renderer's main thread, the GPU
+// process, all of Chromium: /proc, see chromiumCpu) and a screenshot of the
+// page after the drag.
 //   node mixer_bench.mjs --page P.html --out DIR --group NAME [--frames 120] [--loads 3]
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, args } from './chromium.mjs';
+import { launch, args, chromiumCpu } from './chromium.mjs';
 
 const a = args(process.argv.slice(2));
 const frames = +(a.frames || 120), loads = +(a.loads || 3);
 fs.mkdirSync(a.out, { recursive: true });
 const median = (v) => { const s = v.slice().sort((x, y) => x - y); return s.length ? s[Math.floor(s.length / 2)] : NaN; };
 const pct = (v, q) => { const s = v.slice().sort((x, y) => x - y); return s[Math.min(s.length - 1, Math.floor(q * s.length))]; };
-const { context, close } = await launch();
+const { context, close, profile } = await launch();
 const out = [];
 let code = 0;
 try {
   for (const renderer of ['webgl2', 'cpu']) {
     const r = { renderer, loads: [] };
-    let page = null, cdp = null;
+    let page = null;
     for (let k = 0; k < loads; ++k) {  // the first load also pays for the cold disk cache
       if (page) await page.close();
       page = await context.newPage();
-      cdp = await context.newCDPSession(page);
-      await cdp.send('Performance.enable');
+      const c0 = chromiumCpu(profile);
       await page.goto('file://' + path.resolve(a.page) + (renderer === 'cpu' ? '?renderer=cpu' : ''));
       await page.evaluate(() => window.lscMixer.ready);
       const st = await page.evaluate(() => ({ loadMs: window.lscMixer.stats.navigationMs, phases: window.lscMixer.stats.phases,
                                               renderer: window.lscMixer.renderer, decodeMs: window.lscMixer.stats.decodeMs }));
-      const pm = Object.fromEntries((await cdp.send('Performance.getMetrics')).metrics.map((m) => [m.name, m.value]));
-      st.mainThreadMs = Math.round(1000 * pm.TaskDuration);
+      const c1 = chromiumCpu(profile);
+      st.cpuMs = { main: c1.main - c0.main, gpu: c1.gpu - c0.gpu, total: c1.total - c0.total };
       r.loads.push(st);
       r.name = st.renderer;
     }
-    const before = Object.fromEntries((await cdp.send('Performance.getMetrics')).metrics.map((m) => [m.name, m.value]));
+    const c0 = chromiumCpu(profile);
     const drag = await page.evaluate(([g, n]) => window.lscMixer.benchmark(g, n, true), [a.group, frames]);
-    const after = Object.fromEntries((await cdp.send('Performance.getMetrics')).metrics.map((m) => [m.name, m.value]));
+    const c1 = chromiumCpu(profile);
     r.frameMs = { median: median(drag.frames), p90: pct(drag.frames, 0.9), max: Math.max(...drag.frames) };
     r.workMs = { median: median(drag.work), p90: pct(drag.work, 0.9) };
     r.fps = 1000 * frames / drag.wallMs;
-    r.mainThreadMsPerFrame = 1000 * (after.TaskDuration - before.TaskDuration) / frames;
+    r.cpuMsPerFrame = { main: (c1.main - c0.main) / frames, gpu: (c1.gpu - c0.gpu) / frames, total: (c1.total - c0.total) / frames };
     r.metricsUpdates = drag.metricsUpdates;
     await page.evaluate(() => window.lscMixer.settled());
     await page.screenshot({ path: path.join(a.out, `mixer_${renderer}.png`) });

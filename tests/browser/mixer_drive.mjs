@@ -1,7 +1,9 @@
 // Drives light mixer pages as a user would and writes what they showed:
 //   node mixer_drive.mjs --runs RUNS.json
 // RUNS.json: [{"page": "P.html", "out": "DIR", "renderer": "cpu" (optional: WebGL2 otherwise),
-//              "actions": [...], "save": true, "screenshot": "shot.png"}, ...]
+//              "actions": [...], "save": true, "screenshot": "shot.png",
+//              "settle": false (keep the frames' incremental composite: no exact
+//              recomposite when the controls rest)}, ...]
 // actions, in order, through the page's own controls:
 //   {"group": NAME, "off": true}     the on/off switch
 //   {"group": NAME, "solo": true}    the solo button
@@ -10,11 +12,14 @@
 //   {"group": NAME, "rgb": "#ffaa66"} colour: RGB tint from the colour input
 //   {"preset": NAME}                 the preset menu ("" = original lighting)
 //   {"exposure": EV}                 the typed exposure
+//   {"search": TEXT}                 the search box (result.json: shownRows)
 // Per run, DIR gets result.json (renderer, load time and phases, the page's
 // metrics), canvas.rgba (the canvas's pixels, 2W x H RGBA: the image, then
 // the heat map), composite.f32 and original.f32 (the page's float
 // recomposite and original, W x H x 3), choice.json ("Save", with save) and
-// a screenshot. Exit code 1 on any failure.
+// a screenshot; with "probe": true also probe.f32, a candidate image made
+// from the original with clipped, negative, black and tiny values, and the
+// page's metrics of it (result.json: probeMetrics). Exit code 1 on any failure.
 import fs from 'node:fs';
 import path from 'node:path';
 import { launch, args, canvasBytes } from './chromium.mjs';
@@ -39,13 +44,17 @@ async function drive(run) {
   const logs = [];
   page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') logs.push(m.type() + ': ' + m.text()); });
   page.on('pageerror', (e) => logs.push('pageerror: ' + e.message));
-  const url = 'file://' + path.resolve(run.page) + (run.renderer ? '?renderer=' + run.renderer : '');
+  const q = new URLSearchParams();
+  if (run.renderer) q.set('renderer', run.renderer);
+  if (run.settle === false) q.set('settle', '0');
+  const url = 'file://' + path.resolve(run.page) + (q.toString() ? '?' + q : '');
   await page.goto(url);
   await page.evaluate(() => window.lscMixer.ready);
   const row = (name) => page.locator(`.row[data-name="${name}"]`);
   for (const x of run.actions || []) {
     if (x.preset !== undefined) await page.selectOption('#preset', x.preset);
     if (x.exposure !== undefined) { await page.fill('#exposure-num', String(x.exposure)); await page.press('#exposure-num', 'Enter'); }
+    if (x.search !== undefined) await page.fill('#search', x.search);
     if (!x.group) continue;
     const r = row(x.group);
     if (x.off) await r.locator('.on').uncheck();
@@ -70,6 +79,22 @@ async function drive(run) {
              phases: m.stats.phases, metrics: m.metrics(), width: m.meta.width, height: m.meta.height };
   });
   result.logs = logs;
+  result.shownRows = await page.locator('.row:not(.hidden)').count();
+  if (run.probe) {
+    const probe = await page.evaluate(() => {
+      const o = window.lscMixer.original(), c = new Float32Array(o.length);
+      for (let i = 0; i < o.length; ++i) {
+        const k = i % 101;
+        c[i] = k === 0 ? -0.25 : k === 1 ? 0 : k === 2 ? 1e-7 : k < 12 ? 4 * o[i] + 1.5 : o[i] * (1 + 0.35 * Math.sin(0.37 * i));
+      }
+      const u = new Uint8Array(c.buffer);
+      let s = '';
+      for (let i = 0; i < u.length; i += 0x8000) s += String.fromCharCode.apply(null, u.subarray(i, i + 0x8000));
+      return { b64: btoa(s), metrics: window.lscMixer.evaluate(c) };
+    });
+    fs.writeFileSync(path.join(run.out, 'probe.f32'), Buffer.from(probe.b64, 'base64'));
+    result.probeMetrics = probe.metrics;
+  }
   const c = await canvasBytes(page);
   fs.writeFileSync(path.join(run.out, 'canvas.rgba'), c.bytes);
   fs.writeFileSync(path.join(run.out, 'composite.f32'), await floats(page, 'composite'));

@@ -215,13 +215,18 @@ TEST_CASE("mixer page: self-contained, and its data decodes to the buffers' half
   in.groups[1].name = "b<&>";
   in.buffers = &b;
   in.presets = {{"LSC answer", {1.f, 0.f}}};
+  for (int level : {0, 6}) {
+  CAPTURE(level);
+  MixerPageOptions po;
+  po.zlibLevel = level;
   MixerPageStats st;
-  std::string html = MixerPageHtml(in, {}, &st);
+  std::string html = MixerPageHtml(in, po, &st);
   CHECK(st.htmlBytes == html.size());
   CHECK(html.find("t</script>") == std::string::npos);  // escaped everywhere
   CHECK(html.find("http://") == std::string::npos);
   CHECK(html.find("https://") == std::string::npos);
   CHECK(html.find("src=") == std::string::npos);  // nothing loaded from elsewhere
+  if (level == 0) CHECK(st.deflatedGroups == 0);
   // Decode each group's block as mixer.js does.
   for (int g = 0; g < 2; ++g) {
     CAPTURE(g);
@@ -230,31 +235,35 @@ TEST_CASE("mixer page: self-contained, and its data decodes to the buffers' half
     REQUIRE(a != std::string::npos);
     a += tag.size();
     std::vector<unsigned char> z = Base64Decode(html.substr(a, html.find('<', a) - a));
-    std::vector<unsigned char> raw(1 << 16);
-    uLongf len = uLongf(raw.size());
-    REQUIRE(uncompress(raw.data(), &len, z.data(), uLong(z.size())) == Z_OK);
-    raw.resize(len);
+    std::vector<unsigned char> raw = z;
+    const std::string entry = "{\"id\": \"lsc-g" + std::to_string(g) + "\", \"bytes\": " + std::to_string(z.size()) + ", \"deflated\": ";
+    size_t e = html.find(entry);
+    REQUIRE(e != std::string::npos);
+    if (html.compare(e + entry.size(), 4, "true") == 0) {
+      raw.resize(1 << 16);
+      uLongf len = uLongf(raw.size());
+      REQUIRE(uncompress(raw.data(), &len, z.data(), uLong(z.size())) == Z_OK);
+      raw.resize(len);
+    }
     auto u32 = [&](size_t o) { uint32_t v; std::memcpy(&v, raw.data() + o, 4); return v; };
     const uint32_t runs = u32(0), n = u32(4);
     REQUIRE(raw.size() == 8 + 8 * size_t(runs) + 6 * size_t(n));
     std::vector<float> dec(size_t(W) * H * 3, 0.f);
     const size_t base = 8 + 8 * size_t(runs);
-    uint16_t prev[3] = {0, 0, 0};
     size_t k = 0, end = 0;
     for (uint32_t r = 0; r < runs; ++r) {
       size_t start = end + u32(8 + 8 * r), length = u32(12 + 8 * r);
-      for (size_t p = start; p < start + length; ++p, ++k)
-        for (int c = 0; c < 3; ++c) {
-          uint16_t v = uint16_t((raw[base + size_t(c) * n + k] << 8) | raw[base + size_t(3 + c) * n + k]);
-          prev[c] = uint16_t(prev[c] + v);
-          dec[3 * p + size_t(c)] = float(Imath::half(Imath::half::FromBits, prev[c]));
-        }
+      for (size_t i = 3 * start; i < 3 * (start + length); ++i, ++k) {
+        uint16_t v = uint16_t(raw[base + 2 * k] | (raw[base + 2 * k + 1] << 8));
+        dec[i] = float(Imath::half(Imath::half::FromBits, v));
+      }
       end = start + length;
     }
     const std::vector<float> &want = g == 0 ? ga : gb;
     for (size_t i = 0; i < want.size(); ++i) CHECK(dec[i] == float(Imath::half(want[i])));
   }
   CHECK(st.runPixels < size_t(2) * W * H);  // dark pixels are not stored
+  }
 }
 
 TEST_CASE("mixer cli: --mixer writes and names the page; --lsc-apply errors are clear") {

@@ -128,12 +128,20 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   // picks the LSC's answer.
   const std::string actions =
       R"([{"group": "fill", "off": true}, {"group": "key", "gain": 2.5}, {"group": "spot", "kelvin": 3200},
-          {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3}])";
+          {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3})";
+  auto incremental = [&](const std::string &out, const std::string &renderer) {
+    return "{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / out + "\", \"renderer\": \"" + renderer +
+           "\", \"settle\": false, \"actions\": [{\"group\": \"key\", \"gain\": 1.7}, {\"group\": \"key\", \"gain\": 2.5}, "
+           "{\"group\": \"rim\", \"gain\": 0.3}, {\"group\": \"spot\", \"kelvin\": 3200}]}";
+  };
   const std::string runs = "[{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "gl" +
-                           "\", \"actions\": " + actions + ", \"save\": true},\n {\"page\": \"" + dir / "page.html" +
-                           "\", \"out\": \"" + dir / "cpu" + "\", \"renderer\": \"cpu\", \"actions\": " + actions +
-                           "},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "lsc" +
-                           "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]}]";
+                           "\", \"actions\": " + actions + "], \"save\": true},\n {\"page\": \"" + dir / "page.html" +
+                           "\", \"out\": \"" + dir / "cpu" + "\", \"renderer\": \"cpu\", \"probe\": true, \"actions\": " +
+                           actions + ", {\"search\": \"point\"}]},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "lsc" +
+                           "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]},\n" +
+                           // Frames as a drag makes them (one group moves over the sum of the others), no
+                           // exact recomposite afterwards: what the page shows while the user moves a control.
+                           incremental("gl-drag", "") + ",\n" + incremental("cpu-drag", "cpu") + "]";
   // The preset's name is the page's: look it up in the page's metadata.
   std::string page = ReadFileBytes(dir / "page.html");
   size_t at = page.find("\"presets\": [{\"name\": \"");
@@ -150,6 +158,8 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   JsonValue gl = ReadJson(dir.path / "gl/result.json"), cpu = ReadJson(dir.path / "cpu/result.json");
   CHECK(gl.Find("renderer")->string.rfind("WebGL2", 0) == 0);
   CHECK(cpu.Find("renderer")->string.rfind("CPU", 0) == 0);
+  CHECK(gl.Find("shownRows")->number == 6);
+  CHECK(cpu.Find("shownRows")->number == 3);  // the search "point": key, rim, faint
 
   // ---- what the page should show: the C++ recomposite of the buffers ----
   LightGroupImage buffers;
@@ -181,6 +191,20 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
     CHECK(hm.maxDiff <= 2);
     CHECK(hm.over <= size_t(W) * H * 3 / 1000);
   }
+  // While a control moves (no exact recomposite yet): within one step too.
+  {
+    std::vector<Spectrum> sd(size_t(buffers.NumGroups()), Spectrum(1.f));
+    sd[GroupIndex(buffers, "key")] = Spectrum(2.5f);
+    sd[GroupIndex(buffers, "rim")] = Spectrum(0.3f);
+    sd[GroupIndex(buffers, "spot")] = BlackbodyNormalized(3200);
+    const std::vector<unsigned char> dragShown = ToDisplayBytes(RecompositeRgb(buffers, sd), 1.f);
+    for (const std::string who : {"gl-drag", "cpu-drag"}) {
+      CAPTURE(who);
+      CanvasDiff img = CompareHalf(ReadFileBytes(dir.path / who / "canvas.rgba"), W, H, 0, dragShown, 1);
+      MESSAGE(who << ": image max |canvas - C++| = " << img.maxDiff);
+      CHECK(img.maxDiff <= 1);
+    }
+  }
   // A wrong mix is seen as such: the canvas is far from the original's display.
   {
     CanvasDiff far = CompareHalf(ReadFileBytes(dir.path / "gl/canvas.rgba"), W, H, 0, ToDisplayBytes(original, 1.f), 1);
@@ -188,7 +212,7 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   }
 
   // ---- the page's metrics are the LSC's (src/lsc/metrics.h) ----
-  for (const std::string who : {"gl", "cpu", "lsc"}) {
+  for (const std::string who : {"gl", "cpu", "lsc", "gl-drag", "cpu-drag"}) {
     CAPTURE(who);
     std::vector<float> comp = ReadFloats(dir.path / who / "composite.f32"), orig = ReadFloats(dir.path / who / "original.f32");
     REQUIRE(comp.size() == size_t(W) * H * 3);
@@ -217,6 +241,20 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
     MESSAGE("original: " << same << " of " << qo.size() << " bit-identical to the C++ recomposite of the half floats; worst "
                          << worst << ": " << qo[worst] << " vs the page's " << orig[worst]);
     CHECK(same == qo.size());
+  }
+  // Clipped, negative, black and tiny values: the same metrics too.
+  {
+    std::vector<float> probe = ReadFloats(dir.path / "cpu/probe.f32"), orig = ReadFloats(dir.path / "cpu/original.f32");
+    REQUIRE(probe.size() == orig.size());
+    MetricValues m = EvaluateImages(W, H, orig.data(), probe.data(), 1.f);
+    const JsonValue &pm = *cpu.Find("probeMetrics");
+    MESSAGE("probe: page mean " << pm.Find("meanDeltaE")->number << " p99 " << pm.Find("p99DeltaE")->number << " relL1 "
+                                << pm.Find("relL1")->number << "; C++ " << m.meanDeltaE << " / " << m.p99DeltaE << " / "
+                                << m.relL1);
+    CHECK(std::fabs(pm.Find("meanDeltaE")->number - m.meanDeltaE) <= 1e-5 * std::max(1.0, m.meanDeltaE));
+    CHECK(std::fabs(pm.Find("p99DeltaE")->number - m.p99DeltaE) <= 1e-4);
+    CHECK(std::fabs(pm.Find("maxDeltaE")->number - m.maxDeltaE) <= 1e-4);
+    CHECK(std::fabs(pm.Find("relL1")->number - m.relL1) <= 1e-6 * std::max(1.0, m.relL1));
   }
   // The LSC preset: the page's metrics match the LSC's merged-image metrics
   // (the LSC works on float buffers, the page on half floats).

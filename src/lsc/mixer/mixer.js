@@ -148,10 +148,9 @@
     const s = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
     return new Uint8Array(await new Response(s).arrayBuffer());
   }
-  // One group's block (mixer_page.h): u32 runs, u32 pixels, the runs as
-  // u32 (gap from the previous run's end, length) pairs, then the values as
-  // six byte planes (high bytes of R, G, B, then low bytes), each value the
-  // half bits minus the previous pixel's (mod 2^16) with the "left" predictor.
+  // One group's block (mixer_page.h): u32 runs, u32 pixels, the runs as u32
+  // (gap from the previous run's end, length) pairs, then the run pixels'
+  // half floats, RGB interleaved; all little-endian, read in place.
   function unpackGroup(raw) {
     const dv = new DataView(raw.buffer, raw.byteOffset, raw.byteLength);
     const nRuns = dv.getUint32(0, true), n = dv.getUint32(4, true);
@@ -166,19 +165,12 @@
       total += len;
     }
     if (end > N || total !== n) throw new Error('bad runs in a group block');
-    const vals = new Uint16Array(3 * n), base = 8 + 8 * nRuns;
-    const left = meta.data.predictor === 'left';
-    for (let c = 0; c < 3; ++c) {
-      const hi = base + c * n, lo = base + (3 + c) * n;
-      let prev = 0;
-      for (let p = 0, q = c; p < n; ++p, q += 3) {
-        let v = (raw[hi + p] << 8) | raw[lo + p];
-        if (left) { v = (v + prev) & 0xffff; prev = v; }
-        vals[q] = v;
-      }
-    }
+    const at = raw.byteOffset + 8 + 8 * nRuns;
+    const vals = at % 2 === 0 && LITTLE_ENDIAN ? new Uint16Array(raw.buffer, at, 3 * n)
+                                               : new Uint16Array(3 * n).map((_, i) => dv.getUint16(8 + 8 * nRuns + 2 * i, true));
     return new Group(runs, vals);
   }
+  const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
   async function loadData(progress) {
     const items = meta.data.groups;
     data = new Array(G);
@@ -191,7 +183,7 @@
         const z = await bytesOfBase64(el.textContent);
         stats.decodeMs.base64 += performance.now() - t;
         t = performance.now();
-        const raw = await inflate(z);
+        const raw = items[gi].deflated ? await inflate(z) : z;
         stats.decodeMs.inflate += performance.now() - t;
         el.textContent = '';  // free the text
         t = performance.now();
@@ -217,7 +209,14 @@
       this.exact = false;
       this.stale = false;
       this.baseVersion = 0;
+      this.dirty = 'all';  // what changed in total since takeDirty: 'all' or a list of group indices
     }
+    takeDirty() {
+      const d = this.dirty;
+      this.dirty = [];
+      return d === 'all' ? null : d.map((g) => data[g]);
+    }
+    markDirty(g) { if (this.dirty !== 'all' && !this.dirty.includes(g)) this.dirty.push(g); }
     full(s) {
       const t = this.total;
       t.fill(0);
@@ -237,6 +236,7 @@
       this.active = -1;
       this.stale = false;
       this.exact = true;
+      this.dirty = 'all';
     }
     // dst = src + (d0, d1, d2) * group on the group's pixels.
     static addGroup(dst, src, grp, d0, d1, d2) {
@@ -283,6 +283,7 @@
         CpuComposite.addGroup(t, t, data[g], s[3 * g] - this.cur[3 * g], s[3 * g + 1] - this.cur[3 * g + 1],
                               s[3 * g + 2] - this.cur[3 * g + 2]);
         this.cur.set(s.subarray(3 * g, 3 * g + 3), 3 * g);
+        this.markDirty(g);
       }
       this.active = -1;
       this.exact = false;
@@ -293,13 +294,18 @@
       const g = this.active;
       CpuComposite.addGroup(this.total, this.base, data[g], this.cur[3 * g], this.cur[3 * g + 1], this.cur[3 * g + 2]);
       this.stale = false;
+      this.markDirty(g);
     }
   }
 
   // ---------------------------------------------------------------- metrics
   // PerceptualMetrics::Evaluate against the original: mean and p99 deltaE76
   // (nearest rank, 1/64 histogram bins, linear inside the bin, at most the
-  // max) and relL1 = sum|T - C| / sum|T|; optionally the heat map bytes.
+  // max) and relL1 = sum|T - C| / sum|T|. Per-pixel deltaE and |T - C| are
+  // kept, so that a frame recomputes them only where the composite changed
+  // (the moved group's pixels) and then sums all of them in pixel order:
+  // the same values as a full evaluation. The heat map (report.cpp's
+  // DeltaEHeatMap: black -> red -> yellow -> white) is written on the way.
   const HIST_BINS = 16384, HIST_SCALE = 64;
   class Metrics {
     constructor(target, exposure) {
@@ -314,29 +320,48 @@
       this.targetSumAbs = sum;
       this.hist = new Uint32Array(HIST_BINS);
       this.tmp = new Float32Array(3);
+      this.de = new Float32Array(N);  // per pixel deltaE76
+      this.ab = new Float32Array(N);  // per pixel |dR| + |dG| + |dB|
     }
-    evaluate(c, heat, heatStride, heatMax) {
-      const T = this.target, lab = this.lab, e = this.exposure, tmp = this.tmp, hist = this.hist;
-      hist.fill(0);
-      let sumDE = 0, maxDE = 0, sumAbs = 0;
-      const inv = heat ? 1 / Math.max(1e-6, heatMax) : 0;
-      for (let p = 0; p < N; ++p) {
+    // Pixels [p0, p1) of candidate c; heat: RGBA bytes (row stride bytes) or null.
+    pixels(c, p0, p1, heat, stride, inv) {
+      const T = this.target, lab = this.lab, e = this.exposure, tmp = this.tmp, de = this.de, ab = this.ab;
+      for (let p = p0; p < p1; ++p) {
         const i = 3 * p;
         pixelLab(c[i], c[i + 1], c[i + 2], e, tmp, 0);
         const dL = f(lab[i] - tmp[0]), da = f(lab[i + 1] - tmp[1]), db = f(lab[i + 2] - tmp[2]);
-        let de = f(Math.sqrt(f(f(f(dL * dL) + f(da * da)) + f(db * db))));
-        if (!(de === de)) de = 1e30;
-        sumDE += de;
-        if (de > maxDE) maxDE = de;
-        hist[de < 256 ? (f(de * HIST_SCALE) | 0) : HIST_BINS - 1]++;
-        sumAbs += f(f(Math.abs(f(T[i] - c[i])) + Math.abs(f(T[i + 1] - c[i + 1]))) + Math.abs(f(T[i + 2] - c[i + 2])));
-        if (heat) {  // report.cpp's DeltaEHeatMap: black -> red -> yellow -> white
-          const x = Math.min(1, de * inv), o = (p % W) * 4 + ((p / W) | 0) * heatStride;
+        let d = f(Math.sqrt(f(f(f(dL * dL) + f(da * da)) + f(db * db))));
+        if (!(d === d)) d = 1e30;
+        de[p] = d;
+        ab[p] = f(f(Math.abs(f(T[i] - c[i])) + Math.abs(f(T[i + 1] - c[i + 1]))) + Math.abs(f(T[i + 2] - c[i + 2])));
+        if (heat) {
+          const x = Math.min(1, d * inv), o = (p % W) * 4 + ((p / W) | 0) * stride;
           heat[o] = Math.round(255 * Math.min(1, 3 * x));
           heat[o + 1] = Math.round(255 * Math.min(1, Math.max(0, 3 * x - 1)));
           heat[o + 2] = Math.round(255 * Math.max(0, 3 * x - 2));
           heat[o + 3] = 255;
         }
+      }
+    }
+    // Every pixel, or (groups: a list of Group) only theirs.
+    track(c, groups, heat, stride, heatMax) {
+      const inv = 1 / Math.max(1e-6, heatMax);
+      if (!groups) this.pixels(c, 0, N, heat, stride, inv);
+      else
+        for (const g of groups)
+          for (let k = 0; k < g.runs.length; k += 2) this.pixels(c, g.runs[k], g.runs[k] + g.runs[k + 1], heat, stride, inv);
+      return this.reduce();
+    }
+    reduce() {
+      const de = this.de, ab = this.ab, hist = this.hist;
+      hist.fill(0);
+      let sumDE = 0, maxDE = 0, sumAbs = 0;
+      for (let p = 0; p < N; ++p) {
+        const d = de[p];
+        sumDE += d;
+        if (d > maxDE) maxDE = d;
+        hist[d < 256 ? (f(d * HIST_SCALE) | 0) : HIST_BINS - 1]++;
+        sumAbs += ab[p];
       }
       const out = { meanDeltaE: sumDE / N, maxDeltaE: maxDE, p99DeltaE: 0, relL1: 0 };
       const rank = Math.ceil(0.99 * N);
@@ -353,26 +378,53 @@
       out.relL1 = this.targetSumAbs > 0 ? sumAbs / this.targetSumAbs : sumAbs > 0 ? 1e30 : 0;
       return out;
     }
+    // Metrics of any candidate, leaving the tracked state alone (tests).
+    evaluate(c) {
+      const de = this.de, ab = this.ab;
+      this.de = new Float32Array(N);
+      this.ab = new Float32Array(N);
+      const out = this.track(c, null, null, 0, 1);
+      this.de = de;
+      this.ab = ab;
+      return out;
+    }
   }
 
   // ---------------------------------------------------------------- CPU display
+  // One ImageData of 2W x H: the image, then the heat map (written by
+  // Metrics.track); a moved group redraws only its pixels and rows.
   class CpuView {
     constructor(canvas) {
       this.canvas = canvas;
       this.ctx = canvas.getContext('2d');
       this.img = this.ctx.createImageData(2 * W, H);
     }
-    draw(image, exposure, metrics) {
+    pixels(image, exposure, p0, p1) {
       const d = this.img.data, stride = 8 * W;
-      for (let p = 0; p < N; ++p) {
+      for (let p = p0; p < p1; ++p) {
         const o = (p % W) * 4 + ((p / W) | 0) * stride, i = 3 * p;
         d[o] = displayByte(image[i] * exposure);
         d[o + 1] = displayByte(image[i + 1] * exposure);
         d[o + 2] = displayByte(image[i + 2] * exposure);
         d[o + 3] = 255;
       }
-      // the heat map was written into the right half by metrics.evaluate
-      this.ctx.putImageData(this.img, 0, 0);
+    }
+    draw(image, exposure, groups) {
+      if (!groups) {
+        this.pixels(image, exposure, 0, N);
+        this.ctx.putImageData(this.img, 0, 0);
+        return;
+      }
+      let y0 = H, y1 = -1;
+      for (const g of groups) {
+        const r = g.runs;
+        for (let k = 0; k < r.length; k += 2) this.pixels(image, exposure, r[k], r[k] + r[k + 1]);
+        if (r.length) {
+          y0 = Math.min(y0, Math.floor(r[0] / W));
+          y1 = Math.max(y1, Math.floor((r[r.length - 2] + r[r.length - 1] - 1) / W));
+        }
+      }
+      if (y1 >= y0) this.ctx.putImageData(this.img, 0, 0, 0, y0, 2 * W, y1 - y0 + 1);
     }
     heatTarget() { return { bytes: this.img.data.subarray(4 * W), stride: 8 * W }; }
   }
@@ -380,40 +432,28 @@
   // ---------------------------------------------------------------- WebGL2
   // The frame's recomposite on the GPU: mix = base + s * group, from a float
   // texture (the CPU's sum of every other group), a half-float texture (the
-  // group being moved) and its RGB scale; tone mapping and the deltaE heat
-  // map against the original (a float texture) in the same pass.
+  // group being moved) and its RGB scale, tone mapped; the heat map is the
+  // metrics' by-product (exactly report.cpp's colours), uploaded where it
+  // changed. SwiftShader spends most of a frame on per-pixel math, so the
+  // shader does as little as it can.
   const VS = `#version 300 es
     void main() { vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
                   gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }`;
   const FS = `#version 300 es
     precision highp float; precision highp int;
     uniform sampler2D baseTex, groupTex, origTex;
+    uniform lowp sampler2D heatTex;
     uniform vec3 s;
-    uniform float exposure, metricExposure, heatMax; uniform int showOriginal, W, H;
+    uniform float exposure; uniform int showOriginal, W, H;
     out vec4 o;
     float srgb(float v) { v = clamp(v, 0.0, 1.0); return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055; }
-    float labF(float t) { const float d = 6.0 / 29.0; return t > d * d * d ? pow(t, 1.0 / 3.0) : t / (3.0 * d * d) + 4.0 / 29.0; }
-    vec3 lab(vec3 c) {
-      c = clamp(c * metricExposure, 0.0, 1.0);
-      vec3 xyz = mat3(0.4124564, 0.2126729, 0.0193339, 0.3575761, 0.7151522, 0.1191920,
-                      0.1804375, 0.0721750, 0.9503041) * c;
-      vec3 n = vec3(0.4124564 + 0.3575761 + 0.1804375, 0.2126729 + 0.7151522 + 0.0721750,
-                    0.0193339 + 0.1191920 + 0.9503041);
-      vec3 t = xyz / n; float fx = labF(t.x), fy = labF(t.y), fz = labF(t.z);
-      return vec3(116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz));
-    }
     void main() {
       int x = int(gl_FragCoord.x), y = H - 1 - int(gl_FragCoord.y);
-      ivec2 p = ivec2(x < W ? x : x - W, y);
-      vec3 mixed = texelFetch(baseTex, p, 0).rgb + s * texelFetch(groupTex, p, 0).rgb;
-      vec3 orig = texelFetch(origTex, p, 0).rgb;
-      if (x < W) {
-        vec3 c = (showOriginal == 1 ? orig : mixed) * exposure;
-        o = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
-      } else {
-        float h = min(1.0, distance(lab(orig), lab(mixed)) / max(1e-6, heatMax));
-        o = vec4(min(1.0, 3.0 * h), clamp(3.0 * h - 1.0, 0.0, 1.0), max(0.0, 3.0 * h - 2.0), 1.0);
-      }
+      if (x >= W) { o = texelFetch(heatTex, ivec2(x - W, y), 0); return; }
+      ivec2 p = ivec2(x, y);
+      vec3 c = (showOriginal == 1 ? texelFetch(origTex, p, 0).rgb
+                                  : texelFetch(baseTex, p, 0).rgb + s * texelFetch(groupTex, p, 0).rgb) * exposure;
+      o = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
     }`;
   class GlView {
     static create(canvas) {
@@ -439,7 +479,7 @@
       if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
       this.prog = p;
       this.u = {};
-      for (const name of ['baseTex', 'groupTex', 'origTex', 's', 'exposure', 'metricExposure', 'heatMax', 'showOriginal', 'W', 'H'])
+      for (const name of ['baseTex', 'groupTex', 'origTex', 'heatTex', 's', 'exposure', 'showOriginal', 'W', 'H'])
         this.u[name] = gl.getUniformLocation(p, name);
       this.vao = gl.createVertexArray();
       gl.bindVertexArray(this.vao);
@@ -457,6 +497,8 @@
       this.baseTex = tex(0, gl.RGB32F);
       this.groupTex = tex(1, gl.RGB16F);
       this.origTex = tex(2, gl.RGB32F);
+      this.heatTex = tex(3, gl.RGBA8);
+      this.heat = new Uint8Array(4 * N);
       this.dense = new Uint16Array(3 * N);
       this.group = -2;
       this.s = [0, 0, 0];
@@ -470,6 +512,24 @@
       gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, W, H, gl.RGB, type, pixels);
     }
     setOriginal(img) { this.upload(2, this.origTex, this.gl.FLOAT, img); }
+    heatTarget() { return { bytes: this.heat, stride: 4 * W }; }
+    // Rows of the heat map that changed (groups: null for all).
+    uploadHeat(groups) {
+      let y0 = 0, y1 = H - 1;
+      if (groups) {
+        y0 = H; y1 = -1;
+        for (const g of groups)
+          if (g.runs.length) {
+            y0 = Math.min(y0, Math.floor(g.runs[0] / W));
+            y1 = Math.max(y1, Math.floor((g.runs[g.runs.length - 2] + g.runs[g.runs.length - 1] - 1) / W));
+          }
+        if (y1 < y0) return;
+      }
+      const gl = this.gl;
+      gl.activeTexture(gl.TEXTURE3);
+      gl.bindTexture(gl.TEXTURE_2D, this.heatTex);
+      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, y0, W, y1 - y0 + 1, gl.RGBA, gl.UNSIGNED_BYTE, this.heat.subarray(4 * W * y0, 4 * W * (y1 + 1)));
+    }
     // The frame shows base + s * group (group -1: base alone).
     setBase(img) { this.upload(0, this.baseTex, this.gl.FLOAT, img); }
     setGroup(g) {
@@ -477,17 +537,16 @@
       this.group = g;
       if (g >= 0) this.upload(1, this.groupTex, this.gl.HALF_FLOAT, data[g].dense(this.dense));
     }
-    draw(s, exposure, showOriginal, metricExposure, heatMax) {
+    draw(s, exposure, showOriginal) {
       const gl = this.gl, u = this.u;
       gl.viewport(0, 0, 2 * W, H);
       gl.useProgram(this.prog);
       gl.uniform1i(u.baseTex, 0);
       gl.uniform1i(u.groupTex, 1);
       gl.uniform1i(u.origTex, 2);
+      gl.uniform1i(u.heatTex, 3);
       gl.uniform3f(u.s, s[0], s[1], s[2]);
       gl.uniform1f(u.exposure, exposure);
-      gl.uniform1f(u.metricExposure, metricExposure);
-      gl.uniform1f(u.heatMax, heatMax);
       gl.uniform1i(u.showOriginal, showOriginal ? 1 : 0);
       gl.uniform1i(u.W, W);
       gl.uniform1i(u.H, H);
@@ -502,6 +561,7 @@
   // ---------------------------------------------------------------- engine
   let cpu = null, gpu = null, view = null, metrics = null, original = null, lastMetrics = null;
   let framePending = false, idleTimer = 0, settledWaiters = [];
+  const AUTO_SETTLE = query.get('settle') !== '0';  // ?settle=0: keep the incremental composite (tests)
   let canvas = $('lsc-canvas');
 
   function requestFrame() {
@@ -518,27 +578,30 @@
     if (how !== 'none') stats.frames.push({ ms, how });
     if (stats.frames.length > 1000) stats.frames.splice(0, 500);
     clearTimeout(idleTimer);
-    if (!cpu.exact) idleTimer = setTimeout(settle, 350);
+    if (!cpu.exact && AUTO_SETTLE) idleTimer = setTimeout(settle, 350);
     else resolveSettled();
   }
-  // The live metrics: every frame on the CPU path (the heat map is their
-  // by-product); on the GPU path at most every METRICS_MS while a control
-  // moves (and always when it rests), so that frames cost no CPU pass.
-  const METRICS_MS = 100;
-  let metricsAt = -1e9, metricsTimer = 0;
-  function updateMetrics(heat) {
+  // The live metrics and the CPU path's display, where the composite changed.
+  function updateMetrics() {
     cpu.ensureTotal();
-    lastMetrics = metrics.evaluate(cpu.total, heat ? heat.bytes : null, heat ? heat.stride : 0, meta.heatMax);
-    metricsAt = performance.now();
+    const dirty = cpu.takeDirty();
+    if (dirty && dirty.length === 0) return dirty;  // nothing changed
+    const heat = gpu ? gpu.heatTarget() : view.heatTarget();
+    lastMetrics = metrics.track(cpu.total, dirty, heat.bytes, heat.stride, meta.heatMax);
+    if (gpu) gpu.uploadHeat(dirty);
     stats.metricsUpdates = (stats.metricsUpdates || 0) + 1;
     showMetrics(lastMetrics);
+    return dirty;
   }
   function render(how) {
     if (!gpu) {
-      updateMetrics(view.heatTarget());
-      view.draw(ui.showOriginal ? original : cpu.total, ui.exposure);
+      const dirty = updateMetrics();
+      if (dirty === null || ui.showOriginal) view.draw(ui.showOriginal ? original : cpu.total, ui.exposure, null);
+      else if (dirty.length) view.draw(cpu.total, ui.exposure, dirty);
       return;
     }
+    // The GPU shows base + s * group while one group moves (no CPU pass per
+    // frame), else the CPU's total.
     let s = [0, 0, 0];
     if (how === 'one' || (how === 'none' && cpu.stale)) {
       const g = cpu.active;
@@ -550,10 +613,8 @@
       gpu.setBase(cpu.total);
       gpu.baseVersion = 'total';
     }
-    gpu.draw(s, ui.exposure, ui.showOriginal, meta.exposure, meta.heatMax);
-    clearTimeout(metricsTimer);
-    if (how !== 'one' || performance.now() - metricsAt >= METRICS_MS) updateMetrics(null);
-    else metricsTimer = setTimeout(() => updateMetrics(null), METRICS_MS);
+    updateMetrics();
+    gpu.draw(s, ui.exposure, ui.showOriginal);
   }
   // Exact recomposite (every group, in order) once the controls rest.
   function settle() {
@@ -756,7 +817,7 @@
   function drawOnly() {  // exposure or A/B: the same mix, shown again
     if (!cpu) return;
     if (gpu) render('none');
-    else view.draw(ui.showOriginal ? original : cpu.total, ui.exposure);
+    else view.draw(ui.showOriginal ? original : cpu.total, ui.exposure, null);
   }
 
   // ---------------------------------------------------------------- boot
@@ -813,14 +874,16 @@
     ready, meta, stats, groups,
     get renderer() { return stats.renderer; },
     metrics: () => lastMetrics,
-    settled: () => new Promise((res) => { if (cpu && cpu.exact && !framePending) res(); else settledWaiters.push(res); }),
+    settled: () => new Promise((res) => {
+      if (cpu && (cpu.exact || !AUTO_SETTLE) && !framePending) res(); else settledWaiters.push(res);
+    }),
     set(name, change) { Object.assign(byName(name), change); syncAll(); requestFrame(); },
     preset: applyPreset,
     choice,
     setExposureEv(v) { $('exposure-num').value = v; $('exposure-num').onchange({ target: { value: v } }); },
     showOriginal(v) { if (ui.showOriginal !== v) $('ab').click(); },
     // JS metrics of an arbitrary candidate (tests compare them with the C++ ones).
-    evaluate: (candidate) => metrics.evaluate(candidate, null, 0, 0),
+    evaluate: (candidate) => metrics.evaluate(candidate),
     composite: () => { cpu.ensureTotal(); return cpu.total; },
     original: () => original,
     // n frames of one group's gain moving as a drag would, each frame
