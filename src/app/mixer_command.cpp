@@ -52,7 +52,7 @@ bool GetBuffers(const SceneDescription &scene, const CommandLine &cl, LightGroup
   if (buffers->NumPixels() == 0) return false;
   if (!cl.quiet) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
   if (!cl.outFile.empty()) {
-    if (!WriteRenderOutput(cl.outFile, *buffers, cl, &error)) {
+    if (!WriteRenderOutput(cl.outFile, *buffers, scene, cl, &error)) {
       std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
       return false;
     }

@@ -82,9 +82,9 @@ std::vector<unsigned char> EncodeGroup(const std::vector<float> &rgb, int width,
   std::vector<uint16_t> h(3 * n);
   for (size_t i = 0; i < 3 * n; ++i) h[i] = Imath::half(rgb[i]).bits();
   auto lit = [&](size_t p) { return (h[3 * p] | h[3 * p + 1] | h[3 * p + 2]) != 0; };
-  // Runs of lit pixels; dark gaps shorter than kGap join their neighbours
-  // (a run costs 8 bytes, a dark pixel inside one 6 that deflate shrinks).
-  constexpr size_t kGap = 4;
+  // Runs of lit pixels; a dark gap shorter than kGap joins its neighbours
+  // (a run costs two varints, 2-3 bytes; a dark pixel inside one 6 bytes).
+  constexpr size_t kGap = 2;
   std::vector<std::pair<size_t, size_t>> runs;  // [begin, end)
   for (size_t p = 0; p < n;) {
     if (!lit(p)) { ++p; continue; }
@@ -97,16 +97,28 @@ std::vector<unsigned char> EncodeGroup(const std::vector<float> &rgb, int width,
   size_t m = 0;
   for (auto &r : runs) m += r.second - r.first;
   *runPixels = m;
-  std::vector<unsigned char> block;
-  block.reserve(8 + 8 * runs.size() + 6 * m);
-  PutU32(&block, uint32_t(runs.size()));
-  PutU32(&block, uint32_t(m));
+  // Runs as LEB128 varints (gap, length): noise makes many short runs.
+  std::vector<unsigned char> varints;
+  auto leb = [&](size_t v) {
+    do {
+      unsigned char b = (unsigned char)(v & 0x7f);
+      v >>= 7;
+      varints.push_back(v ? (unsigned char)(b | 0x80) : b);
+    } while (v);
+  };
   size_t end = 0;
   for (auto &r : runs) {
-    PutU32(&block, uint32_t(r.first - end));
-    PutU32(&block, uint32_t(r.second - r.first));
+    leb(r.first - end);
+    leb(r.second - r.first);
     end = r.second;
   }
+  if (varints.size() % 2) varints.push_back(0);  // the values start 2-byte aligned
+  std::vector<unsigned char> block;
+  block.reserve(12 + varints.size() + 6 * m);
+  PutU32(&block, uint32_t(runs.size()));
+  PutU32(&block, uint32_t(m));
+  PutU32(&block, uint32_t(varints.size()));
+  block.insert(block.end(), varints.begin(), varints.end());
   // The run pixels' half floats, interleaved RGB, little-endian: the
   // browser reads them in place (a Uint16Array over the decoded bytes).
   for (auto &r : runs)

@@ -4,10 +4,11 @@
 //
 // Data: every group's normalised RGB as half floats (Imath's rounding),
 // sparse, one base64 block per group holding
-//   u32 runs, u32 pixels,
-//   per run u32 (gap from the previous run's end, length): the runs of
-//     pixels that hold light, in row-major order (a dark gap shorter than 4
-//     pixels joins its neighbours); every other pixel is black,
+//   u32 runs, u32 pixels, u32 bytes of the runs,
+//   per run two LEB128 varints (gap from the previous run's end, length):
+//     the runs of pixels that hold light, in row-major order (a dark gap of
+//     one pixel joins its neighbours); every other pixel is black; a zero
+//     byte pads them to an even length,
 //   the run pixels' values, RGB half floats, interleaved,
 // all little-endian: the page reads the values in place. A light lights part
 // of the image and, at few samples per pixel, only some of its pixels:

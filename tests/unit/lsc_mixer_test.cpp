@@ -246,19 +246,30 @@ TEST_CASE("mixer page: self-contained, and its data decodes to the buffers' half
       raw.resize(len);
     }
     auto u32 = [&](size_t o) { uint32_t v; std::memcpy(&v, raw.data() + o, 4); return v; };
-    const uint32_t runs = u32(0), n = u32(4);
-    REQUIRE(raw.size() == 8 + 8 * size_t(runs) + 6 * size_t(n));
+    const uint32_t runs = u32(0), n = u32(4), rb = u32(8);
+    REQUIRE(raw.size() == 12 + size_t(rb) + 6 * size_t(n));
+    REQUIRE(rb % 2 == 0);
+    size_t at = 12;
+    auto leb = [&] {
+      size_t v = 0;
+      for (int shift = 0;; shift += 7) {
+        unsigned char b = raw[at++];
+        v |= size_t(b & 0x7f) << shift;
+        if (!(b & 0x80)) return v;
+      }
+    };
     std::vector<float> dec(size_t(W) * H * 3, 0.f);
-    const size_t base = 8 + 8 * size_t(runs);
+    const size_t base = 12 + rb;
     size_t k = 0, end = 0;
     for (uint32_t r = 0; r < runs; ++r) {
-      size_t start = end + u32(8 + 8 * r), length = u32(12 + 8 * r);
+      size_t start = end + leb(), length = leb();
       for (size_t i = 3 * start; i < 3 * (start + length); ++i, ++k) {
         uint16_t v = uint16_t(raw[base + 2 * k] | (raw[base + 2 * k + 1] << 8));
         dec[i] = float(Imath::half(Imath::half::FromBits, v));
       }
       end = start + length;
     }
+    CHECK(k == 3 * size_t(n));
     const std::vector<float> &want = g == 0 ? ga : gb;
     for (size_t i = 0; i < want.size(); ++i) CHECK(dec[i] == float(Imath::half(want[i])));
   }

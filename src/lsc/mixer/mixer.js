@@ -148,26 +148,32 @@
     const s = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
     return new Uint8Array(await new Response(s).arrayBuffer());
   }
-  // One group's block (mixer_page.h): u32 runs, u32 pixels, the runs as u32
-  // (gap from the previous run's end, length) pairs, then the run pixels'
-  // half floats, RGB interleaved; all little-endian, read in place.
+  // One group's block (mixer_page.h): u32 runs, u32 pixels, u32 bytes of
+  // runs, the runs as LEB128 (gap from the previous run's end, length)
+  // pairs, then the run pixels' half floats, RGB interleaved; all
+  // little-endian, the values read in place.
   function unpackGroup(raw) {
     const dv = new DataView(raw.buffer, raw.byteOffset, raw.byteLength);
-    const nRuns = dv.getUint32(0, true), n = dv.getUint32(4, true);
-    if (raw.length !== 8 + 8 * nRuns + 6 * n) throw new Error('a group block has ' + raw.length + ' bytes, expected ' + (8 + 8 * nRuns + 6 * n));
+    const nRuns = dv.getUint32(0, true), n = dv.getUint32(4, true), rb = dv.getUint32(8, true);
+    if (raw.length !== 12 + rb + 6 * n) throw new Error('a group block has ' + raw.length + ' bytes, expected ' + (12 + rb + 6 * n));
     const runs = new Uint32Array(2 * nRuns);
-    let end = 0, total = 0;
+    let at = 12, end = 0, total = 0;
+    const leb = () => {
+      let v = 0, shift = 0, b;
+      do { b = raw[at++]; v += (b & 0x7f) * 2 ** shift; shift += 7; } while (b & 0x80);
+      return v;
+    };
     for (let k = 0; k < nRuns; ++k) {
-      const start = end + dv.getUint32(8 + 8 * k, true), len = dv.getUint32(12 + 8 * k, true);
+      const start = end + leb(), len = leb();
       runs[2 * k] = start;
       runs[2 * k + 1] = len;
       end = start + len;
       total += len;
     }
-    if (end > N || total !== n) throw new Error('bad runs in a group block');
-    const at = raw.byteOffset + 8 + 8 * nRuns;
-    const vals = at % 2 === 0 && LITTLE_ENDIAN ? new Uint16Array(raw.buffer, at, 3 * n)
-                                               : new Uint16Array(3 * n).map((_, i) => dv.getUint16(8 + 8 * nRuns + 2 * i, true));
+    if (end > N || total !== n || at > 12 + rb) throw new Error('bad runs in a group block');
+    const v0 = raw.byteOffset + 12 + rb;
+    const vals = v0 % 2 === 0 && LITTLE_ENDIAN ? new Uint16Array(raw.buffer, v0, 3 * n)
+                                               : new Uint16Array(3 * n).map((_, i) => dv.getUint16(12 + rb + 2 * i, true));
     return new Group(runs, vals);
   }
   const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
