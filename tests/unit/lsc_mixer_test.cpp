@@ -277,7 +277,7 @@ TEST_CASE("mixer page: self-contained, and its data decodes to the buffers' half
   }
 }
 
-TEST_CASE("mixer cli: --mixer writes and names the page; --lsc-apply errors are clear") {
+TEST_CASE("mixer cli: --mixer writes and names the page, --lsc-apply errors are clear") {
   ScopedTempDir dir("lsc_mixer_cli");
   const fs::path scene = dir.path / "scene.pbrt";
   WriteTextFile(scene, MixerTestScene(2));
