@@ -61,3 +61,7 @@ add_test(NAME "slurm: 4-task array of the demo scene, merge, LSC; a killed task 
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:lsc-pbrt> ${CMAKE_BINARY_DIR}/slurm-test)
 set_tests_properties("slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued" PROPERTIES
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 600)
+
+# The harness's own tests (unit/lsc_truth_harness_test.cpp) link it into lsc_tests.
+target_sources(lsc_tests PRIVATE lsc_truth/truth_harness.cpp)
+target_include_directories(lsc_tests PRIVATE lsc_truth)
