@@ -48,7 +48,9 @@ GroundTruth Synthetic(const std::vector<std::vector<float>> &groups) {
   for (size_t g = 0; g < groups.size(); ++g) {
     gt.lightGroup.push_back(int(g));
     gt.groupLights.push_back({int(g)});
-    gt.groupNames.push_back("g" + std::to_string(g));
+    std::string name = "g";  // appended, not "g" + ...: g++ 12 -O3 warns falsely on that (GCC bug 105329)
+    name += std::to_string(g);
+    gt.groupNames.push_back(name);
     for (size_t i = 0; i < groups[g].size(); ++i) gt.target[i] += groups[g][i];
   }
   return gt;
