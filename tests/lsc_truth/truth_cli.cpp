@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "image/image_io.h"
 #include "truth_cli.h"
 #include "truth_harness.h"
 
@@ -54,6 +55,7 @@ struct Args {
   int threads = 0, lscThreads = 0;
   bool gtPerGroup = true, noiseReport = false;
   std::string gtSampler = "sobol";
+  std::string compare;  // an image of the scene to compare with its ground truth
   double minRate = 0.95, sceneMinRate = 0.9;
   std::vector<std::string> knownFailing;
   int optimumMargin = -1;
@@ -107,6 +109,7 @@ const char *kUsage = R"(usage: lsc_truth [options]
   --optimum 0|1         compute the exact optimum (default 1)
   --summary 0|1         only read <work>/results/*.tsv and assert the overall coverage
   --quiet 0|1           no per-run lines
+  --compare IMAGE       (one scene) compare an image of it, e.g. stock pbrt-v3's render, with its ground truth
   --table 0|1           after the runs (or with --summary), the full table from the result files
 )";
 
@@ -153,6 +156,7 @@ bool ParseArgs(int argc, char **argv, const TruthCliDefaults &d, Args *a) {
     else if (f == "--summary") a->summary = v == "1";
     else if (f == "--quiet") a->quiet = v == "1";
     else if (f == "--table") a->table = v == "1";
+    else if (f == "--compare") a->compare = v;
     else {
       std::fprintf(stderr, "lsc_truth: unknown option %s\n%s", f.c_str(), kUsage);
       return false;
@@ -195,14 +199,17 @@ struct Row {
   std::string kind;
   int kept = 0, lights = 0, optimum = -1;
   int holds = 0, uncertain = 0;
-  MetricValues truth, noise, estimate;  // estimate: NaN when the report had none
+  MetricValues truth, noise, estimate, upper;  // estimate, upper: NaN when the report had none
+  int spp = -1;                                // the LSC's samples per pixel (report-2), -1 unknown
+  double speedup = NAN;                        // its measured speed-up (report-2)
   int rejectedKept = -1, rejectedWouldHold = -1;  // -1: not a rejection with an answer
   double seconds = 0;
 };
 
 const char *kRowHeader =
     "scene\tconfig\tseed\tkind\tkept\tlights\toptimum\tholds\tuncertain\ttrue_mean\ttrue_p99\ttrue_relL1"
-    "\tnoise_mean\tnoise_p99\tnoise_relL1\test_mean\test_p99\test_relL1\trejected_kept\trejected_would_hold\tseconds";
+    "\tnoise_mean\tnoise_p99\tnoise_relL1\test_mean\test_p99\test_relL1\tupper_mean\tupper_p99\tupper_relL1"
+    "\trejected_kept\trejected_would_hold\tseconds\tspp\tspeedup";
 
 void WriteRows(const fs::path &p, const std::vector<Row> &rows) {
   fs::create_directories(p.parent_path());
@@ -214,9 +221,10 @@ void WriteRows(const fs::path &p, const std::vector<Row> &rows) {
     for (const Row &r : rows) {
       f << r.scene << "\t" << r.config << "\t" << r.seed << "\t" << r.kind << "\t" << r.kept << "\t" << r.lights << "\t"
         << r.optimum << "\t" << r.holds << "\t" << r.uncertain;
-      for (const MetricValues *m : {&r.truth, &r.noise, &r.estimate})
+      for (const MetricValues *m : {&r.truth, &r.noise, &r.estimate, &r.upper})
         f << "\t" << m->meanDeltaE << "\t" << m->p99DeltaE << "\t" << m->relL1;
-      f << "\t" << r.rejectedKept << "\t" << r.rejectedWouldHold << "\t" << r.seconds << "\n";
+      f << "\t" << r.rejectedKept << "\t" << r.rejectedWouldHold << "\t" << r.seconds << "\t" << r.spp << "\t"
+        << r.speedup << "\n";
     }
   }
   fs::rename(tmp, p);
@@ -232,7 +240,7 @@ std::vector<Row> ReadRows(const fs::path &p) {
     std::stringstream ss(line);
     std::string x;
     while (std::getline(ss, x, '\t')) c.push_back(x);
-    if (c.size() < 21) continue;
+    if (c.size() < 26) continue;
     Row r;
     r.scene = c[0];
     r.config = c[1];
@@ -244,14 +252,16 @@ std::vector<Row> ReadRows(const fs::path &p) {
     r.holds = std::stoi(c[7]);
     r.uncertain = std::stoi(c[8]);
     size_t k = 9;
-    for (MetricValues *m : {&r.truth, &r.noise, &r.estimate}) {
+    for (MetricValues *m : {&r.truth, &r.noise, &r.estimate, &r.upper}) {
       m->meanDeltaE = std::strtod(c[k++].c_str(), nullptr);
       m->p99DeltaE = std::strtod(c[k++].c_str(), nullptr);
       m->relL1 = std::strtod(c[k++].c_str(), nullptr);
     }
-    r.rejectedKept = std::stoi(c[18]);
-    r.rejectedWouldHold = std::stoi(c[19]);
-    r.seconds = std::strtod(c[20].c_str(), nullptr);
+    r.rejectedKept = std::stoi(c[k++]);
+    r.rejectedWouldHold = std::stoi(c[k++]);
+    r.seconds = std::strtod(c[k++].c_str(), nullptr);
+    r.spp = std::stoi(c[k++]);
+    r.speedup = std::strtod(c[k++].c_str(), nullptr);
     rows.push_back(r);
   }
   return rows;
@@ -366,7 +376,7 @@ std::string ScaleList(const std::vector<double> &s) {
 // The exact optimum, cached beside the ground truth (keyed by it and the bounds).
 Optimum CachedOptimum(const GroundTruth &gt, const TruthBounds &b) {
   char key[160];
-  std::snprintf(key, sizeof key, "optimum-2 %s %.9g %.9g %.9g %.9g", gt.key.c_str(), b.maxMeanDeltaE, b.maxP99DeltaE,
+  std::snprintf(key, sizeof key, "optimum-3 %s %.9g %.9g %.9g %.9g", gt.key.c_str(), b.maxMeanDeltaE, b.maxP99DeltaE,
                 b.maxRelL1, double(b.exposure));
   fs::path p = gt.exrPath;
   std::string ext = ".";  // appended, not "." + ...: g++ 12 -O3 warns falsely on that (GCC bug 105329)
@@ -379,9 +389,13 @@ Optimum CachedOptimum(const GroundTruth &gt, const TruthBounds &b) {
     std::string k;
     if (f && std::getline(f, k) && k == key) {
       size_t n = 0;
-      f >> o.fewest >> o.feasibleAtFewest >> o.subsets >> o.searched >> o.seconds >> n;
+      f >> o.fewest >> o.feasibleAtFewest >> o.subsets >> o.searched >> o.seconds >> o.nearestBelowRatio >> n;
       o.scales.resize(n);
       for (double &x : o.scales) f >> x;
+      size_t nb = 0;
+      f >> nb;
+      o.nearestBelowScales.resize(nb);
+      for (double &x : o.nearestBelowScales) f >> x;
       if (f && int(n) == gt.NumGroups()) {
         o.metrics = EvaluateAnswer(gt, o.scales, b.exposure).truth;
         return o;
@@ -392,10 +406,12 @@ Optimum CachedOptimum(const GroundTruth &gt, const TruthBounds &b) {
   std::string tmp = p.string() + ".tmp";
   {
     std::ofstream f(tmp);
-    f << key << "\n" << o.fewest << " " << o.feasibleAtFewest << " " << o.subsets << " " << o.searched << " " << o.seconds
-      << " " << o.scales.size() << "\n";
     f.precision(17);
+    f << key << "\n" << o.fewest << " " << o.feasibleAtFewest << " " << o.subsets << " " << o.searched << " " << o.seconds
+      << " " << o.nearestBelowRatio << " " << o.scales.size() << "\n";
     for (double x : o.scales) f << x << " ";
+    f << "\n" << o.nearestBelowScales.size() << "\n";
+    for (double x : o.nearestBelowScales) f << x << " ";
     f << "\n";
   }
   fs::rename(tmp, p);
@@ -431,6 +447,29 @@ int RunScene(const Args &a, const std::string &name) {
               gt.fromCache ? "from the cache" : ("rendered in " + std::to_string(gt.renderSeconds) + " s, CPU " + std::to_string(gt.renderCpuSeconds) + " s").c_str(),
               gt.exrPath.string().c_str());
 
+  if (!a.compare.empty()) {
+    // Another renderer's image of the scene against the ground truth: the
+    // LSC's metrics and relMSE (../shared/refs' formula); the ground truth's
+    // own noise beside them.
+    Image img;
+    std::string error;
+    if (!ReadImage(a.compare, &img, &error, false)) throw std::runtime_error(error);
+    img = ToRGB(img);
+    if (img.width != gt.width || img.height != gt.height) throw std::runtime_error(a.compare + ": not the scene's resolution");
+    MetricValues m = EvaluateImages(gt.width, gt.height, gt.target.data(), img.pixels.data());
+    double rel = 0;
+    for (size_t i = 0; i < gt.target.size(); ++i) {
+      double d = double(img.pixels[i]) - gt.target[i];
+      rel += d * d / (double(gt.target[i]) * gt.target[i] + 1e-2);
+    }
+    rel /= double(gt.target.size());
+    double sumT = 0, sumI = 0;
+    for (size_t i = 0; i < gt.target.size(); ++i) sumT += gt.target[i], sumI += img.pixels[i];
+    MetricValues n = GroundTruthImageNoise(gt, 1.f);
+    std::printf("compare %s with the ground truth: mean dE %.3f  p99 dE %.3f  relL1 %.5f  relMSE %.6f  mean ratio %.4f"
+                "  (ground truth's own noise: %.3f %.3f %.5f)\n",
+                a.compare.c_str(), m.meanDeltaE, m.p99DeltaE, m.relL1, rel, sumI / sumT, n.meanDeltaE, n.p99DeltaE, n.relL1);
+  }
   if (a.noiseReport) {
     // Each group removed alone: its true change and the ground truth's noise in it.
     std::printf("  group  removed alone: true mean p99 relL1 | gt noise mean p99 relL1\n");
@@ -484,6 +523,12 @@ int RunScene(const Args &a, const std::string &name) {
                     o.fewest, gt.numLights, o.feasibleAtFewest, (long long)o.subsets, (long long)o.searched, o.seconds);
         std::printf("  one optimum: %s; true %s, gt noise %s\n", ScaleList(o.scales).c_str(), M3(oe.truth).c_str(),
                     M3(oe.noise).c_str());
+        if (!o.nearestBelowScales.empty()) {
+          TrueEvaluation ne = EvaluateAnswer(gt, o.nearestBelowScales, bounds.exposure);
+          std::printf("  nearest with one light fewer: %s; true %s (%.2fx the bounds), gt noise %s\n",
+                      ScaleList(o.nearestBelowScales).c_str(), M3(ne.truth).c_str(), o.nearestBelowRatio,
+                      M3(ne.noise).c_str());
+        }
       }
       optima[boundsKey] = o;
     }
@@ -491,7 +536,8 @@ int RunScene(const Args &a, const std::string &name) {
     std::printf("-- %s/%s: lsc-pbrt --lsc --seed S --lsc-out DIR/out.pbrt %s %s\n", name.c_str(), config.c_str(),
                 flags.c_str(), scene.filename().string().c_str());
     if (!a.quiet)
-      std::printf("  seed exit kind      kept | true: mean   p99  relL1 | gt noise: mean p99 relL1 | LSC estimate: mean p99 relL1 | holds\n");
+      std::printf("  seed exit kind      kept | true: mean   p99  relL1 | gt noise: mean p99 relL1 | LSC estimate: mean p99 relL1"
+                  " | LSC upper bound     |  spp | holds\n");
     int runs = 0, held = 0, rejected = 0, rejectedWouldHold = 0, errors = 0, overMargin = 0, uncertain = 0;
     std::vector<int> kept;
     double seconds = 0, worstNoiseRatio = 0;
@@ -524,16 +570,22 @@ int RunScene(const Args &a, const std::string &name) {
       row.truth = r.eval.truth;
       row.noise = r.eval.noise;
       row.estimate.meanDeltaE = row.estimate.p99DeltaE = row.estimate.relL1 = NAN;
+      row.upper = row.estimate;
       if (r.haveEstimate) row.estimate = r.estimate;
+      if (r.haveUpper) row.upper = r.upper;
+      row.spp = r.totalSpp;
+      row.speedup = r.measuredSpeedup;
       if (r.haveRejectedAnswer) row.rejectedKept = r.rejectedKept, row.rejectedWouldHold = r.rejectedWouldHold;
       row.seconds = r.seconds;
       rows.push_back(row);
       if (!a.quiet) {
-        std::printf("  %4llu %4d %-9s %4d | %s | %s | %s | %s%s%s\n", (unsigned long long)seed, r.exitCode, KindName(r.kind),
-                    r.keptLights, r.kind == LscRun::Kind::Error ? "    -     -      -" : M3(r.eval.truth).c_str(),
-                    r.kind == LscRun::Kind::Error ? "    -     -      -" : M3(r.eval.noise).c_str(),
-                    r.haveEstimate ? M3(r.estimate).c_str() : "    -     -      -", r.holds ? "yes" : r.uncertain ? "NO (within gt noise)" : "NO",
-                    r.message.empty() ? "" : "  ", r.message.c_str());
+        const char *none = "    -     -      -";
+        std::printf("  %4llu %4d %-9s %4d | %s | %s | %s | %s | %4d | %s%s%s\n", (unsigned long long)seed, r.exitCode,
+                    KindName(r.kind), r.keptLights, r.kind == LscRun::Kind::Error ? none : M3(r.eval.truth).c_str(),
+                    r.kind == LscRun::Kind::Error ? none : M3(r.eval.noise).c_str(),
+                    r.haveEstimate ? M3(r.estimate).c_str() : none, r.haveUpper ? M3(r.upper).c_str() : none, r.totalSpp,
+                    r.holds ? "yes" : r.uncertain ? "NO (within gt noise)" : "NO", r.message.empty() ? "" : "  ",
+                    r.message.c_str());
         if (r.haveRejectedAnswer)
           std::printf("       rejected answer: %d lights, true %s -> %s\n", r.rejectedKept, M3(r.rejectedEval.truth).c_str(),
                       r.rejectedWouldHold ? "would have held (a false rejection)" : "would have broken the bounds (rightly rejected)");

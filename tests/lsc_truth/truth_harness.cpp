@@ -392,6 +392,8 @@ Optimum FindOptimum(const GroundTruth &gt, const TruthBounds &b, const OptimumOp
     };
     std::vector<Candidate> near;
     int feasible = 0;
+    double sizeBest = 1e300;  // this size's smallest bound ratio (after the searches)
+    std::vector<double> sizeBestScales;
     auto consider = [&](uint32_t mask) {
       std::vector<int> subset;
       for (int g = 0; g < n; ++g)
@@ -430,6 +432,7 @@ Optimum FindOptimum(const GroundTruth &gt, const TruthBounds &b, const OptimumOp
         }
         tryStart(x);
       }
+      if (c.ratio < sizeBest) sizeBest = c.ratio, sizeBestScales = c.s;
       if (c.ratio <= 1.0) {
         if (feasible++ == 0) best.scales = c.s;
       } else if (c.ratio <= o.searchRatio) {
@@ -455,7 +458,12 @@ Optimum FindOptimum(const GroundTruth &gt, const TruthBounds &b, const OptimumOp
         if (c.mask >> g & 1u) subset.push_back(g);
       ++best.searched;
       double f = CoordinateSearch(ev, subset, c.s, c.ratio, o.maxSearchEvals);
+      if (f < sizeBest) sizeBest = f, sizeBestScales = c.s;
       if (f <= 1.0 && feasible++ == 0) best.scales = c.s;
+    }
+    if (feasible == 0) {
+      best.nearestBelowRatio = sizeBest;
+      best.nearestBelowScales = sizeBestScales;
     }
     if (feasible > 0) {
       best.fewest = k;
@@ -509,10 +517,22 @@ LscRun RunLsc(const fs::path &scene, uint64_t seed, const LscRunOptions &o, cons
     try {
       JsonValue rep = ParseJson(ReadFile(json));
       reportError = GroupScalesFromReport(rep, gt, &answer, &answerKept);
-      if (const JsonValue *est = rep.Path("metrics.check")) {
+      if (const JsonValue *est = rep.Path("metrics.check")) {  // lsc-report-1
         r.haveEstimate = est->type == JsonValue::Type::Object;
         if (r.haveEstimate) r.estimate = MetricsFromJson(*est);
       }
+      const JsonValue *cands = rep.Path("decision.candidates"), *chosen = rep.Path("decision.chosen");
+      if (cands && chosen && cands->type == JsonValue::Type::Array) {  // lsc-report-2
+        int c = int(chosen->NumberOr(-1));
+        if (c >= 0 && c < int(cands->array.size())) {
+          if (const JsonValue *e = cands->array[size_t(c)].Path("change.estimate"); e && e->type == JsonValue::Type::Object)
+            r.haveEstimate = true, r.estimate = MetricsFromJson(*e);
+          if (const JsonValue *u = cands->array[size_t(c)].Path("change.upper"); u && u->type == JsonValue::Type::Object)
+            r.haveUpper = true, r.upper = MetricsFromJson(*u);
+        }
+      }
+      if (const JsonValue *spp = rep.Path("decision.totalSpp")) r.totalSpp = int(spp->NumberOr(-1));
+      if (const JsonValue *m = rep.Path("speedup.measured")) r.measuredSpeedup = m->NumberOr(NAN);
     } catch (const std::exception &e) {
       reportError = json.string() + ": " + e.what();
     }

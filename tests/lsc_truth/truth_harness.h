@@ -30,6 +30,7 @@
 // local search for the scales (an upper bound on the true fewest count, and
 // the true value whenever the search is right about the subsets one smaller).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -122,6 +123,10 @@ struct Optimum {
   MetricValues metrics;                // its true metrics
   int feasibleAtFewest = 0;            // subsets of that size found feasible
   int64_t subsets = 0, searched = 0;   // subsets evaluated, coordinate searches run
+  // The best the search found one light fewer: its largest bound ratio (> 1)
+  // and scales (how far the next smaller answer is from the bounds).
+  double nearestBelowRatio = 0;
+  std::vector<double> nearestBelowScales;
   double seconds = 0;
 };
 Optimum FindOptimum(const GroundTruth &gt, const TruthBounds &bounds, const OptimumOptions &options = {});
@@ -152,9 +157,13 @@ struct LscRun {
   // Not holding, but only by less than the ground truth's noise: every broken
   // bound is within eval.noise of the value (the verdict may be the noise's).
   bool uncertain = false;
-  // The LSC's own estimate of its answer's change (report: metrics.check), if any.
-  bool haveEstimate = false;
-  MetricValues estimate;
+  // The LSC's own estimate of its answer's change, if its report has one
+  // (lsc-report-1: metrics.check; lsc-report-2: the chosen candidate's
+  // change.estimate and its upper confidence bound change.upper).
+  bool haveEstimate = false, haveUpper = false;
+  MetricValues estimate, upper;
+  int totalSpp = -1;                   // report-2: decision.totalSpp (the samples it rendered per pixel)
+  double measuredSpeedup = NAN;        // report-2: speedup.measured (verification), NaN if none
   // A rejected run's answer, judged too (was the rejection right?).
   bool haveRejectedAnswer = false;
   int rejectedKept = 0;
