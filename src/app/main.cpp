@@ -11,6 +11,7 @@
 #include "app/outputs.h"
 #include "app/toply.h"
 #include "image/light_group_exr.h"
+#include "lsc/lsc_settings.h"
 #include "parser/parser.h"
 #include "render/render.h"
 #include "scene/light_groups.h"
@@ -122,6 +123,12 @@ int main(int argc, char **argv) {
     if (!cl.lscApply.empty()) return RunApplyCommand(*scene, cl);
     if (cl.mixer && !cl.lscFlag && scene->integrator.type != "lsc") return RunMixerCommand(*scene, cl);
     // The scene may ask for the LSC itself: Integrator "lsc".
+    // A part of a farm render of a scene that asks for the LSC renders the
+    // LSC's buffers (its inner integrator); the LSC runs on the merged file.
+    if (cl.sampleRange.active && scene->integrator.type == "lsc") {
+      LscOptions ignored;
+      ExtractLscIntegrator(scene.get(), &ignored);
+    }
     if (cl.lsc || scene->integrator.type == "lsc") return RunLscCommand(*scene, cl);
 
     RenderOptions ro = MakeRenderOptions(cl);

@@ -65,7 +65,9 @@ static Image BeautyShape(const LightGroupImage &image, int height) {
   return beauty;
 }
 
-std::string RenderSettingsText(const CommandLine &cl) { return std::string("quick=") + (cl.quick ? "1" : "0"); }
+std::string RenderSettingsText(const CommandLine &cl) {
+  return std::string("quick=") + (cl.quick ? "1" : "0") + " lightgroups=" + (cl.lightGroups ? "on" : "off");
+}
 
 bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const SceneDescription &scene,
                        const CommandLine &cl, std::string *error) {

@@ -18,8 +18,9 @@ std::string OutputFileName(const SceneDescription &scene, const CommandLine &cl)
 // RenderSettingsText (light_group_exr.h: lsc:sceneHash, ...).
 bool WriteRenderOutput(const std::string &path, const LightGroupImage &image, const SceneDescription &scene,
                        const CommandLine &cl, std::string *error);
-// The options that change pixels and no other attribute records
-// (EXR lsc:settings): "quick=0".
+// The options that change the pixels or the layers of the output and no
+// other attribute records (EXR lsc:settings): "quick=0 lightgroups=on".
+// A merge of parts writes group layers unless it says lightgroups=off.
 std::string RenderSettingsText(const CommandLine &cl);
 // Renders the scene and writes `path` as WriteRenderOutput does. A film
 // over the budget (--film-memory) is banded: with EXR its rows stream into

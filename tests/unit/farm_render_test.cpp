@@ -23,6 +23,8 @@
 #include <filesystem>
 
 #include "file_test_util.h"
+#include "image/exr_file.h"
+#include "image/image_io.h"
 #include "image/light_group_exr.h"
 #include "process_test_util.h"
 #include "render_test_util.h"
@@ -285,6 +287,40 @@ TEST_CASE("cli: --sample-range parts, --merge, and --lsc-buffers on the merged f
   CHECK_MESSAGE(r.output.find("needs an .exr output") != std::string::npos, r.output);
   r = run("--sample-range 2 " + scenePath);
   CHECK(r.exitCode == 1);
+  // --lightgroups off: the merge writes the beauty alone, as the single render does; parts split
+  // at the halves' boundary give it bit for bit.
+  for (int i = 0; i < 2; ++i) {
+    r = run("--lightgroups off --sample-range " + std::to_string(i) + "/2 --outfile " + (dir / "b") +
+            std::to_string(i) + ".exr " + scenePath);
+    REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  }
+  r = run("--lightgroups off --halves on --outfile " + (dir / "bwhole.exr") + " " + scenePath);
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  r = run("--merge " + (dir / "bm.exr") + " " + (dir / "b0.exr") + " " + (dir / "b1.exr"));
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  {
+    std::unique_ptr<Imf::InputFile> f;
+    REQUIRE(OpenExrInput(dir / "bm.exr", &f, &err));
+    CHECK(ExrChannelNames(f->header()) == std::vector<std::string>{"B", "G", "R"});
+    Image bm, bw;
+    REQUIRE(ReadImage(dir / "bm.exr", &bm, &err, false));
+    REQUIRE(ReadImage(dir / "bwhole.exr", &bw, &err, false));
+    CHECK(bm.pixels == bw.pixels);
+  }
+  // A scene that asks for the LSC (Integrator "lsc") renders parts of its inner integrator.
+  {
+    std::ofstream f(dir / "lscscene.pbrt");
+    f << Scene("Sampler \"halton\" \"integer pixelsamples\" [4]", "",
+               "Integrator \"lsc\" \"string integrator\" \"path\" \"integer maxdepth\" [2]");
+  }
+  r = run("--sample-range 1/2 --outfile " + (dir / "lp.exr") + " " + (dir / "lscscene.pbrt"));
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  {
+    std::unique_ptr<Imf::InputFile> f;
+    REQUIRE(OpenExrInput(dir / "lp.exr", &f, &err));
+    CHECK(ExrString(f->header(), "lsc:integrator") == "path");
+    CHECK(ExrString(f->header(), "lsc:sampleRanges") == "2:4");
+  }
   // The LSC runs on the merged buffers.
   r = test::RunLscPbrt("--quiet --nthreads 2 --lsc-verify off --lsc-buffers " + (dir / "m.exr") + " --lsc-out " +
                        (dir / "reduced.pbrt") + " " + scenePath);

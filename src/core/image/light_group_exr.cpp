@@ -902,6 +902,8 @@ bool MergePartialExrs(const std::vector<std::string> &inputs, const std::string 
   wo.sceneHash = ExrString(h0, "lsc:sceneHash");
   wo.integrator = ExrString(h0, "lsc:integrator");
   wo.settings = ExrString(h0, "lsc:settings");
+  // The parts' render asked for the beauty alone (lsc-pbrt --lightgroups off).
+  wo.writeGroups = (" " + wo.settings + " ").find(" lightgroups=off ") == std::string::npos;
   if (NH == 2) wo.halfSamples = ExrInts(h0, "lsc:halfSpp");
 
   // Where each accumulator is in a part's channels (all parts have the same).

@@ -159,7 +159,9 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
 // (an error names the file and the attribute); ranges do not overlap; they
 // cover 0:total unless options.allowIncomplete, which writes the union as a
 // part again (merge trees, previews). The error for a gap lists the missing
-// ranges.
+// ranges. The output has the group and half layers (a render with
+// --halves on), or only the beauty when the parts' lsc:settings say
+// "lightgroups=off".
 //
 // Exactness: parts are read in range order and each accumulator is summed
 // over the parts in double and rounded once to float, then normalised as
