@@ -48,6 +48,10 @@ Rendering options (as pbrt-v3):
                        (fractions of the image, as Film "cropwindow").
   --spp <n>            Override the sampler's pixel samples.
   --seed <n>           Seed for every random choice (default 0).
+  --permissive         Render even when the scene has errors (each is
+                       reported; a default replaces the bad value), as
+                       pbrt-v3 does. Without it an error means exit code 1
+                       and no image.
 Reformatting options:
   --cat                Print a reformatted version of the input file(s) to
                        standard output. Does not render an image.
@@ -139,6 +143,7 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
     else if (a == "--lsc") cl->lsc = cl->lscFlag = true;
     else if (a == "--mixer") cl->mixer = true;
     else if (a == "--merge-incomplete") cl->mergeIncomplete = true;
+    else if (a == "--permissive") cl->permissive = true;
     else if (a == "--nthreads" || a == "--outfile" || a == "--spp" || a == "--seed" ||
              a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory" || a == "--halves" ||
              a == "--sample-range" || a == "--merge" || a == "--mixer-out" || a == "--lsc-apply") {
@@ -147,6 +152,7 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
         if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
         cl->nThreads = int(n);
       } else if (a == "--outfile") {
+        if (v.empty()) { *error = "--outfile expects a file name, got an empty string"; return false; }
         cl->outFile = v;
       } else if (a == "--spp") {
         if (!ParseInt(v, 1, 1 << 24, &n)) { *error = "--spp expects a positive sample count, got '" + v + "'"; return false; }

@@ -28,6 +28,7 @@ struct CommandLine {
   SampleRangeRequest sampleRange;   // --sample-range A:B | i/n: render a part
   std::string mergeOut;             // --merge OUT: merge the parts given as files into OUT
   bool mergeIncomplete = false;     // --merge-incomplete: a gap is not an error (writes a part)
+  bool permissive = false;          // --permissive: render despite errors, as pbrt-v3
 
   // Light Source Cleaner.
   bool lsc = false;

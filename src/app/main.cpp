@@ -16,20 +16,33 @@
 #include "render/render.h"
 #include "scene/light_groups.h"
 #include "scene/scene_builder.h"
+#include "util/input_files.h"
+#include "util/repeat_limiter.h"
 
 using namespace lsc;
 
 namespace {
 
-void PrintDiagnostics(const SceneDescription &scene, bool quiet) {
+// The parser's diagnostics, each message at most RepeatLimiter::kShown
+// times; returns the number of errors.
+int PrintDiagnostics(const SceneDescription &scene, bool quiet) {
+  RepeatLimiter repeats;
+  int errors = 0;
   for (const Diagnostic &d : scene.diagnostics) {
+    errors += d.severity == Diagnostic::Severity::Error;
     if (quiet && d.severity != Diagnostic::Severity::Error) continue;
     const char *what = d.severity == Diagnostic::Severity::Error   ? "error"
                        : d.severity == Diagnostic::Severity::Warning ? "warning"
                                                                      : "note";
+    if (!repeats.Admit(std::string(what) + ": " + d.message)) continue;
     std::fprintf(stderr, "%s: %s: %s\n", scene.Location(d.span).c_str(), what, d.message.c_str());
   }
+  for (const auto &[key, n] : repeats.TakeSuppressed())
+    std::fprintf(stderr, "%s ... and %s more like it\n", key.c_str(), WithThousands(n).c_str());
+  return errors;
 }
+
+std::string ErrorCount(int errors) { return std::to_string(errors) + (errors == 1 ? " error" : " errors"); }
 
 // --list-lights: id, type, group, file:line, power estimate (the light's
 // total emitted power Phi as pbrt-v3's Light::Power() defines it, summed
@@ -38,6 +51,8 @@ int ListLights(const SceneDescription &desc, const CommandLine &cl) {
   BuildOptions bo;
   bo.quiet = cl.quiet;
   std::unique_ptr<Scene> scene = BuildScene(desc, bo);
+  int errors = 0;
+  for (const Diagnostic &d : scene->ctx->diagnostics) errors += d.severity == Diagnostic::Severity::Error;
   std::vector<Spectrum> power(desc.lights.size());
   for (const auto &l : scene->lights)
     if (l->descIndex >= 0 && size_t(l->descIndex) < power.size()) power[size_t(l->descIndex)] += l->Power();
@@ -49,6 +64,10 @@ int ListLights(const SceneDescription &desc, const CommandLine &cl) {
     std::string group = groupOf[i] >= 0 ? scene->lightGroups[size_t(groupOf[i])].name : "-";
     std::printf("%-5zu %-10s %-36s %-28s %12.5g\n", i, type.c_str(), group.c_str(),
                 desc.Location(l.span).c_str(), double(power[i].Luminance()));
+  }
+  if (errors > 0 && !cl.permissive) {
+    std::fprintf(stderr, "lsc-pbrt: error: the scene has %s (listed above)\n", ErrorCount(errors).c_str());
+    return 1;
   }
   return 0;
 }
@@ -95,6 +114,8 @@ int main(int argc, char **argv) {
     std::fputs(UsageText().c_str(), stdout);
     return 0;
   }
+  // No output of this run replaces a file it reads (util/input_files.h).
+  SetProtectInputFiles(true);
   if (!cl.mergeOut.empty()) return Merge(cl);
   std::vector<std::string> files = cl.files;
   if (files.empty()) files.push_back("-");  // pbrt-v3 reads standard input
@@ -109,14 +130,21 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "lsc-pbrt: error: %s\n", e.what());
     return 1;
   }
-  PrintDiagnostics(*scene, cl.quiet);
+  const int parseErrors = PrintDiagnostics(*scene, cl.quiet);
 
   try {
     if (cl.cat) {
+      // The scene is printed as it was read; the errors still say exit 1.
       std::fputs(FormatScene(*scene).c_str(), stdout);
-      return 0;
+      return parseErrors > 0 && !cl.permissive ? 1 : 0;
     }
-    if (cl.toPly) return RunToPly(*scene, cl.quiet);
+    if (parseErrors > 0 && !cl.permissive) {
+      std::fprintf(stderr, "lsc-pbrt: error: nothing rendered: the scene has %s (listed above; --permissive "
+                           "renders anyway, as pbrt-v3 does)\n",
+                   ErrorCount(parseErrors).c_str());
+      return 1;
+    }
+    if (cl.toPly) return RunToPly(*scene, cl.quiet, cl.permissive);
     if (cl.listLights) return ListLights(*scene, cl);
 
     // The light mixer: the page (unless --lsc runs first), or a saved choice.
@@ -133,7 +161,13 @@ int main(int argc, char **argv) {
 
     RenderOptions ro = MakeRenderOptions(cl);
     RenderStats stats;
-    if (!RenderToOutput(*scene, OutputFileName(*scene, cl), cl, ro, &stats, &error)) {
+    const std::string outPath = OutputFileName(*scene, cl);
+    if (IsInputFile(outPath)) {  // before rendering; AtomicFile would refuse it after
+      std::fprintf(stderr, "lsc-pbrt: error: the output %s is a file this scene reads; refusing to overwrite it\n",
+                   outPath.c_str());
+      return 1;
+    }
+    if (!RenderToOutput(*scene, outPath, cl, ro, &stats, &error)) {
       if (!error.empty()) std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
       return 1;
     }

@@ -20,6 +20,7 @@ RenderOptions MakeRenderOptions(const CommandLine &cl) {
   ro.filmMemoryBytes = size_t(cl.filmMemoryMiB) << 20;
   ro.halves = cl.halves;
   ro.sampleRange = cl.sampleRange;
+  ro.permissive = cl.permissive;
   return ro;
 }
 
@@ -121,12 +122,22 @@ bool RenderToOutput(const SceneDescription &scene, const std::string &path, cons
   }
   OutputRowSink sink(path, scene, cl);
   LightGroupImage image = Render(scene, options, stats, &sink);
+  if (!stats->rendered) {
+    *error = NotRenderedMessage(*stats);
+    return false;
+  }
   if (stats->banded) {
     if (!stats->sinkError.empty()) return false;  // the render stopped; its error diagnostic said why
     return sink.Finish(error);
   }
   if (stats->errors > 0 && image.NumPixels() == 0) return false;
   return WriteRenderOutput(path, image, scene, cl, error);
+}
+
+std::string NotRenderedMessage(const RenderStats &stats) {
+  if (stats.errors == 0) return "nothing rendered";
+  return "nothing rendered: the scene has " + std::to_string(stats.errors) + " error" + (stats.errors == 1 ? "" : "s") +
+         " (listed above; --permissive renders anyway, as pbrt-v3 does)";
 }
 
 void PrintRenderStats(const RenderStats &stats, double wallSeconds) {

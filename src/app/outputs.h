@@ -30,6 +30,9 @@ std::string RenderSettingsText(const CommandLine &cl);
 // already said why.
 bool RenderToOutput(const SceneDescription &scene, const std::string &path, const CommandLine &cl,
                     const RenderOptions &options, RenderStats *stats, std::string *error);
+// Why a render produced no image (RenderStats::rendered false): the count
+// of errors and the way to render anyway (--permissive).
+std::string NotRenderedMessage(const RenderStats &stats);
 // One line that bench/render.sh reads:
 // "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB",
 // then "lsc-pbrt film: ..." (FilmMemoryReport).

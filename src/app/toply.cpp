@@ -4,13 +4,16 @@
 #include <filesystem>
 #include <set>
 
+#include <sys/stat.h>
+
 #include "geometry/triangle_mesh_params.h"
 #include "parser/parser.h"
 #include "scene/build_context.h"
+#include "util/atomic_file.h"
 
 namespace lsc {
 
-int RunToPly(const SceneDescription &desc, bool quiet, const std::string &plyDirectory) {
+int RunToPly(const SceneDescription &desc, bool quiet, bool permissive, const std::string &plyDirectory) {
   BuildOptions bo;
   bo.quiet = quiet;
   SceneBuildContext ctx(desc, bo);
@@ -29,11 +32,23 @@ int RunToPly(const SceneDescription &desc, bool quiet, const std::string &plyDir
     if (mesh.uv.size() > mesh.p.size()) mesh.uv.resize(mesh.p.size());
     if (!mesh.s.empty()) tp.Warning("PLY files do not store the tangents \"S\"; they are dropped");
     if (d.params.Has("faceIndices")) tp.Warning("PLY files do not store \"faceIndices\"; they are dropped");
+    // pbrt-v3's names, mesh_00001.ply, ..., but never over an existing file
+    // (the scene may read it): a taken name is skipped, with a note.
     char name[32];
-    std::snprintf(name, sizeof name, "mesh_%05d.ply", count++);
-    std::string path = plyDirectory.empty() ? std::string(name) : (std::filesystem::path(plyDirectory) / name).string();
-    std::string err;
-    if (!WritePly(path, mesh, true, false, &err)) {
+    std::string path, err;
+    bool written = false;
+    for (int attempt = 0; attempt < 100000 && !written; ++attempt) {
+      std::snprintf(name, sizeof name, "mesh_%05d.ply", count++);
+      path = plyDirectory.empty() ? std::string(name) : (std::filesystem::path(plyDirectory) / name).string();
+      struct stat st;
+      if (::lstat(path.c_str(), &st) == 0) {
+        if (!quiet) std::fprintf(stderr, "note: %s exists; not replacing it\n", path.c_str());
+        continue;
+      }
+      written = WritePly(path, mesh, true, false, &err, AtomicFile::kNoReplace);
+      if (!written && ::lstat(path.c_str(), &st) != 0) break;  // a real failure, not a name taken meanwhile
+    }
+    if (!written) {
       ctx.Error(d.span, "unable to write PLY file: " + err + "; the trianglemesh is printed as it was");
       ++failures;
       return false;
@@ -54,7 +69,10 @@ int RunToPly(const SceneDescription &desc, bool quiet, const std::string &plyDir
   };
   std::string text = FormatScene(desc, rewrite);
   std::fputs(text.c_str(), stdout);
-  return failures ? 1 : 0;
+  ctx.FlushRepeats();
+  int errors = 0;
+  for (const Diagnostic &dg : ctx.diagnostics) errors += dg.severity == Diagnostic::Severity::Error;
+  return failures || (errors > 0 && !permissive) ? 1 : 0;
 }
 
 }  // namespace lsc

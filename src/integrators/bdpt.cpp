@@ -248,7 +248,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
 }
 
 std::unique_ptr<Integrator> CreateBDPT(const TextureParams &tp, const Scene &) {
-  int maxDepth = tp.GetInt("maxdepth", 5);
+  int maxDepth = BoundedMaxDepth(tp, tp.GetInt("maxdepth", 5), "bdpt");
   bool visualizeStrategies = tp.GetBool("visualizestrategies", false);
   bool visualizeWeights = tp.GetBool("visualizeweights", false);
   if ((visualizeStrategies || visualizeWeights) && maxDepth > 5) {

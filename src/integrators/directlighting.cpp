@@ -13,7 +13,10 @@ class DirectLightingIntegrator : public Integrator {
   void Preprocess(const Scene &scene, Sampler &sampler) override {
     if (!sampleAll) return;
     for (auto &l : scene.lights) nLightSamples.push_back(sampler.RoundCount(l->nSamples));
-    for (int i = 0; i < maxDepth; ++i)
+    // Arrays for the first bounces only: deeper ones draw single samples
+    // (UniformSampleAllLights does when the arrays run out, as pbrt-v3),
+    // so a large maxdepth does not multiply every pixel's sample storage.
+    for (int i = 0; i < std::min(maxDepth, kArrayDepths); ++i)
       for (size_t j = 0; j < scene.lights.size(); ++j) {
         sampler.Request2DArray(nLightSamples[j]);
         sampler.Request2DArray(nLightSamples[j]);
@@ -51,13 +54,14 @@ class DirectLightingIntegrator : public Integrator {
     }
   }
 
+  static constexpr int kArrayDepths = 16;
   bool sampleAll;
   int maxDepth;
   std::vector<int> nLightSamples;
 };
 
 std::unique_ptr<Integrator> CreateDirectLighting(const TextureParams &tp, const Scene &) {
-  int maxDepth = tp.GetInt("maxdepth", 5);
+  int maxDepth = BoundedMaxDepth(tp, tp.GetInt("maxdepth", 5), "directlighting");
   std::string st = tp.GetString("strategy", "all");
   bool all = true;
   if (st == "one") all = false;

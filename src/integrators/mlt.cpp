@@ -380,13 +380,13 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   for (int h = 0; h < halves; ++h) {
     float w = float(double(halfMutations[size_t(h)]) / double(nTotalMutations));
     float *wt = img.Weight(h);
-    for (int p = 0; p < img.NumPixels(); ++p) wt[p] = w;
+    for (int64_t p = 0; p < img.NumPixels(); ++p) wt[p] = w;
   }
   splats.AddTo(&img, scale, false);
 }
 
 std::unique_ptr<Integrator> CreateMLT(const TextureParams &tp, const Scene &) {
-  int maxDepth = tp.GetInt("maxdepth", 5);
+  int maxDepth = BoundedMaxDepth(tp, tp.GetInt("maxdepth", 5), "mlt");
   int nBootstrap = tp.GetInt("bootstrapsamples", 100000);
   int nChains = tp.GetInt("chains", 1000);
   int mutationsPerPixel = tp.GetInt("mutationsperpixel", 100);

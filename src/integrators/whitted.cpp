@@ -54,7 +54,7 @@ class WhittedIntegrator : public Integrator {
 
 std::unique_ptr<Integrator> CreateWhitted(const TextureParams &tp, const Scene &) {
   tp.params.GetInts("pixelbounds");
-  return std::make_unique<WhittedIntegrator>(tp.GetInt("maxdepth", 5));
+  return std::make_unique<WhittedIntegrator>(BoundedMaxDepth(tp, tp.GetInt("maxdepth", 5), "whitted"));
 }
 
 LSC_REGISTER_PLUGIN(IntegratorRegistry, "whitted", CreateWhitted);

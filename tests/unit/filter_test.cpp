@@ -23,7 +23,8 @@ Param FloatParam(const std::string &name, double v) {
 std::unique_ptr<Filter> Make(const std::string &name, const ParamSet &ps = ParamSet()) {
   const FilterFactory *f = FilterRegistry::Instance().Find(name);
   REQUIRE_MESSAGE(f != nullptr, "filter " << name << " not registered");
-  auto filter = (*f)(ps);
+  std::vector<FilterProblem> problems;
+  auto filter = (*f)(ps, &problems);
   REQUIRE(filter != nullptr);
   return filter;
 }

@@ -91,6 +91,7 @@ TEST_CASE("image module: a format that needs it, with the module missing, is an 
   CHECK_MESSAGE(r.output.find(".tga images needs OpenImageIO") != std::string::npos, r.output);
   CHECK_MESSAGE(r.output.find(missing) != std::string::npos, r.output);
 
+  REQUIRE_MESSAGE(WriteImage(dir / "tex.png", tex, &err), err);  // the core's own format: the scene renders
   r = Run("LSC_OIIO_MODULE=" + missing, "--quiet --outfile " + (dir / "o.tif") + " " +
                                             TexturedScene(dir, dir / "tex.png"));
   CHECK(r.exitCode != 0);

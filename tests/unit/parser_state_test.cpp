@@ -235,7 +235,7 @@ TEST_CASE("state: object instances") {
   CHECK(s->instances[0].object == 0);
   CHECK(Near(s->instances[0].instanceToWorld.start.ApplyPoint(Vec3f(0, 0, 0)), Vec3f(5, 0, 0)));
   CHECK(s->instances[1].object == -1);
-  CHECK(HasDiag(*s, "unable to find object named \"bush\""));
+  CHECK(HasDiag(*s, "no object named \"bush\""));  // an error (pbrt-v3's is one too)
   // pbrt-v3 does not support area lights in instances.
   CHECK(s->shapes[3].object == 1);
   CHECK(s->shapes[3].areaLight == -1);

@@ -19,6 +19,7 @@
 #include "material/bxdf.h"  // Refract
 #include "math/quadratic.h"
 #include "sampler/lowdiscrepancy.h"
+#include "util/input_files.h"
 
 namespace lsc {
 
@@ -375,6 +376,10 @@ std::unique_ptr<Camera> CreateRealistic(const AnimatedTransform &c2w, const Text
   bool simpleWeighting = tp.GetBool("simpleweighting", true);
   if (lensFile.empty()) {
     tp.Error("realistic camera: no \"string lensfile\" given; no image is rendered");
+    return nullptr;
+  }
+  if (std::string why; !CheckInputFile(lensFile, &why)) {
+    tp.Error("realistic camera: cannot read lens file \"" + lensFile + "\": " + why);
     return nullptr;
   }
   std::ifstream in(lensFile, std::ios::binary);

@@ -11,10 +11,11 @@ LightGroupFilm::LightGroupFilm(const FilmParams &params, const Filter &filter, s
                                int halves, int windowRows)
     : params_(params), filterRadius_(filter.radius),
       invFilterRadius_(1 / filter.radius.x, 1 / filter.radius.y) {
-  cropped_.pMin = {int(std::ceil(float(params.xResolution) * params.crop[0])),
-                   int(std::ceil(float(params.yResolution) * params.crop[2]))};
-  cropped_.pMax = {int(std::ceil(float(params.xResolution) * params.crop[1])),
-                   int(std::ceil(float(params.yResolution) * params.crop[3]))};
+  // pbrt-v3's float arithmetic, converted without overflow: at 2147483647
+  // pixels float(x) rounds up to 2^31, one past what an int holds.
+  auto edge = [](int res, float c) { return int(std::clamp(double(std::ceil(float(res) * c)), 0.0, double(res))); };
+  cropped_.pMin = {edge(params.xResolution, params.crop[0]), edge(params.yResolution, params.crop[2])};
+  cropped_.pMax = {edge(params.xResolution, params.crop[1]), edge(params.yResolution, params.crop[3])};
   cropped_.pMax.x = std::max(cropped_.pMax.x, cropped_.pMin.x);
   cropped_.pMax.y = std::max(cropped_.pMax.y, cropped_.pMin.y);
   for (int y = 0, o = 0; y < FilterTableWidth; ++y)
@@ -32,11 +33,14 @@ LightGroupFilm::LightGroupFilm(const FilmParams &params, const Filter &filter, s
 }
 
 Bounds2i LightGroupFilm::SampleBounds() const {
+  // pbrt-v3's float arithmetic; the int conversion saturates (a huge film
+  // or filter radius must not wrap around).
+  auto toInt = [](float v) { return int(std::clamp(double(v), -double(1 << 30), double(1 << 30))); };
   Bounds2i b;
-  b.pMin = {int(std::floor(float(cropped_.pMin.x) + 0.5f - filterRadius_.x)),
-            int(std::floor(float(cropped_.pMin.y) + 0.5f - filterRadius_.y))};
-  b.pMax = {int(std::ceil(float(cropped_.pMax.x) - 0.5f + filterRadius_.x)),
-            int(std::ceil(float(cropped_.pMax.y) - 0.5f + filterRadius_.y))};
+  b.pMin = {toInt(std::floor(float(cropped_.pMin.x) + 0.5f - filterRadius_.x)),
+            toInt(std::floor(float(cropped_.pMin.y) + 0.5f - filterRadius_.y))};
+  b.pMax = {toInt(std::ceil(float(cropped_.pMax.x) - 0.5f + filterRadius_.x)),
+            toInt(std::ceil(float(cropped_.pMax.y) - 0.5f + filterRadius_.y))};
   return b;
 }
 

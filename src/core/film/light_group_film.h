@@ -26,6 +26,10 @@
 
 namespace lsc {
 
+// The largest xresolution / yresolution (2^24): a float raster position
+// has whole-pixel precision up to there.
+constexpr int kMaxFilmResolution = 1 << 24;
+
 struct FilmParams {
   int xResolution = 640, yResolution = 480;  // full frame
   float crop[4] = {0, 1, 0, 1};              // xmin, xmax, ymin, ymax in NDC

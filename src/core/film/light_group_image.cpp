@@ -62,7 +62,7 @@ void LightGroupImage::SetNormalized(int half, int group, const std::vector<float
 
 void LightGroupImage::SetUnitWeights(int half) {
   float *w = Weight(half);
-  for (int p = 0; p < NumPixels(); ++p) w[p] = 1.f;
+  std::fill_n(w, size_t(NumPixels()), 1.f);
 }
 
 void LightGroupImage::ShiftRowsUp(int firstRow) {

@@ -32,7 +32,8 @@ class LightGroupImage {
 
   int Width() const { return width_; }
   int Height() const { return height_; }
-  int NumPixels() const { return width_ * height_; }
+  // 64-bit: 65537 x 65537 is more pixels than an int holds.
+  int64_t NumPixels() const { return int64_t(width_) * int64_t(height_); }
   int NumGroups() const { return int(groups_.size()); }
   int NumHalves() const { return halves_; }
   const std::vector<LightGroup> &Groups() const { return groups_; }

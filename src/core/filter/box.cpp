@@ -11,8 +11,8 @@ class BoxFilter final : public Filter {
   float Evaluate(Vec2f) const override { return 1.f; }
 };
 
-std::unique_ptr<Filter> CreateBoxFilter(const ParamSet &params) {
-  Vec2f radius = FilterRadiusParam(params, "box", 0.5f);
+std::unique_ptr<Filter> CreateBoxFilter(const ParamSet &params, std::vector<FilterProblem> *problems) {
+  Vec2f radius = FilterRadiusParam(params, "box", 0.5f, problems);
   return std::make_unique<BoxFilter>(radius);
 }
 

@@ -23,9 +23,16 @@ class GaussianFilter final : public Filter {
   float alpha_, expX_, expY_;
 };
 
-std::unique_ptr<Filter> CreateGaussianFilter(const ParamSet &params) {
-  Vec2f radius = FilterRadiusParam(params, "gaussian", 2.f);
+std::unique_ptr<Filter> CreateGaussianFilter(const ParamSet &params, std::vector<FilterProblem> *problems) {
+  Vec2f radius = FilterRadiusParam(params, "gaussian", 2.f, problems);
   float alpha = params.GetFloat("alpha", 2.f);
+  // exp(-alpha x^2) - exp(-alpha r^2) is 0 or negative everywhere (clamped
+  // to 0: a black image) unless alpha > 0.
+  if (!(alpha > 0) || !std::isfinite(alpha)) {
+    problems->push_back({"alpha", "gaussian filter: \"alpha\" must be a positive number (with alpha <= 0 every "
+                                  "filter weight is 0); using 2"});
+    alpha = 2.f;
+  }
   return std::make_unique<GaussianFilter>(radius, alpha);
 }
 

@@ -32,8 +32,8 @@ class MitchellFilter final : public Filter {
   float B_, C_;
 };
 
-std::unique_ptr<Filter> CreateMitchellFilter(const ParamSet &params) {
-  Vec2f radius = FilterRadiusParam(params, "mitchell", 2.f);
+std::unique_ptr<Filter> CreateMitchellFilter(const ParamSet &params, std::vector<FilterProblem> *problems) {
+  Vec2f radius = FilterRadiusParam(params, "mitchell", 2.f, problems);
   float B = params.GetFloat("B", 1.f / 3.f), C = params.GetFloat("C", 1.f / 3.f);
   return std::make_unique<MitchellFilter>(radius, B, C);
 }

@@ -29,9 +29,15 @@ class LanczosSincFilter final : public Filter {
   float tau_;
 };
 
-std::unique_ptr<Filter> CreateSincFilter(const ParamSet &params) {
-  Vec2f radius = FilterRadiusParam(params, "sinc", 4.f);
+std::unique_ptr<Filter> CreateSincFilter(const ParamSet &params, std::vector<FilterProblem> *problems) {
+  Vec2f radius = FilterRadiusParam(params, "sinc", 4.f, problems);
   float tau = params.GetFloat("tau", 3.f);
+  // sinc(x / tau): tau 0 makes every weight NaN (an all-NaN image). A
+  // negative tau is the same filter as its absolute value, as in pbrt-v3.
+  if (!(std::abs(tau) > 0)) {
+    problems->push_back({"tau", "sinc filter: \"tau\" must not be 0 (every filter weight would be NaN); using 3"});
+    tau = 3.f;
+  }
   return std::make_unique<LanczosSincFilter>(radius, tau);
 }
 

@@ -16,8 +16,8 @@ class TriangleFilter final : public Filter {
   }
 };
 
-std::unique_ptr<Filter> CreateTriangleFilter(const ParamSet &params) {
-  Vec2f radius = FilterRadiusParam(params, "triangle", 2.f);
+std::unique_ptr<Filter> CreateTriangleFilter(const ParamSet &params, std::vector<FilterProblem> *problems) {
+  Vec2f radius = FilterRadiusParam(params, "triangle", 2.f, problems);
   return std::make_unique<TriangleFilter>(radius);
 }
 

@@ -17,6 +17,7 @@
 #include <sys/stat.h>
 
 #include "util/atomic_file.h"
+#include "util/input_files.h"
 
 namespace lsc {
 namespace {
@@ -549,13 +550,14 @@ bool ParsePly(const std::string &name, const void *data, size_t size, TriangleMe
 }
 
 bool LoadPly(const std::string &path, TriangleMeshData *out, std::string *error, std::vector<std::string> *warnings) {
+  std::string why;
+  if (!CheckInputFile(path, &why)) {
+    if (error) *error = path + ": " + why;
+    return false;
+  }
   struct stat st;
   if (stat(path.c_str(), &st) != 0) {
     if (error) *error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  if (!S_ISREG(st.st_mode)) {
-    if (error) *error = path + ": not a regular file";
     return false;
   }
   // Detect compression by content (gzread also reads plain files).
@@ -649,7 +651,8 @@ void AppendFloat(std::string *s, float v, bool binary) {
 
 }  // namespace
 
-bool WritePly(const std::string &path, const TriangleMeshData &mesh, bool binary, bool gzip, std::string *error) {
+bool WritePly(const std::string &path, const TriangleMeshData &mesh, bool binary, bool gzip, std::string *error,
+              unsigned atomicFlags) {
   auto fail = [&](const std::string &why) {
     if (error) *error = path + ": " + why;
     return false;
@@ -663,7 +666,7 @@ bool WritePly(const std::string &path, const TriangleMeshData &mesh, bool binary
     if (mesh.indices[i] < 0 || size_t(mesh.indices[i]) >= nv)
       return fail("index " + std::to_string(mesh.indices[i]) + " out of range (" + std::to_string(nv) + " vertices)");
 
-  AtomicFile af(path);
+  AtomicFile af(path, atomicFlags);
   std::unique_ptr<Sink> sink;
   if (gzip) {
     gzFile gz = gzopen(af.TempPath().c_str(), "wb6");

@@ -43,6 +43,9 @@ bool ParsePly(const std::string &name, const void *data, size_t size, TriangleMe
 // Writes x y z [nx ny nz] [u v] as float and faces as "list uchar int
 // vertex_indices"; binary = little endian; gzip = zlib-compressed stream
 // (name it .ply.gz). Atomic (util/atomic_file.h). Tangents are not written.
-bool WritePly(const std::string &path, const TriangleMeshData &mesh, bool binary, bool gzip, std::string *error);
+// atomicFlags: util/atomic_file.h's AtomicFile::Flags (kNoReplace: fail if
+// the file exists).
+bool WritePly(const std::string &path, const TriangleMeshData &mesh, bool binary, bool gzip, std::string *error,
+              unsigned atomicFlags = 0);
 
 }  // namespace lsc

@@ -2,6 +2,8 @@
 // shared quadric frame (geometry/quadric.h: double-precision roots, hits
 // refined onto the surface, phi/z clipping, pbrt-v3's error bounds). These
 // three can be sampled, so they can be area lights.
+#include <cmath>
+
 #include "geometry/quadric.h"
 #include "math/warp.h"
 
@@ -99,6 +101,10 @@ ShapeBuildResult CreateSphere(const Transform &o2w, bool ro, const TextureParams
   float zmin = tp.GetFloat("zmin", -radius), zmax = tp.GetFloat("zmax", radius);
   float phimax = tp.GetFloat("phimax", 360.f);
   ShapeBuildResult r;
+  if (!(radius != 0) || !std::isfinite(radius)) {  // no surface: its normals would be NaN
+    tp.Warning("sphere with radius 0 has no surface; skipping it");
+    return r;
+  }
   r.analytic = std::make_shared<Sphere>(o2w, ro, radius, zmin, zmax, phimax);
   return r;
 }
@@ -200,8 +206,13 @@ class Cylinder : public Quadric<Cylinder> {
 
 ShapeBuildResult CreateCylinder(const Transform &o2w, bool ro, const TextureParams &tp) {
   ShapeBuildResult r;
-  r.analytic = std::make_shared<Cylinder>(o2w, ro, tp.GetFloat("radius", 1.f), tp.GetFloat("zmin", -1.f),
-                                          tp.GetFloat("zmax", 1.f), tp.GetFloat("phimax", 360.f));
+  const float radius = tp.GetFloat("radius", 1.f);
+  if (!(radius != 0) || !std::isfinite(radius)) {  // grazing hits would have NaN normals
+    tp.Warning("cylinder with radius 0 has no surface; skipping it");
+    return r;
+  }
+  r.analytic = std::make_shared<Cylinder>(o2w, ro, radius, tp.GetFloat("zmin", -1.f), tp.GetFloat("zmax", 1.f),
+                                          tp.GetFloat("phimax", 360.f));
   return r;
 }
 

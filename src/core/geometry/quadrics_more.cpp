@@ -1,7 +1,9 @@
 // pbrt-v3's cone, paraboloid and hyperboloid as Embree user geometry, on the
 // shared quadric frame (geometry/quadric.h; pbrt-v3's parameterisation and
 // error bounds, no refinement of the hit point, as in pbrt-v3).
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <mutex>
 
 #include "geometry/quadric.h"
@@ -155,22 +157,36 @@ class Hyperboloid : public UnsampledQuadric<Hyperboloid> {
   double ah = 0, ch = 0;
 };
 
+// A quadric whose parameters leave no surface divides by zero in its
+// intersection (a cone of height 0: k = (r / h)^2 = inf) and hands NaN
+// points and normals to the integrator: it is skipped with a warning.
+bool Degenerate(const TextureParams &tp, const char *shape, const char *what, bool degenerate) {
+  if (degenerate) tp.Warning(std::string(shape) + " with " + what + " has no surface; skipping it");
+  return degenerate;
+}
+
 ShapeBuildResult CreateCone(const Transform &o2w, bool ro, const TextureParams &tp) {
   ShapeBuildResult r;
-  r.analytic = std::make_shared<Cone>(o2w, ro, tp.GetFloat("height", 1.f), tp.GetFloat("radius", 1.f),
-                                      tp.GetFloat("phimax", 360.f));
+  const float height = tp.GetFloat("height", 1.f), radius = tp.GetFloat("radius", 1.f);
+  if (Degenerate(tp, "cone", "height 0", !(height != 0) || !std::isfinite(height)) ||
+      Degenerate(tp, "cone", "radius 0", !(radius != 0) || !std::isfinite(radius)))
+    return r;
+  r.analytic = std::make_shared<Cone>(o2w, ro, height, radius, tp.GetFloat("phimax", 360.f));
   return r;
 }
 ShapeBuildResult CreateParaboloid(const Transform &o2w, bool ro, const TextureParams &tp) {
   ShapeBuildResult r;
-  r.analytic = std::make_shared<Paraboloid>(o2w, ro, tp.GetFloat("radius", 1.f), tp.GetFloat("zmin", 0.f),
-                                            tp.GetFloat("zmax", 1.f), tp.GetFloat("phimax", 360.f));
+  const float radius = tp.GetFloat("radius", 1.f);
+  if (Degenerate(tp, "paraboloid", "radius 0", !(radius != 0) || !std::isfinite(radius))) return r;
+  r.analytic = std::make_shared<Paraboloid>(o2w, ro, radius, tp.GetFloat("zmin", 0.f), tp.GetFloat("zmax", 1.f),
+                                            tp.GetFloat("phimax", 360.f));
   return r;
 }
 ShapeBuildResult CreateHyperboloid(const Transform &o2w, bool ro, const TextureParams &tp) {
   ShapeBuildResult r;
-  r.analytic = std::make_shared<Hyperboloid>(o2w, ro, tp.params.GetPoint3("p1", Vec3f(0, 0, 0)),
-                                             tp.params.GetPoint3("p2", Vec3f(1, 1, 1)), tp.GetFloat("phimax", 360.f));
+  const Vec3f p1 = tp.params.GetPoint3("p1", Vec3f(0, 0, 0)), p2 = tp.params.GetPoint3("p2", Vec3f(1, 1, 1));
+  if (Degenerate(tp, "hyperboloid", "p1 == p2", p1.x == p2.x && p1.y == p2.y && p1.z == p2.z)) return r;
+  r.analytic = std::make_shared<Hyperboloid>(o2w, ro, p1, p2, tp.GetFloat("phimax", 360.f));
   return r;
 }
 

@@ -1,4 +1,5 @@
 #include "image/exr_file.h"
+#include "util/input_files.h"
 
 #include <ImfChannelList.h>
 #include <ImfIntAttribute.h>
@@ -70,6 +71,7 @@ void InitExrThreads() {
 }
 
 bool OpenExrInput(const std::string &path, std::unique_ptr<Imf::InputFile> *in, std::string *why) {
+  if (!CheckInputFile(path, why)) return false;
   FILE *f = std::fopen(path.c_str(), "rb");
   if (!f) {
     *why = std::string("cannot open: ") + std::strerror(errno);

@@ -16,6 +16,8 @@
 #include "image/pfm.h"
 #include "image/png_io.h"
 #include "util/atomic_file.h"
+#include "util/memory_limit.h"
+#include "util/input_files.h"
 
 namespace lsc {
 
@@ -71,6 +73,11 @@ bool ReadExrImage(const std::string &path, Image *out, int *alpha, std::string *
     std::vector<std::string> channels = ExrImageChannels(ExrChannelNames(h), alpha);
     if (size_t(w) * size_t(hgt) * channels.size() > kMaxImageValues) {
       *why = "image too large (" + std::to_string(w) + "x" + std::to_string(hgt) + ")";
+      return false;
+    }
+    std::string mem;
+    if (!CheckFitsInMemory(size_t(w) * size_t(hgt) * channels.size() * sizeof(float), "decoding it", &mem)) {
+      *why = "image too large (" + std::to_string(w) + "x" + std::to_string(hgt) + "): " + mem;
       return false;
     }
     Image img(int(w), int(hgt), int(channels.size()));
@@ -176,6 +183,8 @@ bool ReadWithModule(const std::string &path, Image *out, int *alpha, std::string
   size_t values = size_t(info.width) * size_t(info.height) * size_t(info.channels);
   if (values > kMaxImageValues)
     return fail("image too large (" + std::to_string(info.width) + "x" + std::to_string(info.height) + ")");
+  if (std::string mem; !CheckFitsInMemory(values * sizeof(float), "decoding it", &mem))
+    return fail("image too large (" + std::to_string(info.width) + "x" + std::to_string(info.height) + "): " + mem);
   Image img(info.width, info.height, info.channels);
   if (info.fullWidth > 0 && info.fullHeight > 0 &&
       (info.fullWidth != info.width || info.fullHeight != info.height || info.x != info.fullX ||
@@ -208,6 +217,7 @@ bool ReadImage(const std::string &path, Image *out, std::string *error, bool srg
   Image img;
   int alphaChannel = -1;
   std::string why;
+  if (!CheckInputFile(path, &why)) return fail(why);
   const std::string ext = LowerExtension(path);
   // EXR and PNG are recognised by content, PFM by extension (as pbrt-v3);
   // everything else goes to OpenImageIO, loaded now if not yet.
@@ -231,6 +241,38 @@ bool ReadImage(const std::string &path, Image *out, std::string *error, bool srg
     }
   }
   *out = std::move(img);
+  return true;
+}
+
+bool ReadImageSize(const std::string &path, int *width, int *height, int *channels, std::string *error) {
+  auto fail = [&](const std::string &why) {
+    if (error) *error = path + ": " + why;
+    return false;
+  };
+  std::string why;
+  if (!CheckInputFile(path, &why)) return fail(why);
+  if (LowerExtension(path) == "pfm") return fail("no header-only size for PFM (its pixels are all in the file)");
+  if (HasExrMagic(path)) {
+    std::unique_ptr<Imf::InputFile> in;
+    if (!OpenExrInput(path, &in, &why)) return fail(why);
+    const Imath::Box2i dw = in->header().dataWindow();
+    int alpha;
+    *width = dw.max.x - dw.min.x + 1;
+    *height = dw.max.y - dw.min.y + 1;
+    *channels = int(ExrImageChannels(ExrChannelNames(in->header()), &alpha).size());
+    return true;
+  }
+  if (HasPngMagic(path)) return ReadPngSize(path, width, height, channels, &why) || fail(why);
+  const LscOiioApi *api = OiioModule(&why);
+  if (!api) return fail(why);
+  char err[1024] = "";
+  LscOiioImageInfo info{};
+  void *handle = api->openInput(path.c_str(), &info, err, sizeof(err));
+  if (!handle) return fail(err[0] ? err : "cannot open image");
+  api->closeInput(handle);
+  *width = info.width;
+  *height = info.height;
+  *channels = info.channels;
   return true;
 }
 

@@ -58,6 +58,11 @@ bool DefaultTextureGamma(const std::string &path);
 // most four), so a light-group EXR reads as its beauty. Integer formats are
 // normalised to [0, 1].
 bool ReadImage(const std::string &path, Image *out, std::string *error, bool srgbToLinear);
+// The image's size and the channels ReadImage would keep, from its header
+// only (EXR, PNG, OpenImageIO formats; not PFM): lets a caller check that
+// what it builds from the image (a MIP map) fits before decoding it. A small
+// file can hold a huge image (a 1.1 MB PNG of 20000x20000).
+bool ReadImageSize(const std::string &path, int *width, int *height, int *channels, std::string *error);
 
 // Writes an image; the format is chosen by extension (EXR, PNG, PFM, or
 // anything OpenImageIO writes). 8-bit formats: sRGB curve + clamp; float

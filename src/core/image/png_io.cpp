@@ -2,10 +2,13 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+
+#include "util/memory_limit.h"
 
 namespace lsc {
 namespace {
@@ -44,6 +47,8 @@ struct PngReadState {
   png_uint_32 width = 0, height = 0;
   int channels = 0, bitDepth = 0, colorType = 0;
   bool tooLarge = false;
+  bool infoOnly = false;  // stop after the header (ReadPngSize)
+  std::string tooLargeWhy;
 };
 
 // Returns false on a libpng error (message in ctx). Plain C-like code: no
@@ -69,7 +74,15 @@ bool ReadPngRaw(PngReadState *s, PngErrorContext *ctx) {
   s->channels = png_get_channels(s->png, s->info);
   s->bitDepth = png_get_bit_depth(s->png, s->info);
   size_t rowBytes = png_get_rowbytes(s->png, s->info);
+  if (s->infoOnly) return true;
   if (size_t(s->width) * size_t(s->height) * size_t(s->channels) > kMaxPngValues) {
+    s->tooLarge = true;
+    return false;
+  }
+  // A small file can hold a huge image (a flat 20000x20000 PNG is 1.1 MB):
+  // the decoded rows plus the float image must fit before they are made.
+  const size_t decoded = rowBytes * size_t(s->height) + size_t(s->width) * size_t(s->height) * size_t(s->channels) * 4;
+  if (!CheckFitsInMemory(decoded, "decoding it", &s->tooLargeWhy)) {
     s->tooLarge = true;
     return false;
   }
@@ -133,7 +146,8 @@ bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string
   png_destroy_read_struct(s.png ? &s.png : nullptr, s.info ? &s.info : nullptr, nullptr);
   std::fclose(s.file);
   if (!ok) {
-    *why = s.tooLarge ? "image too large (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ")"
+    *why = s.tooLarge ? "image too large (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ")" +
+                            (s.tooLargeWhy.empty() ? "" : ": " + s.tooLargeWhy)
                       : std::string("cannot read PNG: ") + ctx.message;
     return false;
   }
@@ -154,6 +168,28 @@ bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string
   }
   *alphaChannel = (s.channels == 2 || s.channels == 4) ? s.channels - 1 : -1;
   *out = std::move(img);
+  return true;
+}
+
+bool ReadPngSize(const std::string &path, int *width, int *height, int *channels, std::string *why) {
+  PngReadState s;
+  s.infoOnly = true;
+  s.file = std::fopen(path.c_str(), "rb");
+  if (!s.file) {
+    *why = std::string("cannot open: ") + std::strerror(errno);
+    return false;
+  }
+  PngErrorContext ctx;
+  bool ok = ReadPngRaw(&s, &ctx);
+  png_destroy_read_struct(s.png ? &s.png : nullptr, s.info ? &s.info : nullptr, nullptr);
+  std::fclose(s.file);
+  if (!ok) {
+    *why = std::string("cannot read PNG: ") + ctx.message;
+    return false;
+  }
+  *width = int(std::min<png_uint_32>(s.width, INT32_MAX));
+  *height = int(std::min<png_uint_32>(s.height, INT32_MAX));
+  *channels = s.channels;
   return true;
 }
 

@@ -20,6 +20,9 @@ bool HasPngMagic(const std::string &path);
 // Reads a PNG into 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA) float
 // channels. *alphaChannel = index of alpha or -1. Errors without the path.
 bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string *why);
+// The PNG's size and channel count (after palette and tRNS expansion) from
+// its header, without decoding the pixels.
+bool ReadPngSize(const std::string &path, int *width, int *height, int *channels, std::string *why);
 
 // Encodes 8-bit interleaved pixels (1 to 4 channels, straight alpha) as PNG
 // in memory. Empty on failure (*why set).

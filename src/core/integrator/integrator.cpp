@@ -210,6 +210,14 @@ void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sa
   }
 }
 
+int BoundedMaxDepth(const TextureParams &tp, int value, const char *integrator) {
+  if (value <= kMaxBoundedDepth) return value;
+  tp.Warning(std::string(integrator) + ": \"maxdepth\" " + std::to_string(value) + " is over its limit of " +
+             std::to_string(kMaxBoundedDepth) + " (its memory and time per path grow with maxdepth); using " +
+             std::to_string(kMaxBoundedDepth));
+  return kMaxBoundedDepth;
+}
+
 PathTracerParams GetPathTracerParams(const TextureParams &tp) {
   PathTracerParams p;
   p.maxDepth = tp.GetInt("maxdepth", p.maxDepth);

@@ -124,6 +124,17 @@ struct PathTracerParams {
 };
 PathTracerParams GetPathTracerParams(const TextureParams &tp);
 
+// "maxdepth" for integrators whose cost grows with it whatever the scene:
+// directlighting and whitted recurse once per specular bounce (a deep
+// recursion overflows the stack) and request sample arrays per depth
+// (maxdepth 1e9 took 3.4 GB); bdpt and mlt keep maxdepth + 2 vertices and
+// try O(maxdepth^2) connections per path (2^31 overflowed into bad_alloc).
+// pbrt-v3 takes any int; above kMaxBoundedDepth this warns at the
+// parameter and returns the limit (paths that long carry no light worth
+// seeing).
+constexpr int kMaxBoundedDepth = 256;
+int BoundedMaxDepth(const TextureParams &tp, int value, const char *integrator);
+
 // What a path tracer carries from vertex to vertex.
 struct PathState {
   RayDifferential ray;              // the next ray to trace

@@ -120,6 +120,11 @@ std::shared_ptr<Light> CreateSpot(const LightEntity &e, const TextureParams &tp,
   float coneangle = tp.GetFloat("coneangle", 30.f);
   float conedelta = tp.GetFloat("conedeltaangle", 5.f);
   Vec3f from = tp.params.GetPoint3("from", Vec3f(0, 0, 0)), to = tp.params.GetPoint3("to", Vec3f(0, 0, 1));
+  if (!(Length(to - from) > 0) || !std::isfinite(Length(to - from))) {
+    // Normalize(0) is NaN: every ray towards the light would be NaN.
+    tp.Error("spot light: \"from\" and \"to\" are the same point, so the light has no direction; it is ignored");
+    return nullptr;
+  }
   Vec3f dir = Normalize(to - from), du, dv;
   CoordinateSystem(dir, &du, &dv);
   float m[16] = {du.x, du.y, du.z, 0, dv.x, dv.y, dv.z, 0, dir.x, dir.y, dir.z, 0, 0, 0, 0, 1};
@@ -171,6 +176,14 @@ class DistantLight : public Light {
 std::shared_ptr<Light> CreateDistant(const LightEntity &e, const TextureParams &tp, float powerScale) {
   Spectrum L = SpectrumParam(tp, "L", Spectrum(1.f)) * SpectrumParam(tp, "scale", Spectrum(1.f)) * powerScale;
   Vec3f from = tp.params.GetPoint3("from", Vec3f(0, 0, 0)), to = tp.params.GetPoint3("to", Vec3f(0, 0, 1));
+  const float len = Length(e.lightToWorld.start.ApplyVector(from - to));
+  if (!(len > 0) || !std::isfinite(len)) {
+    tp.Error(Length(from - to) > 0 ? "distant light: its transform maps the direction from \"from\" to \"to\" to "
+                                     "zero (a Scale 0?); the light is ignored"
+                                   : "distant light: \"from\" and \"to\" are the same point, so the light has no "
+                                     "direction; it is ignored");
+    return nullptr;
+  }
   return std::make_shared<DistantLight>(e.lightToWorld.start, L, from - to);
 }
 
@@ -276,7 +289,7 @@ std::shared_ptr<Light> CreateInfinite(const LightEntity &e, const TextureParams 
     // pbrt-v3 reads light maps without sRGB decoding, whatever the format.
     Image img;
     std::string err;
-    if (ReadImage(mapname, &img, &err, false)) {
+    if (CheckMIPMapFits(mapname, sizeof(Spectrum), &err) && ReadImage(mapname, &img, &err, false)) {
       img = ToRGB(img);
       w = img.width;
       h = img.height;

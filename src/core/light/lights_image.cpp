@@ -23,7 +23,7 @@ std::unique_ptr<MIPMap<Spectrum>> LoadLightMap(const TextureParams &tp, const st
   if (path.empty()) return nullptr;
   Image img;
   std::string err;
-  if (!ReadImage(path, &img, &err, false)) {
+  if (!CheckMIPMapFits(path, sizeof(Spectrum), &err) || !ReadImage(path, &img, &err, false)) {
     tp.Error(err);
     return nullptr;
   }

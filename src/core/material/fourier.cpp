@@ -12,6 +12,7 @@
 #include "material/fourier_bxdf.h"
 #include "material/material.h"
 #include "math/warp.h"
+#include "util/input_files.h"
 
 namespace lsc {
 
@@ -162,6 +163,10 @@ bool FourierBSDFTable::Parse(const std::vector<unsigned char> &bytes, const std:
 }
 
 bool FourierBSDFTable::Read(const std::string &filename, FourierBSDFTable *table, std::string *error) {
+  if (std::string why; !CheckInputFile(filename, &why)) {
+    *error = "tabulated BSDF file \"" + filename + "\": " + why;
+    return false;
+  }
   std::ifstream in(filename, std::ios::binary);
   if (!in) {
     *error = "unable to open tabulated BSDF file \"" + filename + "\"";

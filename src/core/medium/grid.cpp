@@ -5,6 +5,8 @@
 // distances are sampled by delta tracking and transmittance estimated by
 // ratio tracking against the majorant sigma_t * max(d).
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "medium/medium.h"
@@ -127,14 +129,19 @@ std::shared_ptr<Medium> CreateGrid(const MediumEntity &m, const TextureParams &t
                  "the medium is vacuum");
     return nullptr;
   }
-  if (nx <= 0 || ny <= 0 || nz <= 0 || int64_t(nx) * ny * nz > int64_t(1) << 31) {
+  if (nx <= 0 || ny <= 0 || nz <= 0) {
     tp.ctx.Error(m.span, "medium \"" + m.name + "\": nx, ny, nz must be positive; the medium is vacuum");
     return nullptr;
   }
-  if (int64_t(data.size()) != int64_t(nx) * ny * nz) {
+  // 64-bit (2000^3 = 8e9 is more than an int), and exact in double up to
+  // 2^53: a product that large never equals the number of values read.
+  const double cells = double(nx) * double(ny) * double(nz);
+  if (double(data.size()) != cells) {
+    char expected[32];
+    std::snprintf(expected, sizeof expected, cells < 9e15 ? "%.0f" : "%.4g", cells);
     tp.ctx.Error(where, "medium \"" + m.name + "\": GridDensityMedium has " + std::to_string(data.size()) +
-                 " density values; expected nx*ny*nz = " + std::to_string(int64_t(nx) * ny * nz) +
-                 "; the medium is vacuum");
+                 " density values; expected nx*ny*nz = " + std::to_string(nx) + "*" + std::to_string(ny) + "*" +
+                 std::to_string(nz) + " = " + expected + "; the medium is vacuum");
     return nullptr;
   }
   for (float &d : data)

@@ -3,6 +3,7 @@
 // (those follow them in SceneDescription::directives) and left as a comment.
 // Numbers are printed in the shortest form that reads back to the same
 // double (std::to_chars), so parsing the output gives an equivalent scene.
+#include <algorithm>
 #include <charconv>
 
 #include "parser/parser.h"
@@ -34,7 +35,10 @@ void AppendQuoted(std::string &out, const std::string &s) {
   out.push_back('"');
 }
 
-void Indent(std::string &out, int n) { out.append(size_t(std::max(n, 0)) * 4, ' '); }
+// Nesting deeper than this is not indented further: 100,000 nested
+// AttributeBegin would otherwise print 2 * 10^10 spaces.
+constexpr int kMaxIndentLevels = 16;
+void Indent(std::string &out, int n) { out.append(size_t(std::clamp(n, 0, kMaxIndentLevels)) * 4, ' '); }
 
 void AppendParam(std::string &out, const Param &p, int indent) {
   out.push_back('\n');

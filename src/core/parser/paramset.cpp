@@ -2,6 +2,7 @@
 
 #include <climits>
 #include <cmath>
+#include <unordered_set>
 
 namespace lsc {
 
@@ -67,6 +68,29 @@ void ParamSet::Add(Param p) {
     }
   }
   params_.push_back(std::move(p));
+}
+
+void ParamSet::AddAll(std::vector<Param> params) {
+  if (params.empty()) return;
+  if (params_.empty() && params.size() == 1) {
+    params_.push_back(std::move(params[0]));
+    return;
+  }
+  // Add() keeps, for each (name, kind), the last one added, in the order of
+  // those last additions. Mark the last of each key, scanning backwards.
+  std::vector<Param> all = std::move(params_);
+  all.reserve(all.size() + params.size());
+  for (Param &p : params) all.push_back(std::move(p));
+  std::unordered_set<std::string> seen;
+  seen.reserve(all.size());
+  std::vector<char> keep(all.size(), 0);
+  for (size_t i = all.size(); i-- > 0;) {
+    std::string key = std::to_string(Category(all[i].type)) + ":" + all[i].name;
+    keep[i] = seen.insert(std::move(key)).second;
+  }
+  params_.clear();
+  for (size_t i = 0; i < all.size(); ++i)
+    if (keep[i]) params_.push_back(std::move(all[i]));
 }
 
 const Param *ParamSet::Find(std::string_view name, ParamType type) const {

@@ -48,6 +48,9 @@ class ParamSet {
  public:
   // Adds p; a parameter of the same name and kind replaces the earlier one (pbrt-v3).
   void Add(Param p);
+  // Adds all of `params` in order, as that many Add() calls would, in
+  // linear time (a statement with 80,000 parameters took 21 s with Add).
+  void AddAll(std::vector<Param> params);
   bool Empty() const { return params_.empty(); }
   const std::vector<Param> &Items() const { return params_; }
   std::vector<Param> &MutableItems() { return params_; }

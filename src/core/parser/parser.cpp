@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <charconv>
 #include <climits>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include <set>
 
 #include "parser/tokenizer.h"
+#include "util/input_files.h"
 
 namespace lsc {
 
@@ -134,37 +136,27 @@ int NumericArgCount(DirectiveKind k) {
 }
 
 bool ReadWholeFile(const std::string &path, size_t limit, std::string *out, std::string *err) {
-  std::error_code ec;
-  auto st = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(st)) {
-    *err = "file not found";
-    return false;
-  }
-  if (!std::filesystem::is_regular_file(st)) {
-    *err = "not a regular file";
-    return false;
-  }
+  if (!CheckInputFile(path, err)) return false;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *err = "cannot open file";
     return false;
   }
-  in.seekg(0, std::ios::end);
-  std::streamoff size = in.tellg();
-  if (size < 0) {
+  // Read to the end rather than trusting the size: /proc files report 0.
+  std::string text;
+  std::string chunk(1 << 16, '\0');
+  while (in.read(chunk.data(), std::streamsize(chunk.size())) || in.gcount() > 0) {
+    text.append(chunk.data(), size_t(in.gcount()));
+    if (text.size() > limit) {
+      *err = "file is larger than the limit of " + std::to_string(limit) + " bytes";
+      return false;
+    }
+  }
+  if (in.bad()) {
     *err = "cannot read file";
     return false;
   }
-  if (size_t(size) > limit) {
-    *err = "file is larger than the limit of " + std::to_string(limit) + " bytes";
-    return false;
-  }
-  in.seekg(0, std::ios::beg);
-  out->resize(size_t(size));
-  if (size > 0 && !in.read(out->data(), size)) {
-    *err = "cannot read file";
-    return false;
-  }
+  *out = std::move(text);
   return true;
 }
 
@@ -242,6 +234,13 @@ class Parser {
       f.displayName = "<stdin>";
       std::string chunk(1 << 16, '\0');
       while (std::cin.read(chunk.data(), std::streamsize(chunk.size())) || std::cin.gcount() > 0) {
+        // A NUL byte is never part of a scene: stop at once (lsc-pbrt <
+        // /dev/zero would otherwise read up to the size limit).
+        if (const void *nul = std::memchr(chunk.data(), 0, size_t(std::cin.gcount())))
+          throw ParseError("<stdin>: error: input is not a text scene file (a NUL byte at offset " +
+                               std::to_string(text.size() + size_t(static_cast<const char *>(nul) - chunk.data())) +
+                               ")",
+                           SourceSpan{});
         text.append(chunk.data(), size_t(std::cin.gcount()));
         if (text.size() > fileLimit_)
           throw ParseError("<stdin>: error: input is larger than the limit of " +
@@ -364,16 +363,18 @@ class Parser {
   }
 
   void ReadParams(TokenStream &tok, Directive &d, SourceSpan *last) {
+    std::vector<Param> params;
     for (;;) {
       Token t = tok.Next();
       if (!t.IsString()) {
         tok.Unget(t);
+        d.params.AddAll(std::move(params));
         return;
       }
       Param p;
       ReadParam(tok, t, &p);
       Touch(last, p.valueSpan);
-      d.params.Add(std::move(p));
+      params.push_back(std::move(p));
     }
   }
 
@@ -972,7 +973,10 @@ class Parser {
       }
       case DirectiveKind::NamedMaterial: {
         int mi = NamedMaterials().Find(d.strings[0]);
-        if (mi < 0) Warn(d.span, "NamedMaterial \"" + d.strings[0] + "\" unknown; keeping the current material");
+        // pbrt-v3 reports this as an error (and renders on): an error here too.
+        if (mi < 0)
+          Diag(Diagnostic::Severity::Error, d.span,
+               "NamedMaterial \"" + d.strings[0] + "\" unknown; keeping the current material");
         else gs_.material = mi;
         break;
       }
@@ -1044,7 +1048,7 @@ class Parser {
         inst.name = d.strings[0];
         auto it = objectByName_.find(d.strings[0]);
         if (it != objectByName_.end()) inst.object = it->second;
-        else Warn(d.span, "unable to find object named \"" + d.strings[0] + "\"");
+        else Diag(Diagnostic::Severity::Error, d.span, "ObjectInstance: no object named \"" + d.strings[0] + "\" (pbrt-v3: an error; the instance is skipped)");
         inst.instanceToWorld = ToAnimated(ctm_);
         inst.directive = index;
         inst.span = d.span;
@@ -1088,6 +1092,15 @@ std::unique_ptr<SceneDescription> ParseFiles(const std::vector<std::string> &pat
   Parser p(scene.get(), opts);
   for (const std::string &path : paths) p.ParseTopLevelFile(path);
   p.Finish();
+  // An empty file (or one with only comments) is almost always the wrong
+  // file or a failed generator; pbrt-v3 silently renders nothing.
+  if (scene->directives.empty()) {
+    SourceSpan where;
+    if (scene->files.Count() > 0) where = SourceSpan{0, 0, 0, 1, 1};
+    scene->diagnostics.push_back({Diagnostic::Severity::Error, where,
+                                  "the scene is empty: no statements in " +
+                                      std::string(paths.size() == 1 ? "the file" : "the files")});
+  }
   return scene;
 }
 

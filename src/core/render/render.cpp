@@ -14,6 +14,7 @@
 
 #include "integrator/integrator.h"
 #include "scene/scene_builder.h"
+#include "util/memory_limit.h"
 
 namespace lsc {
 
@@ -278,6 +279,12 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
   return true;
 }
 
+int64_t CountErrors(const std::vector<Diagnostic> &diagnostics) {
+  int64_t n = 0;
+  for (const Diagnostic &d : diagnostics) n += d.severity == Diagnostic::Severity::Error;
+  return n;
+}
+
 std::string MiB(size_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f MiB", double(bytes) / double(1 << 20));
@@ -388,6 +395,25 @@ bool ResolveSampleRange(const Integrator &integrator, const Scene &scene, Render
   return false;
 }
 
+// A film that cannot fit in this machine's memory fails before the render,
+// with the number, not with a bad_alloc (or a segfault) during it.
+bool FilmFits(LightGroupFilm &film, const FilmPlan &plan, const RenderOptions &opts, const Integrator &integrator,
+              const SceneDescription &desc, SceneBuildContext &ctx) {
+  const LightGroupImage &shape = film.Image();
+  const int H = film.CroppedPixelBounds().Height();
+  const size_t held = plan.banded ? LightGroupImage::BytesFor(shape.Width(), plan.windowRows, shape.NumGroups(),
+                                                              shape.NumHalves())
+                                  : FullFilmBytes(film);
+  std::string why;
+  if (CheckFitsInMemory(held, "the film (" + FilmShape(shape.NumGroups(), shape.NumHalves(), shape.Width(), H) +
+                                  (plan.banded ? ", a window of " + std::to_string(plan.windowRows) + " rows" : "") + ")",
+                        &why))
+    return true;
+  const bool couldBand = !plan.banded && !integrator.HasCustomRender() && opts.filmMemoryBytes == 0;
+  ctx.Error(desc.film.span, why + "; nothing rendered" + (couldBand ? " (--film-memory renders it in bands)" : ""));
+  return false;
+}
+
 // Renders into `film`: the integrator's own Render() (bdpt, mlt, sppm) or
 // the tile renderer. Returns the sink's error, empty when all went well.
 std::string RenderFilm(const Scene &scene, Integrator &integrator, LightGroupFilm &film, const RenderOptions &opts,
@@ -437,16 +463,18 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   const size_t fullBytes = FullFilmBytes(film);
   const bool canRender = integrator && scene->sampler && scene->camera && rangeOk;
   const FilmPlan plan = canRender ? PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx) : FilmPlan{};
-  film.SetWindowRows(plan.banded ? plan.windowRows : H);
+  const bool render = canRender && FilmFits(film, plan, opts, *integrator, desc, ctx) &&
+                      (opts.permissive || CountErrors(desc.diagnostics) + CountErrors(ctx.diagnostics) == 0);
+  film.SetWindowRows(!render ? 0 : plan.banded ? plan.windowRows : H);
   film.Image().part = part;  // a banded part's sink writes a part's file
 
   const auto t1 = std::chrono::steady_clock::now();
   std::atomic<int64_t> cameraSamples{0};
   std::string sinkError;
-  if (canRender) {
+  if (render) {
     sinkError = RenderFilm(*scene, *integrator, film, opts, plan, &cameraSamples, stats);
     if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
-  } else if (rangeOk) {
+  } else if (!canRender && rangeOk) {
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
   const auto t2 = std::chrono::steady_clock::now();
@@ -454,6 +482,11 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   // Report.
   const size_t heldBytes = film.Image().MemoryBytes();
   if (plan.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
+
+  if (int64_t bad = scene->invalidRays.load())
+    ctx.Warning(SourceSpan{}, std::to_string(bad) + " rays with a NaN or infinite origin or direction were skipped "
+                              "(degenerate geometry or light; those samples lose light)");
+  ctx.FlushRepeats();
   LightGroupImage img = film.TakeImage();
   // Integrators that count their own samples (sppm: iterations, mlt:
   // mutations per pixel) record them; the others take the sampler's.
@@ -476,7 +509,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
     stats->fullFilmBytes = fullBytes;
     stats->filmBytes = heldBytes;
     stats->filmBudgetBytes = opts.filmMemoryBytes;
-    stats->banded = plan.banded;
+    stats->banded = plan.banded && render;
     stats->windowRows = plan.banded ? plan.windowRows : H;
     stats->sinkError = sinkError;
     stats->warnings = stats->errors = 0;
@@ -484,6 +517,8 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
       if (d.severity == Diagnostic::Severity::Warning) ++stats->warnings;
       if (d.severity == Diagnostic::Severity::Error) ++stats->errors;
     }
+    stats->errors += int(CountErrors(desc.diagnostics));
+    stats->rendered = render;
   }
   return img;
 }

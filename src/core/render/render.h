@@ -39,6 +39,10 @@ struct RenderOptions {
   // image then holds that part's accumulators, both halves, and its
   // RenderPart; a range past the render's units is an error.
   SampleRangeRequest sampleRange;
+  // pbrt-v3's behaviour (--permissive): render even when the scene has
+  // errors (each was reported; the builder substituted a default). Off, a
+  // scene with an error is not rendered (RenderStats::rendered is false).
+  bool permissive = false;
   // Per SceneDescription::lights index, empty = all 1: multiplies emitted
   // power (verification renders). A light with scale 0 is left out.
   std::vector<float> lightScale;
@@ -71,7 +75,8 @@ struct RenderStats {
   int64_t rays = 0, cameraSamples = 0;
   size_t peakRSSBytes = 0;
   double buildSeconds = 0;
-  int warnings = 0, errors = 0;
+  int warnings = 0, errors = 0;  // diagnostics of the parse and the build
+  bool rendered = false;         // false: errors (not --permissive), or the film does not fit
   // The film: its shape, what the whole film takes, what was held.
   int filmWidth = 0, filmHeight = 0, filmGroups = 0, filmHalves = 0;
   size_t fullFilmBytes = 0;   // groups x halves x pixels, sums and weights

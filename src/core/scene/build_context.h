@@ -9,6 +9,7 @@
 
 #include "parser/scene_description.h"
 #include "spectrum/spectrum.h"
+#include "util/repeat_limiter.h"
 
 namespace lsc {
 
@@ -35,6 +36,10 @@ class SceneBuildContext {
   void Warning(const SourceSpan &where, const std::string &msg);
   void Error(const SourceSpan &where, const std::string &msg);
   void Note(const SourceSpan &where, const std::string &msg);
+  // Each message is printed at most RepeatLimiter::kShown times; this prints
+  // "<kind>: <msg> ... and N more like it" for the rest (the builder calls
+  // it at the end of the build, the renderer at the end of the render).
+  void FlushRepeats();
 
   // Literal spectrum parameter of any spectrum type (rgb, xyz, blackbody,
   // spectrum). Returns false when absent.
@@ -55,6 +60,7 @@ class SceneBuildContext {
  private:
   void Emit(Diagnostic::Severity sev, const SourceSpan &where, const std::string &msg);
   std::mutex mutex_;
+  RepeatLimiter repeats_;
 };
 
 }  // namespace lsc

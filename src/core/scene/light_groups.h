@@ -12,7 +12,10 @@
 
 namespace lsc {
 
-std::vector<LightGroup> BuildLightGroups(const SceneDescription &desc);
+// Distinct "string lightgroup" names always give distinct groups; when two
+// map to the same channel-safe name the later gets a suffix ("_2") and a
+// warning in *diagnostics.
+std::vector<LightGroup> BuildLightGroups(const SceneDescription &desc, std::vector<Diagnostic> *diagnostics = nullptr);
 // For each SceneDescription light index, its group index.
 std::vector<int> LightGroupIndexOfLights(const std::vector<LightGroup> &groups, size_t numLights);
 std::string ChannelSafeName(const std::string &s);

@@ -6,6 +6,7 @@
 #include <embree3/rtcore.h>
 #include <tbb/enumerable_thread_specific.h>
 
+#include <atomic>
 #include <memory>
 #include <vector>
 
@@ -94,6 +95,9 @@ class Scene {
   std::vector<std::shared_ptr<AnalyticShape>> analyticShapes;
 
   mutable tbb::enumerable_thread_specific<int64_t> rayCounter{int64_t(0)};
+  // Rays Embree would abort on (NaN or huge origin/direction), skipped as
+  // misses; the renderer warns when there were any.
+  mutable std::atomic<int64_t> invalidRays{0};
 
  private:
   // ++ of this thread's rayCounter slot; the slot is cached per thread

@@ -1,6 +1,7 @@
 #include "scene/scene_builder.h"
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -23,8 +24,14 @@ void SceneBuildContext::Emit(Diagnostic::Severity sev, const SourceSpan &where, 
   // --quiet is pbrt-v3's "suppress all text output other than error messages".
   if (options.quiet && sev != Diagnostic::Severity::Error) return;
   const char *kind = sev == Diagnostic::Severity::Error ? "error" : sev == Diagnostic::Severity::Warning ? "warning" : "note";
+  if (!repeats_.Admit(std::string(kind) + ": " + msg)) return;
   if (where.Valid()) std::fprintf(stderr, "%s: %s: %s\n", desc.Location(where).c_str(), kind, msg.c_str());
   else std::fprintf(stderr, "%s: %s\n", kind, msg.c_str());
+}
+void SceneBuildContext::FlushRepeats() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto &[key, n] : repeats_.TakeSuppressed())
+    std::fprintf(stderr, "%s ... and %s more like it\n", key.c_str(), WithThousands(n).c_str());
 }
 void SceneBuildContext::Warning(const SourceSpan &w, const std::string &m) { Emit(Diagnostic::Severity::Warning, w, m); }
 void SceneBuildContext::Error(const SourceSpan &w, const std::string &m) { Emit(Diagnostic::Severity::Error, w, m); }
@@ -120,6 +127,19 @@ static inline float EmbreeTime(float t, float t0, float t1) {
   return Clamp((t - t0) / (t1 - t0), 0.f, 1.f);
 }
 
+// Embree asserts (and aborts the process, exit 134) on a ray it considers
+// invalid: a NaN or |component| > 1.844e18 in the origin or direction, a NaN
+// tfar (RayK::valid()). Such a ray comes only from degenerate input the
+// builder did not catch; it is counted and treated as hitting nothing.
+static inline bool EmbreeAcceptsRay(float ox, float oy, float oz, float dx, float dy, float dz, float tfar) {
+  constexpr float kLarge = 1.8e18f;  // Embree's FLT_LARGE is 1.844e18
+  auto ok = [](float v) { return std::abs(v) <= kLarge; };
+  return ok(ox) && ok(oy) && ok(oz) && ok(dx) && ok(dy) && ok(dz) && !std::isnan(tfar);
+}
+static inline bool EmbreeAcceptsRay(const Ray &r) {
+  return EmbreeAcceptsRay(r.o.x, r.o.y, r.o.z, r.d.x, r.d.y, r.d.z, r.tMax);
+}
+
 static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->org_x = r.o.x; ray->org_y = r.o.y; ray->org_z = r.o.z;
   ray->dir_x = r.d.x; ray->dir_y = r.d.y; ray->dir_z = r.d.z;
@@ -133,6 +153,10 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
 
 bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   CountRay();
+  if (!EmbreeAcceptsRay(r)) {
+    invalidRays.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRayHit rh;
@@ -180,6 +204,10 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
 
 bool Scene::IntersectP(const Ray &r) const {
   CountRay();
+  if (!EmbreeAcceptsRay(r)) {
+    invalidRays.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRay ray;
@@ -271,6 +299,7 @@ void MovingIntersect(const RTCIntersectFunctionNArguments *args) {
   RTCRayHit *rh = reinterpret_cast<RTCRayHit *>(args->rayhit);
   Transform w2l;
   Ray local = MovingLocalRay(*mi, rh->ray, &w2l);
+  if (!EmbreeAcceptsRay(local)) return;  // a singular motion transform
   RTCRayHit lh;
   SetLocalRay(rh->ray, local, &lh.ray);
   lh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -291,6 +320,7 @@ void MovingOccluded(const RTCOccludedFunctionNArguments *args) {
   RTCRay *ray = reinterpret_cast<RTCRay *>(args->ray);
   Transform w2l;
   Ray local = MovingLocalRay(*mi, *ray, &w2l);
+  if (!EmbreeAcceptsRay(local)) return;
   RTCRay lr;
   SetLocalRay(*ray, local, &lr);
   RTCIntersectContext ctx;
@@ -304,6 +334,16 @@ void EmbreeError(void *, RTCError code, const char *str) {
 }
 
 // ---------------------------------------------------------------- builder
+
+// A transform with finite entries and an inverse.
+bool Invertible(const Transform &t) {
+  const Matrix4 &m = t.Matrix();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (!std::isfinite(m.m[i][j])) return false;
+  Matrix4 inv;
+  return Inverse(m, &inv);
+}
 
 class Builder {
  public:
@@ -322,7 +362,9 @@ class Builder {
     s.motionTime0 = desc_.transformStartTime;
     s.motionTime1 = desc_.transformEndTime;
 
-    s.lightGroups = BuildLightGroups(desc_);
+    std::vector<Diagnostic> groupDiagnostics;
+    s.lightGroups = BuildLightGroups(desc_, &groupDiagnostics);
+    for (const Diagnostic &d : groupDiagnostics) ctx_->Warning(d.span, d.message);
     lightToGroup_ = LightGroupIndexOfLights(s.lightGroups, desc_.lights.size());
 
     BuildFilmAndFilter();
@@ -342,11 +384,20 @@ class Builder {
       s.bounds.Expand(Vec3f(rb.lower_x, rb.lower_y, rb.lower_z));
       s.bounds.Expand(Vec3f(rb.upper_x, rb.upper_y, rb.upper_z));
     }
+    std::set<int> infinitePower;
     for (auto &l : s.lights) {
       l->Preprocess(s);
       if (l->flags & LIGHT_INFINITE) s.infiniteLights.push_back(l.get());
+      // Float overflow (an intensity of 1e38): every sample of this light
+      // would be infinite and dropped, as pbrt-v3 drops them: a black image.
+      Spectrum power = l->Power();
+      if (!(std::isfinite(power.r) && std::isfinite(power.g) && std::isfinite(power.b)) && l->descIndex >= 0 &&
+          infinitePower.insert(l->descIndex).second)
+        ctx_->Error(desc_.lights[size_t(l->descIndex)].span,
+                    "the light's power overflows single precision (it is not finite): its samples would be dropped");
     }
     ReportUnused();
+    ctx_->FlushRepeats();
     return std::move(scene_);
   }
 
@@ -363,6 +414,9 @@ class Builder {
     const Entity &f = desc_.film;
     if (!f.type.empty() && f.type != "image" && f.type != "rgb" && f.type != "gbuffer")
       ctx_->Warning(f.span, "film \"" + f.type + "\" unknown; using \"image\"");
+    if (f.type == "gbuffer")
+      ctx_->Warning(f.span, "film \"gbuffer\" (pbrt-v4) is rendered as \"image\": the output holds the beauty and "
+                            "the light groups, no geometry channels (albedo, normals, depth)");
     TextureParams tp(f.params, *ctx_, f.span);
     FilmParams fp;
     fp.xResolution = tp.GetInt("xresolution", 1280);
@@ -376,6 +430,16 @@ class Builder {
       fp.xResolution = 1280;
       fp.yResolution = 720;
     }
+    // Camera samples are float raster positions (pbrt-v3's CameraSample):
+    // past 2^24 pixels per axis they cannot address neighbouring pixels, and
+    // the film's pixel arithmetic would approach the int range.
+    for (int *r : {&fp.xResolution, &fp.yResolution})
+      if (*r > kMaxFilmResolution) {
+        ctx_->Error(f.span, std::string(r == &fp.xResolution ? "xresolution " : "yresolution ") + std::to_string(*r) +
+                                " is over the limit of " + std::to_string(kMaxFilmResolution) +
+                                " pixels per axis (camera samples are float raster positions); using the limit");
+        *r = kMaxFilmResolution;
+      }
     std::vector<float> cr = f.params.GetFloats("cropwindow");
     if (cr.size() == 4) {
       fp.crop[0] = Clamp(std::min(cr[0], cr[1]), 0.f, 1.f);
@@ -403,7 +467,12 @@ class Builder {
     }
     if (ff) {
       ParamSet empty;
-      s.filter = (*ff)(ff == FilterRegistry::Instance().Find(ftype) ? pf.params : empty);
+      std::vector<FilterProblem> problems;
+      s.filter = (*ff)(ff == FilterRegistry::Instance().Find(ftype) ? pf.params : empty, &problems);
+      for (const FilterProblem &p : problems) {
+        const Param *param = pf.params.FindAnyType(p.param);
+        ctx_->Error(param ? param->span : pf.span, p.message);
+      }
     }
     if (!s.filter) {
       struct Box : Filter {
@@ -470,7 +539,7 @@ class Builder {
     }
     if (!f) return;
     // The film knows the sample bounds.
-    LightGroupFilm film(s.filmParams, *s.filter, {}, 1);
+    LightGroupFilm film(s.filmParams, *s.filter, {}, 1, /*windowRows=*/0);  // bounds only, no pixels
     SamplerContext sc;
     sc.sampleBounds = film.SampleBounds();
     sc.sppOverride = samplerSppOverride;
@@ -532,7 +601,20 @@ class Builder {
     }
     TextureParams tp(sh.params, *ctx_, sh.span);
     ShapeBuildResult r = (*f)(objectToWorld, sh.reverseOrientation, tp);
-    if (!r.mesh && !r.analytic) return false;
+    // A skipped shape's area light is not built: its parameters are not
+    // "unused" (the shape's message said why).
+    auto skip = [&] {
+      if (sh.areaLight >= 0) desc_.lights[size_t(sh.areaLight)].params.MarkAllUsed();
+      return false;
+    };
+    if (!r.mesh && !r.analytic) return skip();
+    if (r.analytic && !Invertible(objectToWorld)) {
+      // A quadric lives in its object space: under Scale 0 0 0 (or any
+      // singular or non-finite CTM) its world-space points and normals are
+      // NaN or 0, which would reach Embree as NaN rays.
+      ctx_->Warning(sh.span, "shape \"" + sh.type + "\" has a singular transform (a Scale with a 0?); skipping it");
+      return skip();
+    }
     GeometryRecord rec;
     auto material = ctx_->GetMaterial(sh.material);
     rec.material = material.get();
@@ -562,8 +644,23 @@ class Builder {
       rec.kind = GeometryRecord::Kind::Mesh;
       rec.mesh = r.mesh.get();
       s.meshes.push_back(r.mesh);
-      if (sh.areaLight >= 0)
-        for (int t = 0; t < m.NumTriangles(); ++t) prims.push_back(std::make_shared<Triangle>(r.mesh.get(), t));
+      if (sh.areaLight >= 0) {
+        // A triangle of zero area emits nothing, and sampling it divides by
+        // its area: it stays geometry but does not emit.
+        int64_t flat = 0;
+        for (int t = 0; t < m.NumTriangles(); ++t) {
+          auto tri = std::make_shared<Triangle>(r.mesh.get(), t);
+          if (tri->Area() > 0 && std::isfinite(tri->Area())) {
+            prims.push_back(tri);
+          } else {
+            prims.push_back(nullptr);
+            ++flat;
+          }
+        }
+        if (flat > 0)
+          ctx_->Warning(sh.span, std::to_string(flat) + " of " + std::to_string(m.NumTriangles()) +
+                                     " triangles of this area light have zero area; they do not emit");
+      }
     } else {
       geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
       rtcSetGeometryUserPrimitiveCount(geom, 1);
@@ -610,6 +707,10 @@ class Builder {
     TextureParams tp(le.params, *ctx_, le.span);
     rec->firstLight = int(s.areaLightTable.size());
     for (auto &p : prims) {
+      if (!p) {
+        s.areaLightTable.push_back(nullptr);
+        continue;
+      }
       std::shared_ptr<AreaLight> l = (*f)(le, tp, p, scale);
       if (!l) {
         s.areaLightTable.push_back(nullptr);

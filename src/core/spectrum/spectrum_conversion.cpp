@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "spectrum/cie_data.h"
+#include "util/input_files.h"
 
 namespace lsc {
 
@@ -173,6 +174,11 @@ bool SampledFromParam(const Param &p, std::vector<float> *lambda, std::vector<fl
 
 bool ReadSpectrumFile(const std::string &path, std::vector<float> *lambda, std::vector<float> *values,
                       std::string *error) {
+  std::string why;
+  if (!CheckInputFile(path, &why)) {
+    *error = path + ": cannot open spectrum file: " + why;
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open spectrum file";

@@ -61,6 +61,12 @@ class MIPMapCache {
   static std::shared_ptr<const MIPMap<T>> Load(const MIPMapKey &key, const TextureParams &tp) {
     Image img;
     std::string err;
+    if (!key.filename.empty() && !CheckMIPMapFits(key.filename, sizeof(T), &err)) {
+      tp.Error("image texture \"" + key.filename + "\" is too large: " + err + "; using a constant texture");
+      T one = Convert(1.f, 1.f, 1.f, MIPMapKey{key.filename, false, 8, ImageWrap::Repeat, key.scale, false, key.invert,
+                                               key.isFloat});
+      return std::make_shared<MIPMap<T>>(1, 1, &one);
+    }
     // Read undecoded: the sRGB decode happens per texel below, in pbrt-v3's
     // order relative to the luminance conversion of float textures.
     if (key.filename.empty() || !ReadImage(key.filename, &img, &err, false) || img.width <= 0 || img.height <= 0) {

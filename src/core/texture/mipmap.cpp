@@ -1,5 +1,8 @@
 #include "texture/mipmap.h"
 
+#include "image/image_io.h"
+#include "util/memory_limit.h"
+
 #include <string>
 
 namespace lsc {
@@ -86,6 +89,27 @@ const EWAWeights &WeightTable() {
 inline float Length2(Vec2f v) { return v.x * v.x + v.y * v.y; }
 
 }  // namespace
+
+size_t MIPMapBuildBytes(int width, int height, int channels, size_t texelBytes) {
+  const size_t w = size_t(std::max(width, 1)), h = size_t(std::max(height, 1));
+  const size_t w2 = size_t(RoundUpPow2(int(std::min<size_t>(w, 1 << 30)))),
+               h2 = size_t(RoundUpPow2(int(std::min<size_t>(h, 1 << 30))));
+  const size_t decoded = w * h * size_t(std::max(channels, 3)) * sizeof(float);
+  const size_t texels = w * h * texelBytes;
+  const size_t pyramid = w2 * h2 * texelBytes / 3 * 4 + w2 * h * texelBytes;
+  return decoded + texels + pyramid;
+}
+
+bool CheckMIPMapFits(const std::string &path, size_t texelBytes, std::string *why) {
+  int w = 0, h = 0, c = 0;
+  std::string err;
+  if (!ReadImageSize(path, &w, &h, &c, &err)) return true;  // the reader will say what is wrong
+  if (CheckFitsInMemory(MIPMapBuildBytes(w, h, c, texelBytes),
+                        "the " + std::to_string(w) + "x" + std::to_string(h) + " image's MIP map", why))
+    return true;
+  *why = path + ": " + *why;
+  return false;
+}
 
 template <typename T>
 MIPMap<T>::MIPMap(int width, int height, const T *data, bool doTrilinear, float maxAnisotropy, ImageWrap wrap)

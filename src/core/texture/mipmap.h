@@ -56,6 +56,16 @@ class MIPMap {
   std::vector<Level> levels_;
 };
 
+// Memory a MIPMap of a width x height image with texels of texelBytes
+// takes while it is built: the power-of-two resampled base level, its
+// pyramid (4/3 of it) and the resampling buffer; plus, for the caller that
+// reads the image, the decoded float image and the texel copy.
+size_t MIPMapBuildBytes(int width, int height, int channels, size_t texelBytes);
+// Checks, from the image file's header only, that the MIPMap (or light map)
+// built from it fits in memory. False with *why when it does not; true when
+// it fits or the size cannot be told without decoding (the decoder checks).
+bool CheckMIPMapFits(const std::string &path, size_t texelBytes, std::string *why);
+
 extern template class MIPMap<float>;
 extern template class MIPMap<Spectrum>;
 

@@ -1,0 +1,241 @@
+// Hostile input (issue 15): files the user did not name stay untouched, and
+// the files they did name are written atomically whatever the format, the
+// signal or the file system says (full disk, mode, owner, symlinks).
+#include <doctest/doctest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <utime.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "image/image_io.h"
+#include "process_test_util.h"
+#include "util/atomic_file.h"
+
+extern char **environ;
+
+namespace fs = std::filesystem;
+using namespace lsc;
+using namespace lsc::test;
+
+namespace {
+
+void WriteText(const std::string &path, const std::string &text) { std::ofstream(path, std::ios::binary) << text; }
+bool Has(const RunResult &r, const std::string &s) { return r.output.find(s) != std::string::npos; }
+
+std::string Scene(const std::string &world, int w = 16, int h = 16, int spp = 2, const std::string &options = "") {
+  return "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" [ 40 ]\n"
+         "Film \"image\" \"integer xresolution\" [ " +
+         std::to_string(w) + " ] \"integer yresolution\" [ " + std::to_string(h) +
+         " ]\nSampler \"random\" \"integer pixelsamples\" [ " + std::to_string(spp) + " ]\n" + options +
+         "WorldBegin\nLightSource \"point\" \"point from\" [ 0 0 -3 ]\n" + world + "WorldEnd\n";
+}
+
+// "<out>.tmp.<host>.<pid>": util/atomic_file.h's temporary of process pid.
+std::string TempOf(const std::string &out, long pid) {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0 || !host[0]) std::snprintf(host, sizeof host, "host");
+  for (char *c = host; *c; ++c)
+    if (*c == '/' || *c == ' ') *c = '_';
+  return out + ".tmp." + host + "." + std::to_string(pid);
+}
+
+// lsc-pbrt as a direct child (not through a shell: a non-interactive shell
+// starts background jobs with SIGINT ignored).
+pid_t Spawn(const std::vector<std::string> &args) {
+  std::vector<char *> argv;
+  std::string exe = LSC_PBRT_EXE;
+  argv.push_back(exe.data());
+  std::vector<std::string> copy = args;
+  for (std::string &a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  REQUIRE(rc == 0);
+  return pid;
+}
+
+}  // namespace
+
+TEST_CASE("hostile: --outfile naming an input is refused and the input stays as it was") {
+  ScopedTempDir d("lsc_hostile_in");
+  const std::string scene = Scene("Shape \"sphere\"\n");
+  WriteText(d / "scene.pbrt", scene);
+  RunResult r = RunLscPbrt("--quiet --outfile " + d / "scene.pbrt" + " " + d / "scene.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, "is a file this scene reads; refusing to overwrite it"), r.output);
+  CHECK(ReadFileBytes(d / "scene.pbrt") == scene);
+
+  // A texture the scene reads, named as the output: found when the render
+  // is written (the build read it), refused there.
+  Image tex(4, 4, 3);
+  for (float &v : tex.pixels) v = 0.5f;
+  std::string err;
+  REQUIRE(WriteImage(d / "tex.png", tex, &err));
+  const std::string before = ReadFileBytes(d / "tex.png");
+  WriteText(d / "tex.pbrt", Scene("Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"tex.png\"\n"
+                                  "Material \"matte\" \"texture Kd\" \"t\"\nShape \"sphere\"\n"));
+  r = RunLscPbrt("--quiet --outfile " + d / "tex.png" + " " + d / "tex.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, "refusing to replace a file this run reads"), r.output);
+  CHECK(ReadFileBytes(d / "tex.png") == before);
+  CHECK_FALSE(d.HasTempFiles());
+}
+
+TEST_CASE("hostile: --toply never replaces an existing PLY file") {
+  ScopedTempDir d("lsc_hostile_toply");
+  // The scene reads mesh_00001.ply, which --toply's first name would replace.
+  const std::string mesh = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                           "-1 -1 0\n1 -1 0\n0 1 0\n3 0 1 2\n";
+  WriteText(d / "mesh_00001.ply", mesh);
+  WriteText(d / "scene.pbrt", Scene("Shape \"plymesh\" \"string filename\" \"mesh_00001.ply\"\n"
+                                    "Shape \"trianglemesh\" \"integer indices\" [0 1 2] \"point P\" [0 0 1 1 0 1 0 1 1]\n"));
+  RunResult r = RunShell("cd " + d.path.string() + " && " + LSC_PBRT_EXE + " --toply scene.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(ReadFileBytes(d / "mesh_00001.ply") == mesh);
+  CHECK(Has(r, "mesh_00001.ply exists; not replacing it"));
+  CHECK(fs::exists(d / "mesh_00002.ply"));
+  CHECK(Has(r, "\"string filename\" [ \"mesh_00002.ply\" ]"));
+}
+
+TEST_CASE("hostile: OpenImageIO formats on a full disk keep the old file, exit 1 and name it") {
+  ScopedTempDir d("lsc_hostile_oiio");
+  // 256x256 at 1 spp of a noisy scene: larger than 4 KiB in every format.
+  WriteText(d / "scene.pbrt", Scene("Material \"matte\"\nShape \"sphere\"\n", 256, 256, 1));
+  for (const char *ext : {"tga", "hdr", "tif", "jpg"}) {
+    CAPTURE(ext);
+    const std::string out = d / (std::string("out.") + ext);
+    WriteText(out, "old");
+    RunResult r = RunLscPbrtWithFileSizeLimit(4, "--quiet --outfile " + out + " " + d / "scene.pbrt");
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, "error: " + out + ":"), r.output);
+    CHECK(ReadFileBytes(out) == "old");
+    CHECK_FALSE(d.HasTempFiles());
+    // Without the limit the same write succeeds and reads back.
+    r = RunLscPbrt("--quiet --outfile " + out + " " + d / "scene.pbrt");
+    CHECK_MESSAGE(r.exitCode == 0, r.output);
+    Image img;
+    std::string err;
+    CHECK_MESSAGE(ReadImage(out, &img, &err, false), err);
+    CHECK(img.width == 256);
+  }
+}
+
+TEST_CASE("hostile: SIGINT, SIGTERM and SIGHUP during a banded EXR render leave no temporary") {
+  ScopedTempDir d("lsc_hostile_signal");
+  // A budget of 1 MiB bands the film: rows stream into "<out>.tmp.<pid>".
+  WriteText(d / "scene.pbrt", Scene("Material \"matte\"\nShape \"sphere\"\n", 400, 400, 256));
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    CAPTURE(sig);
+    const std::string out = d / "out.exr";
+    WriteText(out, "old");
+    pid_t pid = Spawn({"--quiet", "--nthreads", "1", "--film-memory", "1", "--outfile", out, d / "scene.pbrt"});
+    const std::string temp = TempOf(out, pid);
+    bool started = false;
+    for (int i = 0; i < 600 && !started; ++i) {
+      started = fs::exists(temp);
+      if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    CHECK(started);
+    kill(pid, sig);
+    int status = 0;
+    REQUIRE(waitpid(pid, &status, 0) == pid);
+    CHECK(WIFSIGNALED(status));  // it still dies of the signal (exit status 128 + n)
+    if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == sig);
+    CHECK_FALSE(fs::exists(temp));
+    CHECK(ReadFileBytes(out) == "old");
+  }
+}
+
+TEST_CASE("hostile: a temporary left by a killed process is removed by the next write of the file") {
+  ScopedTempDir d("lsc_hostile_stale");
+  // SIGKILL cannot be caught: "<out>.tmp.<pid>" of a process that is gone
+  // (and was not modified for a minute) goes at the next write.
+  pid_t dead = Spawn({"--help"});
+  int status;
+  REQUIRE(waitpid(dead, &status, 0) == dead);
+  const std::string out = d / "out.pfm", stale = TempOf(out, dead);
+  const std::string live = TempOf(out, getppid());  // a process that exists
+  const std::string fresh = TempOf(out, 999999999);  // no such pid, but just written
+  const std::string other = out + ".tmp.otherhost." + std::to_string(dead);  // cannot be checked from here
+  for (const std::string &t : {stale, live, fresh, other}) WriteText(t, "partial");
+  struct utimbuf old{time(nullptr) - 120, time(nullptr) - 120};
+  for (const std::string &t : {stale, live, other}) REQUIRE(utime(t.c_str(), &old) == 0);
+  WriteText(d / "scene.pbrt", Scene("Shape \"sphere\"\n"));
+  RunResult r = RunLscPbrt("--quiet --outfile " + out + " " + d / "scene.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(live));
+  CHECK(fs::exists(fresh));
+  CHECK(fs::exists(other));
+}
+
+TEST_CASE("hostile: rewriting an output keeps its mode and owner and writes through a symlink") {
+  ScopedTempDir d("lsc_hostile_mode");
+  WriteText(d / "scene.pbrt", Scene("Shape \"sphere\"\n"));
+  const std::string out = d / "out.png";
+  for (mode_t mode : {mode_t(0444), mode_t(0600), mode_t(0640)}) {
+    CAPTURE(mode);
+    WriteText(out, "old");
+    REQUIRE(chmod(out.c_str(), mode) == 0);
+    RunResult r = RunLscPbrt("--quiet --outfile " + out + " " + d / "scene.pbrt");
+    CHECK_MESSAGE(r.exitCode == 0, r.output);
+    struct stat st;
+    REQUIRE(stat(out.c_str(), &st) == 0);
+    CHECK((st.st_mode & 07777) == mode);
+    CHECK(ReadFileBytes(out) != "old");
+  }
+  if (geteuid() == 0) {  // only root can give a file to someone else
+    REQUIRE(chown(out.c_str(), 65534, 65534) == 0);
+    RunResult r = RunLscPbrt("--quiet --outfile " + out + " " + d / "scene.pbrt");
+    CHECK(r.exitCode == 0);
+    struct stat st;
+    REQUIRE(stat(out.c_str(), &st) == 0);
+    CHECK(st.st_uid == 65534);
+    CHECK(st.st_gid == 65534);
+  } else {
+    MESSAGE("not root: the owner part is skipped");
+  }
+  // A symlinked output stays a link; the file it names is replaced.
+  fs::create_directories(d.path / "real");
+  WriteText(d / "real/target.png", "old");
+  fs::create_symlink("real/target.png", d.path / "link.png");
+  RunResult r = RunLscPbrt("--quiet --outfile " + d / "link.png" + " " + d / "scene.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(fs::is_symlink(d.path / "link.png"));
+  CHECK(ReadFileBytes(d / "real/target.png") != "old");
+  Image img;
+  std::string err;
+  CHECK_MESSAGE(ReadImage(d / "link.png", &img, &err, false), err);
+  CHECK_FALSE(d.HasTempFiles());
+  CHECK(CountAtomicTempFiles(d.path / "real") == 0);
+}
+
+TEST_CASE("hostile: AtomicFile with kNoReplace does not replace a file created meanwhile") {
+  ScopedTempDir d("lsc_hostile_noreplace");
+  const std::string path = d / "x.txt";
+  AtomicFile af(path, AtomicFile::kNoReplace);
+  WriteText(af.TempPath(), "new");
+  WriteText(path, "someone else's");
+  std::string err;
+  CHECK_FALSE(af.Commit(&err));
+  CHECK(err.find("exists; not replacing it") != std::string::npos);
+  CHECK(ReadFileBytes(path) == "someone else's");
+  CHECK_FALSE(d.HasTempFiles());
+}
