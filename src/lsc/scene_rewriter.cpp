@@ -28,11 +28,23 @@ std::string FormatSceneNumber(double v) {
 
 namespace {
 
+// A string literal the tokenizer reads back as `s`: a file name may hold '"'
+// or '\\' (Include "q\"uote.lsc.pbrt"), which unescaped would end the
+// string early or start an escape sequence.
 std::string Quote(const std::string &s) {
   std::string q;
   q.reserve(s.size() + 2);
   q += '"';
-  q += s;
+  for (char c : s) {
+    switch (c) {
+      case '"': q += "\\\""; break;
+      case '\\': q += "\\\\"; break;
+      case '\n': q += "\\n"; break;
+      case '\t': q += "\\t"; break;
+      case '\r': q += "\\r"; break;
+      default: q += c;
+    }
+  }
   q += '"';
   return q;
 }

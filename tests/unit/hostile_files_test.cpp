@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "image/image_io.h"
+#include "lsc/scene_rewriter.h"
+#include "parser/parser.h"
 #include "process_test_util.h"
 #include "util/atomic_file.h"
 
@@ -238,4 +240,43 @@ TEST_CASE("hostile: AtomicFile with kNoReplace does not replace a file created m
   CHECK(err.find("exists; not replacing it") != std::string::npos);
   CHECK(ReadFileBytes(path) == "someone else's");
   CHECK_FALSE(d.HasTempFiles());
+}
+
+TEST_CASE("hostile: the rewriter escapes '\"' and '\\' in the file names it writes") {
+  // Include "q\"uote.pbrt" was written back as Include "q"uote.lsc.pbrt":
+  // the string ended at the quote and the rest was a parse error.
+  ScopedTempDir d("lsc_hostile_quote");
+  const std::string incName = "q\"uo\\te.pbrt", texName = "back\\sla\"sh.png";
+  WriteText(d / incName, "LightSource \"point\" \"point from\" [ 0 0 -3 ]\n");
+  WriteText(d / texName, "");
+  WriteText(d / "scene.pbrt", Scene("Include \"q\\\"uo\\\\te.pbrt\"\n"
+                                    "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"back\\\\sla\\\"sh.png\"\n"
+                                    "Shape \"sphere\"\n"));
+  auto scene = ParseFiles({d / "scene.pbrt"});
+  REQUIRE(scene->lights.size() == 2);
+  REQUIRE(scene->files.Count() == 2);
+  SceneRewriter rw(*scene);
+  // Scale the included light (its file is rewritten beside the output) and
+  // write the output in a subfolder (every relative path is rewritten).
+  std::vector<float> scales(scene->lights.size(), 1.f);
+  for (size_t i = 0; i < scene->lights.size(); ++i)
+    if (scene->lights[i].span.file == 1) scales[i] = 0.5f;
+  fs::create_directories(d.path / "out");
+  RewriteOptions o;
+  o.outputPath = d / "out/scene.lsc.pbrt";
+  RewriteResult rr = rw.Rewrite(scales, o);
+  SceneRewriter::Write(rr);
+  auto out = ParseFiles({o.outputPath});
+  for (const Diagnostic &dg : out->diagnostics) CHECK_MESSAGE(dg.severity != Diagnostic::Severity::Error, dg.message);
+  REQUIRE(out->files.Count() == 2);
+  CHECK(fs::path(out->files.Get(1).path).filename() == "q\"uo\\te.lsc.pbrt");
+  CHECK(out->lights.size() == 2);
+  bool sawTexture = false;
+  for (const Directive &dr : out->directives)
+    if (dr.kind == DirectiveKind::Texture)
+      if (const Param *p = dr.params.FindAnyType("filename")) {
+        sawTexture = true;
+        CHECK(fs::equivalent(out->ResolvePath(p->strings[0]), d / texName));
+      }
+  CHECK(sawTexture);
 }
