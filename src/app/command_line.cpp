@@ -148,11 +148,12 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
              a == "--lightgroups" || a == "--lsc-buffers" || a == "--film-memory" || a == "--halves" ||
              a == "--sample-range" || a == "--merge" || a == "--mixer-out" || a == "--lsc-apply") {
       if (!value(&v)) return false;
+      // A file name or a number, never empty ("" fell back to the default).
+      if (v.empty()) { *error = a + " expects a value, got an empty string"; return false; }
       if (a == "--nthreads") {
         if (!ParseInt(v, 0, 4096, &n)) { *error = "--nthreads expects a thread count, got '" + v + "'"; return false; }
         cl->nThreads = int(n);
       } else if (a == "--outfile") {
-        if (v.empty()) { *error = "--outfile expects a file name, got an empty string"; return false; }
         cl->outFile = v;
       } else if (a == "--spp") {
         if (!ParseInt(v, 1, 1 << 24, &n)) { *error = "--spp expects a positive sample count, got '" + v + "'"; return false; }
@@ -170,7 +171,6 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
         std::string why;
         if (!ParseSampleRange(v, &cl->sampleRange, &why)) { *error = "--sample-range " + why; return false; }
       } else if (a == "--merge") {
-        if (v.empty()) { *error = "--merge expects the output file name"; return false; }
         cl->mergeOut = v;
       } else if (a == "--film-memory") {
         if (!ParseInt(v, 0, 1LL << 40, &n)) {
@@ -206,6 +206,9 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
         cl->lscSettings[name] = "true";
       } else {
         if (!value(&v)) return false;
+        // An empty value fell back to the default (--lsc-out "" wrote
+        // <scene>.lsc.pbrt): no setting takes an empty string.
+        if (v.empty()) { *error = a + " expects a value, got an empty string"; return false; }
         cl->lscSettings[name] = v;
       }
       cl->lsc = true;

@@ -136,6 +136,9 @@ bool RenderToOutput(const SceneDescription &scene, const std::string &path, cons
 
 std::string NotRenderedMessage(const RenderStats &stats) {
   if (stats.errors == 0) return "nothing rendered";
+  if (!stats.renderable)  // no camera, sampler or integrator: rendering anyway is no option
+    return "nothing rendered: the scene has " + std::to_string(stats.errors) + " error" + (stats.errors == 1 ? "" : "s") +
+           " (listed above)";
   return "nothing rendered: the scene has " + std::to_string(stats.errors) + " error" + (stats.errors == 1 ? "" : "s") +
          " (listed above; --permissive renders anyway, as pbrt-v3 does)";
 }

@@ -121,6 +121,48 @@ TEST_CASE("hostile: an error means exit 1 before rendering; --permissive renders
   CHECK(Has(r, "res.pbrt:3:1: error: film resolution must be positive"));
   CHECK_FALSE(fs::exists(d / "res.pfm"));
 
+  // Inputs that pbrt-v3 reports as errors and renders anyway: a corrupt
+  // PLY, a corrupt texture, bad NURBS and curves, a missing lens file.
+  WriteText(d / "short.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                             "0 0 0\n1 0 0\n");
+  WriteText(d / "garbage.png", "garbage");
+  struct Bad {
+    const char *name, *options, *world, *message, *detail;  // the file names in between are absolute
+    bool permissiveRenders;
+  } bad[] = {
+      {"ply", "", "Shape \"plymesh\" \"string filename\" \"short.ply\"\n",
+       "ply.pbrt:8:1: error: Couldn't load PLY file: ", "short.ply: element \"vertex\" declares 3", true},
+      {"tex", "",
+       "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"garbage.png\"\n"
+       "Material \"matte\" \"texture Kd\" \"t\"\n",
+       "tex.pbrt:8:1: error: unable to read image texture \"", "garbage.png: not a PNG file", true},
+      {"nurbs", "",
+       "Shape \"nurbs\" \"integer nu\" 2 \"integer nv\" 2 \"integer uorder\" 3 \"integer vorder\" 2 "
+       "\"float uknots\" [0 0 1 1] \"float vknots\" [0 0 1 1] \"point P\" [0 0 0 1 0 0 0 1 0 1 1 0]\n",
+       "nurbs.pbrt:8:1: error: NURBS needs at least order control points", "(nu 2, uorder 3", true},
+      {"curve", "", "Shape \"curve\" \"point P\" [0 0 0 1 0 0]\n",
+       "curve.pbrt:8:1: error: Invalid number of control points 2", "4 + n * 3 are required", true},
+      {"lens", "Camera \"realistic\" \"string lensfile\" \"nolens.dat\"\n", "",
+       "lens.pbrt:5:1: error: realistic camera: cannot read lens file \"", "nolens.dat\": file not found", false},
+  };
+  for (const Bad &b : bad) {
+    CAPTURE(b.name);
+    const std::string scene = d / (std::string(b.name) + ".pbrt"), out = d / (std::string(b.name) + ".pfm");
+    WriteText(scene, Scene(kLight + kSphere + b.world, b.options));
+    r = RunLscPbrt("--quiet --outfile " + out + " " + scene);
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, b.message), r.output);
+    CHECK(Has(r, b.detail));
+    CHECK_FALSE(fs::exists(out));
+    // A realistic camera without its lens is no camera: --permissive cannot
+    // render it either, and the message does not offer it.
+    r = RunLscPbrt("--quiet --permissive --outfile " + out + " " + scene);
+    CHECK_MESSAGE(r.exitCode == (b.permissiveRenders ? 0 : 1), r.output);
+    CHECK(fs::exists(out) == b.permissiveRenders);
+    if (!b.permissiveRenders) CHECK_FALSE(Has(r, "--permissive renders anyway"));
+  }
+
   // --list-lights and --toply say exit 1 too.
   CHECK(RunLscPbrt("--quiet --list-lights " + d / "bad.pbrt").exitCode == 1);
   CHECK(RunLscPbrt("--quiet --permissive --list-lights " + d / "bad.pbrt").exitCode == 0);
@@ -213,10 +255,16 @@ TEST_CASE("hostile: the cases that printed nothing now say what happens") {
   CHECK(img.Groups()[1].name == "a_b_2");
   CHECK(img.Groups()[2].name == "a_b_3");
 
-  // --outfile "" fell back to the scene's file name.
-  r = RunLscPbrt("--outfile '' " + d / "groups.pbrt");
-  CHECK(r.exitCode == 1);
-  CHECK(Has(r, "--outfile expects a file name"));
+  // --outfile "" fell back to the scene's file name, --lsc-out "" to
+  // <scene>.lsc.pbrt; no option takes an empty value.
+  for (const char *opt : {"--outfile", "--lsc-out", "--lsc-outfile", "--lsc-buffers", "--mixer-out", "--lsc-mask"}) {
+    CAPTURE(opt);
+    r = RunLscPbrt(std::string(opt) + " '' " + d / "groups.pbrt");
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, std::string(opt) + " expects a value, got an empty string"), r.output);
+    CHECK_FALSE(Has(r, "Rendering"));
+  }
+  CHECK_FALSE(fs::exists(d / "groups.lsc.pbrt"));
 }
 
 TEST_CASE("hostile: pixel counts are 64-bit and a film that cannot fit fails fast with the number") {

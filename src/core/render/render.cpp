@@ -519,6 +519,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
     }
     stats->errors += int(CountErrors(desc.diagnostics));
     stats->rendered = render;
+    stats->renderable = canRender;
   }
   return img;
 }

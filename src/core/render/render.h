@@ -77,6 +77,7 @@ struct RenderStats {
   double buildSeconds = 0;
   int warnings = 0, errors = 0;  // diagnostics of the parse and the build
   bool rendered = false;         // false: errors (not --permissive), or the film does not fit
+  bool renderable = false;       // false: no camera, sampler or integrator (--permissive cannot help)
   // The film: its shape, what the whole film takes, what was held.
   int filmWidth = 0, filmHeight = 0, filmGroups = 0, filmHalves = 0;
   size_t fullFilmBytes = 0;   // groups x halves x pixels, sums and weights
