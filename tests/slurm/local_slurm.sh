@@ -8,7 +8,9 @@
 #   local_slurm_up WORK        # starts the cluster; traps EXIT to stop it
 #   ...  sbatch / squeue / scontrol ...
 #   (on exit, also on failure: jobs cancelled, then every daemon it started
-#   stopped by its pid; a munged that was already running is left alone)
+#   stopped by its pid; a munged that was already running is left alone;
+#   on failure, first local_slurm_dump: jobs, node, daemons' logs and the
+#   files in LOCAL_SLURM_DUMP)
 #
 # One cluster at a time per machine (a lock in /tmp): several checkouts
 # running their test suites wait for each other instead of fighting over
@@ -57,11 +59,47 @@ local_slurm_down() {
   LOCAL_SLURM_WORK=""
 }
 
+# What a failure needs to be understood, on stderr: every job's state, reason,
+# exit code, restarts and dependency (scontrol: this cluster keeps no
+# accounting, so there is no sacct), the node, the daemons' logs and the
+# files named in LOCAL_SLURM_DUMP (globs, e.g. the jobs' own logs). It runs
+# before the jobs are cancelled. Never fails: a dump that stops at its first
+# missing file shows nothing (issue 13's CI failure printed no log at all).
+local_slurm_dump() {
+  (
+    set +e +u
+    w=${LOCAL_SLURM_WORK:-}
+    echo "---- slurm: jobs (scontrol show job) ----"
+    if [ -n "$w" ] && [ -f "$w/slurmctld.pid" ] && kill -0 "$(cat "$w/slurmctld.pid")" 2>/dev/null; then
+      scontrol -o show job 2>&1 | tr ' ' '\n' |
+        awk '/^JobId=/ { if (line) print line; line = $0; next }
+             /^(ArrayJobId|ArrayTaskId|JobName|JobState|Reason|Dependency|ExitCode|Restarts|BatchFlag|SubmitTime|StartTime|EndTime|NodeList)=/ { line = line " " $0 }
+             END { if (line) print line; else print "(no jobs)" }'
+      echo "---- slurm: node (sinfo) ----"
+      sinfo -N -h -o '%N %T %E' 2>&1
+    else
+      echo "(slurmctld is not running)"
+    fi
+    local f files=()
+    [ -n "$w" ] && files+=("$w"/log/*.log)
+    # shellcheck disable=SC2206
+    files+=(${LOCAL_SLURM_DUMP:-})
+    for f in "${files[@]}"; do
+      if [ ! -e "$f" ]; then echo "---- $f: (missing) ----"
+      elif [ ! -s "$f" ]; then echo "---- $f: (empty) ----"
+      else echo "---- $f (last 60 of $(wc -l < "$f") lines) ----"; tail -n 60 "$f"
+      fi
+    done
+    echo "---- end of slurm dump ----"
+  ) >&2
+}
+
 _local_slurm_exit() {
   local rc=$?
+  set +e
   if [ $rc -ne 0 ] && [ $rc -ne 77 ] && [ -n "${LOCAL_SLURM_WORK:-}" ]; then
-    echo "---- slurm logs (failure) ----" >&2
-    tail -n 20 "$LOCAL_SLURM_WORK"/log/*.log 2>/dev/null >&2
+    echo "---- slurm state and logs (failure, exit $rc) ----" >&2
+    local_slurm_dump
   fi
   local_slurm_down
   exit $rc
@@ -106,9 +144,14 @@ AccountingStorageType=accounting_storage/none
 MpiDefault=none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
-SchedulerParameters=batch_sched_delay=0
+# bf_interval=1: a job that becomes eligible with no event (a requeued task
+# once Slurm's hold of cred_expire + 1 s ends) starts within a second, not at
+# the next 30 s backfill cycle.
+SchedulerParameters=batch_sched_delay=0,bf_interval=1
 KillWait=2
 ReturnToService=2
+# Dependency decisions (fulfilled, failed) in slurmctld.log, for a failure's dump.
+DebugFlags=Dependency
 NodeName=$host CPUs=$cpus RealMemory=1000 State=UNKNOWN $addr
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF

@@ -4,8 +4,10 @@
 # slurm.conf generated under WORK), the demo scene as a 4-task array through
 # scripts/slurm/lsc-farm.sh, the afterok merge and the LSC job on the merged
 # buffers; the merged file is compared with a single-process render of the
-# same seed. A second run kills one task mid-run by requeueing it: its part
-# is rendered again and the merged file is identical to the first run's.
+# same seed. A second run kills one task mid-run by requeueing it (frozen
+# first, so that it is mid-run on any machine), lets Slurm start it again
+# when it allows (never earlier: see run 2): its part is rendered again and
+# the merged file is identical to the first run's.
 #
 #   tests/slurm/slurm_test.sh LSC_PBRT WORK
 #
@@ -84,23 +86,46 @@ jobs_of "$work/farm2"
 victim=${ARRAY}_2
 part=$work/farm2/parts/part-0002.exr
 tlog=$work/farm2/logs/task-2.log
-# Mid-run: lsc-pbrt has started rendering tiles (its progress bar is in the log).
-for _ in $(seq 1500); do
-  [ "$(job_state "$victim")" = RUNNING ] && grep -q "Rendering" "$tlog" 2>/dev/null && break
-  sleep 0.1
+LOCAL_SLURM_DUMP="$work/farm2/logs/*.log"
+# The pid of task 2's lsc-pbrt (its command line names the part; grep also
+# matches itself, hence the check of the executable).
+task2_pid() {
+  local f p
+  for f in $(grep -laF -- "$part" /proc/[0-9]*/cmdline 2>/dev/null); do
+    p=${f#/proc/}; p=${p%/cmdline}
+    [ "$(readlink "/proc/$p/exe" 2>/dev/null)" = "$exe" ] && { echo "$p"; return 0; }
+  done
+  return 0
+}
+# Mid-run, however fast the machine: as soon as task 2's lsc-pbrt renders (its
+# progress bar is in the log) it is frozen (SIGSTOP), so it cannot finish
+# between this check and the requeue; the requeue kills it like a preemption.
+pid=""
+for _ in $(seq 6000); do
+  [ -f "$part" ] && break
+  if grep -q "Rendering" "$tlog" 2>/dev/null; then pid=$(task2_pid); [ -n "$pid" ] && break; fi
+  sleep 0.02
 done
-grep -q "Rendering" "$tlog" 2>/dev/null || fail "task 2 of run 2 never started rendering"
-[ -f "$part" ] && fail "task 2 finished before it could be killed: raise LSC_SLURM_TEST_SPP"
+[ -n "$pid" ] || fail "task 2 of run 2 was not seen rendering (part written: $([ -f "$part" ] && echo yes || echo no); raise LSC_SLURM_TEST_SPP)"
+kill -STOP "$pid" || fail "could not stop task 2's lsc-pbrt (pid $pid)"
+[ -f "$part" ] && fail "task 2 finished before it could be stopped: raise LSC_SLURM_TEST_SPP"
+[ "$(job_state "$victim")" = RUNNING ] || fail "task 2 renders but Slurm says $(job_state "$victim")"
 # What a task killed while writing would leave behind: its temporary.
 echo junk > "$part.tmp.deadhost.12345"
 scontrol requeue "$victim" || fail "scontrol requeue $victim failed"
-log "task 2 killed mid-run and requeued"
+log "task 2 stopped mid-render (pid $pid) and requeued"
 for _ in $(seq 300); do [ "$(job_state "$victim")" = PENDING ] && break; sleep 0.1; done
-# A requeued job waits for its credential to expire; start it now.
-scontrol update JobId="$victim" StartTime=now 2>/dev/null || true
+[ "$(job_state "$victim")" = PENDING ] || fail "task 2 is not pending after the requeue ($(job_state "$victim"))"
+# No 'scontrol update StartTime=now' here: Slurm holds a requeued job for the
+# credential lifetime plus a second (slurm.conf AuthInfo=cred_expire=5: ~6 s),
+# because slurmd refuses a launch whose credential is not newer (1 s
+# resolution) than the kill's revocation, and cancels that job: its afterok
+# merge is then cancelled too. Starting the task early made this test fail
+# on a fast machine (issue 13, CI: 'merge of run 2 ended CANCELLED').
 wait_done "$MERGE" "merge of run 2"
 t3=$(now)
 log "run 2 (kill, requeue, merge) done in $(secs "$t2" "$t3") s"
+grep -q "DUE TO JOB REQUEUE" "$tlog" || fail "task 2's first run was not killed by the requeue (see its log)"
 grep -q "restart 1" "$tlog" || fail "task 2 did not run again after the requeue"
 [ "$(grep -c "task 2 of 4" "$tlog")" -ge 2 ] || fail "task 2's log shows one run only"
 [ -e "$part.tmp.deadhost.12345" ] && fail "the requeued task left the killed run's temporary"
