@@ -57,9 +57,9 @@ set_tests_properties(truth.summary PROPERTIES LABELS truth SKIP_RETURN_CODE 77 D
 # The farm workflow on a real single-node Slurm started by the test itself
 # (tests/slurm/slurm_test.sh): skipped, with a message, where Slurm is not
 # installed. RUN_SERIAL: it starts daemons and uses every core.
-add_test(NAME "slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued"
+add_test(NAME "slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued; a cancelled task resumed"
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:lsc-pbrt> ${CMAKE_BINARY_DIR}/slurm-test)
-set_tests_properties("slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued" PROPERTIES
+set_tests_properties("slurm: 4-task array of the demo scene, merge, LSC; a killed task requeued; a cancelled task resumed" PROPERTIES
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 600)
 
 # The harness's own tests (unit/lsc_truth_harness_test.cpp) link it into lsc_tests.

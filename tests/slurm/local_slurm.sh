@@ -150,7 +150,9 @@ SelectTypeParameters=CR_Core
 SchedulerParameters=batch_sched_delay=0,bf_interval=1
 KillWait=2
 ReturnToService=2
-# Dependency decisions (fulfilled, failed) in slurmctld.log, for a failure's dump.
+# Dependency decisions (fulfilled, failed: logged at verbose) in slurmctld.log,
+# for a failure's dump.
+SlurmctldDebug=verbose
 DebugFlags=Dependency
 NodeName=$host CPUs=$cpus RealMemory=1000 State=UNKNOWN $addr
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP

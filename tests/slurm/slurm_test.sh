@@ -7,7 +7,9 @@
 # same seed. A second run kills one task mid-run by requeueing it (frozen
 # first, so that it is mid-run on any machine), lets Slurm start it again
 # when it allows (never earlier: see run 2): its part is rendered again and
-# the merged file is identical to the first run's.
+# the merged file is identical to the first run's. A third run cancels a
+# task: the merge is cancelled, and submitting again with --resume renders
+# only that task's range.
 #
 #   tests/slurm/slurm_test.sh LSC_PBRT WORK
 #
@@ -134,4 +136,37 @@ same_pixels "$work/farm2/merged.exr" "$work/farm1/merged.exr" || fail "run 2's m
 [ "$(lsc_attrs "$work/farm2/merged.exr")" = "$(lsc_attrs "$work/farm1/merged.exr")" ] ||
   fail "run 2's merged metadata differs from run 1's"
 log "requeued run: merged file identical to run 1's"
+
+# ---------------------------------------------------------------- run 3: a task fails for good, --resume
+# A cancelled task (a task that fails) cancels the merge rather than leaving it
+# pending; submitting again with --resume renders only the missing range.
+LOCAL_SLURM_DUMP="$work/farm3/logs/*.log"
+"$farm" submit --tasks 4 --out "$work/farm3" --lsc-pbrt "$exe" "$scene" -- "${opts[@]}"
+jobs_of "$work/farm3"
+merge3=$MERGE
+scancel "${ARRAY}_3" || fail "scancel ${ARRAY}_3 failed"
+s=""
+for _ in $(seq 1500); do
+  s=$(job_state "$merge3")
+  case $s in CANCELLED|COMPLETED|FAILED) break ;; esac
+  sleep 0.2
+done
+[ "$s" = CANCELLED ] || fail "merge of run 3 (job $merge3) is $s after a task was cancelled, not CANCELLED"
+scontrol show job "$merge3" | grep -q "Reason=DependencyNeverSatisfied" ||
+  fail "merge of run 3 was cancelled for another reason: $(scontrol show job "$merge3" | grep -o 'Reason=[^ ]*')"
+[ -f "$work/farm3/parts/part-0003.exr" ] && fail "the cancelled task 3 wrote its part"
+[ -e "$work/farm3/merged.exr" ] && fail "run 3 has a merged file although a task was cancelled"
+"$farm" submit --resume --tasks 4 --out "$work/farm3" --lsc-pbrt "$exe" "$scene" -- "${opts[@]}"
+jobs_of "$work/farm3"
+wait_done "$MERGE" "merge of run 3 (--resume)"
+t4=$(now)
+log "run 3 (task cancelled, merge cancelled, --resume, merge) done in $(secs "$t3" "$t4") s"
+for i in 0 1 2; do
+  grep -q "task $i: .* is complete already" "$work/farm3/logs/task-$i.log" ||
+    fail "task $i rendered again on --resume (its part was complete)"
+done
+[ "$(grep -c "lsc-farm: task 3: wall" "$work/farm3/logs/task-3.log")" = 1 ] ||
+  fail "task 3 did not render exactly once (see its log)"
+same_pixels "$work/farm3/merged.exr" "$work/farm1/merged.exr" || fail "run 3's merged file differs from run 1's"
+log "resumed run: only task 3 rendered, merged file identical to run 1's"
 log "PASS"
