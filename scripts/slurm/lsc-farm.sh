@@ -28,6 +28,12 @@
 # half-written part, and a requeued task renders its own range again (or
 # nothing, when its part was complete before it was killed).
 #
+#   scripts/slurm/lsc-farm.sh status DIR
+#
+# says which parts are complete, what Slurm says of the jobs (state, reason),
+# and, when the merge cannot run any more (a task failed or was cancelled),
+# the submit --resume command that renders only the missing ranges.
+#
 # The other subcommands are what the jobs run: task DIR, merge DIR, lsc DIR.
 set -euo pipefail
 
@@ -163,11 +169,71 @@ cmd_lsc() {
     "${LSC_OPTS[@]}" "$SCENE"
 }
 
+# What slurmctld says of job $1, one line per job record: "STATE (reason)
+# (restarts N)", prefixed by "task T: " for array tasks (T a range such as
+# 2-3 for tasks not started yet). Nothing when it has no record.
+job_records() {
+  scontrol -o show job "$1" 2>/dev/null | tr ' ' '\n' | awk '
+    /^JobId=/ { if (st) print line; st = ""; task = ""; reason = "" }
+    /^ArrayTaskId=/ { task = substr($0, 13) }
+    /^JobState=/ { st = substr($0, 10) }
+    /^Reason=/ { reason = substr($0, 8) }
+    /^Restarts=/ { line = (task != "" ? "task " task ": " : "") st;
+      if (reason != "None" && reason != "") line = line " (" reason ")";
+      if (substr($0, 10) > 0) line = line " (restarts " substr($0, 10) ")" }
+    END { if (st) print line }'
+}
+
+# Whether array task $1 is in a task-id list of scontrol ("3", "2-3", "1,4-7%2").
+task_listed() {
+  local spec=${2%%%*} r lo hi
+  IFS=, read -ra r <<<"$spec"
+  for spec in "${r[@]}"; do
+    spec=${spec%%:*}; lo=${spec%-*}; hi=${spec#*-}
+    [[ $lo =~ ^[0-9]+$ && $hi =~ ^[0-9]+$ ]] && [ "$1" -ge "$lo" ] && [ "$1" -le "$hi" ] && return 0
+  done
+  return 1
+}
+
+cmd_status() {
+  load_conf "$1"
+  local done=0 missing=() i
+  for ((i = 0; i < TASKS; i++)); do
+    if [ -f "$(part_of "$i")" ]; then done=$((done + 1)); else missing+=("$i"); fi
+  done
+  echo "lsc-farm: $dir: $(basename "$SCENE"), $TASKS tasks"
+  echo "  parts: $done of $TASKS complete${missing[*]:+; missing: ${missing[*]}}"
+  if [ -f "$dir/merged.exr" ]; then echo "  merged: $dir/merged.exr"; fi
+  [ -f "$dir/jobs" ] || { echo "  jobs: no $dir/jobs (not submitted?)"; return 0; }
+  local ARRAY="" MERGE="" LSC=""
+  # shellcheck source=/dev/null
+  source "$dir/jobs"
+  command -v scontrol >/dev/null || { echo "  jobs: array $ARRAY, merge $MERGE (scontrol not found)"; return 0; }
+  local recs=() r listed
+  mapfile -t recs < <(job_records "$ARRAY")
+  echo "  array $ARRAY:"
+  for r in "${recs[@]}"; do echo "    $r"; done
+  for i in "${missing[@]}"; do
+    listed=0
+    for r in "${recs[@]}"; do r=${r#task }; task_listed "$i" "${r%%:*}" && listed=1; done
+    [ $listed = 1 ] || echo "    task $i: no record (cancelled before it started, or finished long ago)"
+  done
+  local ms; ms=$(job_records "$MERGE")
+  echo "  merge $MERGE: ${ms:-no record (finished long ago?)}"
+  [ -n "$LSC" ] && { r=$(job_records "$LSC"); echo "  lsc $LSC: ${r:-no record (finished long ago?)}"; }
+  if [ ! -f "$dir/merged.exr" ] && [ ${#missing[@]} -gt 0 ] && [[ $ms != PENDING* && $ms != RUNNING* ]]; then
+    printf '  the merge will not run: fix what failed (%s/logs), then render the missing ranges with\n' "$dir"
+    printf '    %q submit --resume --tasks %q --out %q' "$(realpath "$0")" "$TASKS" "$dir"
+    printf ' [your --cpus/--mem/--time/...%s options] %q --' "${LSC:+ --lsc}" "$SCENE"; printf ' %q' "${OPTS[@]}"; echo
+  fi
+}
+
 case ${1:-} in
   submit) shift; cmd_submit "$@" ;;
   task) shift; cmd_task "$@" ;;
   merge) shift; cmd_merge "$@" ;;
   lsc) shift; cmd_lsc "$@" ;;
+  status) shift; cmd_status "$@" ;;
   -h|--help|"") usage ;;
-  *) die "unknown command $1 (submit, task, merge, lsc)" ;;
+  *) die "unknown command $1 (submit, status, task, merge, lsc)" ;;
 esac

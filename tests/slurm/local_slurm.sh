@@ -144,10 +144,11 @@ AccountingStorageType=accounting_storage/none
 MpiDefault=none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
-# bf_interval=1: a job that becomes eligible with no event (a requeued task
-# once Slurm's hold of cred_expire + 1 s ends) starts within a second, not at
-# the next 30 s backfill cycle.
-SchedulerParameters=batch_sched_delay=0,bf_interval=1
+# sched_interval=1: a job that becomes eligible with no event (a requeued task
+# once Slurm's hold of cred_expire + 1 s ends: Reason=BeginTime) is seen by the
+# main scheduling loop within a second, not after up to 60 s (the default;
+# measured 33 s here when no other job ended meanwhile).
+SchedulerParameters=batch_sched_delay=0,sched_interval=1
 KillWait=2
 ReturnToService=2
 # Dependency decisions (fulfilled, failed: logged at verbose) in slurmctld.log,

@@ -156,6 +156,12 @@ scontrol show job "$merge3" | grep -q "Reason=DependencyNeverSatisfied" ||
   fail "merge of run 3 was cancelled for another reason: $(scontrol show job "$merge3" | grep -o 'Reason=[^ ]*')"
 [ -f "$work/farm3/parts/part-0003.exr" ] && fail "the cancelled task 3 wrote its part"
 [ -e "$work/farm3/merged.exr" ] && fail "run 3 has a merged file although a task was cancelled"
+st=$("$farm" status "$work/farm3") || fail "lsc-farm.sh status failed"
+{ grep -q "parts: 3 of 4 complete; missing: 3" <<<"$st" &&
+  grep -q "merge $merge3: CANCELLED (DependencyNeverSatisfied)" <<<"$st" &&
+  grep -Eq "task 3: (CANCELLED|no record \(cancelled before it started)" <<<"$st" && grep -q -- "submit --resume --tasks 4" <<<"$st"; } ||
+  fail "lsc-farm.sh status after the cancel does not say what happened:"$'\n'"$st"
+printf '%s\n' "$st"
 "$farm" submit --resume --tasks 4 --out "$work/farm3" --lsc-pbrt "$exe" "$scene" -- "${opts[@]}"
 jobs_of "$work/farm3"
 wait_done "$MERGE" "merge of run 3 (--resume)"
@@ -168,5 +174,9 @@ done
 [ "$(grep -c "lsc-farm: task 3: wall" "$work/farm3/logs/task-3.log")" = 1 ] ||
   fail "task 3 did not render exactly once (see its log)"
 same_pixels "$work/farm3/merged.exr" "$work/farm1/merged.exr" || fail "run 3's merged file differs from run 1's"
+st=$("$farm" status "$work/farm3") || fail "lsc-farm.sh status failed"
+{ grep -q "parts: 4 of 4 complete$" <<<"$st" && grep -q "merged: $work/farm3/merged.exr" <<<"$st" &&
+  grep -q "merge $MERGE: COMPLETED" <<<"$st" && ! grep -q -- "--resume" <<<"$st"; } ||
+  fail "lsc-farm.sh status after the resumed merge:"$'\n'"$st"
 log "resumed run: only task 3 rendered, merged file identical to run 1's"
 log "PASS"
