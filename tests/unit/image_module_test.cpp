@@ -117,7 +117,9 @@ TEST_CASE("image module: PNG written by the core reads the same in OpenImageIO, 
   for (int channels = 1; channels <= 4; ++channels) {
     Image img(5, 3, channels);
     for (float &v : img.pixels) v = u(rng);
-    std::string path = dir / ("c" + std::to_string(channels) + ".png"), err;
+    std::string name = "c";  // appended, not "c" + ...: g++ 12 -O3 warns falsely on that (GCC bug 105329)
+    name += std::to_string(channels) + ".png";
+    std::string path = dir / name, err;
     REQUIRE_MESSAGE(WriteImage(path, img, &err), err);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // else it premultiplies
