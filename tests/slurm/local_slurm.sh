@@ -63,8 +63,9 @@ local_slurm_down() {
 # exit code, restarts and dependency (scontrol: this cluster keeps no
 # accounting, so there is no sacct), the node, the daemons' logs and the
 # files named in LOCAL_SLURM_DUMP (globs, e.g. the jobs' own logs). It runs
-# before the jobs are cancelled. Never fails: a dump that stops at its first
-# missing file shows nothing (issue 13's CI failure printed no log at all).
+# before the jobs are cancelled. It never stops early (set +e) and names a
+# missing or empty file (the dump of issue 13's CI failure printed no log at
+# all, for a reason not found).
 local_slurm_dump() {
   (
     set +e +u
