@@ -196,6 +196,7 @@ task_listed() {
 }
 
 cmd_status() {
+  [ $# -eq 1 ] || die "usage: lsc-farm.sh status DIR"
   load_conf "$1"
   local done=0 missing=() i
   for ((i = 0; i < TASKS; i++)); do
