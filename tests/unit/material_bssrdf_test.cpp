@@ -126,6 +126,24 @@ TEST_CASE("bssrdf: Sample_Sr follows Pdf_Sr (tabulated and Disney profiles)") {
   }
 }
 
+TEST_CASE("bssrdf: the Disney profile's distance is 0.2 x scatterdistance (pbrt-v3)") {
+  // Without the factor the light spread 5x further than in pbrt-v3 and the
+  // parity scene's scatterdistance sphere came out 8 % dark.
+  SurfaceInteraction po = FlatInteraction();
+  const Spectrum sd(0.5f, 1.f, 2.f);
+  DisneyBSSRDF disney(Spectrum(0.6f), sd, po, 1.5f, nullptr, TransportMode::Radiance);
+  for (int ch = 0; ch < 3; ++ch) {
+    const double d = 0.2 * sd[ch];
+    for (double r : {0.1 * d, d, 4 * d}) {
+      double expected = 0.6 * (std::exp(-r / d) + std::exp(-r / (3 * d))) / (8 * Pi * d * r);
+      CHECK(disney.Sr(float(r))[ch] == doctest::Approx(expected).epsilon(1e-4));
+    }
+    // u = 1/2 falls in the second exponential (3 d): its radius 3 d log 1.5.
+    const double median = disney.Sample_Sr(ch, .5f);
+    CHECK(median == doctest::Approx(3 * d * std::log(1.5)).epsilon(1e-4));
+  }
+}
+
 TEST_CASE("bssrdf: SubsurfaceFromDiffuse inverts the rho_eff table") {
   for (float eta : {1.33f, 1.5f}) {
     auto table = SharedBeamDiffusionTable(0.f, eta);

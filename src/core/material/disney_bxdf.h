@@ -56,18 +56,23 @@ class DisneyClearcoat : public BxDF {
 };
 
 // Burley's empirical diffusion profile (2015, eq. 5; Christensen and Burley
-// 2015) for a non-thin Disney material with a non-zero "scatterdistance" d:
+// 2015) for a non-thin Disney material with a non-zero "scatterdistance":
 // Sr(r) = R (e^(-r/d) + e^(-r/(3d))) / (8 pi d r), which integrates to R
-// over the plane; sampled as a 1:3 mixture of its two exponentials.
+// over the plane; sampled as a 1:3 mixture of its two exponentials. As in
+// pbrt-v3, the profile's d is 0.2 times the material's scatter distance
+// (pbrt-v3 credits Burley and Chiang for the factor); without it the light
+// spreads 5x further and a small object loses much of it (a sphere of radius
+// 2.5 d came out 8 % dark against pbrt-v3's render).
 class DisneyBSSRDF : public SeparableBSSRDF {
  public:
-  DisneyBSSRDF(const Spectrum &R, const Spectrum &d, const SurfaceInteraction &po, float eta, const Material *material,
-               TransportMode mode)
-      : SeparableBSSRDF(po, eta, material, mode), R(R), d(d) {}
+  static constexpr float kDistanceScale = 0.2f;
+  DisneyBSSRDF(const Spectrum &R, const Spectrum &scatterDistance, const SurfaceInteraction &po, float eta,
+               const Material *material, TransportMode mode)
+      : SeparableBSSRDF(po, eta, material, mode), R(R), d(kDistanceScale * scatterDistance) {}
   Spectrum Sr(float r) const override;
   float Sample_Sr(int ch, float u) const override;
   float Pdf_Sr(int ch, float r) const override;
-  Spectrum R, d;
+  Spectrum R, d;  // d: the profile's distance (0.2 x scatterdistance)
 };
 
 }  // namespace lsc
