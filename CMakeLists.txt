@@ -106,6 +106,11 @@ file(GLOB LSC_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(lsc-pbrt ${LSC_APP_SOURCES})
 target_link_libraries(lsc-pbrt PRIVATE lsc_all)
 
+# ../shared (pbrt-v3's reference renders, the scene corpus) next to the
+# checkout; a checkout elsewhere (a git worktree) points at it with
+# -DLSC_SHARED_DIR=/path/to/shared. Tests and benchmarks skip what needs it
+# when it is absent.
+set(LSC_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the shared folder with refs/ and pbrt-v3-scenes/")
 if(LSC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -119,6 +124,7 @@ foreach(src ${LSC_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE lsc_all)
+  target_compile_definitions(bench_${name} PRIVATE LSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LSC_SHARED_DIR="${LSC_SHARED_DIR}")
 endforeach()
 # bench_truth is the truth test's harness (tests/lsc_truth) with bench defaults.
 if(TARGET bench_truth)

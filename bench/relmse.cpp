@@ -1,9 +1,13 @@
 // Prints relMSE / RMSE / means of a test image against a reference, with the
 // formula of refs/README.md: relMSE = mean (x-r)^2 / (r^2 + 1e-2) over pixels
-// and RGB channels.
-//   bench_relmse test.exr ref.exr
+// and RGB channels. With a grid NX NY, also the per channel mean of the test
+// image over the reference's in each of NX x NY cells, in percent (where a
+// systematic difference is: one object of a grid of test objects).
+//   bench_relmse test.exr ref.exr [NX NY]
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 #include "image/image_io.h"
 
@@ -35,5 +39,22 @@ int main(int argc, char **argv) {
   }
   std::printf("relMSE %.5g RMSE %.5g mean %.5g ref mean %.5g\n", rel / double(n), std::sqrt(se / double(n)),
               ma / double(n), mr / double(n));
+  if (argc >= 5) {
+    const int nx = std::max(1, std::atoi(argv[3])), ny = std::max(1, std::atoi(argv[4]));
+    for (int cy = 0; cy < ny; ++cy) {
+      for (int cx = 0; cx < nx; ++cx) {
+        double sa[3] = {0, 0, 0}, sr[3] = {0, 0, 0};
+        for (int y = cy * r.height / ny; y < (cy + 1) * r.height / ny; ++y)
+          for (int x = cx * r.width / nx; x < (cx + 1) * r.width / nx; ++x)
+            for (int c = 0; c < 3; ++c) {
+              sa[c] += a.At(x, y, c);
+              sr[c] += r.At(x, y, c);
+            }
+        std::printf("%s", cx ? " |" : "");
+        for (int c = 0; c < 3; ++c) std::printf(" %+6.2f", sr[c] != 0 ? 100 * (sa[c] / sr[c] - 1) : 0.0);
+      }
+      std::printf("\n");
+    }
+  }
   return 0;
 }

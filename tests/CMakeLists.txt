@@ -6,7 +6,7 @@ add_executable(lsc_tests ${LSC_TEST_SOURCES})
 target_link_libraries(lsc_tests PRIVATE lsc_all doctest::doctest OpenImageIO::OpenImageIO)
 target_compile_definitions(lsc_tests PRIVATE
   LSC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  LSC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  LSC_SHARED_DIR="${LSC_SHARED_DIR}"
   LSC_PBRT_EXE="$<TARGET_FILE:lsc-pbrt>")
 # One ctest entry per doctest test case, so the summary shows what ran.
 list(APPEND CMAKE_MODULE_PATH ${doctest_DIR})
