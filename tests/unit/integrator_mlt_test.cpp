@@ -57,3 +57,41 @@ TEST_CASE("mlt: same seed, same image for any thread count; --spp sets mutations
   // sppOverride is the mutation count: 16 via the override == 16 in the file.
   CHECK(SameBits(a, RenderSeeded(ThreeLightScene(MLT(999)), 5, {}, 0, true, 16)));
 }
+
+TEST_CASE("mlt: the reported normalisation error is the spread of the image's brightness over seeds") {
+  // Every mutation splats luminance 1 (a to the proposal, 1 - a to the
+  // current state), so the image's mean luminance is the bootstrap's b
+  // itself and varies from seed to seed exactly as b does; the render
+  // reports b's relative standard error (RenderStats::imageScaleRelativeError),
+  // which the halves cannot show (they share b).
+  const std::string text = ThreeLightScene(
+      R"(Integrator "mlt" "integer maxdepth" [4] "integer bootstrapsamples" [2000] "integer chains" [64]
+    "integer mutationsperpixel" [4])",
+      16, 16);
+  const int n = 16;
+  std::vector<double> means;
+  double reported = 0;
+  for (int k = 0; k < n; ++k) {
+    auto desc = ParseString(text, "mlt.pbrt", ".");
+    RenderOptions o;
+    o.seed = 100 + uint64_t(k);
+    o.quiet = true;
+    RenderStats stats;
+    LightGroupImage img = Render(*desc, o, &stats);
+    std::vector<float> rgb = img.Combine();
+    double lum = 0;
+    for (size_t p = 0; p < rgb.size(); p += 3) lum += 0.212671 * rgb[p] + 0.715160 * rgb[p + 1] + 0.072169 * rgb[p + 2];
+    means.push_back(lum / double(rgb.size() / 3));
+    CHECK(stats.imageScaleRelativeError > 0);
+    reported += stats.imageScaleRelativeError / n;
+  }
+  double m = 0, v = 0;
+  for (double x : means) m += x / n;
+  for (double x : means) v += (x - m) * (x - m) / (n - 1);
+  const double measured = std::sqrt(v) / m;
+  INFO("measured relative spread " << measured << ", reported " << reported);
+  // n = 16: the sample standard deviation is within 0.6-1.4 of the true one
+  // with probability ~0.99 (for normal errors; b's are skewed).
+  CHECK(measured > 0.5 * reported);
+  CHECK(measured < 2 * reported);
+}

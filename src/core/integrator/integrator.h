@@ -53,6 +53,10 @@ class Integrator {
   // whole render has (RenderPart without ranges): by default the sampler's
   // samples per pixel; mlt: chains; sppm: iterations.
   virtual RenderPart SplitUnits(const Scene &scene, const RenderOptions &opts) const;
+  // After Render(): the relative standard error of a factor the whole image
+  // was scaled by (MLT's bootstrap normalisation b), 0 when there is none.
+  // Per-pixel noise estimates (the two halves) do not see it.
+  virtual double ImageScaleRelativeError() const { return 0; }
 };
 
 using IntegratorFactory = std::unique_ptr<Integrator> (*)(const TextureParams &tp, const Scene &scene);

@@ -512,6 +512,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
     stats->banded = plan.banded && render;
     stats->windowRows = plan.banded ? plan.windowRows : H;
     stats->sinkError = sinkError;
+    stats->imageScaleRelativeError = integrator && canRender ? integrator->ImageScaleRelativeError() : 0;
     stats->warnings = stats->errors = 0;
     for (auto &d : ctx.diagnostics) {
       if (d.severity == Diagnostic::Severity::Warning) ++stats->warnings;

@@ -78,6 +78,9 @@ struct RenderStats {
   int warnings = 0, errors = 0;  // diagnostics of the parse and the build
   bool rendered = false;         // false: errors (not --permissive), or the film does not fit
   bool renderable = false;       // false: no camera, sampler or integrator (--permissive cannot help)
+  // Relative standard error of a factor the whole image carries
+  // (Integrator::ImageScaleRelativeError: MLT's normalisation), 0 if none.
+  double imageScaleRelativeError = 0;
   // The film: its shape, what the whole film takes, what was held.
   int filmWidth = 0, filmHeight = 0, filmGroups = 0, filmHalves = 0;
   size_t fullFilmBytes = 0;   // groups x halves x pixels, sums and weights
