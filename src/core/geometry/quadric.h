@@ -10,7 +10,20 @@
 //  * the nearest candidate that survives is the hit, and the interaction is
 //    filled at the same refined point (Geometry, object space) and moved to
 //    world space with pbrt-v3's error bounds, so spawned rays are offset the
-//    same way.
+//    same way;
+//  * a root closer than its own error bound is no hit (RootErrorBound): as
+//    pbrt-v3 rejects a root whose EFloat interval reaches 0. A ray spawned
+//    from the surface at a grazing angle, or from a badly conditioned one
+//    (the refs hyperboloid, whose implicit coefficients are ~3000 while the
+//    offset normal is pbrt-v3's parametric one), otherwise finds the surface
+//    again within 1e-8 to 1e-4: 9 % of that hyperboloid's shadow rays did;
+//  * the cone, paraboloid and hyperboloid give their hit points pbrt-v3's
+//    error bound, that of the EFloat ray equation o + t d (RayEquationError),
+//    not gamma(n) |p|: it decides how far spawned rays are offset, and so
+//    which nearby surface they see. With gamma(10) |p| the refs hyperboloid
+//    (a two-sheet one whose parametric normal is far from its true normal)
+//    was lit through its own wall: +2 % (+20 % in places) against pbrt-v3,
+//    the refs cone +0.4 %.
 //
 // Static polymorphism (CRTP): a shape derives from Quadric<itself> and hides
 // the hooks it needs; Intersect and ComputeInteraction are `final`, so an
@@ -83,6 +96,8 @@ class Quadric : public AnalyticShape {
     int n = self().Roots(r, t);
     for (int i = 0; i < n; ++i) {
       if (t[i] <= 0 || t[i] > r.tMax) continue;
+      if constexpr (Derived::kQuadratic)
+        if (t[i] < kSmallRoot * SmallRootScale(r) && t[i] <= RootErrorBound(wr, r, t[i])) continue;
       double p[3];
       r.At(t[i], p);
       self().Refine(p);
@@ -101,6 +116,7 @@ class Quadric : public AnalyticShape {
     float phi = float(RefinedHit(r, tHit, pd));
     const Vec3f p{float(pd[0]), float(pd[1]), float(pd[2])};
     QuadricGeometry g = self().Geometry(p, phi);
+    if constexpr (Derived::kRayEquationError) g.pError = RayEquationError(wr, r, tHit);
     si->Set(p, g.pError, g.uv, -worldToObject.ApplyVector(wr.d), g.dpdu, g.dpdv, g.dndu, g.dndv, wr.time,
             reverseOrientation ^ transformSwapsHandedness);
     TransformInteraction(objectToWorld, si);
@@ -130,6 +146,13 @@ class Quadric : public AnalyticShape {
   double PhiAt(const double p[3]) const { return AzimuthOf(p[0], p[1]); }
   // Limits beyond phi and z (the disk's radii).
   bool ClippedBy(const double[3]) const { return false; }
+  // Roots come from Coefficients (the disk's plane does not: pbrt-v3 has no
+  // error bound there either).
+  static constexpr bool kQuadratic = true;
+  // The hit's error bound: Geometry's (the sphere's, cylinder's and disk's
+  // reprojected points), or pbrt-v3's EFloat ray equation (cone, paraboloid,
+  // hyperboloid: RayEquationError).
+  static constexpr bool kRayEquationError = false;
 
  private:
   const Derived &self() const { return static_cast<const Derived &>(*this); }
@@ -137,6 +160,103 @@ class Quadric : public AnalyticShape {
     r.At(t, p);
     self().Refine(p);
     return self().PhiAt(p);
+  }
+  // Roots below kSmallRoot times the ray's object-space scale get the error
+  // bound (it costs six more Coefficients); the others are far beyond it.
+  static constexpr double kSmallRoot = 1e-2;
+  static double SmallRootScale(const DRay &r) {
+    double o = std::abs(r.o[0]) + std::abs(r.o[1]) + std::abs(r.o[2]) + 1;
+    double d = std::abs(r.d[0]) + std::abs(r.d[1]) + std::abs(r.d[2]);
+    return d > 0 ? o / d : 0;
+  }
+  // pbrt-v3's EFloat error model, to first order. pbrt-v3 moves the ray to
+  // object space in float, with the error bounds oErr = gamma(3) (|M| |o| +
+  // |M translation|) and dErr = gamma(3) |M| |d| per component, advances
+  // the origin along d by |d| . oErr / |d|^2, and carries intervals
+  // through the coefficients a = Q(d), b = grad F(o) . d, c = F(o) (F the
+  // implicit function) and its Quadratic(): q = -(b + sign(b) sqrt(disc)) / 2
+  // with sqrt(disc) computed in double (so with no interval of its own but
+  // an ulp), roots q / a and c / q. Their half-widths here: da, db, dc from
+  // oErr and dErr (derivatives by central differences, exact for a
+  // quadratic) plus about the ulps EFloat adds, then
+  //   d(q / a) = dq / |a| + |q| da / a^2,  d(c / q) = dc / |q| + |c| dq / q^2,
+  // dq = (db + eps sqrt(disc)) / 2. (The true sensitivity of a root to c,
+  // dc / |2 a t + b|, is far larger for close roots; pbrt-v3's intervals do
+  // not carry it, and matching pbrt-v3 is the point.)
+  struct RayErrors {
+    double oErr[3], dErr[3], advance;
+  };
+  RayErrors ErrorsOf(const Ray &wr, const DRay &r) const {
+    const float(&M)[4][4] = worldToObject.Matrix().m;
+    const double g3 = 3 * double(MachineEpsilon) / (1 - 3 * double(MachineEpsilon));
+    RayErrors e;
+    double d2 = 0, advance = 0;
+    for (int i = 0; i < 3; ++i) {
+      e.oErr[i] = g3 * (std::abs(double(M[i][0]) * wr.o.x) + std::abs(double(M[i][1]) * wr.o.y) +
+                        std::abs(double(M[i][2]) * wr.o.z) + std::abs(double(M[i][3])));
+      e.dErr[i] = g3 * (std::abs(double(M[i][0]) * wr.d.x) + std::abs(double(M[i][1]) * wr.d.y) +
+                        std::abs(double(M[i][2]) * wr.d.z));
+      d2 += r.d[i] * r.d[i];
+      advance += std::abs(r.d[i]) * e.oErr[i];
+    }
+    e.advance = d2 > 0 ? advance / d2 : 0;
+    return e;
+  }
+  double RootHalfWidth(const DRay &r, const RayErrors &e, double t) const {
+    double a, b, c;
+    self().Coefficients(r, &a, &b, &c);
+    double da = 0, db = 0, dc = 0, magA = 0, magB = 0, magC = 1;
+    for (int i = 0; i < 3; ++i) {
+      const double h = 1e-3 * (std::abs(r.o[i]) + 1), k = 1e-3 * (std::abs(r.d[i]) + 1e-3);
+      DRay op = r, om = r, dp = r, dm = r;
+      op.o[i] += h, om.o[i] -= h, dp.d[i] += k, dm.d[i] -= k;
+      double a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
+      self().Coefficients(op, &a1, &b1, &c1);
+      self().Coefficients(om, &a2, &b2, &c2);
+      self().Coefficients(dp, &a3, &b3, &c3);
+      self().Coefficients(dm, &a4, &b4, &c4);
+      const double dcdo = (c1 - c2) / (2 * h), dbdo = (b1 - b2) / (2 * h), dbdd = (b3 - b4) / (2 * k),
+                   dadd = (a3 - a4) / (2 * k);
+      dc += std::abs(dcdo) * e.oErr[i];
+      db += std::abs(dbdo) * e.oErr[i] + std::abs(dbdd) * e.dErr[i];
+      da += std::abs(dadd) * e.dErr[i];
+      magC += std::abs(dcdo * r.o[i]);
+      magB += std::abs(dbdd * r.d[i]);
+      magA += std::abs(dadd * r.d[i]);
+    }
+    // Rounding: every EFloat operation widens its interval by a float ulp
+    // (2 eps |value|); a coefficient takes ~10 operations on terms whose
+    // sizes add up to about half of sum |x_i d(coefficient)/dx_i|.
+    const double eps = double(MachineEpsilon);
+    da += 10 * eps * magA, db += 10 * eps * magB, dc += 10 * eps * magC;
+    const double disc = b * b - 4 * a * c;
+    if (!(disc >= 0)) return std::numeric_limits<double>::infinity();
+    const double rd = std::sqrt(disc);
+    const double q = b < 0 ? -0.5 * (b - rd) : -0.5 * (b + rd), dq = 0.5 * (db + eps * rd);
+    if (q == 0 || a == 0) return std::numeric_limits<double>::infinity();
+    const double tqa = q / a, tcq = c / q;
+    const double wqa = dq / std::abs(a) + std::abs(q) * da / (a * a) + 2 * eps * std::abs(tqa);
+    const double wcq = dc / std::abs(q) + std::abs(c) * dq / (q * q) + 2 * eps * std::abs(tcq);
+    return std::abs(t - tqa) <= std::abs(t - tcq) ? wqa : wcq;
+  }
+  // pbrt-v3 rejects a root whose interval reaches 0 (origin advance included).
+  double RootErrorBound(const Ray &wr, const DRay &r, double t) const {
+    const RayErrors e = ErrorsOf(wr, r);
+    return e.advance + RootHalfWidth(r, e, t);
+  }
+  // The error bound of the hit point o + t d as pbrt-v3's cone, paraboloid
+  // and hyperboloid give it (the EFloat ray equation, t with its interval):
+  // much larger than gamma(n) |p| for a badly conditioned quadric, and it is
+  // what offsets the rays spawned there.
+  Vec3f RayEquationError(const Ray &wr, const DRay &r, double t) const {
+    const RayErrors e = ErrorsOf(wr, r);
+    const double dt = RootHalfWidth(r, e, t);
+    const double g2 = 2 * double(MachineEpsilon);
+    double err[3];
+    for (int i = 0; i < 3; ++i)
+      err[i] = e.oErr[i] + std::abs(t) * e.dErr[i] + dt * std::abs(r.d[i]) +
+               g2 * (std::abs(r.o[i]) + std::abs(t * r.d[i]));
+    return Vec3f(float(err[0]), float(err[1]), float(err[2]));
   }
   // The azimuth (an atan2) is only needed when phiMax can clip: every PhiAt
   // is in [0, 2 pi], so a phiMax of at least 2 pi clips nothing.

@@ -118,6 +118,7 @@ class Disk : public Quadric<Disk> {
   Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
   float Area() const override { return phiMax * 0.5f * (radius * radius - innerRadius * innerRadius); }
 
+  static constexpr bool kQuadratic = false;
   int Roots(const DRay &r, double t[2]) const {  // a plane: one root
     if (r.d[2] == 0) return 0;
     t[0] = (height - r.o[2]) / r.d[2];

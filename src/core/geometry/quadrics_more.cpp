@@ -33,6 +33,7 @@ class UnsampledQuadric : public Quadric<Derived> {
 
 class Cone : public UnsampledQuadric<Cone> {
  public:
+  static constexpr bool kRayEquationError = true;  // pbrt-v3's EFloat bound (quadric.h)
   Cone(const Transform &o2w, bool ro, float height, float radius, float phiMax)
       : UnsampledQuadric(o2w, ro, phiMax, 0, height), height(height), radius(radius) {}
   Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
@@ -54,7 +55,7 @@ class Cone : public UnsampledQuadric<Cone> {
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(p.x, p.y, 0);
     Vec3f d2Pduv = phiMax / (1 - v) * Vec3f(p.y, -p.x, 0);
     Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, Vec3f(), &g.dndu, &g.dndv);
-    g.pError = Gamma(7) * Abs(p);
+    // g.pError: the ray equation's (quadric.h, RayEquationError)
     return g;
   }
   const float height, radius;
@@ -62,6 +63,7 @@ class Cone : public UnsampledQuadric<Cone> {
 
 class Paraboloid : public UnsampledQuadric<Paraboloid> {
  public:
+  static constexpr bool kRayEquationError = true;  // pbrt-v3's EFloat bound (quadric.h)
   Paraboloid(const Transform &o2w, bool ro, float radius, float z0, float z1, float phiMax)
       : UnsampledQuadric(o2w, ro, phiMax, std::min(z0, z1), std::max(z0, z1)), radius(radius) {}
   Bounds3f ObjectBound() const override { return BoundOfRadius(radius); }
@@ -86,7 +88,7 @@ class Paraboloid : public UnsampledQuadric<Paraboloid> {
     Vec3f d2Pduv = (zMax - zMin) * phiMax * Vec3f(-p.y / (2 * z), p.x / (2 * z), 0);
     Vec3f d2Pdvv = -(zMax - zMin) * (zMax - zMin) * Vec3f(p.x / (4 * z * z), p.y / (4 * z * z), 0);
     Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, d2Pdvv, &g.dndu, &g.dndv);
-    g.pError = Gamma(5) * Abs(p);
+    // g.pError: the ray equation's (quadric.h, RayEquationError)
     return g;
   }
   const float radius;
@@ -94,6 +96,7 @@ class Paraboloid : public UnsampledQuadric<Paraboloid> {
 
 class Hyperboloid : public UnsampledQuadric<Hyperboloid> {
  public:
+  static constexpr bool kRayEquationError = true;  // pbrt-v3's EFloat bound (quadric.h)
   Hyperboloid(const Transform &o2w, bool ro, Vec3f point1, Vec3f point2, float phiMax)
       : UnsampledQuadric(o2w, ro, phiMax, std::min(point1.z, point2.z), std::max(point1.z, point2.z)), p1(point1),
         p2(point2) {
@@ -149,7 +152,7 @@ class Hyperboloid : public UnsampledQuadric<Hyperboloid> {
     Vec3f d2Pduu = -phiMax * phiMax * Vec3f(p.x, p.y, 0);
     Vec3f d2Pduv = phiMax * Vec3f(-g.dpdv.y, g.dpdv.x, 0);
     Weingarten(g.dpdu, g.dpdv, d2Pduu, d2Pduv, Vec3f(), &g.dndu, &g.dndv);
-    g.pError = Gamma(10) * Abs(p);
+    // g.pError: the ray equation's (quadric.h, RayEquationError)
     return g;
   }
   Vec3f p1, p2;
