@@ -95,6 +95,58 @@ TEST_CASE("cli: renders a bundled scene to PNG and to a light-group EXR") {
   fs::remove_all(d);
 }
 
+TEST_CASE("cli: --cropwindow wins over the scene's Film \"cropwindow\" (pbrt-v3: the scene's wins)") {
+  // A deliberate difference (README): the command line is the user's latest
+  // word, as --outfile over Film "filename" in both renderers. The image's
+  // left half is red, its right half blue: the output's size and colour say
+  // which window was rendered.
+  fs::path d = TempDir("crop");
+  WriteFile(d / "halves.pbrt", R"(LookAt 0 0 -5  0 0 0  0 1 0
+Camera "orthographic" "float screenwindow" [-1 1 -1 1]
+Film "image" "integer xresolution" [20] "integer yresolution" [10] "float cropwindow" [0 0.5 0 1]
+Sampler "random" "integer pixelsamples" [1]
+Integrator "path" "integer maxdepth" [1]
+WorldBegin
+AttributeBegin
+  Translate -1 0 0
+  AreaLightSource "diffuse" "rgb L" [1 0 0]
+  Shape "trianglemesh" "integer indices" [0 2 1 0 3 2] "point P" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]
+AttributeEnd
+AttributeBegin
+  Translate 1 0 0
+  AreaLightSource "diffuse" "rgb L" [0 0 1]
+  Shape "trianglemesh" "integer indices" [0 2 1 0 3 2] "point P" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]
+AttributeEnd
+WorldEnd
+)");
+  auto render = [&](const std::string &extra, Image *img) {
+    RunResult r = Run("--quiet " + extra + " --outfile " + (d / "out.pfm").string() + " " + (d / "halves.pbrt").string());
+    REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+    std::string error;
+    REQUIRE_MESSAGE(ReadImage((d / "out.pfm").string(), img, &error, false), error);
+  };
+  auto mean = [](const Image &img, int c) {
+    double s = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) s += img.At(x, y, c);
+    return s / (img.width * img.height);
+  };
+  Image scene, cli;
+  render("", &scene);  // the scene's crop: its left half
+  CHECK(scene.width == 10);
+  CHECK(scene.height == 10);
+  render("--cropwindow 0.5 1 0 0.5", &cli);  // the command line's: the right half's top
+  CHECK(cli.width == 10);
+  CHECK(cli.height == 5);
+  // Which half is which on screen is the camera's business (pbrt-v3's
+  // mirrored x); the two windows must show the two different lights.
+  const bool sceneRed = mean(scene, 0) > mean(scene, 2), cliRed = mean(cli, 0) > mean(cli, 2);
+  CHECK(sceneRed != cliRed);
+  CHECK(std::max(mean(scene, 0), mean(scene, 2)) > 0.9);
+  CHECK(std::max(mean(cli, 0), mean(cli, 2)) > 0.9);
+  fs::remove_all(d);
+}
+
 TEST_CASE("cli: --list-lights lists every light with its location") {
   RunResult r = Run("--quiet --list-lights " + (kScenes / "demo/demo.pbrt").string());
   REQUIRE_MESSAGE(r.exitCode == 0, r.output);

@@ -95,3 +95,29 @@ TEST_CASE("mlt: the reported normalisation error is the spread of the image's br
   CHECK(measured > 0.5 * reported);
   CHECK(measured < 2 * reported);
 }
+
+TEST_CASE("mlt: a crop window gives the full frame's image of that region (unlike pbrt-v3)") {
+  // The chains sample only the crop, so the light-tracing strategies (t = 1),
+  // whose importance is normalised over the whole frame, are scaled by
+  // (frame pixels) / (sampled pixels); pbrt-v3 does not, and its crop is
+  // darker than the same region of its own full render (README, "deliberate
+  // differences"; bench_parity row refs/int-mlt-crop).
+  auto cropped = [](const std::string &text, uint64_t seed0) {
+    std::vector<LightGroupImage> out;
+    for (int k = 0; k < K; ++k) {
+      RenderOptions o;
+      o.seed = seed0 + uint64_t(k);
+      o.haveCrop = true;
+      const float window[4] = {0.25f, 0.75f, 0.25f, 0.75f};
+      for (int i = 0; i < 4; ++i) o.crop[i] = window[i];
+      out.push_back(RenderText(text, o));
+    }
+    return out;
+  };
+  std::vector<LightGroupImage> m = cropped(ThreeLightScene(MLT()), 600);
+  REQUIRE(m[0].Width() == 16);
+  Agreement c = Agree(Of(m), Of(cropped(ThreeLightScene(R"(Integrator "path" "integer maxdepth" [4])", 32), 610)));
+  INFO("crop: t " << c.t << " chi " << c.chi << " means " << c.meanA << " " << c.meanB);
+  CHECK(std::abs(c.t) < 6);
+  CHECK(c.chi < 2);
+}

@@ -17,6 +17,16 @@
 // factor well above 2 (a wrong BSDF, light or texture lookup typically gives
 // 10-1000x). A scene whose feature we do not support yet is marked
 // may_fail with the reason, so the suite lists it instead of hiding it.
+//
+// The same render's per channel image means must be within kMeanZ = 4
+// standard errors of the reference's (tests/README.md, "Parity with
+// pbrt-v3"): a global bias of a fraction of a percent, far below what
+// relMSE at 16 spp sees. Standard errors from block sums: ours from the
+// difference of the render's two half-sample estimates, the reference's
+// from pbrt-v3's random64 render minus ref.exr (var = v64 + vref, vref =
+// v64 * 64 / ref_spp), plus, for MLT, the relative error of its bootstrap
+// normalisation (RenderStats::imageScaleRelativeError) on both sides. SPPM
+// is skipped: 16 iterations blur more than the reference's 1024.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -26,6 +36,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../../bench/parity_corpus.h"
 #include "image/image_io.h"
 #include "parser/parser.h"
 #include "render/render.h"
@@ -69,6 +80,44 @@ double RelMSE(const std::vector<float> &x, const Image &r) {
   return sum / double(n * 3);
 }
 
+// Per channel means of the render against ref.exr (the header comment).
+void CheckMeans(const std::string &name, const LightGroupImage &img, double scaleRelErr, const Image &ref) {
+  using namespace lsc::parity;
+  auto rgb = [&](const std::vector<float> &px) {
+    Rgb out;
+    out.w = img.Width(), out.h = img.Height(), out.px = px;
+    return out;
+  };
+  auto fromImage = [](const Image &i) {
+    Image c = ToRGB(i);
+    Rgb out;
+    out.w = c.width, out.h = c.height, out.px = std::move(c.pixels);
+    return out;
+  };
+  const Rgb L = rgb(img.Combine()), L0 = rgb(img.Combine({}, 0)), L1 = rgb(img.Combine({}, 1)), R = fromImage(ref);
+  Image r64;
+  std::string error;
+  REQUIRE_MESSAGE(ReadImage((kRefs / "images" / name / "random64.exr").string(), &r64, &error, false), error);
+  const Rgb A = fromImage(r64);
+  double refSpp = 1024;
+  ResultNumber(name, "ref_spp", &refSpp);
+  double mL[3], mR[3], seL[3], seD[3];
+  Means(L, mL);
+  Means(R, mR);
+  MeanSE(L0, L1, 0.5, seL);
+  MeanSE(A, R, 1, seD);  // of mean(random64 - ref): v64 + vref
+  const double k = (64 / refSpp) / (1 + 64 / refSpp);
+  for (int c = 0; c < 3; ++c) {
+    double seR = std::hypot(seD[c] * std::sqrt(k), mR[c] * scaleRelErr);
+    double s = std::hypot(std::hypot(seL[c], mL[c] * scaleRelErr), seR);
+    double z = s > 0 ? (mL[c] - mR[c]) / s : 0;
+    CAPTURE(c);
+    MESSAGE(name << ": channel " << c << " mean " << mL[c] << " vs ref " << mR[c] << " ("
+                 << 100 * (mL[c] / mR[c] - 1) << " %), z " << z);
+    CHECK(std::abs(z) <= kMeanZ);
+  }
+}
+
 void CompareWithReference(const std::string &name, const std::string &file) {
   if (!fs::exists(kRefs / "results.json")) {
     MESSAGE("skipped: " << kRefs.string() << " is absent");
@@ -87,7 +136,9 @@ void CompareWithReference(const std::string &name, const std::string &file) {
   opts.sppOverride = kSpp;
   opts.seed = 1;
   opts.quiet = true;
-  LightGroupImage img = Render(*scene, opts);
+  opts.halves = true;
+  RenderStats stats;
+  LightGroupImage img = Render(*scene, opts, &stats);
   REQUIRE(img.Width() == ref.width);
   REQUIRE(img.Height() == ref.height);
   std::vector<float> beauty = img.Combine();
@@ -96,6 +147,7 @@ void CompareWithReference(const std::string &name, const std::string &file) {
   MESSAGE(name << ": relMSE " << rel << " at " << kSpp << " spp, bound " << bound
                << " (pbrt-v3 random64 " << floor64 << ")");
   CHECK(rel <= bound);
+  if (scene->integrator.type != "sppm") CheckMeans(name, img, stats.imageScaleRelativeError, ref);
 }
 
 }  // namespace
