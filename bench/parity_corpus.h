@@ -82,24 +82,29 @@ struct Row {
   // the reason, and the test that pins lsc's behaviour.
   const char *deliberate = "";
   const char *note = "";
+  // Checked by the ctest run of parity_corpus_test (when cached): cheap rows
+  // (lsc renders them in about a second) covering every integrator, the
+  // crop rows and our own scenes; LSC_PARITY_ALL=1 (or bench_parity) checks
+  // every row.
+  bool quick = false;
 };
 
 // Every renderable corpus scene (MANIFEST.md), every refs scene, our own.
 inline const std::vector<Row> &Rows() {
   static const std::vector<Row> rows = {
       // ---- ../shared/pbrt-v3-scenes
-      {.id = "cornell-box", .root = Root::Corpus, .file = "benedikt/cornell-box/scene.pbrt", .xres = 96, .yres = 96},
+      {.id = "cornell-box", .root = Root::Corpus, .file = "benedikt/cornell-box/scene.pbrt", .xres = 96, .yres = 96, .quick = true},
       {.id = "cornell-box-crop", .root = Root::Corpus, .file = "benedikt/cornell-box/scene.pbrt", .xres = 512,
        .yres = 512, .crop = {.4f, .6f, .4f, .6f}, .note = "crop window, path"},
-      {.id = "coffee", .root = Root::Corpus, .file = "benedikt/coffee/scene.pbrt", .xres = 80, .yres = 100},
-      {.id = "glass", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/glass.pbrt", .xres = 70, .yres = 100},
+      {.id = "coffee", .root = Root::Corpus, .file = "benedikt/coffee/scene.pbrt", .xres = 80, .yres = 100, .quick = true},
+      {.id = "glass", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/glass.pbrt", .xres = 70, .yres = 100, .quick = true},
       {.id = "glass-crop", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/glass.pbrt", .xres = 70, .yres = 100,
        .crop = {.3f, .7f, .5f, .8f}, .refFullFrame = true,
        .deliberate = "bdpt with a crop window: pbrt-v3 divides the light-tracing splats by the samples of the "
                      "whole frame although only the crop's pixels were sampled, so its crop is darker than the "
                      "same region of its own full render; lsc scales them by (frame pixels) / (sampled pixels) "
                      "and matches the full render (tests: 'bdpt: wide filter, crop window and orthographic "
-                     "camera stay unbiased', 'parity: bdpt crop window matches the full frame')"},
+                     "camera stay unbiased', 'bdpt: wide filter, crop window and orthographic camera stay unbiased')", .quick = true},
       {.id = "f16-9a", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/f16-9a.pbrt", .xres = 70, .yres = 100},
       {.id = "f16-9b", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/f16-9b.pbrt", .xres = 70, .yres = 100},
       {.id = "f16-9c", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/f16-9c.pbrt", .xres = 70, .yres = 100,
@@ -109,19 +114,19 @@ inline const std::vector<Row> &Rows() {
       {.id = "f16-11b", .root = Root::Corpus, .file = "pbrt-v3/caustic-glass/f16-11b.pbrt", .xres = 140, .yres = 200,
        .spp = 4, .extraIntegrator = "\"integer photonsperiteration\" [16000]", .note = "its own crop window"},
       {.id = "cloud", .root = Root::Corpus, .file = "pbrt-v3/cloud/cloud.pbrt", .xres = 60, .yres = 60,
-       .note = "its own crop window"},
+       .note = "its own crop window", .quick = true},
       {.id = "f15-4a", .root = Root::Corpus, .file = "pbrt-v3/cloud/f15-4a.pbrt", .xres = 60, .yres = 60},
       {.id = "f15-4b", .root = Root::Corpus, .file = "pbrt-v3/cloud/f15-4b.pbrt", .xres = 60, .yres = 60},
       {.id = "f15-4c", .root = Root::Corpus, .file = "pbrt-v3/cloud/f15-4c.pbrt", .xres = 60, .yres = 60},
       {.id = "smoke", .root = Root::Corpus, .file = "pbrt-v3/cloud/smoke.pbrt", .xres = 60, .yres = 60},
       {.id = "buddha-fractal", .root = Root::Corpus, .file = "pbrt-v3/buddha-fractal/buddha-fractal.pbrt",
-       .xres = 50, .yres = 80},
+       .xres = 50, .yres = 80, .quick = true},
       {.id = "f10-1ac", .root = Root::Corpus, .file = "pbrt-v3/figures/f10-1ac.pbrt", .xres = 40, .yres = 40,
        .spp = 2, .note = "512 light samples per camera sample"},
       {.id = "f10-1b", .root = Root::Corpus, .file = "pbrt-v3/figures/f10-1b.pbrt", .xres = 600, .yres = 600,
-       .note = "its own crop window"},
+       .note = "its own crop window", .quick = true},
       {.id = "f11-15", .root = Root::Corpus, .file = "pbrt-v3/figures/f11-15.pbrt", .xres = 80, .yres = 60},
-      {.id = "f3-18", .root = Root::Corpus, .file = "pbrt-v3/figures/f3-18.pbrt", .xres = 80, .yres = 60},
+      {.id = "f3-18", .root = Root::Corpus, .file = "pbrt-v3/figures/f3-18.pbrt", .xres = 80, .yres = 60, .quick = true},
       // The sampler figures, each with its own sampler (their subject), at 32x32.
       {.id = "f7-19a", .root = Root::Corpus, .file = "pbrt-v3/figures/f7-19a.pbrt", .xres = 32, .yres = 32,
        .spp = 64, .ownSampler = true, .note = "halton"},
@@ -141,7 +146,7 @@ inline const std::vector<Row> &Rows() {
        .ownSampler = true, .note = "halton"},
       {.id = "f7-34c", .root = Root::Corpus, .file = "pbrt-v3/figures/f7-34c.pbrt", .xres = 32, .yres = 32,
        .ownSampler = true, .note = "sobol"},
-      {.id = "f8-22", .root = Root::Corpus, .file = "pbrt-v3/figures/f8-22.pbrt", .xres = 80, .yres = 50},
+      {.id = "f8-22", .root = Root::Corpus, .file = "pbrt-v3/figures/f8-22.pbrt", .xres = 80, .yres = 50, .quick = true},
       // ---- ../shared/refs (their own resolution)
       {.id = "refs/orientation", .root = Root::Refs, .file = "orientation.pbrt"},
       {.id = "refs/textures", .root = Root::Refs, .file = "textures.pbrt"},
@@ -157,30 +162,30 @@ inline const std::vector<Row> &Rows() {
       {.id = "refs/camera-ortho", .root = Root::Refs, .file = "camera-ortho.pbrt"},
       {.id = "refs/camera-env", .root = Root::Refs, .file = "camera-env.pbrt"},
       {.id = "refs/int-directlighting-all", .root = Root::Refs, .file = "int-directlighting-all.pbrt"},
-      {.id = "refs/int-directlighting-one", .root = Root::Refs, .file = "int-directlighting-one.pbrt"},
+      {.id = "refs/int-directlighting-one", .root = Root::Refs, .file = "int-directlighting-one.pbrt", .quick = true},
       {.id = "refs/int-whitted", .root = Root::Refs, .file = "int-whitted.pbrt"},
-      {.id = "refs/int-ao", .root = Root::Refs, .file = "int-ao.pbrt"},
+      {.id = "refs/int-ao", .root = Root::Refs, .file = "int-ao.pbrt", .quick = true},
       {.id = "refs/int-volpath-homog", .root = Root::Refs, .file = "int-volpath-homog.pbrt"},
       {.id = "refs/int-volpath-grid", .root = Root::Refs, .file = "int-volpath-grid.pbrt"},
-      {.id = "refs/int-bdpt", .root = Root::Refs, .file = "int-bdpt.pbrt"},
-      {.id = "refs/int-mlt", .root = Root::Refs, .file = "int-mlt.pbrt", .spp = 64, .refFactor = 16},
-      {.id = "refs/int-sppm", .root = Root::Refs, .file = "int-sppm.pbrt", .spp = 64, .refFactor = 16},
+      {.id = "refs/int-bdpt", .root = Root::Refs, .file = "int-bdpt.pbrt", .quick = true},
+      {.id = "refs/int-mlt", .root = Root::Refs, .file = "int-mlt.pbrt", .spp = 64, .refFactor = 16, .quick = true},
+      {.id = "refs/int-sppm", .root = Root::Refs, .file = "int-sppm.pbrt", .spp = 64, .refFactor = 16, .quick = true},
       {.id = "refs/int-mlt-crop", .root = Root::Refs, .file = "int-mlt.pbrt", .spp = 64, .refFactor = 16,
        .crop = {.2f, .7f, .3f, .8f}, .refFullFrame = true,
        .deliberate = "mlt with a crop window: as bdpt, pbrt-v3's light-tracing strategies (t = 1) are normalised "
                      "to the whole frame while the chains only sample the crop, so its crop is darker; lsc scales "
-                     "them by (frame pixels) / (sampled pixels) (test: 'parity: mlt crop window matches the full "
-                     "frame')"},
+                     "them by (frame pixels) / (sampled pixels) (test: 'mlt: a crop window gives the full frame's "
+                     "image of that region (unlike pbrt-v3)')", .quick = true},
       {.id = "refs/int-sppm-crop", .root = Root::Refs, .file = "int-sppm.pbrt", .spp = 64, .refFactor = 16,
-       .crop = {.2f, .7f, .3f, .8f}, .refFullFrame = true},
+       .crop = {.2f, .7f, .3f, .8f}, .refFullFrame = true, .quick = true},
       {.id = "refs/cornell-box", .root = Root::Refs, .file = "cornell-box/scene.pbrt"},
       {.id = "refs/caustic-glass", .root = Root::Refs, .file = "caustic-glass/glass.pbrt"},
       {.id = "refs/coffee", .root = Root::Refs, .file = "coffee/scene.pbrt"},
       // ---- our own (tests/parity_scenes)
-      {.id = "lens-simple", .root = Root::Repo, .file = "lens-simple.pbrt", .note = "realistic camera"},
+      {.id = "lens-simple", .root = Root::Repo, .file = "lens-simple.pbrt", .note = "realistic camera", .quick = true},
       {.id = "lens-radiometric", .root = Root::Repo, .file = "lens-radiometric.pbrt",
-       .note = "realistic camera, simpleweighting false"},
-      {.id = "disney", .root = Root::Repo, .file = "disney.pbrt", .note = "one Disney lobe per sphere"},
+       .note = "realistic camera, simpleweighting false", .quick = true},
+      {.id = "disney", .root = Root::Repo, .file = "disney.pbrt", .note = "one Disney lobe per sphere", .quick = true},
   };
   return rows;
 }
@@ -557,13 +562,16 @@ inline Rgb BlockMeans(const Rgb &a) {
 }
 
 // relMSE of x against r (refs/README.md) and its standard error from the
-// spread of its kBlock x kBlock block averages (independent blocks).
+// spread of its block x block averages (independent blocks). Images of
+// block means (whose pixels are already independent) pass block = 1: with
+// kBlock there, a 32x32 image's 4x4 block means would form one block and
+// the standard error would be 0.
 struct RelMSE {
   double value = 0, se = 0;
 };
-inline RelMSE RelMSEOf(const Rgb &x, const Rgb &r) {
+inline RelMSE RelMSEOf(const Rgb &x, const Rgb &r, int block = kBlock) {
   RelMSE out;
-  const int bw = (r.w + kBlock - 1) / kBlock, bh = (r.h + kBlock - 1) / kBlock;
+  const int bw = (r.w + block - 1) / block, bh = (r.h + block - 1) / block;
   std::vector<double> bs(size_t(bw) * size_t(bh), 0.0), bn(bs.size(), 0.0);
   double sum = 0;
   for (int y = 0; y < r.h; ++y)
@@ -577,7 +585,7 @@ inline RelMSE RelMSEOf(const Rgb &x, const Rgb &r) {
       }
       e /= 3;
       sum += e;
-      size_t b = size_t(y / kBlock) * size_t(bw) + size_t(x0 / kBlock);
+      size_t b = size_t(y / block) * size_t(bw) + size_t(x0 / block);
       bs[b] += e;
       bn[b] += 1;
     }
@@ -663,12 +671,12 @@ inline Result Compare(const Rgb &L, const Rgb &L0, const Rgb &L1, const Rgb &A, 
   r.relL = RelMSEOf(L, R);
   r.relA = RelMSEOf(A, R);
   Rgb bR = BlockMeans(R);
-  r.blkL = RelMSEOf(BlockMeans(L), bR);
-  r.blkA = RelMSEOf(BlockMeans(A), bR);
+  r.blkL = RelMSEOf(BlockMeans(L), bR, 1);
+  r.blkA = RelMSEOf(BlockMeans(A), bR, 1);
   r.haveB = B != nullptr;
   if (B) {
     r.relB = RelMSEOf(*B, R);
-    r.blkB = RelMSEOf(BlockMeans(*B), bR);
+    r.blkB = RelMSEOf(BlockMeans(*B), bR, 1);
   }
   r.zRel = Excess(r.relL, r.relA, B ? &r.relB : nullptr);
   r.zBlk = Excess(r.blkL, r.blkA, B ? &r.blkB : nullptr);

@@ -1,4 +1,4 @@
-// Parity with the real pbrt-v3 on every row of bench/parity_corpus.h (every
+// Parity with the real pbrt-v3 on the rows of bench/parity_corpus.h (every
 // renderable corpus scene, every refs scene, our own parity scenes): lsc
 // renders the row's reduced variant, the very text pbrt-v3 rendered into
 // the cache ($LSC_PARITY_CACHE, default ~/.cache/lsc-parity; filled by
@@ -9,10 +9,17 @@
 //     and of pbrt-v3's two independent renders A and B);
 //   - relMSE against R, per pixel and of 8x8 block means, at most 4 spreads
 //     above pbrt-v3's own at the same settings (the spread: the larger of
-//     |relMSE_A - relMSE_B| / sqrt 2 and the block standard errors).
-// Rows whose pbrt-v3 renders are not in the cache are skipped with a
-// message (CI has no pbrt-v3); reference_images_test.cpp is the part that
-// runs everywhere ../shared/refs is.
+//     |relMSE_A - relMSE_B| / sqrt 2 and the statistic's standard error).
+// Rows marked deliberate (lsc differs from pbrt-v3 on purpose) check the
+// means against R only: pbrt-v3's own A is biased there, so its relMSE is
+// no yardstick.
+// By default only the rows marked quick (about a second of lsc rendering
+// each, every integrator, the crop rows, our scenes) are checked, so that
+// the test stays cheap where the cache is; LSC_PARITY_ALL=1 checks every
+// row (bench_parity prints them all). Without ../shared or without the
+// cached pbrt-v3 renders a row is skipped with a message (CI has no
+// pbrt-v3); reference_images_test.cpp is the part that runs everywhere
+// ../shared/refs is.
 #include <doctest/doctest.h>
 
 #include "../../bench/parity_corpus.h"
@@ -22,11 +29,12 @@ using namespace lsc::parity;
 
 namespace {
 
-// Checks one row; returns false when it was skipped.
-bool CheckRow(const Row &row) {
-  CAPTURE(row.id);
+// Checks one row; returns false (and says why in *skipped) when skipped.
+bool CheckRow(const Row &row, std::string *skipped) {
+  const std::string id = row.id;  // (doctest prints a const char * as a pointer)
+  CAPTURE(id);
   if (!fs::exists(ScenePath(row))) {
-    MESSAGE(row.id << ": skipped, " << ScenePath(row).string() << " is absent");
+    *skipped = ScenePath(row).string() + " is absent";
     return false;
   }
   std::string error;
@@ -36,8 +44,7 @@ bool CheckRow(const Row &row) {
   REQUIRE_MESSAGE(MakeVariant(row, Kind::B, &b, &error), error);
   const bool haveB = HasB(row, a);
   if (!fs::exists(CachedImage(a)) || !fs::exists(CachedImage(r)) || (haveB && !fs::exists(CachedImage(b)))) {
-    MESSAGE(row.id << ": skipped, pbrt-v3's renders are not in " << CacheDir().string()
-                   << " (PBRT_V3=... bench_parity --render-pbrt 1 --rows " << row.id << ")");
+    *skipped = "pbrt-v3's renders are not in the cache";
     return false;
   }
   Rgb A, B, R, L, L0, L1;
@@ -54,30 +61,47 @@ bool CheckRow(const Row &row) {
   Result x = Compare(L, L0, L1, A, haveB ? &B : nullptr, R, double(a.spp) / double(r.spp), scaleErr,
                      a.meansAgainstA);
   const double *target = a.meansAgainstA ? x.mA : x.mR;
-  MESSAGE(row.id << ": means lsc/" << (a.meansAgainstA ? "A" : "R") << " - 1 = " << (x.mL[0] / target[0] - 1) * 100
-                 << "% " << (x.mL[1] / target[1] - 1) * 100 << "% " << (x.mL[2] / target[2] - 1) * 100 << "% (z " << x.zMean[0] << " " << x.zMean[1] << " "
-                 << x.zMean[2] << "), relMSE lsc " << x.relL.value << " pbrt-v3 " << x.relA.value << " / "
-                 << (haveB ? x.relB.value : -1) << " (z " << x.zRel << "), blocks " << x.blkL.value << " / "
-                 << x.blkA.value << " (z " << x.zBlk << ")" << (*row.deliberate ? " [deliberate difference]" : ""));
+  const bool deliberate = *row.deliberate != 0;
+  MESSAGE(id << ": means lsc/" << std::string(a.meansAgainstA ? "A" : "R") << " - 1 = " << (x.mL[0] / target[0] - 1) * 100
+                 << "% " << (x.mL[1] / target[1] - 1) * 100 << "% " << (x.mL[2] / target[2] - 1) * 100 << "% (z "
+                 << x.zMean[0] << " " << x.zMean[1] << " " << x.zMean[2] << "), pbrt-v3 A/R - 1 = "
+                 << (x.mA[1] / x.mR[1] - 1) * 100 << "% (G), relMSE lsc " << x.relL.value << " pbrt-v3 "
+                 << x.relA.value << " / " << (haveB ? x.relB.value : -1) << " (z " << x.zRel << "), blocks "
+                 << x.blkL.value << " / " << x.blkA.value << " (z " << x.zBlk << "), lsc " << seconds << std::string(" s")
+                 << std::string(deliberate ? " [deliberate difference: means against R only]" : ""));
   CHECK(x.nonFinite == 0);
   for (int c = 0; c < 3; ++c) CHECK(std::abs(x.zMean[c]) <= kMeanZ);
-  CHECK(x.zRel <= kRelZ);
-  CHECK(x.zBlk <= kRelZ);
+  if (!deliberate) {
+    CHECK(x.zRel <= kRelZ);
+    CHECK(x.zBlk <= kRelZ);
+  }
   return true;
 }
 
 void CheckRows(Root root) {
   if (root != Root::Repo && !fs::exists(SharedDir())) {
-    MESSAGE("skipped: " << SharedDir().string() << " is absent");
+    MESSAGE("skipped: " << SharedDir().string() << " is absent (LSC_SHARED_DIR)");
     return;
   }
-  int checked = 0, total = 0;
-  for (const Row &row : Rows())
-    if (row.root == root) {
-      ++total;
-      checked += CheckRow(row) ? 1 : 0;
+  const char *allEnv = std::getenv("LSC_PARITY_ALL");
+  const bool all = allEnv && *allEnv && std::string(allEnv) != "0";
+  int checked = 0, total = 0, notQuick = 0;
+  std::string skippedRows;
+  for (const Row &row : Rows()) {
+    if (row.root != root) continue;
+    ++total;
+    if (!all && !row.quick) {
+      ++notQuick;
+      continue;
     }
-  MESSAGE(checked << " of " << total << " rows checked against pbrt-v3 (the others skipped)");
+    std::string why;
+    if (CheckRow(row, &why)) ++checked;
+    else skippedRows += std::string("\n  ") + row.id + ": " + why;
+  }
+  if (!skippedRows.empty())
+    MESSAGE("skipped rows (fill the cache: PBRT_V3=... bench_parity --render-pbrt 1 --rows ID):" << skippedRows);
+  MESSAGE(checked << " of " << total << " rows checked against pbrt-v3 in " << CacheDir().string() << ", "
+                  << notQuick << " not quick (LSC_PARITY_ALL=1 checks them)");
 }
 
 }  // namespace
