@@ -51,7 +51,7 @@ TEST_CASE("mlt: converges to the path tracer's image") {
   CHECK(c.chi < 2);
 }
 
-TEST_CASE("mlt: same seed, same image for any thread count; --spp sets mutationsperpixel") {
+TEST_CASE("mlt: same seed, same image for any thread count, --spp sets mutationsperpixel") {
   std::string scene = ThreeLightScene(MLT(16));
   LightGroupImage a = CheckDeterministicAcrossThreads(scene, 5);
   // sppOverride is the mutation count: 16 via the override == 16 in the file.
