@@ -659,6 +659,10 @@ inline Result Compare(const Rgb &L, const Rgb &L0, const Rgb &L1, const Rgb &A, 
   if (B) MeanSE(A, *B, 1 / std::sqrt(2.0), seA);
   else for (int c = 0; c < 3; ++c) seA[c] = r.seL[c];
   for (int c = 0; c < 3; ++c) {
+    // lsc's standard error is at least pbrt-v3's at the same settings: one
+    // render's half difference underestimates it where fireflies dominate
+    // (int-bdpt at 16 spp: halves say 0.22 %, 8 seeds scatter by 0.6 %).
+    if (B) r.seL[c] = std::max(r.seL[c], seA[c]);
     r.seL[c] = std::hypot(r.seL[c], r.mL[c] * scaleRelErr);
     seA[c] = std::hypot(seA[c], r.mA[c] * scaleRelErr);
     r.seR[c] = meansAgainstA ? seA[c] : seA[c] * std::sqrt(sppRatioAR);

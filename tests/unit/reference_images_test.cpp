@@ -81,7 +81,8 @@ double RelMSE(const std::vector<float> &x, const Image &r) {
 }
 
 // Per channel means of the render against ref.exr (the header comment).
-void CheckMeans(const std::string &name, const LightGroupImage &img, double scaleRelErr, const Image &ref) {
+void CheckMeans(const std::string &name, const LightGroupImage &img, double scaleRelErr, const Image &ref,
+                bool lightTracing) {
   using namespace lsc::parity;
   auto rgb = [&](const std::vector<float> &px) {
     Rgb out;
@@ -109,7 +110,15 @@ void CheckMeans(const std::string &name, const LightGroupImage &img, double scal
   const double k = (64 / refSpp) / (1 + 64 / refSpp);
   for (int c = 0; c < 3; ++c) {
     double seR = std::hypot(seD[c] * std::sqrt(k), mR[c] * scaleRelErr);
-    double s = std::hypot(std::hypot(seL[c], mL[c] * scaleRelErr), seR);
+    // bdpt: ours is at least pbrt-v3's random64 se scaled to our spp (var(D)
+    // = v64 (1 + 64 / ref_spp)). Its light-tracing splats make the image's
+    // mean heavy-tailed, and one render's half difference underestimates its
+    // se (int-bdpt at 16 spp: 0.22 % from the halves, 0.6 % over 8 seeds).
+    // Elsewhere the halves are right and random64 (not our QMC samplers)
+    // would only loosen the bound.
+    const double se64 = seD[c] / std::sqrt(1 + 64 / refSpp);
+    const double seOurs = lightTracing ? std::max(seL[c], se64 * std::sqrt(64.0 / kSpp)) : seL[c];
+    double s = std::hypot(std::hypot(seOurs, mL[c] * scaleRelErr), seR);
     double z = s > 0 ? (mL[c] - mR[c]) / s : 0;
     CAPTURE(c);
     MESSAGE(name << ": channel " << c << " mean " << mL[c] << " vs ref " << mR[c] << " ("
@@ -147,7 +156,8 @@ void CompareWithReference(const std::string &name, const std::string &file) {
   MESSAGE(name << ": relMSE " << rel << " at " << kSpp << " spp, bound " << bound
                << " (pbrt-v3 random64 " << floor64 << ")");
   CHECK(rel <= bound);
-  if (scene->integrator.type != "sppm") CheckMeans(name, img, stats.imageScaleRelativeError, ref);
+  if (scene->integrator.type != "sppm")
+    CheckMeans(name, img, stats.imageScaleRelativeError, ref, scene->integrator.type == "bdpt");
 }
 
 }  // namespace
