@@ -340,6 +340,7 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
     rf.path = newPath[size_t(f)];
     rf.text = it != texts.end() ? it->second : sc.files.Get(f).text;
     if (opt.inPlace && it == texts.end()) continue;
+    rf.replacesInput = opt.inPlace;
     res.files.push_back(std::move(rf));
   }
   return res;
@@ -353,7 +354,7 @@ void SceneRewriter::Write(const RewriteResult &result) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw RewriteError(f.path + ": output folder " + dir + " does not exist");
     if (access(dir.c_str(), W_OK) != 0) throw RewriteError(f.path + ": output folder " + dir + " is not writable");
-    files.push_back(std::make_unique<AtomicFile>(f.path));
+    files.push_back(std::make_unique<AtomicFile>(f.path, f.replacesInput ? AtomicFile::kMayReplaceInput : 0u));
     std::ofstream os(files.back()->TempPath(), std::ios::binary | std::ios::trunc);
     os.write(f.text.data(), std::streamsize(f.text.size()));
     os.close();

@@ -73,6 +73,9 @@ struct RewrittenFile {
   int sourceFile = -1;     // index into SceneDescription::files
   std::string path;        // where it goes
   std::string text;
+  // In-place mode: replaces the input it was read from (AtomicFile may then
+  // replace a file the run read: util/input_files.h).
+  bool replacesInput = false;
 };
 
 struct RewriteResult {

@@ -24,6 +24,7 @@
 #include "parser/parser.h"
 #include "process_test_util.h"
 #include "util/atomic_file.h"
+#include "util/input_files.h"
 
 extern char **environ;
 
@@ -279,4 +280,37 @@ TEST_CASE("hostile: the rewriter escapes '\"' and '\\' in the file names it writ
         CHECK(fs::equivalent(out->ResolvePath(p->strings[0]), d / texName));
       }
   CHECK(sawTexture);
+}
+TEST_CASE("hostile: with input protection on, in-place rewriting still replaces the inputs it means to") {
+  // lsc-pbrt refuses to replace any file the run read (AtomicFile::Commit);
+  // --lsc-in-place and --lsc-apply in place are the one exception, and
+  // only for the files the rewriter rewrites in place.
+  ScopedTempDir d("lsc_hostile_inplace");
+  WriteText(d / "lights.pbrt", "LightSource \"point\" \"point from\" [ 1 1 -3 ]\n");
+  WriteText(d / "scene.pbrt", Scene("Include \"lights.pbrt\"\nShape \"sphere\"\n"));
+  struct Protect {  // as lsc-pbrt's main() does; off again whatever happens below
+    Protect() { SetProtectInputFiles(true); }
+    ~Protect() { SetProtectInputFiles(false); }
+  } protect;
+  auto scene = ParseFiles({d / "scene.pbrt"});  // registers both files as inputs
+  REQUIRE(scene->lights.size() == 2);
+  SceneRewriter rw(*scene);
+  std::vector<float> scales(scene->lights.size(), 1.f);
+  for (size_t i = 0; i < scales.size(); ++i)
+    if (scene->lights[i].span.file == 1) scales[i] = 0.5f;
+  // Not in place, over an input: refused (by the rewriter, and by AtomicFile
+  // if it were not).
+  AtomicFile over(d / "lights.pbrt");
+  WriteText(over.TempPath(), "x");
+  std::string err;
+  CHECK_FALSE(over.Commit(&err));
+  CHECK_MESSAGE(err.find("refusing to replace a file this run reads") != std::string::npos, err);
+  RewriteOptions o;
+  o.inPlace = true;
+  RewriteResult rr = rw.Rewrite(scales, o);
+  REQUIRE(rr.files.size() == 1);
+  CHECK(rr.files[0].replacesInput);
+  CHECK_NOTHROW(SceneRewriter::Write(rr));
+  CHECK(ReadFileBytes(d / "lights.pbrt").find("\"rgb scale\" [0.5 0.5 0.5]") != std::string::npos);
+  CHECK_FALSE(d.HasTempFiles());
 }
