@@ -39,6 +39,7 @@
 #include "image/light_group_exr.h"
 #include "integrator/integrator.h"
 #include "parser/parser.h"
+#include "lsc/light_source_cleaner.h"
 #include "render/render.h"
 
 namespace lsc::bench {
@@ -284,6 +285,26 @@ inline TimedRender RenderScene(const SceneDescription &desc, int spp, uint64_t s
   r.errors = st.errors;
   if (r.image.NumPixels() == 0) throw std::runtime_error("render produced no image");
   return r;
+}
+
+// The LSC's renderer for benchmarks: two halves, quiet, `threads` threads,
+// the request's light scales and samples (0 = the scene's own).
+inline LscRenderer BenchLscRenderer(int threads) {
+  return [threads](const LscRenderRequest &req) {
+    RenderOptions ro;
+    ro.nThreads = threads;
+    ro.seed = req.seed;
+    ro.quiet = true;
+    ro.halves = true;
+    ro.lightScale = req.lightScales;
+    if (req.spp > 0) ro.sppOverride = req.spp;
+    RenderStats st;
+    LscRender r;
+    r.image = Render(*req.scene, ro, &st);
+    r.cpuSeconds = st.renderCpuSeconds;
+    r.wallSeconds = std::max(0.0, st.seconds - st.buildSeconds);
+    return r;
+  };
 }
 
 // Equal-time render. The render phase costs a fixed part (light

@@ -19,6 +19,7 @@
 #include "../tests/unit/lsc_synthetic.h"
 #include "lsc/ga_optimizer.h"
 #include "lsc/group_basis.h"
+#include "lsc/change_estimate.h"
 #include "lsc/metrics.h"
 #include "lsc/sparse_solver.h"
 
@@ -105,11 +106,16 @@ int main(int argc, char **argv) {
                   1e3 * cpu, sink / reps);
       // The noise-aware evaluation (two halves' changes, 7x7 windows) and
       // one combination of half the groups, the two parts of a check.
-      std::vector<float> cA = GroupImageView(img, 0).Combine(half);
-      PerceptualMetrics::CrossScratch cs;
+      std::vector<float> dA = GroupImageView(img, 0).Combine(half), dB = c;
+      for (size_t i = 0; i < dA.size(); ++i) {
+        dA[i] -= t[i];
+        dB[i] -= t[i];
+      }
+      ChangeEstimator est(W, H, t.data());
+      ChangeEstimator::Scratch cs;
       k0 = std::clock();
       w0 = std::chrono::steady_clock::now();
-      for (int i = 0; i < reps; ++i) sink += m.EvaluateCross(cA.data(), c.data(), 3, &cs).meanDeltaE;
+      for (int i = 0; i < reps; ++i) sink += est.Estimate(dA.data(), dB.data(), 1.645, &cs).upper.meanDeltaE;
       wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / reps;
       cpu = double(std::clock() - k0) / CLOCKS_PER_SEC / reps;
       std::printf("metrics: one noise-aware (cross, 7x7) evaluation %.2f ms wall, %.2f ms cpu\n", 1e3 * wall, 1e3 * cpu);

@@ -399,10 +399,14 @@ int main(int argc, char **argv) {
         o.writeScene = false;
         o.verify = false;
         o.writeReport = false;
-        o.ga.mode = GeneticOptions::Mode::Float;
-        o.ga.populationSize = flags.Int("population");
-        o.ga.generations = gens;
-        o.ga.seed = gaSeed;
+        // The thesis's protocol: the optimizer on the given buffers, judged by
+        // the bounds on them (no confirmation pass, no objective).
+        o.objective = LscObjective::Lights;
+        o.optimizerSettings = {{"ga-mode", "float"},
+                               {"ga-population", std::to_string(flags.Int("population"))},
+                               {"ga-generations", std::to_string(std::max(1, gens))},
+                               {"ga-seed", std::to_string(gaSeed)}};
+        if (opt != "ga") o.optimizerSettings.clear();
         if (bounds) o.bounds = *bounds;
         double w0 = WallSeconds();
         LscResult r = LightSourceCleaner(o).Run(*scene, buffers);
@@ -420,7 +424,7 @@ int main(int argc, char **argv) {
         Run run;
         run.lights = r.lightsAfter;
         run.within = r.withinBounds;
-        run.m = r.checkMetrics;  // the decision metric: noise-aware estimate of the true change
+        run.m = r.Chosen().change.estimate;  // the noise-aware estimate of the true change
         run.merged = r.fullMetrics;
         run.seconds = WallSeconds() - w0;
         run.scales = r.groupScales;

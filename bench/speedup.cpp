@@ -94,7 +94,7 @@ int main(int argc, char **argv) {
       o.outputPath = (out / (label + ".lsc.pbrt")).string();
       o.verify = false;
       o.writeReport = false;
-      LscResult lsc = LightSourceCleaner(o).Run(*orig, buf.image);
+      LscResult lsc = LightSourceCleaner(o).Run(*orig, buf.image, BenchLscRenderer(threads));
       buf.image = LightGroupImage();
       for (const std::string &w : lsc.warnings) std::printf("%s: LSC warning: %s\n", label.c_str(), w.c_str());
       double lscCpu = CpuSeconds() - c0;

@@ -13,43 +13,75 @@
 namespace lsc {
 namespace {
 
-void PrintMetrics(const char *label, const MetricValues &m) {
-  std::printf("  %-22s mean dE %.3f  p99 dE %.3f  max dE %.2f  relL1 %.4f\n", label, m.meanDeltaE, m.p99DeltaE,
-              m.maxDeltaE, m.relL1);
+// The samples per pixel a plain render of the scene takes (what the user
+// renders with): --spp, --quick, or the Sampler's own (pbrt-v3's defaults).
+int OwnSamplesPerPixel(const SceneDescription &scene, const CommandLine &cl) {
+  if (cl.spp > 0) return cl.spp;
+  if (cl.quick) return 1;
+  const ParamSet &p = scene.sampler.params;
+  if (scene.sampler.type == "stratified") return std::max(1, p.GetInt("xsamples", 4) * p.GetInt("ysamples", 4));
+  return std::max(1, p.GetInt("pixelsamples", 16));
+}
+
+void PrintMetrics(const char *label, const MetricValues &m, const Bounds &b) {
+  std::printf("  %-34s %s\n", label, FormatMetrics(m, b).c_str());
 }
 
 void PrintSummary(const LscResult &r) {
-  std::printf("Light Source Cleaner (%s)\n", r.optimizer.c_str());
-  std::printf("  lights: %d -> %d   (groups %d -> %d)\n", r.lightsBefore, r.lightsAfter, r.groupsBefore,
-              r.groupsAfter);
-  std::printf("  kept lights:\n");
-  for (const LightReport &l : r.lights)
-    if (l.kept)
-      std::printf("    #%-4d %-9s %-34s scale %-8.4g share %5.1f%%  %s\n", l.light, l.type.c_str(),
-                  l.location.c_str(), double(l.scale), 100 * l.contributionShare, l.groupName.c_str());
-  std::printf("  bounds: %s\n", r.withinBounds ? "within" : "NOT within");
-  PrintMetrics("fit (half A):", r.fitMetrics);
-  PrintMetrics("check (noise-aware):", r.checkMetrics);
-  PrintMetrics("full (merged halves):", r.fullMetrics);
-  if (r.hasNoiseFloor) PrintMetrics("noise floor (A vs B):", r.noiseFloor);
-  std::printf("  estimated saving of light-sampling work: %.0f%% (uniform selection), %.0f%% (power)\n",
-              100 * r.estimatedSavingUniform, 100 * r.estimatedSavingPower);
+  const Bounds &b = r.bounds;
+  const LscCandidate &c = r.Chosen();
+  std::printf("Light Source Cleaner (%s, objective %s)\n", r.optimizer.c_str(),
+              r.objective == LscObjective::Time ? "time" : "lights");
   if (r.verified) {
-    PrintMetrics("verify (reduced vs original):", r.verifyMetrics);
-    PrintMetrics("verify noise floor:", r.verifyNoiseFloor);
-    if (r.verifyNoiseAware) {
-      PrintMetrics("verify (noise-aware):", r.verifyCheckMetrics);
-      PrintMetrics("  its floor (orig/orig):", r.verifyCheckFloor);
-    }
-    std::printf("  render time: original %.2f s, reduced %.2f s (measured saving %.0f%%)\n",
-                r.originalRenderSeconds, r.reducedRenderSeconds, 100 * r.measuredSaving);
-    std::printf("  verification: %s%s%s\n", r.verifyPassed ? "passed" : "FAILED",
-                r.verifyMessage.empty() ? "" : ": ", r.verifyMessage.c_str());
+    std::printf("  measured equal-quality speed-up: %.2fx [%.2f, %.2f]", r.measuredSpeedup, r.measuredSpeedupLow,
+                r.measuredSpeedupHigh);
+    if (c.piloted) std::printf("   (predicted %.2fx [%.2f, %.2f])", c.predictedSpeedup, c.predictedSpeedupLow,
+                               c.predictedSpeedupHigh);
+    std::printf("\n");
+  } else if (c.piloted && r.reduced) {
+    std::printf("  predicted equal-quality speed-up: %.2fx [%.2f, %.2f] (not verified)\n", c.predictedSpeedup,
+                c.predictedSpeedupLow, c.predictedSpeedupHigh);
+  }
+  std::printf("  lights: %d -> %d   (groups %d -> %d)%s\n", r.lightsBefore, r.lightsAfter, r.groupsBefore,
+              r.groupsAfter, r.reduced ? "" : "   no reduction: the original scene is the answer");
+  std::printf("  decision: %s\n", r.choiceReason.c_str());
+  std::printf("  samples: %d spp in %zu passes (%s)\n", r.totalSpp, r.passes.size(), r.stopReason.c_str());
+  if (r.reduced) {
+    std::printf("  kept lights:\n");
+    for (const LightReport &l : r.lights)
+      if (l.kept)
+        std::printf("    #%-4d %-9s %-34s scale %-8.4g share %5.1f%%  %s\n", l.light, l.type.c_str(),
+                    l.location.c_str(), double(l.scale), 100 * l.contributionShare, l.groupName.c_str());
+    std::printf("  bounds: %s at %.0f%% confidence%s\n", r.withinBounds ? "within" : "NOT confirmed",
+                100 * r.confidence, r.confirmedOnFreshData ? " (confirmed on fresh samples)" : "");
+    PrintMetrics("estimated true change:", c.change.estimate, b);
+    PrintMetrics("upper confidence bounds:", c.change.upper, b);
+  }
+  for (size_t i = 1; i < r.candidates.size(); ++i) {
+    const LscCandidate &k = r.candidates[i];
+    if (!k.piloted) continue;
+    std::printf("  candidate %d lights: predicted %.2fx [%.2f, %.2f]%s\n", k.lights, k.predictedSpeedup,
+                k.predictedSpeedupLow, k.predictedSpeedupHigh, int(i) == r.chosen ? "  <- chosen" : "");
+  }
+  if (r.hasNoiseFloor) PrintMetrics("noise floor (half A vs B):", r.noiseFloor, b);
+  if (r.verified) {
+    PrintMetrics("verify: estimated change:", r.verifyChange.estimate, b);
+    PrintMetrics("verify: lower bounds:", r.verifyChange.lower, b);
+    std::printf("  verify renders: original %.2f CPU s, reduced %.2f CPU s at the scene's settings\n",
+                r.originalRenderSeconds, r.reducedRenderSeconds);
+    std::printf("  verification: %s\n", r.verifyPassed ? "passed" : "FAILED");
+  } else if (!r.verifyMessage.empty()) {
+    std::printf("  %s\n", r.verifyMessage.c_str());
   }
   for (const std::string &w : r.warnings) std::printf("  warning: %s\n", w.c_str());
   for (const std::string &f : r.writtenFiles) std::printf("  wrote %s\n", f.c_str());
-  std::printf("  time: optimise %.2f s, rewrite %.2f s, verify %.2f s, total %.2f s\n", r.optimizeSeconds,
-              r.rewriteSeconds, r.verifySeconds, r.totalSeconds);
+  const double frame = r.originalRenderSeconds;
+  std::printf("  cost: %.1f CPU s of renders (buffers, pilots, verification); time %.2f s (decide %.2f, optimise "
+              "%.2f, verify %.2f)",
+              r.renderCpuSeconds, r.totalSeconds, r.decideSeconds, r.optimizeSeconds, r.verifySeconds);
+  if (r.verified && r.measuredSpeedup > 1 && frame > 0)
+    std::printf("; pays for itself after %.0f frames", std::ceil(r.renderCpuSeconds / (frame * (1 - 1 / r.measuredSpeedup))));
+  std::printf("\n");
 }
 
 }  // namespace
@@ -65,46 +97,50 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     std::fprintf(stderr, "lsc-pbrt: error: %s\n", e.what());
     return 1;
   }
+  options.sceneSpp = OwnSamplesPerPixel(scene, cl);
+  options.seed = cl.seed;
+  if (!cl.quiet) options.log = [](const std::string &line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 
-  RenderOptions base = MakeRenderOptions(cl);
-  LightGroupImage buffers;
-  std::string error;
-  if (!cl.lscBuffers.empty()) {
-    if (!ReadLightGroupExr(cl.lscBuffers, &buffers, &error)) {
-      std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
-      return 1;
-    }
-  } else {
-    // Two independent half-sample estimates: fit on one, check on the other.
+  const RenderOptions base = MakeRenderOptions(cl);
+  // The LSC's renders: two half-sample sets each, the scene's own settings
+  // unless a sample count is asked for.
+  LscRenderer render = [&](const LscRenderRequest &req) {
     RenderOptions ro = base;
+    ro.quiet = cl.quiet;
+    ro.progressTitle = req.title;
+    ro.seed = req.seed;
+    if (req.spp > 0) ro.sppOverride = req.spp;
+    ro.lightScale = req.lightScales;
     ro.halves = true;
     ro.wholeFilmReason = "the LSC fits light scales to all group buffers (both halves) at once";
     RenderStats stats;
-    buffers = Render(scene, ro, &stats);
-    if (buffers.NumPixels() == 0) return 1;
-    if (!cl.quiet) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
-    if (!cl.outFile.empty()) {
-      if (!WriteRenderOutput(cl.outFile, buffers, scene, cl, &error)) {
+    LscRender out;
+    out.image = Render(*req.scene, ro, &stats);
+    out.cpuSeconds = stats.renderCpuSeconds;
+    out.wallSeconds = stats.seconds - stats.buildSeconds;
+    return out;
+  };
+
+  std::string error;
+  try {
+    LscResult result;
+    if (!cl.lscBuffers.empty()) {
+      LightGroupImage buffers;
+      if (!ReadLightGroupExr(cl.lscBuffers, &buffers, &error)) {
+        std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
+        return 1;
+      }
+      result = LightSourceCleaner(options).Run(scene, buffers, render);
+    } else {
+      result = LightSourceCleaner(options).Run(scene, render);
+    }
+    if (!cl.outFile.empty() && cl.lscBuffers.empty()) {
+      // --outfile with --lsc: the buffers the LSC rendered (every pass).
+      if (!WriteRenderOutput(cl.outFile, result.searchBuffers, scene, cl, &error)) {
         std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
         return 1;
       }
     }
-  }
-
-  RenderCallback render = [&](const SceneDescription &s, const std::vector<float> &lightScale, uint64_t seed) {
-    RenderOptions ro = base;
-    ro.quiet = true;
-    ro.seed = seed;
-    ro.lightScale = lightScale;
-    ro.halves = true;  // two half-sample sets: the noise-aware verdict
-    auto t0 = std::chrono::steady_clock::now();
-    VerifyRender v;
-    v.image = Render(s, ro);
-    v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return v;
-  };
-  try {
-    LscResult result = LightSourceCleaner(options).Run(scene, buffers, render);
     if (!cl.quiet) PrintSummary(result);
     if (cl.mixer && !WriteMixerPageAfterLsc(scene, buffers, result, cl)) return 1;  // --lsc --mixer
     if (result.verified && !result.verifyPassed) {

@@ -3,7 +3,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cfloat>
+#include <cstdlib>
+#include <stdexcept>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -107,6 +110,7 @@ ScaleSolution GeneticScaleOptimizer::Solve(const ScaleProblem &problem) const {
     BoundsChecker::Result r = checker.Check(sol.scales, false);
     sol.withinBounds = r.within;
     sol.checkMetrics = r.check;
+    sol.estimateMetrics = r.change.estimate;
     sol.fullMetrics = r.full;
     sol.trueEvaluations = checker.Evaluations();
     sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -244,5 +248,89 @@ ScaleSolution GeneticScaleOptimizer::Solve(const ScaleProblem &problem) const {
     if (fitness[size_t(i)] < fitness[size_t(best)]) best = i;
   return finish(pop[size_t(best)]);
 }
+
+namespace {
+
+float GaFloat(const std::string &name, const std::string &v) {
+  char *end = nullptr;
+  errno = 0;
+  const float x = std::strtof(v.c_str(), &end);
+  if (v.empty() || errno || *end || !std::isfinite(x))
+    throw std::invalid_argument("lsc setting '" + name + "' expects a number, got '" + v + "'");
+  return x;
+}
+long long GaInt(const std::string &name, const std::string &v, long long lo, long long hi) {
+  char *end = nullptr;
+  errno = 0;
+  const long long x = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || errno || *end || x < lo || x > hi)
+    throw std::invalid_argument("lsc setting '" + name + "' expects an integer in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got '" + v + "'");
+  return x;
+}
+bool GaBool(const std::string &name, const std::string &v) {
+  if (v == "on" || v == "true" || v == "1" || v == "yes") return true;
+  if (v == "off" || v == "false" || v == "0" || v == "no") return false;
+  throw std::invalid_argument("lsc setting '" + name + "' expects on or off, got '" + v + "'");
+}
+
+const std::vector<OptimizerSetting> &GaSettings() {
+  static const std::vector<OptimizerSetting> s = {
+      {"ga-mode", "binary | float (default float: the thesis's 'include light-group scales')"},
+      {"ga-population", "chromosomes per generation (default 15)"},
+      {"ga-generations", "generations (default 1000)"},
+      {"ga-seed", "the GA's random seed (default 1)"},
+      {"ga-weight-lightcount", "fitness weight of the number of lights on"},
+      {"ga-weight-difference", "fitness weight of the difference"},
+      {"ga-threshold", "mean per-pixel luminance error above which a chromosome is unfit"},
+      {"ga-difference", "simple | mse: the thesis's difference measure"},
+      {"ga-max-mutation-step", "largest change of a scale by one mutation"},
+      {"ga-random-every-5th", "random initial values for every 5th chromosome (default off)"},
+  };
+  return s;
+}
+
+}  // namespace
+
+void GeneticOptions::Apply(const std::string &n, const std::string &v) {
+  if (n == "ga-mode") {
+    if (v == "binary") mode = Mode::Binary;
+    else if (v == "float") mode = Mode::Float;
+    else throw std::invalid_argument("lsc setting '" + n + "' expects binary or float, got '" + v + "'");
+  } else if (n == "ga-population") {
+    populationSize = int(GaInt(n, v, 2, 100000));
+  } else if (n == "ga-generations") {
+    generations = int(GaInt(n, v, 1, 100000000));
+  } else if (n == "ga-seed") {
+    seed = uint64_t(GaInt(n, v, 0, (1LL << 62)));
+  } else if (n == "ga-weight-lightcount") {
+    weightLightcount = GaFloat(n, v);
+  } else if (n == "ga-weight-difference") {
+    weightDifference = GaFloat(n, v);
+  } else if (n == "ga-threshold") {
+    threshold = GaFloat(n, v);
+  } else if (n == "ga-difference") {
+    if (v == "simple") difference = Difference::Simple;
+    else if (v == "mse") difference = Difference::MeanSquared;
+    else throw std::invalid_argument("lsc setting '" + n + "' expects simple or mse, got '" + v + "'");
+  } else if (n == "ga-max-mutation-step") {
+    maxMutationStep = GaFloat(n, v);
+  } else if (n == "ga-random-every-5th") {
+    randomEvery5th = GaBool(n, v);
+  } else {
+    throw std::invalid_argument("unknown GA setting '" + n + "'");
+  }
+}
+
+LSC_REGISTER_PLUGIN(ScaleOptimizerRegistry, "ga",
+                    (ScaleOptimizerEntry{"the thesis's genetic algorithm (fitness: light count + luminance difference)",
+                                         GaSettings(),
+                                         [](const SettingValues &values, const ProgressCallback &progress) {
+                                           GeneticOptions o;
+                                           for (const auto &[name, value] : values) o.Apply(name, value);
+                                           o.progress = progress;
+                                           return std::unique_ptr<ScaleOptimizer>(new GeneticScaleOptimizer(o));
+                                         },
+                                         "generation", "best fitness"}));
 
 }  // namespace lsc

@@ -53,8 +53,9 @@
 // luminance data) without it breaks the threshold.
 #pragma once
 #include <cstdint>
+#include <string>
 
-#include "lsc/scale_problem.h"
+#include "lsc/scale_optimizer.h"
 
 namespace lsc {
 
@@ -77,14 +78,18 @@ struct GeneticOptions {
   uint64_t seed = 1;
   size_t fitnessMaxPixels = 20000;
   ProgressCallback progress;     // after every generation
+
+  // Applies one of the "ga-*" settings (ScaleOptimizerRegistry entry "ga").
+  // Throws std::invalid_argument naming it on a malformed value.
+  void Apply(const std::string &name, const std::string &value);
 };
 
-class GeneticScaleOptimizer {
+class GeneticScaleOptimizer : public ScaleOptimizer {
  public:
   explicit GeneticScaleOptimizer(GeneticOptions options = {}) : options_(std::move(options)) {}
   // trace: one entry per generation (best fitness, its lights on, its
   // difference). The solution's metrics are the true full-resolution ones.
-  ScaleSolution Solve(const ScaleProblem &problem) const;
+  ScaleSolution Solve(const ScaleProblem &problem) const override;
 
  private:
   GeneticOptions options_;

@@ -1,11 +1,14 @@
 #include "lsc/light_source_cleaner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
 #include "image/image_io.h"
+#include "lsc/equal_quality_time.h"
 #include "lsc/report.h"
 #include "lsc/scene_rewriter.h"
 #include "parser/parser.h"
@@ -15,33 +18,16 @@ namespace lsc {
 
 namespace fs = std::filesystem;
 
-namespace {
-double Since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-// The two half-sample estimates of the change from y to x, placed around the
-// target t: t + (x_h - y_h) for h = 0, 1 (PerceptualMetrics::EvaluateCross's
-// candidates).
-struct HalfChanges {
-  std::vector<float> a, b;
-};
-HalfChanges ChangesAround(const std::vector<float> &t, const LightGroupImage &x, const LightGroupImage &y) {
-  HalfChanges c{GroupImageView(x, 0).Beauty(), GroupImageView(x, 1).Beauty()};
-  const std::vector<float> yA = GroupImageView(y, 0).Beauty(), yB = GroupImageView(y, 1).Beauty();
-  for (size_t i = 0; i < t.size(); ++i) {
-    c.a[i] = t[i] + (c.a[i] - yA[i]);
-    c.b[i] = t[i] + (c.b[i] - yB[i]);
-  }
-  return c;
-}
-}  // namespace
-
 std::string DefaultLscOutputPath(const SceneDescription &scene) {
   if (scene.files.Count() == 0) return "scene.lsc.pbrt";
   fs::path p(scene.files.Get(0).path);
   if (p.empty() || p == "-") return "scene.lsc.pbrt";
   return (p.parent_path() / (p.stem().string() + ".lsc.pbrt")).string();
+}
+
+std::string RejectedOutputPath(const std::string &outputPath) {
+  fs::path p(outputPath);
+  return (p.parent_path() / (p.stem().string() + ".rejected.pbrt")).string();
 }
 
 std::vector<std::vector<int>> CheckBuffersMatchScene(const SceneDescription &scene, const LightGroupImage &buffers) {
@@ -112,126 +98,528 @@ void CheckBuffersFinite(const LightGroupImage &b) {
   }
 }
 
-LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGroupImage &buffers,
-                                  const RenderCallback &render) const {
-  auto t0 = std::chrono::steady_clock::now();
-  const LscOptions &o = options_;
-  LscResult R;
-  R.optimizer = o.optimizer;
-  R.exposure = o.exposure;
-  R.bounds = o.bounds;
-  if (o.optimizer != "sparse" && o.optimizer != "ga")
-    throw LscError("unknown LSC optimizer '" + o.optimizer + "' (expected sparse or ga)");
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+int LightsOn(const std::vector<float> &scales, const std::vector<std::vector<int>> &groupLights) {
+  int n = 0;
+  for (size_t g = 0; g < scales.size(); ++g)
+    if (scales[g] != 0) n += std::max<int>(1, int(groupLights[g].size()));
+  return n;
+}
+
+// True when every half holds at least one sample somewhere (a render with
+// fewer than two samples per pixel leaves the second half empty).
+bool HalvesHaveSamples(const LightGroupImage &img) {
+  for (int h = 0; h < img.NumHalves(); ++h) {
+    const float *w = img.Weight(h);
+    bool any = false;
+    for (int p = 0; p < img.NumPixels() && !any; ++p) any = w[p] != 0;
+    if (!any) return false;
+  }
+  return true;
+}
+
+// dst += src: sums and weights per half (the two halves stay independent);
+// a one-half dst takes both of src's halves.
+void Accumulate(LightGroupImage *dst, const LightGroupImage &src) {
+  const size_t n = size_t(dst->NumPixels());
+  for (int hs = 0; hs < src.NumHalves(); ++hs) {
+    const int hd = std::min(hs, dst->NumHalves() - 1);
+    for (int g = 0; g < dst->NumGroups(); ++g) {
+      float *d = dst->Sum(hd, g);
+      const float *s = src.Sum(hs, g);
+      for (size_t i = 0; i < 3 * n; ++i) d[i] += s[i];
+    }
+    float *dw = dst->Weight(hd);
+    const float *sw = src.Weight(hs);
+    for (size_t p = 0; p < n; ++p) dw[p] += sw[p];
+  }
+  dst->samplesPerPixel += src.samplesPerPixel;
+}
+
+// A run of the cleaner: the stages of LightSourceCleaner::Run as methods,
+// in order (light_source_cleaner.h).
+class LscRun {
+ public:
+  LscRun(const LscOptions &o, const SceneDescription &scene, const LscRenderer &render)
+      : o_(o), scene_(scene), render_(render), rewriter_(scene), t0_(Clock::now()) {
+    R_.optimizer = o.optimizer;
+    R_.exposure = o.exposure;
+    R_.bounds = o.bounds;
+    R_.objective = o.objective;
+    R_.confidence = o.confidence;
+  }
+
+  void Problem(const LightGroupImage *given);
+  void Decide();
+  void Rewrite();
+  void Verify();
+  void Report();
+  LscResult Take() {
+    R_.totalSeconds = Since(t0_);
+    R_.searchBuffers = std::move(search_);
+    return std::move(R_);
+  }
+
+ private:
+  // Stage 2, called by Decide for each state of the search data.
+  ScaleSolution Optimise(double z);
+  // Decide's parts.
+  LscRender RenderPass(int spp, const std::string &title, uint64_t seed);
+  void AddSearchPass(LscRender pass, const std::string &role);
+  std::vector<std::vector<float>> PickCandidates(const ScaleSolution &sol) const;
+  bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
+               std::vector<LscCandidate> *judged);
+  void ChooseByObjective();
+  void FillLights();
+  // The bounds the decision is on (the Bonferroni factor).
+  int ActiveBounds() const {
+    MetricValues withMask;
+    withMask.hasMask = hasMask_;
+    int k = 0;
+    for (const MetricSpec &m : MetricTable()) k += m.Active(o_.bounds, &withMask);
+    return std::max(1, k);
+  }
+  void Log(const std::string &line) const {
+    if (o_.log) o_.log(line);
+  }
+  ScaleProblem MakeProblem(const LightGroupImage &data) const {
+    ScaleProblem P;
+    P.buffers = &data;
+    P.bounds = o_.bounds;
+    P.exposure = o_.exposure;
+    P.fixedGroups = fixed_;
+    P.mask = mask_;
+    P.searchZ = o_.searchZ;
+    P.estimator = o_.estimator;
+    return P;
+  }
+
+  const LscOptions &o_;
+  const SceneDescription &scene_;
+  const LscRenderer &render_;
+  SceneRewriter rewriter_;
+  Clock::time_point t0_;
+  LscResult R_;
+  LightGroupImage search_;                   // all search data so far
+  std::vector<std::vector<int>> groupLights_;
+  std::vector<bool> fixed_;
+  std::vector<float> mask_;
+  bool hasMask_ = false;
+  int passIndex_ = 0;
+  std::vector<double> costPerSpp_, wallPerSpp_;  // CPU / wall s per spp of the passes of the original
+  RewriteResult rewrite_;
+  bool haveRewrite_ = false;
+  std::unique_ptr<SceneDescription> reducedScene_;
+};
+
+// ---- 1. Problem ----
+void LscRun::Problem(const LightGroupImage *given) {
   try {
-    o.bounds.Validate();
+    FindScaleOptimizer(o_.optimizer);
+    o_.bounds.Validate();
   } catch (const std::invalid_argument &e) {
     throw LscError(e.what());
   }
-  if (!(o.exposure > 0) || !std::isfinite(o.exposure)) throw LscError("LSC exposure must be > 0");
-  if (buffers.NumPixels() <= 0) throw LscError("light-group buffers are empty (0 pixels)");
-  if (buffers.NumHalves() < 1) throw LscError("light-group buffers have no sample set");
-  CheckBuffersFinite(buffers);
-  std::vector<std::vector<int>> groupLights = CheckBuffersMatchScene(scene, buffers);
-
-  const int G = buffers.NumGroups(), L = int(scene.lights.size());
-  SceneRewriter rewriter(scene);
-  const std::vector<LightEditability> &ed = rewriter.Editability();
-
-  ScaleProblem P;
-  P.buffers = &buffers;
-  P.bounds = o.bounds;
-  P.exposure = o.exposure;
-  P.fixedGroups.assign(size_t(G), false);
-  for (int g = 0; g < G; ++g) {
-    if (groupLights[size_t(g)].empty()) P.fixedGroups[size_t(g)] = true;
-    for (int l : groupLights[size_t(g)])
-      if (!ed[size_t(l)].removable || !ed[size_t(l)].scalable) P.fixedGroups[size_t(g)] = true;
+  if (!(o_.exposure > 0) || !std::isfinite(o_.exposure)) throw LscError("LSC exposure must be > 0");
+  if (!(o_.confidence > 0.5 && o_.confidence < 1)) throw LscError("LSC confidence must be in (0.5, 1)");
+  if (o_.spp == 1) throw LscError("--lsc-spp 1: a render of one sample per pixel leaves one half-sample set empty, "
+                                  "and the LSC cannot tell noise from change without two; use 2 or more (or auto)");
+  if (given) {
+    if (given->NumPixels() <= 0) throw LscError("light-group buffers are empty (0 pixels)");
+    if (given->NumHalves() < 1) throw LscError("light-group buffers have no sample set");
+    CheckBuffersFinite(*given);
+    if (given->NumHalves() >= 2 && !HalvesHaveSamples(*given))
+      throw LscError("light-group buffers: a half-sample set is empty (" + std::to_string(given->samplesPerPixel) +
+                     " sample(s) per pixel): the LSC needs two independent halves to tell noise from change; "
+                     "render the buffers with at least 2 samples per pixel");
+    search_ = *given;
+    R_.passes.push_back({int(given->samplesPerPixel), 0, 0, "search (given buffers)"});
+  } else {
+    if (!render_) throw LscError("the LSC needs buffers or a renderer");
+    const int spp = o_.spp > 0 ? o_.spp : std::max(16, o_.sceneSpp);
+    AddSearchPass(RenderPass(spp, "LSC buffers, pass 1", o_.seed + 1), "search");
   }
-  if (!o.maskPath.empty()) {
+  groupLights_ = CheckBuffersMatchScene(scene_, search_);
+
+  const int G = search_.NumGroups(), L = int(scene_.lights.size());
+  (void)L;
+  const std::vector<LightEditability> &ed = rewriter_.Editability();
+  fixed_.assign(size_t(G), false);
+  for (int g = 0; g < G; ++g) {
+    if (groupLights_[size_t(g)].empty()) fixed_[size_t(g)] = true;
+    for (int l : groupLights_[size_t(g)])
+      if (!ed[size_t(l)].removable || !ed[size_t(l)].scalable) fixed_[size_t(g)] = true;
+    if (fixed_[size_t(g)]) R_.fixedGroups.push_back(g);
+  }
+  if (!o_.maskPath.empty()) {
     Image m;
     std::string err;
-    if (!ReadImage(o.maskPath, &m, &err, false)) throw LscError("LSC mask: " + err);
-    if (m.width != buffers.Width() || m.height != buffers.Height())
-      throw LscError("LSC mask " + o.maskPath + " is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                     ", the buffers are " + std::to_string(buffers.Width()) + "x" + std::to_string(buffers.Height()));
-    P.mask.resize(size_t(m.width) * size_t(m.height));
-    for (size_t p = 0; p < P.mask.size(); ++p) {
+    if (!ReadImage(o_.maskPath, &m, &err, false)) throw LscError("LSC mask: " + err);
+    if (m.width != search_.Width() || m.height != search_.Height())
+      throw LscError("LSC mask " + o_.maskPath + " is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                     ", the buffers are " + std::to_string(search_.Width()) + "x" + std::to_string(search_.Height()));
+    mask_.resize(size_t(m.width) * size_t(m.height));
+    for (size_t p = 0; p < mask_.size(); ++p) {
       float w = m.pixels[p * size_t(m.channels)];
-      P.mask[p] = std::isfinite(w) && w > 0 ? w : 0.f;
+      mask_[p] = std::isfinite(w) && w > 0 ? w : 0.f;
+    }
+    hasMask_ = true;
+  }
+  R_.lightsBefore = L;
+  R_.groupsBefore = G;
+  R_.width = search_.Width();
+  R_.height = search_.Height();
+}
+
+// ---- 2. Optimise ----
+ScaleSolution LscRun::Optimise(double z) {
+  const auto t = Clock::now();
+  const ScaleOptimizerEntry &entry = FindScaleOptimizer(o_.optimizer);
+  std::unique_ptr<ScaleOptimizer> opt;
+  try {
+    opt = entry.create(o_.optimizerSettings, o_.progress);
+  } catch (const std::invalid_argument &e) {
+    throw LscError(e.what());
+  }
+  ScaleProblem P = MakeProblem(search_);
+  P.searchZ = z;
+  ScaleSolution sol = opt->Solve(P);
+  R_.optimizeSeconds += Since(t);
+  if (z != o_.searchZ) return sol;  // the optimistic search: not the answer's trace
+  R_.trace = sol.trace;
+  R_.essentialGroups = sol.essentialGroups;
+  R_.optimizerNotes = sol.notes;
+  R_.iterationLabel = entry.iterationLabel;
+  R_.traceLabel = entry.valueLabel;
+  return sol;
+}
+
+// ---- 3. Decide ----
+LscRender LscRun::RenderPass(int spp, const std::string &title, uint64_t seed) {
+  LscRenderRequest req;
+  req.scene = &scene_;
+  req.seed = seed;
+  req.spp = spp;
+  req.title = title;
+  LscRender r = render_(req);
+  if (r.image.NumPixels() <= 0) throw LscError(title + ": the render produced no image");
+  CheckBuffersFinite(r.image);
+  if (r.image.NumHalves() < 2 || !HalvesHaveSamples(r.image))
+    throw LscError(title + ": a half-sample set is empty (" + std::to_string(r.image.samplesPerPixel) +
+                   " sample(s) per pixel)");
+  R_.renderCpuSeconds += r.cpuSeconds;
+  if (r.image.samplesPerPixel > 0) {
+    costPerSpp_.push_back(r.cpuSeconds / double(r.image.samplesPerPixel));
+    wallPerSpp_.push_back(r.wallSeconds / double(r.image.samplesPerPixel));
+  }
+  return r;
+}
+
+void LscRun::AddSearchPass(LscRender pass, const std::string &role) {
+  LscPass p;
+  p.spp = int(pass.image.samplesPerPixel);
+  p.wallSeconds = pass.wallSeconds;
+  p.cpuSeconds = pass.cpuSeconds;
+  p.role = role;
+  if (search_.NumPixels() == 0) {
+    search_ = std::move(pass.image);
+  } else {
+    if (pass.image.Width() != search_.Width() || pass.image.Height() != search_.Height() ||
+        pass.image.NumGroups() != search_.NumGroups())
+      throw LscError("an LSC pass has another shape than the buffers (" + std::to_string(pass.image.Width()) + "x" +
+                     std::to_string(pass.image.Height()) + ", " + std::to_string(pass.image.NumGroups()) + " groups)");
+    Accumulate(&search_, pass.image);
+  }
+  R_.passes.push_back(p);
+  ++passIndex_;
+}
+
+// At most four answers of the frontier are judged (the Bonferroni factor):
+// the search's answer and up to three others, spread over the light counts.
+std::vector<std::vector<float>> LscRun::PickCandidates(const ScaleSolution &sol) const {
+  std::vector<std::vector<float>> out;
+  if (!sol.withinBounds) return out;
+  const std::vector<std::vector<float>> &f = sol.frontier.empty()
+                                                 ? std::vector<std::vector<float>>{sol.scales}
+                                                 : sol.frontier;
+  const size_t k = std::min<size_t>(4, f.size());
+  for (size_t i = 0; i < k; ++i) {
+    // Evenly spaced indices ending at the answer (the last, fewest lights).
+    const size_t idx = k == 1 ? f.size() - 1 : (f.size() - 1) - (k - 1 - i) * (f.size() - 1) / (k - 1);
+    if (out.empty() || out.back() != f[idx]) out.push_back(f[idx]);
+  }
+  // Drop answers that change nothing.
+  out.erase(std::remove_if(out.begin(), out.end(),
+                           [](const std::vector<float> &s) {
+                             return std::all_of(s.begin(), s.end(), [](float v) { return v == 1.f; });
+                           }),
+            out.end());
+  return out;
+}
+
+bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
+                     std::vector<LscCandidate> *judged) {
+  judged->clear();
+  if (answers.empty()) return false;
+  // Bonferroni: every active bound of every judged answer at (1 - confidence) / k.
+  const double k = double(ActiveBounds()) * double(answers.size());
+  const double z = NormalQuantile(1 - (1 - o_.confidence) / k);
+  R_.decisionZ = z;
+  const ScaleProblem P = MakeProblem(fresh);
+  BoundsChecker checker(P, &fresh, z);
+  bool any = false;
+  for (const std::vector<float> &s : answers) {
+    LscCandidate c;
+    c.groupScales = s;
+    c.lights = LightsOn(s, groupLights_);
+    BoundsChecker::Result r = checker.Check(s, false, false);
+    c.change = r.change;
+    // One half-sample set (given buffers without halves, no renderer): the
+    // plain comparison of the noisy images decides, without confidence.
+    c.confirmed = r.within && (checker.TwoHalves() || &fresh == &search_);
+    any = any || c.confirmed;
+    judged->push_back(c);
+  }
+  return any;
+}
+
+void LscRun::Decide() {
+  const auto t = Clock::now();
+  ScaleSolution sol = Optimise(o_.searchZ);
+  std::vector<std::vector<float>> answers = PickCandidates(sol);
+  std::vector<LscCandidate> best;  // the last judged set with a confirmed answer
+  auto sparsestConfirmed = [&](const std::vector<LscCandidate> &v) {
+    int m = R_.lightsBefore;
+    for (const LscCandidate &c : v)
+      if (c.confirmed) m = std::min(m, c.lights);
+    return m;
+  };
+  auto lightsOf = [&](const ScaleSolution &s) {
+    return s.withinBounds ? LightsOn(s.scales, groupLights_) : R_.lightsBefore;
+  };
+  Log("LSC pass 1: " + std::to_string(search_.samplesPerPixel) + " spp, the search keeps " +
+      std::to_string(lightsOf(sol)) + " of " + std::to_string(R_.lightsBefore) + " lights");
+  R_.passes.back().candidateLights = lightsOf(sol);
+  const bool canConfirm = bool(render_);
+  if (!canConfirm) {
+    R_.stopReason = search_.NumHalves() >= 2
+                        ? "no renderer for a confirmation pass: decided on the search data (its confidence is not "
+                          "guaranteed: the search chose the answer on the same noise)"
+                        : "one half-sample set and no renderer: decided on the plain comparison of the noisy images, "
+                          "without any confidence";
+    R_.warnings.push_back(R_.stopReason);
+    std::vector<LscCandidate> judged;
+    if (!answers.empty()) {
+      Confirm(answers, search_, &judged);
+      best = judged;
     }
   }
-
-  // ---- optimise ----
-  auto tOpt = std::chrono::steady_clock::now();
-  ScaleSolution sol;
-  if (o.optimizer == "ga") {
-    GeneticOptions go = o.ga;
-    if (o.progress) go.progress = o.progress;
-    sol = GeneticScaleOptimizer(go).Solve(P);
-  } else {
-    SparseSolverOptions so = o.sparse;
-    if (o.progress) so.progress = o.progress;
-    sol = SparseScaleSolver(so).Solve(P);
+  while (canConfirm) {
+    // The confirmation pass: as many samples as the search data (so that it
+    // is as precise), fewer when the limits say so.
+    const int searchSpp = int(search_.samplesPerPixel);
+    int spp = o_.spp > 0 ? o_.spp : searchSpp;
+    int total = 0;
+    for (const LscPass &p : R_.passes) total += p.spp;
+    if (o_.spp <= 0 && total + spp > o_.maxSpp) {
+      spp = o_.maxSpp - total;
+      if (spp < std::max(2, searchSpp / 4)) {
+        R_.stopReason = "reached --lsc-max-spp " + std::to_string(o_.maxSpp);
+        break;
+      }
+    }
+    if (o_.maxSeconds > 0 && !wallPerSpp_.empty()) {
+      const double predicted = *std::max_element(wallPerSpp_.begin(), wallPerSpp_.end()) * spp;
+      if (Since(t0_) + predicted > o_.maxSeconds) {
+        R_.stopReason = "the next pass would end after --lsc-time " + std::to_string(o_.maxSeconds) + " s";
+        break;
+      }
+    }
+    const int k = passIndex_ + 1;
+    LscRender fresh = RenderPass(spp, "LSC buffers, pass " + std::to_string(k) + " (confirmation)", o_.seed + uint64_t(k));
+    std::vector<LscCandidate> judged;
+    const bool ok = Confirm(answers, fresh.image, &judged);
+    if (ok) best = judged;
+    AddSearchPass(std::move(fresh), "confirmation, then search");
+    R_.passes.back().confirmed = ok;
+    {
+      std::ostringstream line;
+      line << "LSC pass " << k << ": " << spp << " spp, confirmed: ";
+      if (judged.empty()) line << "nothing to confirm";
+      for (size_t i = 0; i < judged.size(); ++i)
+        line << (i ? ", " : "") << judged[i].lights << " lights " << (judged[i].confirmed ? "yes" : "no");
+      Log(line.str());
+    }
+    if (o_.spp > 0) {
+      R_.stopReason = "one confirmation pass (--lsc-spp " + std::to_string(o_.spp) + ")";
+      break;
+    }
+    const int bestLights = sparsestConfirmed(best);
+    sol = Optimise(o_.searchZ);
+    R_.passes.back().candidateLights = lightsOf(sol);
+    Log("LSC search on " + std::to_string(search_.samplesPerPixel) + " spp keeps " + std::to_string(lightsOf(sol)) +
+        " lights");
+    if (lightsOf(sol) < bestLights) {
+      answers = PickCandidates(sol);  // more samples found fewer lights: confirm them next
+      continue;
+    }
+    // The search does not improve on the confirmed answer. Would it at the
+    // point estimate (what more samples would show if the change is what it
+    // seems)? If not, no better answer is in sight: stop.
+    ScaleSolution optimistic = Optimise(o_.optimisticZ);
+    if (lightsOf(optimistic) >= bestLights) {
+      R_.stopReason = bestLights < R_.lightsBefore
+                          ? "confirmed; the search finds no answer with fewer lights, not even at its point estimate"
+                          : "no light can be removed, not even at the search's point estimate";
+      break;
+    }
+    Log("LSC: the point estimate suggests " + std::to_string(lightsOf(optimistic)) + " lights: more samples");
+    answers = PickCandidates(optimistic);
   }
-  R.optimizeSeconds = Since(tOpt);
-  R.groupScales = sol.scales;
-  R.withinBounds = sol.withinBounds;
-  R.checkMetrics = sol.checkMetrics;
-  R.fullMetrics = sol.fullMetrics;
-  R.trace = sol.trace;
-  R.essentialGroups = sol.essentialGroups;
-  R.optimizerNotes = sol.notes;
-  if (!sol.withinBounds && o.optimizer == "ga") {
-    // The GA decides by its own (thesis) threshold; its answer is kept as
-    // the thesis would, and the perceptual bounds are reported.
-    R.warnings.push_back("the GA's answer (within its own threshold) exceeds the perceptual bounds: " +
-                         sol.checkMetrics.Violations(o.bounds));
-  } else if (!sol.withinBounds) {
-    // Never hand out a scene outside the bounds: fall back to the original.
-    R.warnings.push_back("the optimizer's answer fails the bounds (" + sol.checkMetrics.Violations(o.bounds) + " / " +
-                         sol.fullMetrics.Violations(o.bounds) + "); keeping every light");
-    R.groupScales.assign(size_t(G), 1.f);
-    BoundsChecker ck(P);
-    BoundsChecker::Result r = ck.Check(R.groupScales, false);
-    R.checkMetrics = r.check;
-    R.fullMetrics = r.full;
-    R.withinBounds = r.within;
-  }
-
-  // Metrics on the fit half and the noise floor.
-  GroupImageView fitView(buffers, P.FitHalf()), fullView(buffers, -1);
-  {
-    std::vector<float> t = fitView.Beauty(), c = fitView.Combine(R.groupScales);
-    R.fitMetrics = EvaluateImages(buffers.Width(), buffers.Height(), t.data(), c.data(), o.exposure, P.mask,
-                                  o.bounds.tileSize);
-  }
-  if (buffers.NumHalves() >= 2) {
-    GroupImageView a(buffers, 0), b(buffers, 1);
+  R_.searchMetrics = sol.estimateMetrics;
+  R_.fullMetrics = sol.fullMetrics;
+  R_.confirmedOnFreshData = canConfirm;
+  R_.totalSpp = 0;
+  for (const LscPass &p : R_.passes) R_.totalSpp += p.spp;
+  R_.searchSpp = int(search_.samplesPerPixel);
+  // The candidates: the original first.
+  LscCandidate original;
+  original.groupScales.assign(size_t(search_.NumGroups()), 1.f);
+  original.lights = R_.lightsBefore;
+  original.confirmed = true;
+  R_.candidates.push_back(original);
+  for (LscCandidate &c : best) R_.candidates.push_back(std::move(c));
+  bool anyConfirmed = false;
+  for (size_t i = 1; i < R_.candidates.size(); ++i) anyConfirmed = anyConfirmed || R_.candidates[i].confirmed;
+  if (!anyConfirmed && R_.stopReason.find("no light") == std::string::npos)
+    R_.warnings.push_back("no removal was confirmed within the limits (" + R_.stopReason +
+                          "): every light is kept; raise --lsc-max-spp / --lsc-time to try more samples");
+  // Noise floor of the search data, for the report.
+  if (search_.NumHalves() >= 2) {
+    GroupImageView a(search_, 0), b(search_, 1);
     std::vector<float> ia = a.Beauty(), ib = b.Beauty();
-    R.noiseFloor = EvaluateImages(buffers.Width(), buffers.Height(), ia.data(), ib.data(), o.exposure, P.mask,
-                                  o.bounds.tileSize);
-    R.hasNoiseFloor = true;
-    const Bounds &b0 = o.bounds;
-    bool tooNoisy = (b0.useMeanDeltaE && R.noiseFloor.meanDeltaE > 0.5 * b0.maxMeanDeltaE) ||
-                    (b0.useP99DeltaE && R.noiseFloor.p99DeltaE > 0.5 * b0.maxP99DeltaE) ||
-                    (b0.useRelL1 && R.noiseFloor.relL1 > 0.5 * b0.maxRelL1);
-    if (tooNoisy) {
-      std::ostringstream w;
-      w << "spp too low for the bounds to be meaningful: the two half-sample images differ by mean deltaE "
-        << R.noiseFloor.meanDeltaE << ", p99 " << R.noiseFloor.p99DeltaE << ", relL1 " << R.noiseFloor.relL1
-        << " (more than half of a bound); render with more samples";
-      R.warnings.push_back(w.str());
-    }
-  } else {
-    R.warnings.push_back("buffers have a single sample set: fit and check use the same noisy image (no noise floor)");
+    R_.noiseFloor = EvaluateImages(search_.Width(), search_.Height(), ia.data(), ib.data(), o_.exposure, mask_,
+                                   o_.bounds.tileSize);
+    R_.hasNoiseFloor = true;
   }
-  R.width = buffers.Width();
-  R.height = buffers.Height();
-  R.originalImage = fullView.Beauty();
-  R.reducedImage = fullView.Combine(R.groupScales);
+  R_.acquireSeconds = Since(t);
+  ChooseByObjective();
+  FillLights();
+  R_.decideSeconds = Since(t);
+}
 
-  // ---- per light ----
-  R.lightScales.assign(size_t(L), 1.f);
+void LscRun::ChooseByObjective() {
+  std::vector<size_t> confirmed;
+  for (size_t i = 1; i < R_.candidates.size(); ++i)
+    if (R_.candidates[i].confirmed) confirmed.push_back(i);
+  R_.chosen = 0;
+  if (confirmed.empty()) {
+    R_.choiceReason = "no confirmed answer: the original scene";
+    return;
+  }
+  auto fewest = [&]() {
+    size_t b = confirmed[0];
+    for (size_t i : confirmed)
+      if (R_.candidates[i].lights < R_.candidates[b].lights) b = i;
+    return b;
+  };
+  if (o_.objective == LscObjective::Lights || !render_) {
+    R_.chosen = int(fewest());
+    R_.choiceReason = o_.objective == LscObjective::Lights
+                          ? "fewest lights among the confirmed answers"
+                          : "fewest lights (no renderer for the time objective's pilot renders)";
+    if (o_.objective == LscObjective::Time) R_.warnings.push_back(R_.choiceReason);
+    return;
+  }
+  // Time: pilot renders of the original and of the confirmed answers.
+  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp / 4);
+  const std::vector<float> reference = GroupImageView(search_, -1).Beauty();
+  std::vector<size_t> piloted = confirmed;
+  if (int(piloted.size()) > o_.maxPilots) {
+    std::vector<size_t> keep;
+    for (int i = 0; i < o_.maxPilots; ++i)
+      keep.push_back(piloted[piloted.size() - 1 - size_t(i) * (piloted.size() - 1) / size_t(std::max(1, o_.maxPilots - 1))]);
+    std::sort(keep.begin(), keep.end());
+    keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
+    piloted = keep;
+  }
+  auto pilot = [&](LscCandidate &c, uint64_t seed) {
+    LscRenderRequest req;
+    req.scene = &scene_;
+    req.seed = seed;
+    req.spp = pilotSpp;
+    req.title = "LSC pilot (" + std::to_string(c.lights) + " lights)";
+    if (&c != &R_.candidates[0]) {
+      req.lightScales.assign(scene_.lights.size(), 1.f);
+      for (size_t g = 0; g < groupLights_.size(); ++g)
+        for (int l : groupLights_[g]) req.lightScales[size_t(l)] = c.groupScales[g];
+    }
+    LscRender r = render_(req);
+    R_.renderCpuSeconds += r.cpuSeconds;
+    const RenderVariance v = VarianceFromHalves(r.image, reference);
+    c.piloted = true;
+    c.pilotVariance = v.perSample;
+    c.pilotCpuPerSpp = r.cpuSeconds / double(std::max<int64_t>(1, r.image.samplesPerPixel));
+    return v;
+  };
+  LscCandidate &orig = R_.candidates[0];
+  const RenderVariance vO = pilot(orig, o_.verifySeed + 100);
+  // Timing noise: the spread of the original's cost per spp over its passes.
+  double timingSd = 0.05;
+  if (costPerSpp_.size() >= 2) {
+    const double a = costPerSpp_[0], b = costPerSpp_[1];
+    if (a > 0 && b > 0) timingSd = std::max(timingSd, std::fabs(std::log(a / b)) / std::sqrt(2.0));
+  }
+  orig.predictedSpeedup = orig.predictedSpeedupLow = orig.predictedSpeedupHigh = 1;
+  const double zCI = 1.96;
+  size_t bestIdx = 0;
+  double bestLow = 1;
+  for (size_t i : piloted) {
+    LscCandidate &c = R_.candidates[i];
+    const RenderVariance v = pilot(c, o_.verifySeed + 100 + i);
+    const double b2 = c.change.estimate.relMSE;
+    const double b2se = std::max(0.0, (c.change.upper.relMSE - c.change.estimate.relMSE) / std::max(1e-9, R_.decisionZ));
+    const Speedup s =
+        EqualQualitySpeedup(vO, orig.pilotCpuPerSpp, v, c.pilotCpuPerSpp, b2, b2se, double(o_.sceneSpp), timingSd, zCI);
+    c.predictedSpeedup = s.value;
+    c.predictedSpeedupLow = s.low;
+    c.predictedSpeedupHigh = s.high;
+    std::ostringstream line;
+    line.precision(3);
+    line << "LSC pilot: " << c.lights << " lights, predicted equal-quality speed-up " << s.value << "x [" << s.low
+         << ", " << s.high << "]";
+    Log(line.str());
+    if (s.low > bestLow || (bestIdx != 0 && s.low == bestLow && s.value > R_.candidates[bestIdx].predictedSpeedup)) {
+      bestLow = s.low;
+      bestIdx = i;
+    }
+  }
+  // The answer with the best lower bound of its predicted speed-up, when
+  // that bound is above 1 (faster beyond its uncertainty).
+  if (bestIdx == 0) {
+    R_.choiceReason = "no confirmed answer is predicted faster than the original beyond its uncertainty";
+    return;
+  }
+  R_.chosen = int(bestIdx);
+  std::ostringstream why;
+  why.precision(3);
+  why << "the fastest confirmed answer: predicted equal-quality speed-up " << R_.candidates[bestIdx].predictedSpeedup
+      << "x [" << R_.candidates[bestIdx].predictedSpeedupLow << ", " << R_.candidates[bestIdx].predictedSpeedupHigh
+      << "] (pilots of " << pilotSpp << " spp)";
+  R_.choiceReason = why.str();
+}
+
+void LscRun::FillLights() {
+  const int G = search_.NumGroups(), L = int(scene_.lights.size());
+  const LscCandidate &c = R_.Chosen();
+  R_.groupScales = c.groupScales;
+  R_.withinBounds = c.confirmed;
+  R_.lightScales.assign(size_t(L), 1.f);
+  GroupImageView fullView(search_, -1);
   std::vector<double> groupLum(size_t(G), 0.0);
   double totalLum = 0;
   for (int g = 0; g < G; ++g) {
@@ -243,153 +631,235 @@ LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGrou
   }
   std::vector<int> groupOf(size_t(L), -1);
   for (int g = 0; g < G; ++g)
-    for (int l : groupLights[size_t(g)]) {
+    for (int l : groupLights_[size_t(g)]) {
       groupOf[size_t(l)] = g;
-      R.lightScales[size_t(l)] = R.groupScales[size_t(g)];
+      R_.lightScales[size_t(l)] = R_.groupScales[size_t(g)];
     }
-  R.lightsBefore = L;
-  R.groupsBefore = G;
-  for (int g = 0; g < G; ++g) R.groupsAfter += R.groupScales[size_t(g)] != 0;
+  R_.groupsAfter = 0;
+  for (int g = 0; g < G; ++g) R_.groupsAfter += R_.groupScales[size_t(g)] != 0;
+  const std::vector<LightEditability> &ed = rewriter_.Editability();
   int removed = 0;
-  double removedShare = 0;
+  R_.lights.clear();
   for (int l = 0; l < L; ++l) {
     LightReport lr;
-    const LightEntity &le = scene.lights[size_t(l)];
+    const LightEntity &le = scene_.lights[size_t(l)];
     lr.light = l;
-    lr.location = scene.Location(le.span);
+    lr.location = scene_.Location(le.span);
     lr.type = le.type;
     lr.isArea = le.isArea;
     lr.group = groupOf[size_t(l)];
     if (lr.group >= 0) {
-      lr.groupName = buffers.Groups()[size_t(lr.group)].name;
+      lr.groupName = search_.Groups()[size_t(lr.group)].name;
       double share = totalLum > 0 ? groupLum[size_t(lr.group)] / totalLum : 0;
-      lr.contributionShare = share / double(groupLights[size_t(lr.group)].size());
+      lr.contributionShare = share / double(groupLights_[size_t(lr.group)].size());
     }
-    lr.scale = R.lightScales[size_t(l)];
+    lr.scale = R_.lightScales[size_t(l)];
     lr.kept = lr.scale != 0;
     lr.editable = ed[size_t(l)].removable && ed[size_t(l)].scalable;
     lr.note = ed[size_t(l)].reason;
-    if (!lr.kept) {
-      ++removed;
-      removedShare += lr.contributionShare;
-    }
-    R.lights.push_back(lr);
+    removed += !lr.kept;
+    R_.lights.push_back(lr);
   }
-  R.lightsAfter = L - removed;
-  R.estimatedSavingUniform = L ? double(removed) / L : 0;
-  R.estimatedSavingPower = removedShare;
+  R_.lightsAfter = L - removed;
+  R_.reduced = R_.chosen != 0;
+  R_.originalImage = fullView.Beauty();
+  R_.reducedImage = fullView.Combine(R_.groupScales);
+}
 
-  // ---- rewrite ----
-  auto tRw = std::chrono::steady_clock::now();
-  R.outputPath = o.inPlace ? (scene.files.Count() ? scene.files.Get(0).path : "")
-                           : (o.outputPath.empty() ? DefaultLscOutputPath(scene) : o.outputPath);
-  bool written = false;
-  if (o.writeScene && scene.files.Count() > 0) {
+// ---- 4. Rewrite (in memory) ----
+void LscRun::Rewrite() {
+  const auto t = Clock::now();
+  R_.outputPath = o_.inPlace ? (scene_.files.Count() ? scene_.files.Get(0).path : "")
+                             : (o_.outputPath.empty() ? DefaultLscOutputPath(scene_) : o_.outputPath);
+  // With the time objective an unchanged scene is not written (the original
+  // is the answer); with the lights objective it is, as before.
+  const bool write = o_.writeScene && scene_.files.Count() > 0 && (R_.reduced || o_.objective == LscObjective::Lights);
+  if (write) {
     RewriteOptions ro;
-    ro.outputPath = R.outputPath;
-    ro.inPlace = o.inPlace;
+    ro.outputPath = R_.outputPath;
+    ro.inPlace = o_.inPlace;
     try {
-      RewriteResult rr = rewriter.Rewrite(R.lightScales, ro);
-      SceneRewriter::Write(rr);
-      for (const RewrittenFile &f : rr.files) R.writtenFiles.push_back(f.path);
-      R.topLevelFiles = rr.topLevelFiles;
-      for (const std::string &n : rr.notes) R.warnings.push_back(n);
-      written = true;
+      rewrite_ = rewriter_.Rewrite(R_.lightScales, ro);
     } catch (const RewriteError &e) {
       throw LscError(e.what());
     }
+    haveRewrite_ = true;
+    R_.topLevelFiles = rewrite_.topLevelFiles;
+    for (const std::string &n : rewrite_.notes) R_.warnings.push_back(n);
   }
-  R.rewriteSeconds = Since(tRw);
+  R_.rewriteSeconds = Since(t);
+}
 
-  // ---- verify ----
-  if (o.verify && render) {
-    auto tV = std::chrono::steady_clock::now();
-    std::unique_ptr<SceneDescription> reduced;
-    VerifyRender rv;
-    if (written) {
-      try {
-        reduced = ParseFiles(R.topLevelFiles.empty() ? std::vector<std::string>{R.outputPath} : R.topLevelFiles);
-      } catch (const std::exception &e) {
-        throw LscError(std::string("verification: the rewritten scene does not parse: ") + e.what());
-      }
-      rv = render(*reduced, {}, o.verifySeed);
-    } else {
-      rv = render(scene, R.lightScales, o.verifySeed);
-      R.warnings.push_back("verification rendered the original scene with the scales (no rewritten file)");
-    }
-    VerifyRender ov = render(scene, {}, o.verifySeed + 1);
-    if (rv.image.NumPixels() != buffers.NumPixels() || ov.image.NumPixels() != buffers.NumPixels())
-      throw LscError("verification renders have another resolution than the buffers");
-    std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
-    PerceptualMetrics verifyMetrics(R.width, R.height, oi.data(), o.exposure, P.mask, o.bounds.tileSize);
-    R.verifyMetrics = verifyMetrics.Evaluate(ri.data());
-    R.verifyNoiseFloor =
-        EvaluateImages(R.width, R.height, R.originalImage.data(), oi.data(), o.exposure, P.mask, o.bounds.tileSize);
-    R.verified = true;
-    if (rv.image.NumHalves() >= 2 && ov.image.NumHalves() >= 2) {
-      // Both renders carry two half-sample sets: D_h = reduced_h - original_h
-      // are two independent estimates of the true change, judged by the same
-      // noise-aware estimator as the optimizer's check (scale_problem.h), so
-      // the verdict does not depend on how noisy the renders are.
-      const HalfChanges change = ChangesAround(oi, rv.image, ov.image);
-      PerceptualMetrics::CrossScratch scratch;
-      R.verifyCheckMetrics =
-          verifyMetrics.EvaluateCross(change.a.data(), change.b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
-      R.verifyNoiseAware = true;
-      if (buffers.NumHalves() >= 2) {
-        // The estimator's own floor: the same statistic for two independent
-        // renders of the ORIGINAL (the buffers and the verification render),
-        // whose true change is zero. Pure noise gives it small positive
-        // values (the positive part of zero-mean products), more the noisier
-        // the renders; a change counts only beyond that.
-        const HalfChanges none = ChangesAround(oi, ov.image, buffers);
-        R.verifyCheckFloor =
-            verifyMetrics.EvaluateCross(none.a.data(), none.b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
-        R.verifyPassed = R.verifyCheckMetrics.WithinWithSlack(o.bounds, R.verifyCheckFloor);
-      } else {
-        R.verifyPassed = R.verifyCheckMetrics.Within(o.bounds);
-      }
-    } else {
-      R.verifyPassed = R.verifyMetrics.WithinWithSlack(o.bounds, R.verifyNoiseFloor);
-    }
-    R.originalRenderSeconds = ov.seconds;
-    R.reducedRenderSeconds = rv.seconds;
-    R.measuredSaving = ov.seconds > 0 ? 1.0 - rv.seconds / ov.seconds : 0;
-    std::ostringstream m;
-    m << (R.verifyPassed ? "verification passed" : "VERIFICATION FAILED") << ": independent renders differ by mean deltaE "
-      << R.verifyMetrics.meanDeltaE << ", p99 " << R.verifyMetrics.p99DeltaE << ", relL1 " << R.verifyMetrics.relL1
-      << " (noise floor " << R.verifyNoiseFloor.meanDeltaE << " / " << R.verifyNoiseFloor.p99DeltaE << " / "
-      << R.verifyNoiseFloor.relL1 << ")";
-    if (R.verifyNoiseAware)
-      m << "; estimated true change (noise-aware, from the renders' half-sample sets): mean deltaE "
-        << R.verifyCheckMetrics.meanDeltaE << ", p99 " << R.verifyCheckMetrics.p99DeltaE << ", relL1 "
-        << R.verifyCheckMetrics.relL1 << " (its floor, two renders of the original: " << R.verifyCheckFloor.meanDeltaE
-        << " / " << R.verifyCheckFloor.p99DeltaE << " / " << R.verifyCheckFloor.relL1 << ")";
-    if (!R.verifyPassed)
-      m << ": the bounds fail beyond the noise: "
-        << (R.verifyNoiseAware ? R.verifyCheckMetrics : R.verifyMetrics).Violations(o.bounds);
-    R.verifyMessage = m.str();
-    R.verifySeconds = Since(tV);
-  } else if (o.verify) {
-    R.verifyMessage = "verification skipped: no renderer available";
+// ---- 5. Verify ----
+void LscRun::Verify() {
+  if (!o_.verify) return;
+  if (!R_.reduced) {
+    R_.verifyMessage = "verification skipped: the answer is the original scene";
+    return;
   }
+  if (!render_) {
+    R_.verifyMessage = "verification skipped: no renderer available";
+    return;
+  }
+  const auto t = Clock::now();
+  // The rewritten scene, parsed from its text (not yet written).
+  const SceneDescription *reduced = &scene_;
+  std::vector<float> scales;
+  if (haveRewrite_) {
+    ParseOptions po;
+    for (const RewrittenFile &f : rewrite_.files) po.fileOverrides[f.path] = f.text;
+    try {
+      reducedScene_ = ParseFiles(rewrite_.topLevelFiles.empty() ? std::vector<std::string>{R_.outputPath}
+                                                                : rewrite_.topLevelFiles,
+                                 po);
+    } catch (const std::exception &e) {
+      throw LscError(std::string("verification: the rewritten scene does not parse: ") + e.what());
+    }
+    reduced = reducedScene_.get();
+  } else {
+    scales = R_.lightScales;
+    R_.warnings.push_back("verification rendered the original scene with the scales (no rewritten file)");
+  }
+  // At the scene's own settings, but with two samples at least (one
+  // sample per pixel leaves a half-sample set empty).
+  const int verifySpp = o_.sceneSpp < 2 ? 2 : 0;
+  LscRenderRequest rr;
+  rr.scene = reduced;
+  rr.lightScales = scales;
+  rr.seed = o_.verifySeed;
+  rr.spp = verifySpp;
+  rr.title = "LSC verification: reduced scene";
+  LscRender rv = render_(rr);
+  LscRenderRequest orq;
+  orq.scene = &scene_;
+  orq.seed = o_.verifySeed + 1;
+  orq.spp = verifySpp;
+  orq.title = "LSC verification: original scene";
+  LscRender ov = render_(orq);
+  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds;
+  if (rv.image.NumPixels() != search_.NumPixels() || ov.image.NumPixels() != search_.NumPixels())
+    throw LscError("verification renders have another resolution than the buffers");
+  R_.verified = true;
+  const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
+  const std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
+  R_.verifyPlain = EvaluateImages(R_.width, R_.height, oi.data(), ri.data(), o_.exposure, mask_, o_.bounds.tileSize);
+  const double z = NormalQuantile(1 - (1 - o_.confidence) / ActiveBounds());
+  if (rv.image.NumHalves() >= 2 && search_.NumHalves() >= 2 && HalvesHaveSamples(rv.image) &&
+      HalvesHaveSamples(ov.image)) {
+    // The change the rewritten scene makes: its halves against the search
+    // data's halves (independent renders of the original), around the
+    // search data's target.
+    const std::vector<float> rA = GroupImageView(rv.image, 0).Beauty(), rB = GroupImageView(rv.image, 1).Beauty();
+    const std::vector<float> sA = GroupImageView(search_, 0).Beauty(), sB = GroupImageView(search_, 1).Beauty();
+    std::vector<float> dA(rA.size()), dB(rB.size());
+    for (size_t i = 0; i < dA.size(); ++i) {
+      dA[i] = rA[i] - sA[i];
+      dB[i] = rB[i] - sB[i];
+    }
+    ChangeEstimator est(R_.width, R_.height, ref.data(), o_.exposure, mask_, o_.bounds.tileSize, o_.estimator);
+    ChangeEstimator::Scratch scratch;
+    R_.verifyChange = est.Estimate(dA.data(), dB.data(), z, &scratch);
+    // Fails only when confidently outside: the lower bound of a metric above
+    // its bound. (Its upper bound may be above a bound when the renders are
+    // noisier than the confirmation data; the decision was made there.)
+    MetricValues lower = R_.verifyChange.lower;
+    R_.verifyPassed = lower.Within(o_.bounds);
+  } else {
+    R_.verifyChange.estimate = R_.verifyChange.upper = R_.verifyChange.lower = R_.verifyPlain;
+    R_.verifyPassed = true;
+    R_.warnings.push_back("verification renders have one half-sample set: no verdict on the change");
+  }
+  // The measured equal-quality speed-up.
+  const RenderVariance vO = VarianceFromHalves(ov.image, ref), vR = VarianceFromHalves(rv.image, ref);
+  R_.originalRenderSeconds = ov.cpuSeconds;
+  R_.reducedRenderSeconds = rv.cpuSeconds;
+  R_.originalVariance = vO.perSample;
+  R_.reducedVariance = vR.perSample;
+  R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
+  double timingSd = 0.05;
+  if (costPerSpp_.size() >= 2 && costPerSpp_[0] > 0 && costPerSpp_[1] > 0)
+    timingSd = std::max(timingSd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
+  const double spO = double(std::max<int64_t>(1, ov.image.samplesPerPixel)),
+               spR = double(std::max<int64_t>(1, rv.image.samplesPerPixel));
+  const double b2se = std::max(0.0, (R_.verifyChange.upper.relMSE - R_.verifyChange.estimate.relMSE) / std::max(1e-9, z));
+  const Speedup s = EqualQualitySpeedup(vO, ov.cpuSeconds / spO, vR, rv.cpuSeconds / spR, R_.reducedBias2, b2se, spO,
+                                        timingSd, 1.96);
+  R_.measuredSpeedup = s.value;
+  R_.measuredSpeedupLow = s.low;
+  R_.measuredSpeedupHigh = s.high;
+  std::ostringstream m;
+  m.precision(4);
+  m << (R_.verifyPassed ? "verification passed" : "VERIFICATION FAILED")
+    << ": the rewritten scene's change against the original (independent renders, noise-aware): "
+    << FormatMetrics(R_.verifyChange.estimate, o_.bounds) << "; lower confidence bounds "
+    << FormatMetrics(R_.verifyChange.lower, o_.bounds);
+  if (!R_.verifyPassed) m << ": confidently outside the bounds (" << R_.verifyChange.lower.Violations(o_.bounds) << ")";
+  R_.verifyMessage = m.str();
+  R_.verifySeconds = Since(t);
+}
 
-  R.totalSeconds = Since(t0);
-  // ---- report ----
-  if (o.writeReport) {
-    std::string base = o.reportBasePath;
+// ---- 6. Report ----
+void LscRun::Report() {
+  if (haveRewrite_) {
+    RewriteResult out = rewrite_;
+    if (R_.verified && !R_.verifyPassed && !o_.inPlace) {
+      // A rejected answer never goes under the output name.
+      R_.rejected = true;
+      RewriteOptions ro;
+      ro.outputPath = RejectedOutputPath(R_.outputPath);
+      ro.includeSuffix = ".lsc-rejected";
+      out = rewriter_.Rewrite(R_.lightScales, ro);
+      R_.warnings.push_back("verification failed: the answer is written as " + ro.outputPath +
+                            " for inspection, not under the output name");
+    } else if (R_.verified && !R_.verifyPassed && o_.inPlace) {
+      R_.rejected = true;
+      out.files.clear();
+      R_.warnings.push_back("verification failed: the scene files were not changed (in-place mode)");
+    }
+    try {
+      if (!out.files.empty()) SceneRewriter::Write(out);
+    } catch (const RewriteError &e) {
+      throw LscError(e.what());
+    }
+    for (const RewrittenFile &f : out.files) R_.writtenFiles.push_back(f.path);
+    if (R_.rejected) R_.topLevelFiles.clear();
+  }
+  if (o_.writeReport) {
+    std::string base = o_.reportBasePath;
     if (base.empty()) {
-      fs::path p(R.outputPath);
-      base = (p.parent_path() / p.stem()).string() + (o.inPlace ? ".lsc" : "");
+      fs::path p(R_.outputPath);
+      base = (p.parent_path() / p.stem()).string() + (o_.inPlace ? ".lsc" : "");
     }
-    R.reportJsonPath = base + ".json";
-    R.reportHtmlPath = base + ".html";
+    R_.reportJsonPath = base + ".json";
+    R_.reportHtmlPath = base + ".html";
+    R_.totalSeconds = Since(t0_);
     std::string err;
-    if (!WriteLscReport(R, R.reportJsonPath, R.reportHtmlPath, &err)) throw LscError("LSC report: " + err);
-    R.writtenFiles.push_back(R.reportJsonPath);
-    R.writtenFiles.push_back(R.reportHtmlPath);
+    if (!WriteLscReport(R_, R_.reportJsonPath, R_.reportHtmlPath, &err)) throw LscError("LSC report: " + err);
+    R_.writtenFiles.push_back(R_.reportJsonPath);
+    R_.writtenFiles.push_back(R_.reportHtmlPath);
   }
-  return R;
+}
+
+}  // namespace
+
+LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LscRenderer &render) const {
+  return RunImpl(scene, nullptr, render);
+}
+
+LscResult LightSourceCleaner::Run(const SceneDescription &scene, const LightGroupImage &buffers,
+                                  const LscRenderer &render) const {
+  return RunImpl(scene, &buffers, render);
+}
+
+LscResult LightSourceCleaner::RunImpl(const SceneDescription &scene, const LightGroupImage *buffers,
+                                      const LscRenderer &render) const {
+  LscRun run(options_, scene, render);
+  run.Problem(buffers);
+  run.Decide();
+  run.Rewrite();
+  run.Verify();
+  run.Report();
+  return run.Take();
 }
 
 }  // namespace lsc

@@ -1,12 +1,37 @@
 // LightSourceCleaner: the LSC end to end, as a library (no dependency on the
-// app). SceneDescription + light-group buffers -> scales -> rewritten scene
-// -> optional verification renders -> report.
+// renderer, which is passed in as a callback).
 //
-//   LscOptions o;                        // optimizer, bounds, output, ...
-//   LscResult r = LightSourceCleaner(o).Run(scene, buffers, render);
+//   LscOptions o;                                   // bounds, objective, output, ...
+//   LscResult r = LightSourceCleaner(o).Run(scene, renderer);          // renders its own buffers
+//   LscResult r = LightSourceCleaner(o).Run(scene, renderer, &buffers); // given buffers
 //
-// The renderer is passed in as a callback so that this library does not
-// depend on it (the app passes a lambda around lsc::Render).
+// Run() is a sequence of named stages (each a method of the run, in
+// light_source_cleaner.cpp), and the result is grouped the same way:
+//
+//  1. Problem   the buffers' groups must be the scene's; which groups the
+//               rewriter can change; mask.
+//  2. Optimise  the registered optimizer (scale_optimizer.h) on the search
+//               data: an answer and a frontier of answers with fewer lights.
+//  3. Decide    the answers are CONFIRMED on data the search has not seen: a
+//               fresh pass of the buffers (another seed), judged by the
+//               ChangeEstimator's upper confidence bounds
+//               (change_estimate.h) at `confidence` for all bounds together
+//               (Bonferroni over the bounds and the candidates). Samples are
+//               added in passes (--lsc-spp auto): the search data grows by
+//               each confirmation pass, and passes continue until a confirmed
+//               answer is not improved on by more samples, or a limit. Then
+//               the objective picks among the confirmed answers: the
+//               shortest predicted equal-quality render time (pilot renders,
+//               see lsc_objective.h) or the fewest lights.
+//  4. Rewrite   the answer as scene text, in memory (scene_rewriter.h).
+//  5. Verify    independent renders of the rewritten scene (parsed from that
+//               text) and of the original at the scene's own settings: the
+//               MEASURED equal-quality speed-up, and the verdict: the
+//               rewritten scene fails when its change against the original
+//               is confidently outside the bounds.
+//  6. Report    the files: the rewritten scene under the output name, or
+//               "<out>.rejected.pbrt" when verification failed; the JSON and
+//               HTML report.
 #pragma once
 #include <functional>
 #include <stdexcept>
@@ -14,9 +39,8 @@
 #include <vector>
 
 #include "film/light_group_image.h"
-#include "lsc/ga_optimizer.h"
+#include "lsc/scale_optimizer.h"
 #include "lsc/scale_problem.h"
-#include "lsc/sparse_solver.h"
 #include "parser/scene_description.h"
 
 namespace lsc {
@@ -26,32 +50,68 @@ class LscError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+enum class LscObjective {
+  Time,    // shortest predicted equal-quality render time (default)
+  Lights,  // fewest lights
+};
+
 struct LscOptions {
-  std::string optimizer = "sparse";     // "sparse" | "ga"
-  GeneticOptions ga;                    // ga.seed is the GA's seed
-  SparseSolverOptions sparse;
+  // ---- search ----
+  std::string optimizer = "sparse";     // a ScaleOptimizerRegistry name
+  SettingValues optimizerSettings;      // the optimizer's own settings ("ga-generations", ...)
   Bounds bounds;
   float exposure = 1.f;
   std::string maskPath;                 // image of the buffers' resolution; weight = its first channel
+  // The optimizers' checks: estimate + searchZ x se inside the bounds.
+  double searchZ = 0.5;
+  // Auto samples: when the search does not improve on the confirmed answer,
+  // a search at this z (0 = the point estimate) decides whether more samples
+  // could: passes stop when it does not find fewer lights either.
+  double optimisticZ = 0;
+  ChangeEstimatorOptions estimator;
+  // ---- decision ----
+  // Confidence that the true (noise-free) change is within every bound.
+  double confidence = 0.95;
+  LscObjective objective = LscObjective::Time;
+  // Samples per pixel of the buffers: 0 = auto (passes until the decision is
+  // confident, within maxSpp and maxSeconds); > 0 = one search pass of that
+  // many samples and one confirmation pass of as many.
+  int spp = 0;
+  int maxSpp = 1024;                    // auto: search + confirmation samples at most
+  double maxSeconds = 0;                // auto: no pass that would end later than this (0 = no limit)
+  int sceneSpp = 16;                    // the scene's own samples per pixel (the first pass; pilots' scale)
+  uint64_t seed = 0;                    // of the buffer passes (pass k: seed + k)
+  // Time objective: pilot renders of the original and of up to maxPilots
+  // answers at pilotSpp (0 = a quarter of sceneSpp, at least 8).
+  int pilotSpp = 0;
+  int maxPilots = 3;
+  // ---- outputs ----
   std::string outputPath;               // "" = <first scene file's stem>.lsc.pbrt beside it
   bool inPlace = false;
   bool writeScene = true;               // false: optimise and report only
-  bool verify = true;                   // needs a render callback
-  uint64_t verifySeed = 0x5eed0001;     // the reduced scene's render; +1 for the original's
   bool writeReport = true;
   std::string reportBasePath;           // "" = output path without ".pbrt": <base>.json / <base>.html
+  bool verify = true;                   // needs a renderer
+  uint64_t verifySeed = 0x5eed0001;     // the reduced scene's render; +1 for the original's
   ProgressCallback progress;            // forwarded to the optimizer
+  std::function<void(const std::string &)> log;  // one line per pass and stage (the CLI prints them)
 };
 
-// A render for verification: the image and its wall time.
-struct VerifyRender {
-  LightGroupImage image;
-  double seconds = 0;
+// ---- the renderer the LSC calls ----
+struct LscRenderRequest {
+  const SceneDescription *scene = nullptr;
+  std::vector<float> lightScales;       // per SceneDescription::lights index; empty = as in the scene
+  uint64_t seed = 0;
+  int spp = 0;                          // 0 = the scene's own
+  std::string title;                    // what the render is for ("LSC pass 2"): a progress bar's title
 };
-// Renders `scene` with per-light scales (empty = all 1) and seed.
-using RenderCallback =
-    std::function<VerifyRender(const SceneDescription &scene, const std::vector<float> &lightScale, uint64_t seed)>;
+struct LscRender {
+  LightGroupImage image;                // two half-sample sets
+  double wallSeconds = 0, cpuSeconds = 0;  // of the render phase (scene build excluded)
+};
+using LscRenderer = std::function<LscRender(const LscRenderRequest &)>;
 
+// ---- the result, grouped by stage ----
 struct LightReport {
   int light = -1;
   std::string location;      // file:line:column
@@ -66,61 +126,97 @@ struct LightReport {
   std::string note;              // why not editable
 };
 
+// One buffer pass: search data or confirmation.
+struct LscPass {
+  int spp = 0;
+  double wallSeconds = 0, cpuSeconds = 0;
+  std::string role;              // "search", "confirmation (then search)"
+  int candidateLights = -1;      // the search's answer after this pass (lights kept)
+  bool confirmed = false;        // confirmation pass: the answer it judged passed
+};
+
+// A candidate answer and what is known of it.
+struct LscCandidate {
+  std::vector<float> groupScales;
+  int lights = 0;
+  ChangeEstimate change;         // on the confirmation data (or the search data when unconfirmed)
+  bool confirmed = false;
+  // Time objective: pilot measurements and the predicted equal-quality speed-up.
+  bool piloted = false;
+  double pilotCpuPerSpp = 0, pilotVariance = 0;  // relMSE-normalised variance per sample
+  double predictedSpeedup = 0, predictedSpeedupLow = 0, predictedSpeedupHigh = 0;
+};
+
 struct LscResult {
-  std::string optimizer;
-  std::vector<float> groupScales, lightScales;
-  std::vector<LightReport> lights;
-  int lightsBefore = 0, lightsAfter = 0, groupsBefore = 0, groupsAfter = 0;
-  bool withinBounds = false;
-  MetricValues fitMetrics;       // on the fit half (half A, or the only image)
-  // The decision metric: with two halves the noise-aware estimate of the true
-  // change (scale_problem.h, BoundsChecker), else the only image.
-  MetricValues checkMetrics;
-  MetricValues fullMetrics;      // plain comparison on the merged image (noise included)
-  bool hasNoiseFloor = false;
-  MetricValues noiseFloor;       // beauty of half A vs half B
-  std::vector<std::string> warnings;
-  std::vector<TraceEntry> trace;
+  // 1. Problem
+  int lightsBefore = 0, groupsBefore = 0, width = 0, height = 0;
+  std::vector<LightReport> lights;   // filled in 3 for the chosen answer
+  std::vector<int> fixedGroups;
+  LightGroupImage searchBuffers;     // every search pass merged (what the decision saw last)
+  // 2. Optimise
+  std::string optimizer, optimizerNotes, iterationLabel, traceLabel;
+  std::vector<TraceEntry> trace;     // of the last search
   std::vector<int> essentialGroups;
-  std::string optimizerNotes;
-  // Estimated share of light-sampling work removed: uniform light selection
-  // (removed lights / lights) and power-proportional selection (removed
-  // lights' share of the image's luminance, a proxy for their power share).
-  double estimatedSavingUniform = 0, estimatedSavingPower = 0;
-  // Verification.
+  double optimizeSeconds = 0;
+  // 3. Decide
+  std::vector<LscPass> passes;
+  int searchSpp = 0, confirmationSpp = 0, totalSpp = 0;
+  std::string stopReason;            // why no more passes
+  bool confirmedOnFreshData = false; // false: decided on the search data (no renderer, or --lsc-buffers without passes)
+  double confidence = 0.95, decisionZ = 0;
+  std::vector<LscCandidate> candidates;  // the original first, then the answers judged
+  int chosen = 0;                    // index into candidates (0 = the original: nothing changes)
+  std::string choiceReason;
+  LscObjective objective = LscObjective::Time;
+  std::vector<float> groupScales, lightScales;
+  int lightsAfter = 0, groupsAfter = 0;
+  bool withinBounds = false;         // the chosen answer is confidently within the bounds
+  MetricValues searchMetrics;        // the search's own check of the answer (estimate)
+  MetricValues fullMetrics;          // plain comparison of the merged search images (noise included)
+  bool hasNoiseFloor = false;
+  MetricValues noiseFloor;           // beauty of half A vs half B of the search data
+  double acquireSeconds = 0, decideSeconds = 0;
+  // 4. Rewrite
+  bool reduced = false;              // an answer other than the original was chosen
+  std::vector<std::string> topLevelFiles;  // what to render the result with (outputPath first)
+  double rewriteSeconds = 0;
+  // 5. Verify
   bool verified = false, verifyPassed = false;
-  MetricValues verifyMetrics;     // reduced vs original, independent renders
-  MetricValues verifyNoiseFloor;  // original buffers vs the original's verification render
-  // With half-sample sets in both verification renders: the noise-aware
-  // estimate of the true change (the verdict); else the verdict is
-  // verifyMetrics within the bounds plus the noise floor as slack.
-  bool verifyNoiseAware = false;
-  MetricValues verifyCheckMetrics;
-  MetricValues verifyCheckFloor;  // the same estimate for two renders of the original (slack)
-  double originalRenderSeconds = 0, reducedRenderSeconds = 0, measuredSaving = 0;
+  ChangeEstimate verifyChange;       // rewritten scene's render vs the original (search data)
+  MetricValues verifyPlain;          // plain comparison of the two independent renders
+  double originalRenderSeconds = 0, reducedRenderSeconds = 0;  // CPU s of the render phase
+  double originalVariance = 0, reducedVariance = 0, reducedBias2 = 0;  // relMSE units, per sample
+  double measuredSpeedup = 0, measuredSpeedupLow = 0, measuredSpeedupHigh = 0;
   std::string verifyMessage;
-  // Outputs.
+  double verifySeconds = 0;
+  // 6. Report
   std::vector<std::string> writtenFiles;  // scene files, then report files
   std::string outputPath, reportJsonPath, reportHtmlPath;
-  std::vector<std::string> topLevelFiles;  // what to render the result with (outputPath first)
-  // Timings (seconds).
-  double optimizeSeconds = 0, rewriteSeconds = 0, verifySeconds = 0, totalSeconds = 0;
-  // Images for the report: merged beauty of the buffers and the candidate.
-  int width = 0, height = 0;
+  bool rejected = false;             // verification failed: written as <out>.rejected.pbrt
+  // All stages
+  std::vector<std::string> warnings;
+  double totalSeconds = 0, renderCpuSeconds = 0;  // the LSC's own renders (buffers, pilots, verification)
+  // Images for the report: merged beauty of the search data and the answer.
   std::vector<float> originalImage, reducedImage;
   float exposure = 1.f;
   Bounds bounds;
+
+  const LscCandidate &Chosen() const { return candidates[size_t(chosen)]; }
 };
 
 class LightSourceCleaner {
  public:
   explicit LightSourceCleaner(LscOptions options = {}) : options_(std::move(options)) {}
-  // Throws LscError (bad buffers, bounds, mask, output) with a clear message.
-  LscResult Run(const SceneDescription &scene, const LightGroupImage &buffers,
-                const RenderCallback &render = {}) const;
+  // Renders its own buffers with `render` (which may not be empty).
+  LscResult Run(const SceneDescription &scene, const LscRenderer &render) const;
+  // Starts from given buffers (two halves for any confidence); `render`
+  // (may be empty: no confirmation, no objective, no verification) adds
+  // confirmation passes, pilots and verification renders.
+  LscResult Run(const SceneDescription &scene, const LightGroupImage &buffers, const LscRenderer &render = {}) const;
   const LscOptions &Options() const { return options_; }
 
  private:
+  LscResult RunImpl(const SceneDescription &scene, const LightGroupImage *buffers, const LscRenderer &render) const;
   LscOptions options_;
 };
 
@@ -134,5 +230,7 @@ std::vector<std::vector<int>> CheckBuffersMatchScene(const SceneDescription &sce
 void CheckBuffersFinite(const LightGroupImage &buffers);
 // Default output path: "<dir>/<stem>.lsc.pbrt" of the first scene file.
 std::string DefaultLscOutputPath(const SceneDescription &scene);
+// "<dir>/<stem>.rejected.pbrt" of an output path.
+std::string RejectedOutputPath(const std::string &outputPath);
 
 }  // namespace lsc

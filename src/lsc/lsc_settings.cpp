@@ -1,6 +1,9 @@
 #include "lsc/lsc_settings.h"
 
+#include "lsc/scale_optimizer.h"
+
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <sstream>
@@ -33,96 +36,100 @@ bool ToBool(const std::string &name, const std::string &v) {
 }
 
 struct Setting {
-  const char *name;
-  const char *help;
+  std::string name;
+  std::string help;
   std::function<void(LscOptions *, const std::string &, const std::string &)> apply;
 };
 
-const std::vector<Setting> &Settings() {
-  static const std::vector<Setting> settings = {
+double ToPositive(const std::string &name, const std::string &v, bool allowZero) {
+  const float x = ToFloat(name, v);
+  if (!std::isfinite(x) || x < 0 || (!allowZero && x == 0))
+    throw LscError("lsc setting '" + name + "' expects a number " + (allowZero ? ">= 0" : "> 0") + ", got '" + v + "'");
+  return x;
+}
+
+std::vector<Setting> MakeSettings() {
+  std::vector<Setting> s = {
       {"out", "output scene file (default <scene>.lsc.pbrt)",
        [](LscOptions *o, const std::string &, const std::string &v) { o->outputPath = v; }},
-      {"outfile", "same as out",
-       [](LscOptions *o, const std::string &, const std::string &v) { o->outputPath = v; }},
-      {"optimizer", "sparse | ga (default sparse)",
+      {"outfile", "same as out", [](LscOptions *o, const std::string &, const std::string &v) { o->outputPath = v; }},
+      {"optimizer", ScaleOptimizerNames() + " (default sparse)",
        [](LscOptions *o, const std::string &n, const std::string &v) {
-         if (v != "sparse" && v != "ga") throw LscError("lsc setting '" + n + "' expects sparse or ga, got '" + v + "'");
+         if (!ScaleOptimizerRegistry::Instance().Find(v))
+           throw LscError("lsc setting '" + n + "' expects " + ScaleOptimizerNames() + ", got '" + v + "'");
          o->optimizer = v;
        }},
-      {"max-mean-deltae", "mean CIELAB deltaE76 bound (default 1.0; 0 disables)",
+      {"objective", "time | lights: the answer with the shortest predicted equal-quality render time (default), "
+                    "or with the fewest lights",
        [](LscOptions *o, const std::string &n, const std::string &v) {
-         float x = ToFloat(n, v);
-         o->bounds.useMeanDeltaE = x != 0;
-         o->bounds.maxMeanDeltaE = x;
+         if (v == "time") o->objective = LscObjective::Time;
+         else if (v == "lights") o->objective = LscObjective::Lights;
+         else throw LscError("lsc setting '" + n + "' expects time or lights, got '" + v + "'");
        }},
-      {"max-p99-deltae", "99th-percentile deltaE76 bound (default 2.3; 0 disables)",
+      {"spp", "auto | N: samples per pixel of the buffers; auto (default) renders passes until the decision is "
+              "confident; N: one search pass of N and one confirmation pass of N",
        [](LscOptions *o, const std::string &n, const std::string &v) {
-         float x = ToFloat(n, v);
-         o->bounds.useP99DeltaE = x != 0;
-         o->bounds.maxP99DeltaE = x;
+         if (v == "auto") o->spp = 0;
+         else o->spp = int(ToInt(n, v, 2, 1 << 24));
        }},
-      {"max-rel-l1", "HDR relative L1 bound (default 0.02; 0 disables)",
+      {"max-spp", "auto: the most samples per pixel of all buffer passes together (default 1024)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->maxSpp = int(ToInt(n, v, 4, 1 << 24)); }},
+      {"time", "auto: no buffer pass that would end after this many seconds (default: no limit)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->maxSeconds = ToPositive(n, v, true); }},
+      {"confidence", "confidence that the true change is within every bound (default 0.95)",
        [](LscOptions *o, const std::string &n, const std::string &v) {
-         float x = ToFloat(n, v);
-         o->bounds.useRelL1 = x != 0;
-         o->bounds.maxRelL1 = x;
+         const double c = ToFloat(n, v);
+         if (!(c > 0.5 && c < 1)) throw LscError("lsc setting '" + n + "' expects a number in (0.5, 1), got '" + v + "'");
+         o->confidence = c;
        }},
-      {"tile-factor", "no 16x16 tile's mean deltaE above factor x mean bound (default off)",
+      {"pilot-spp", "time objective: samples per pixel of each pilot render (default a quarter of the scene's, >= 8)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotSpp = int(ToInt(n, v, 2, 1 << 20)); }},
+      {"pilots", "time objective: confirmed answers measured by pilot renders (default 3)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->maxPilots = int(ToInt(n, v, 1, 64)); }},
+      {"tile-factor", "sets the tile bound (max-tile-deltae) to factor x the mean deltaE bound and turns it on",
        [](LscOptions *o, const std::string &n, const std::string &v) {
-         o->bounds.useTileBound = true;
-         o->bounds.tileFactor = ToFloat(n, v);
-       }},
-      {"max-simple-difference", "the thesis's mean absolute luminance difference as a bound",
-       [](LscOptions *o, const std::string &n, const std::string &v) {
-         o->bounds.useSimpleDifference = true;
-         o->bounds.maxSimpleDifference = ToFloat(n, v);
-       }},
-      {"max-luminance-mse", "the thesis's luminance MSE as a bound",
-       [](LscOptions *o, const std::string &n, const std::string &v) {
-         o->bounds.useLuminanceMSE = true;
-         o->bounds.maxLuminanceMSE = ToFloat(n, v);
+         o->bounds.useTileMeanDeltaE = true;
+         o->bounds.maxTileMeanDeltaE = float(ToPositive(n, v, false)) * o->bounds.maxMeanDeltaE;
        }},
       {"exposure", "exposure before sRGB tone mapping (default 1)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->exposure = ToFloat(n, v); }},
       {"mask", "image whose first channel weights pixels that must stay exact",
        [](LscOptions *o, const std::string &, const std::string &v) { o->maskPath = v; }},
-      {"mask-max-deltae", "deltaE bound on masked pixels (default 0.5)",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->bounds.maxMaskDeltaE = ToFloat(n, v); }},
-      {"verify", "re-render the reduced and the original scene and compare (default on)",
+      {"verify", "re-render the reduced and the original scene: verdict and measured speed-up (default on)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->verify = ToBool(n, v); }},
       {"in-place", "overwrite the input scene files",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->inPlace = ToBool(n, v); }},
       {"report", "write the HTML/JSON report (default on)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->writeReport = ToBool(n, v); }},
-      {"ga-mode", "binary | float (default float: the thesis's 'include light-group scales')",
-       [](LscOptions *o, const std::string &n, const std::string &v) {
-         if (v == "binary") o->ga.mode = GeneticOptions::Mode::Binary;
-         else if (v == "float") o->ga.mode = GeneticOptions::Mode::Float;
-         else throw LscError("lsc setting '" + n + "' expects binary or float, got '" + v + "'");
-       }},
-      {"ga-population", "chromosomes per generation (default 15)",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.populationSize = int(ToInt(n, v, 2, 100000)); }},
-      {"ga-generations", "generations (default 1000)",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.generations = int(ToInt(n, v, 1, 100000000)); }},
-      {"ga-seed", "the GA's random seed (default 1)",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.seed = uint64_t(ToInt(n, v, 0, (1LL << 62))); }},
-      {"ga-weight-lightcount", "fitness weight of the number of lights on",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.weightLightcount = ToFloat(n, v); }},
-      {"ga-weight-difference", "fitness weight of the difference",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.weightDifference = ToFloat(n, v); }},
-      {"ga-threshold", "mean per-pixel luminance error above which a chromosome is unfit",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.threshold = ToFloat(n, v); }},
-      {"ga-difference", "simple | mse: the thesis's difference measure",
-       [](LscOptions *o, const std::string &n, const std::string &v) {
-         if (v == "simple") o->ga.difference = GeneticOptions::Difference::Simple;
-         else if (v == "mse") o->ga.difference = GeneticOptions::Difference::MeanSquared;
-         else throw LscError("lsc setting '" + n + "' expects simple or mse, got '" + v + "'");
-       }},
-      {"ga-max-mutation-step", "largest change of a scale by one mutation",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.maxMutationStep = ToFloat(n, v); }},
-      {"ga-random-every-5th", "random initial values for every 5th chromosome (default off)",
-       [](LscOptions *o, const std::string &n, const std::string &v) { o->ga.randomEvery5th = ToBool(n, v); }},
   };
+  // One bound setting per metric of the table: its value, 0 turns it off.
+  for (const MetricSpec &m : MetricTable()) {
+    const MetricSpec *spec = &m;
+    s.push_back({m.flag, m.help, [spec](LscOptions *o, const std::string &n, const std::string &v) {
+                   const float x = float(ToPositive(n, v, true));
+                   o->bounds.*spec->use = x != 0;
+                   if (x != 0) o->bounds.*spec->bound = x;
+                 }});
+  }
+  // The optimizers' own settings: checked by creating the optimizer with it.
+  for (const std::string &name : ScaleOptimizerRegistry::Instance().Names()) {
+    const ScaleOptimizerEntry *e = ScaleOptimizerRegistry::Instance().Find(name);
+    for (const OptimizerSetting &os : e->settings)
+      s.push_back({os.name, os.help + " (optimizer " + name + ")",
+                   [e](LscOptions *o, const std::string &n, const std::string &v) {
+                     try {
+                       e->create({{n, v}}, {});
+                     } catch (const std::invalid_argument &err) {
+                       throw LscError(err.what());
+                     }
+                     o->optimizerSettings.push_back({n, v});
+                   }});
+  }
+  return s;
+}
+
+const std::vector<Setting> &Settings() {
+  static const std::vector<Setting> settings = MakeSettings();
   return settings;
 }
 

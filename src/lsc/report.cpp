@@ -8,6 +8,7 @@
 
 #include "image/png_io.h"
 #include "lsc/light_source_cleaner.h"
+#include "lsc/metric_table.h"
 #include "lsc/metrics.h"
 #include "util/atomic_file.h"
 
@@ -114,48 +115,87 @@ std::string F(double v, int prec = 4) {
 
 std::string MetricsJson(const MetricValues &m) {
   std::ostringstream o;
-  o << "{\"meanDeltaE\": " << N(m.meanDeltaE) << ", \"p99DeltaE\": " << N(m.p99DeltaE)
-    << ", \"maxDeltaE\": " << N(m.maxDeltaE) << ", \"relL1\": " << N(m.relL1)
-    << ", \"maxTileMeanDeltaE\": " << N(m.maxTileMeanDeltaE) << ", \"simpleDifference\": " << N(m.simpleDifference)
-    << ", \"luminanceMSE\": " << N(m.luminanceMSE);
-  if (m.hasMask)
-    o << ", \"maskMaxWeightedDeltaE\": " << N(m.maskMaxWeightedDeltaE) << ", \"maskMeanDeltaE\": " << N(m.maskMeanDeltaE);
+  o << "{";
+  bool first = true;
+  for (const MetricSpec &spec : MetricTable()) {
+    if (!spec.always && !m.hasMask) continue;
+    o << (first ? "" : ", ") << "\"" << spec.key << "\": " << N(m.*spec.value);
+    first = false;
+  }
+  o << ", \"maxDeltaE\": " << N(m.maxDeltaE);
+  if (m.hasMask) o << ", \"maskMeanDeltaE\": " << N(m.maskMeanDeltaE);
   o << "}";
   return o.str();
 }
+
+std::string ChangeJson(const ChangeEstimate &c) {
+  return "{\"estimate\": " + MetricsJson(c.estimate) + ", \"upper\": " + MetricsJson(c.upper) +
+         ", \"lower\": " + MetricsJson(c.lower) + "}";
+}
+
+const char *ObjectiveName(LscObjective o) { return o == LscObjective::Time ? "time" : "lights"; }
 
 }  // namespace
 
 std::string LscReportJson(const LscResult &r) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
-  o << "{\n  \"format\": \"lsc-report-1\",\n  \"optimizer\": " << J(r.optimizer) << ",\n";
-  o << "  \"output\": " << J(r.outputPath) << ",\n";
+  o << "{\n  \"format\": \"lsc-report-2\",\n  \"optimizer\": " << J(r.optimizer) << ", \"objective\": "
+    << J(ObjectiveName(r.objective)) << ",\n";
+  o << "  \"output\": " << J(r.outputPath) << ", \"reduced\": " << (r.reduced ? "true" : "false")
+    << ", \"rejected\": " << (r.rejected ? "true" : "false") << ",\n";
   o << "  \"lightsBefore\": " << r.lightsBefore << ", \"lightsAfter\": " << r.lightsAfter
     << ", \"groupsBefore\": " << r.groupsBefore << ", \"groupsAfter\": " << r.groupsAfter << ",\n";
   o << "  \"withinBounds\": " << (r.withinBounds ? "true" : "false") << ",\n";
-  o << "  \"bounds\": {\"exposure\": " << N(r.exposure) << ", \"maxMeanDeltaE\": " << (b.useMeanDeltaE ? N(b.maxMeanDeltaE) : "null")
-    << ", \"maxP99DeltaE\": " << (b.useP99DeltaE ? N(b.maxP99DeltaE) : "null")
-    << ", \"maxRelL1\": " << (b.useRelL1 ? N(b.maxRelL1) : "null")
-    << ", \"tileFactor\": " << (b.useTileBound ? N(b.tileFactor) : "null") << ", \"tileSize\": " << b.tileSize
-    << ", \"maxMaskDeltaE\": " << N(b.maxMaskDeltaE)
-    << ", \"maxSimpleDifference\": " << (b.useSimpleDifference ? N(b.maxSimpleDifference) : "null")
-    << ", \"maxLuminanceMSE\": " << (b.useLuminanceMSE ? N(b.maxLuminanceMSE) : "null") << "},\n";
-  o << "  \"metrics\": {\"fit\": " << MetricsJson(r.fitMetrics) << ",\n    \"check\": " << MetricsJson(r.checkMetrics)
-    << ",\n    \"full\": " << MetricsJson(r.fullMetrics);
+  o << "  \"bounds\": {\"exposure\": " << N(r.exposure);
+  for (const MetricSpec &m : MetricTable())
+    o << ", \"" << m.key << "\": " << (b.*m.use ? N(b.*m.bound) : std::string("null"));
+  o << ", \"tileSize\": " << b.tileSize << "},\n";
+  // The headline: measured and predicted equal-quality speed-up.
+  const LscCandidate &c = r.Chosen();
+  o << "  \"speedup\": {\"measured\": " << (r.verified ? N(r.measuredSpeedup) : "null")
+    << ", \"measuredLow\": " << (r.verified ? N(r.measuredSpeedupLow) : "null")
+    << ", \"measuredHigh\": " << (r.verified ? N(r.measuredSpeedupHigh) : "null")
+    << ", \"predicted\": " << (c.piloted ? N(c.predictedSpeedup) : "null")
+    << ", \"predictedLow\": " << (c.piloted ? N(c.predictedSpeedupLow) : "null")
+    << ", \"predictedHigh\": " << (c.piloted ? N(c.predictedSpeedupHigh) : "null") << "},\n";
+  o << "  \"decision\": {\"confidence\": " << N(r.confidence) << ", \"z\": " << N(r.decisionZ)
+    << ", \"confirmedOnFreshData\": " << (r.confirmedOnFreshData ? "true" : "false")
+    << ", \"searchSpp\": " << r.searchSpp << ", \"totalSpp\": " << r.totalSpp << ", \"stopReason\": " << J(r.stopReason)
+    << ", \"choice\": " << J(r.choiceReason) << ", \"chosen\": " << r.chosen << ",\n    \"passes\": [";
+  for (size_t i = 0; i < r.passes.size(); ++i) {
+    const LscPass &p = r.passes[i];
+    o << (i ? ", " : "") << "{\"spp\": " << p.spp << ", \"role\": " << J(p.role) << ", \"cpuSeconds\": " << N(p.cpuSeconds)
+      << ", \"wallSeconds\": " << N(p.wallSeconds) << ", \"candidateLights\": " << p.candidateLights
+      << ", \"confirmed\": " << (p.confirmed ? "true" : "false") << "}";
+  }
+  o << "],\n    \"candidates\": [\n";
+  for (size_t i = 0; i < r.candidates.size(); ++i) {
+    const LscCandidate &k = r.candidates[i];
+    o << "      {\"lights\": " << k.lights << ", \"confirmed\": " << (k.confirmed ? "true" : "false")
+      << ", \"change\": " << ChangeJson(k.change);
+    if (k.piloted)
+      o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotVariance\": " << N(k.pilotVariance)
+        << ", \"predictedSpeedup\": " << N(k.predictedSpeedup) << ", \"predictedSpeedupLow\": " << N(k.predictedSpeedupLow)
+        << ", \"predictedSpeedupHigh\": " << N(k.predictedSpeedupHigh);
+    o << ", \"groupScales\": [";
+    for (size_t g = 0; g < k.groupScales.size(); ++g) o << (g ? ", " : "") << N(k.groupScales[g]);
+    o << "]}" << (i + 1 < r.candidates.size() ? "," : "") << "\n";
+  }
+  o << "    ]},\n";
+  o << "  \"metrics\": {\"search\": " << MetricsJson(r.searchMetrics) << ",\n    \"full\": " << MetricsJson(r.fullMetrics);
   if (r.hasNoiseFloor) o << ",\n    \"noiseFloor\": " << MetricsJson(r.noiseFloor);
   o << "},\n";
-  o << "  \"estimatedSaving\": {\"uniform\": " << N(r.estimatedSavingUniform) << ", \"power\": "
-    << N(r.estimatedSavingPower) << "},\n";
   o << "  \"verification\": {\"performed\": " << (r.verified ? "true" : "false");
   if (r.verified)
-    o << ", \"passed\": " << (r.verifyPassed ? "true" : "false") << ", \"metrics\": " << MetricsJson(r.verifyMetrics)
-      << ", \"noiseFloor\": " << MetricsJson(r.verifyNoiseFloor) << ", \"noiseAware\": " << (r.verifyNoiseAware ? "true" : "false")
-      << ", \"estimatedTrueChange\": " << (r.verifyNoiseAware ? MetricsJson(r.verifyCheckMetrics) : std::string("null")) << ", \"originalSeconds\": " << N(r.originalRenderSeconds)
-      << ", \"reducedSeconds\": " << N(r.reducedRenderSeconds) << ", \"measuredSaving\": " << N(r.measuredSaving);
+    o << ", \"passed\": " << (r.verifyPassed ? "true" : "false") << ", \"change\": " << ChangeJson(r.verifyChange)
+      << ", \"plain\": " << MetricsJson(r.verifyPlain) << ", \"originalCpuSeconds\": " << N(r.originalRenderSeconds)
+      << ", \"reducedCpuSeconds\": " << N(r.reducedRenderSeconds) << ", \"originalVariance\": " << N(r.originalVariance)
+      << ", \"reducedVariance\": " << N(r.reducedVariance) << ", \"reducedBias2\": " << N(r.reducedBias2);
   o << ", \"message\": " << J(r.verifyMessage) << "},\n";
-  o << "  \"timings\": {\"optimize\": " << N(r.optimizeSeconds) << ", \"rewrite\": " << N(r.rewriteSeconds)
-    << ", \"verify\": " << N(r.verifySeconds) << ", \"total\": " << N(r.totalSeconds) << "},\n";
+  o << "  \"timings\": {\"decide\": " << N(r.decideSeconds) << ", \"optimize\": " << N(r.optimizeSeconds)
+    << ", \"rewrite\": " << N(r.rewriteSeconds) << ", \"verify\": " << N(r.verifySeconds) << ", \"total\": "
+    << N(r.totalSeconds) << ", \"renderCpu\": " << N(r.renderCpuSeconds) << "},\n";
   o << "  \"warnings\": [";
   for (size_t i = 0; i < r.warnings.size(); ++i) o << (i ? ", " : "") << J(r.warnings[i]);
   o << "],\n  \"optimizerNotes\": " << J(r.optimizerNotes) << ",\n";
@@ -218,22 +258,38 @@ std::string TraceSvg(const LscResult &r) {
   o << "<text x=\"" << ml << "\" y=\"" << H - 8 << "\" font-size=\"11\">" << it0 << "</text>";
   o << "<text x=\"" << W - mr - 30 << "\" y=\"" << H - 8 << "\" font-size=\"11\">" << it1 << "</text>";
   o << "<text x=\"" << W / 2 - 40 << "\" y=\"" << H - 8 << "\" font-size=\"11\">"
-    << (r.optimizer == "ga" ? "generation" : "elimination step") << "</text>";
+    << Esc(r.iterationLabel, true) << "</text>";
   o << "<text x=\"4\" y=\"" << mt + 10 << "\" font-size=\"11\" fill=\"#36c\">" << lmax << " lights</text>";
   o << "<text x=\"4\" y=\"" << H - mb << "\" font-size=\"11\" fill=\"#36c\">0</text>";
   o << "<text x=\"" << W - mr + 4 << "\" y=\"" << mt + 10 << "\" font-size=\"11\" fill=\"#c33\">" << F(fmax, 3) << "</text>";
   o << "<text x=\"" << W - mr + 4 << "\" y=\"" << H - mb << "\" font-size=\"11\" fill=\"#c33\">" << F(fmin, 3) << "</text>";
   o << "</svg><p class=\"legend\"><span style=\"color:#36c\">&#9632; lights on</span> &nbsp; "
-    << "<span style=\"color:#c33\">&#9632; " << (r.optimizer == "ga" ? "best fitness" : "surrogate RMS error (dL*)")
+    << "<span style=\"color:#c33\">&#9632; " << Esc(r.traceLabel, true)
     << "</span></p>";
   return o.str();
 }
 
-std::string MetricRow(const char *name, const MetricValues &m) {
+std::string MetricHeader(const Bounds &b) {
   std::ostringstream o;
-  o << "<tr><td>" << name << "</td><td>" << F(m.meanDeltaE) << "</td><td>" << F(m.p99DeltaE) << "</td><td>"
-    << F(m.maxDeltaE, 2) << "</td><td>" << F(m.relL1, 5) << "</td><td>" << F(m.maxTileMeanDeltaE) << "</td><td>"
-    << F(m.simpleDifference, 6) << "</td><td>" << F(m.luminanceMSE, 8) << "</td></tr>";
+  o << "<tr><th></th>";
+  for (const MetricSpec &m : MetricTable())
+    if (m.always || b.*m.use) o << "<th>" << Esc(m.label, true) << "</th>";
+  o << "<th>max &Delta;E</th></tr><tr><td><i>bound</i></td>";
+  for (const MetricSpec &m : MetricTable())
+    if (m.always || b.*m.use) o << "<td>" << (b.*m.use ? F(b.*m.bound, m.digits) : "&ndash;") << "</td>";
+  o << "<td>&ndash;</td></tr>";
+  return o.str();
+}
+
+std::string MetricRow(const std::string &name, const MetricValues &m, const Bounds &b) {
+  std::ostringstream o;
+  o << "<tr><td>" << name << "</td>";
+  for (const MetricSpec &spec : MetricTable())
+    if (spec.always || b.*spec.use) {
+      const bool over = spec.Active(b, &m) && !(m.*spec.value <= b.*spec.bound);
+      o << "<td" << (over ? " class=\"fail\"" : "") << ">" << F(m.*spec.value, spec.digits) << "</td>";
+    }
+  o << "<td>" << F(m.maxDeltaE, 2) << "</td></tr>";
   return o.str();
 }
 
@@ -242,22 +298,40 @@ std::string MetricRow(const char *name, const MetricValues &m) {
 std::string LscReportHtml(const LscResult &r) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
+  const LscCandidate &chosen = r.Chosen();
   o << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>LSC report: " << Esc(r.outputPath, true)
     << "</title>\n<style>body{font-family:sans-serif;margin:20px;color:#222}table{border-collapse:collapse;margin:8px 0}"
        "td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:right}th{background:#eee}"
        "td:first-child,th:first-child{text-align:left}.imgs{display:flex;gap:12px;flex-wrap:wrap}"
        ".imgs figure{margin:0}.imgs img{max-width:420px;border:1px solid #999;image-rendering:pixelated}"
-       ".removed{color:#999}.warn{color:#a40}.ok{color:#070}.fail{color:#c00;font-weight:bold}</style></head><body>\n";
-  o << "<h1>Light Source Cleaner</h1>\n<p><b>" << r.lightsBefore << "</b> lights &rarr; <b>" << r.lightsAfter
-    << "</b> (" << r.groupsBefore << " &rarr; " << r.groupsAfter << " light groups), optimizer <b>" << Esc(r.optimizer, true)
-    << "</b>, output <code>" << Esc(r.outputPath, true) << "</code>. Bounds "
-    << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">FAIL</span>") << ".</p>\n";
+       ".removed{color:#999}.warn{color:#a40}.ok{color:#070}.fail{color:#c00;font-weight:bold}"
+       ".headline{font-size:20px}</style></head><body>\n";
+  o << "<h1>Light Source Cleaner</h1>\n";
+  // Headline: the measured saving (what the user gets), beside the prediction.
+  o << "<p class=\"headline\">";
+  if (r.verified) {
+    o << "Measured equal-quality speed-up <b>" << F(r.measuredSpeedup, 2) << "&times;</b> [" << F(r.measuredSpeedupLow, 2)
+      << ", " << F(r.measuredSpeedupHigh, 2) << "] (95 % interval)";
+    if (chosen.piloted) o << "; predicted " << F(chosen.predictedSpeedup, 2) << "&times;";
+  } else if (chosen.piloted) {
+    o << "Predicted equal-quality speed-up <b>" << F(chosen.predictedSpeedup, 2) << "&times;</b> ["
+      << F(chosen.predictedSpeedupLow, 2) << ", " << F(chosen.predictedSpeedupHigh, 2) << "] (not verified)";
+  } else {
+    o << (r.reduced ? "Reduced scene (speed-up not measured)" : "No reduction: the original scene is the answer");
+  }
+  o << "</p>\n<p><b>" << r.lightsBefore << "</b> lights &rarr; <b>" << r.lightsAfter << "</b> (" << r.groupsBefore
+    << " &rarr; " << r.groupsAfter << " light groups), objective <b>" << ObjectiveName(r.objective)
+    << "</b>, optimizer <b>" << Esc(r.optimizer, true) << "</b>, output <code>" << Esc(r.outputPath, true)
+    << "</code>. Bounds "
+    << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">not confirmed</span>") << " at "
+    << F(100 * r.confidence, 0) << " % confidence" << (r.confirmedOnFreshData ? " (on data the search had not seen)" : "")
+    << ". " << Esc(r.choiceReason, true) << ".</p>\n";
+  if (r.rejected) o << "<p class=\"fail\">Verification failed: the answer was written as a .rejected.pbrt file.</p>\n";
   for (const std::string &w : r.warnings) o << "<p class=\"warn\">&#9888; " << Esc(w, true) << "</p>\n";
   if (!r.verifyMessage.empty())
     o << "<p class=\"" << (!r.verified ? "warn" : (r.verifyPassed ? "ok" : "fail")) << "\">" << Esc(r.verifyMessage, true)
       << "</p>\n";
 
-  // Images.
   if (r.width > 0 && r.originalImage.size() == size_t(r.width) * size_t(r.height) * 3) {
     float hm = b.useP99DeltaE ? 2 * b.maxP99DeltaE : 4.6f;
     auto img = [&](const std::vector<unsigned char> &bytes, const char *alt, const std::string &cap) {
@@ -269,33 +343,53 @@ std::string LscReportHtml(const LscResult &r) {
     img(ToDisplayBytes(r.originalImage, r.exposure), "original", "original (all lights)");
     img(ToDisplayBytes(r.reducedImage, r.exposure), "reduced", "reduced (" + std::to_string(r.lightsAfter) + " lights)");
     img(DeltaEHeatMap(r.originalImage, r.reducedImage, r.exposure, hm), "error",
-        "&Delta;E76 heat map (white = " + F(hm, 1) + ")");
+        "&Delta;E76 heat map of the buffers (noise included; white = " + F(hm, 1) + ")");
     o << "</div>\n";
   }
 
-  o << "<h2>Metrics</h2><table><tr><th></th><th>mean &Delta;E</th><th>p99 &Delta;E</th><th>max &Delta;E</th>"
-       "<th>relL1</th><th>max tile mean &Delta;E</th><th>simple diff.</th><th>lum. MSE</th></tr>";
-  o << "<tr><td><i>bound</i></td><td>" << (b.useMeanDeltaE ? F(b.maxMeanDeltaE) : "&ndash;") << "</td><td>"
-    << (b.useP99DeltaE ? F(b.maxP99DeltaE) : "&ndash;") << "</td><td>&ndash;</td><td>"
-    << (b.useRelL1 ? F(b.maxRelL1, 5) : "&ndash;") << "</td><td>"
-    << (b.useTileBound ? F(b.tileFactor * b.maxMeanDeltaE) : "&ndash;") << "</td><td>"
-    << (b.useSimpleDifference ? F(b.maxSimpleDifference, 6) : "&ndash;") << "</td><td>"
-    << (b.useLuminanceMSE ? F(b.maxLuminanceMSE, 8) : "&ndash;") << "</td></tr>";
-  o << MetricRow(r.hasNoiseFloor ? "fit (half A)" : "fit", r.fitMetrics)
-    << MetricRow(r.hasNoiseFloor ? "check (noise-aware, estimated true change)" : "check", r.checkMetrics)
-    << MetricRow("merged image (plain, noise included)", r.fullMetrics);
-  if (r.hasNoiseFloor) o << MetricRow("noise floor (A vs B)", r.noiseFloor);
-  if (r.verified) {
-    o << MetricRow("verification (independent renders)", r.verifyMetrics)
-      << MetricRow("verification noise floor", r.verifyNoiseFloor);
-    if (r.verifyNoiseAware) o << MetricRow("verification: estimated true change (the verdict)", r.verifyCheckMetrics);
+  o << "<h2>Decision</h2><p>" << r.totalSpp << " samples per pixel in " << r.passes.size() << " passes; "
+    << Esc(r.stopReason, true) << ". Confidence bounds at z = " << F(r.decisionZ, 2)
+    << " per bound and answer (Bonferroni).</p>";
+  o << "<table><tr><th>pass</th><th>spp</th><th>role</th><th>CPU s</th><th>search keeps</th><th>confirmed</th></tr>";
+  for (size_t i = 0; i < r.passes.size(); ++i) {
+    const LscPass &p = r.passes[i];
+    o << "<tr><td>" << i + 1 << "</td><td>" << p.spp << "</td><td>" << Esc(p.role, true) << "</td><td>"
+      << F(p.cpuSeconds, 2) << "</td><td>" << (p.candidateLights >= 0 ? std::to_string(p.candidateLights) : "")
+      << "</td><td>" << (p.confirmed ? "yes" : "") << "</td></tr>";
   }
-  o << "</table>\n<p>Estimated light-sampling work removed: " << F(100 * r.estimatedSavingUniform, 1)
-    << " % (uniform light selection), " << F(100 * r.estimatedSavingPower, 1) << " % (power-proportional).";
+  o << "</table>\n<table><tr><th>answer</th><th>lights</th><th>confirmed</th><th>upper bounds</th>"
+       "<th>predicted speed-up</th></tr>";
+  for (size_t i = 0; i < r.candidates.size(); ++i) {
+    const LscCandidate &c = r.candidates[i];
+    o << "<tr" << (int(i) == r.chosen ? " style=\"font-weight:bold\"" : "") << "><td>"
+      << (i == 0 ? "original" : "#" + std::to_string(i)) << (int(i) == r.chosen ? " (chosen)" : "") << "</td><td>"
+      << c.lights << "</td><td>" << (c.confirmed ? "yes" : "no") << "</td><td>"
+      << (i == 0 ? std::string("&ndash;") : Esc(FormatMetrics(c.change.upper, b), true)) << "</td><td>"
+      << (c.piloted ? F(c.predictedSpeedup, 2) + "&times; [" + F(c.predictedSpeedupLow, 2) + ", " +
+                          F(c.predictedSpeedupHigh, 2) + "]"
+                    : std::string("&ndash;"))
+      << "</td></tr>";
+  }
+  o << "</table>\n";
+
+  o << "<h2>Metrics</h2><table>" << MetricHeader(b);
+  if (r.chosen > 0) {
+    o << MetricRow("confirmation: estimated true change", chosen.change.estimate, b)
+      << MetricRow("confirmation: upper bound (the decision)", chosen.change.upper, b);
+  }
+  o << MetricRow("search: estimated true change", r.searchMetrics, b)
+    << MetricRow("merged buffers (plain, noise included)", r.fullMetrics, b);
+  if (r.hasNoiseFloor) o << MetricRow("noise floor (half A vs half B)", r.noiseFloor, b);
+  if (r.verified) {
+    o << MetricRow("verification: estimated true change", r.verifyChange.estimate, b)
+      << MetricRow("verification: lower bound (fails above a bound)", r.verifyChange.lower, b)
+      << MetricRow("verification renders (plain, noise included)", r.verifyPlain, b);
+  }
+  o << "</table>\n";
   if (r.verified)
-    o << " Measured render time: " << F(r.originalRenderSeconds, 2) << " s &rarr; " << F(r.reducedRenderSeconds, 2)
-      << " s (" << F(100 * r.measuredSaving, 1) << " % saved).";
-  o << "</p>\n";
+    o << "<p>Verification renders at the scene's own settings: original " << F(r.originalRenderSeconds, 2)
+      << " CPU s, variance " << F(r.originalVariance, 5) << " per sample; reduced " << F(r.reducedRenderSeconds, 2)
+      << " CPU s, variance " << F(r.reducedVariance, 5) << ", squared change " << F(r.reducedBias2, 7) << " (relMSE units).</p>\n";
 
   o << "<h2>Optimizer trace</h2>" << TraceSvg(r) << "\n";
   if (!r.optimizerNotes.empty()) o << "<p>" << Esc(r.optimizerNotes, true) << "</p>\n";
@@ -309,10 +403,11 @@ std::string LscReportHtml(const LscResult &r) {
       << F(100 * l.contributionShare, 2) << " %</td><td>" << Esc(l.note, true) << "</td></tr>\n";
   }
   o << "</table>\n";
-  o << "<h2>Timings</h2><table><tr><th>phase</th><th>seconds</th></tr><tr><td>optimize</td><td>"
-    << F(r.optimizeSeconds, 3) << "</td></tr><tr><td>rewrite</td><td>" << F(r.rewriteSeconds, 3)
-    << "</td></tr><tr><td>verify</td><td>" << F(r.verifySeconds, 3) << "</td></tr><tr><td>total</td><td>"
-    << F(r.totalSeconds, 3) << "</td></tr></table>\n";
+  o << "<h2>Timings</h2><table><tr><th>phase</th><th>seconds</th></tr><tr><td>buffers and decision</td><td>"
+    << F(r.decideSeconds, 3) << "</td></tr><tr><td>of which optimising</td><td>" << F(r.optimizeSeconds, 3)
+    << "</td></tr><tr><td>rewrite</td><td>" << F(r.rewriteSeconds, 3) << "</td></tr><tr><td>verify</td><td>"
+    << F(r.verifySeconds, 3) << "</td></tr><tr><td>total</td><td>" << F(r.totalSeconds, 3)
+    << "</td></tr><tr><td>CPU s of the LSC's renders</td><td>" << F(r.renderCpuSeconds, 3) << "</td></tr></table>\n";
   o << "<h2>Files</h2><ul>";
   for (const std::string &f : r.writtenFiles) o << "<li><code>" << Esc(f, true) << "</code></li>";
   o << "</ul>\n</body></html>\n";

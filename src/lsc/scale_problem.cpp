@@ -5,101 +5,77 @@
 
 namespace lsc {
 
-BoundsChecker::BoundsChecker(const ScaleProblem &problem)
+BoundsChecker::BoundsChecker(const ScaleProblem &problem, const LightGroupImage *data, double z)
     : problem_(&problem),
-      checkView_(*problem.buffers, problem.CheckHalf()),
-      fullView_(*problem.buffers, -1),
-      twoHalves_(problem.buffers->NumHalves() >= 2) {
-  const int W = problem.buffers->Width(), H = problem.buffers->Height();
+      data_(data ? data : problem.buffers),
+      z_(z >= 0 ? z : problem.searchZ),
+      fullView_(*data_, -1),
+      twoHalves_(data_->NumHalves() >= 2) {
+  const int W = data_->Width(), H = data_->Height();
   const int tile = problem.bounds.tileSize;
-  checkTarget_ = checkView_.Beauty();
-  checkMetrics_ = PerceptualMetrics(W, H, checkTarget_.data(), problem.exposure, problem.mask, tile);
-  const size_t n = size_t(problem.buffers->NumPixels()) * 3;
+  const size_t n = size_t(data_->NumPixels()) * 3;
+  fullTarget_ = fullView_.Beauty();
+  fullMetrics_ = PerceptualMetrics(W, H, fullTarget_.data(), problem.exposure, problem.mask, tile);
   if (twoHalves_) {
-    fullTarget_ = fullView_.Beauty();
-    fullMetrics_ = PerceptualMetrics(W, H, fullTarget_.data(), problem.exposure, problem.mask, tile);
-    noiseAware_ = problem.noiseAware;
-  }
-  if (noiseAware_) {
-    viewA_ = GroupImageView(*problem.buffers, 0);
-    targetA_ = viewA_.Beauty();
-    scratchA_.resize(n);
-    merged_.resize(n);
+    viewA_ = GroupImageView(*data_, 0);
+    viewB_ = GroupImageView(*data_, 1);
+    estimator_ = ChangeEstimator(W, H, fullTarget_.data(), problem.exposure, problem.mask, tile, problem.estimator);
   }
   scratch_.resize(n);
+  zeros_.assign(n, 0.f);
 }
 
-const float *BoundsChecker::Combine(const GroupImageView &view, const std::vector<float> &target,
-                                   const std::vector<float> &scales, Combination *last) {
+const float *BoundsChecker::ChangeOn(const GroupImageView &view, const std::vector<float> &scales, Combination *last) {
   const size_t G = scales.size();
-  size_t nonzero = 0, changed = 0, fromLast = G + 1;
-  for (size_t g = 0; g < G; ++g) {
-    nonzero += scales[g] != 0;
-    changed += scales[g] != 1.f;
-  }
-  if (last->scales.size() == G && last->image.size() == target.size()) {  // a last candidate exists
+  size_t changed = 0, fromLast = G + 1;
+  for (size_t g = 0; g < G; ++g) changed += scales[g] != 1.f;
+  if (last->scales.size() == G && last->change.size() == zeros_.size()) {  // a last candidate exists
     fromLast = 0;
     for (size_t g = 0; g < G; ++g) fromLast += scales[g] != last->scales[g];
-    if (fromLast == 0) return last->image.data();
+    if (fromLast == 0) return last->change.data();
   }
-  // Cheapest of: sum of the non-zero groups, the target plus the changed
-  // ones, the last candidate plus the ones that differ from it.
-  last->spare.resize(target.size());
+  // Cheapest of: the changed groups from zero, or the last candidate plus
+  // the groups that differ from it.
+  last->spare.resize(zeros_.size());
   delta_.resize(G);
-  if (fromLast < std::min(changed, nonzero)) {
+  if (fromLast < changed) {
     for (size_t g = 0; g < G; ++g) delta_[g] = scales[g] - last->scales[g];
-    view.CombineDelta(last->image.data(), delta_.data(), last->spare.data());
-  } else if (changed < nonzero) {
-    for (size_t g = 0; g < G; ++g) delta_[g] = scales[g] - 1.f;
-    view.CombineDelta(target.data(), delta_.data(), last->spare.data());
+    view.CombineDelta(last->change.data(), delta_.data(), last->spare.data());
   } else {
-    view.Combine(scales.data(), last->spare.data());
+    for (size_t g = 0; g < G; ++g) delta_[g] = scales[g] - 1.f;
+    view.CombineDelta(zeros_.data(), delta_.data(), last->spare.data());
   }
-  std::swap(last->image, last->spare);
+  std::swap(last->change, last->spare);
   last->scales = scales;
-  return last->image.data();
+  return last->change.data();
 }
 
 BoundsChecker::Result BoundsChecker::Check(const std::vector<float> &scales, bool stopEarly, bool checkFull) {
   Result r;
-  if (noiseAware_) {
-    const size_t n = scratch_.size();
-    const float *cA = Combine(viewA_, targetA_, scales, &lastA_);
-    const float *cB = Combine(checkView_, checkTarget_, scales, &lastCheck_);
-    // Both halves' changes around the merged target: T + D_A, T + D_B, and
-    // their mean for the plain merged comparison.
-    for (size_t i = 0; i < n; ++i) {
-      float dA = cA[i] - targetA_[i], dB = cB[i] - checkTarget_[i];
-      scratchA_[i] = fullTarget_[i] + dA;
-      scratch_[i] = fullTarget_[i] + dB;
-      merged_[i] = fullTarget_[i] + 0.5f * (dA + dB);
-    }
-    r.check = fullMetrics_.EvaluateCross(scratchA_.data(), scratch_.data(), kNoiseWindowRadius, &cross_);
+  const size_t n = scratch_.size();
+  auto plainFull = [&]() {
+    const float *d = ChangeOn(fullView_, scales, &lastFull_);
+    for (size_t i = 0; i < n; ++i) scratch_[i] = fullTarget_[i] + d[i];
     ++evaluations_;
+    return fullMetrics_.Evaluate(scratch_.data());
+  };
+  if (twoHalves_) {
+    const float *dA = ChangeOn(viewA_, scales, &lastA_);
+    const float *dB = ChangeOn(viewB_, scales, &lastB_);
+    r.change = estimator_.Estimate(dA, dB, z_, &estimatorScratch_);
+    ++evaluations_;
+    r.check = r.change.upper;
     r.within = r.check.Within(problem_->bounds);
     if (checkFull && (r.within || !stopEarly)) {
-      r.full = fullMetrics_.Evaluate(merged_.data());
+      r.full = plainFull();
       r.fullEvaluated = true;
-      ++evaluations_;
     }
     return r;
   }
-  r.check = checkMetrics_.Evaluate(Combine(checkView_, checkTarget_, scales, &lastCheck_));
-  ++evaluations_;
-  bool ok = r.check.Within(problem_->bounds);
-  if (!twoHalves_) {
-    r.full = r.check;
-    r.fullEvaluated = true;
-    r.within = ok;
-    return r;
-  }
-  if (checkFull && (ok || !stopEarly)) {
-    r.full = fullMetrics_.Evaluate(Combine(fullView_, fullTarget_, scales, &lastFull_));
-    r.fullEvaluated = true;
-    ++evaluations_;
-    ok = ok && r.full.Within(problem_->bounds);
-  }
-  r.within = ok;
+  r.full = r.check = plainFull();
+  r.change.estimate = r.change.upper = r.change.lower = r.check;
+  r.fullEvaluated = true;
+  r.within = r.check.Within(problem_->bounds);
   return r;
 }
 

@@ -1,14 +1,16 @@
-// The problem every LSC optimizer solves, its answer, and the exact check of
-// the bounds on the pixels.
+// The problem every LSC optimizer solves, its answer, and the check of the
+// bounds on the pixels.
 //
 // Given per-group images B_g (a LightGroupImage) find scales s_g >= 0, as
 // many of them 0 as possible, such that the image sum_g s_g B_g stays within
 // the Bounds of the target T = sum_g B_g (all scales 1).
 //
 // Noise: with two half-sample sets the optimizers FIT on half A (index 0)
-// and CHECK the bounds on half B (index 1) and on the merged image, so that
-// a solution that only fits half A's noise is rejected. With one half, fit
-// and check use the same data.
+// and CHECK the bounds by the noise-aware ChangeEstimator on both halves
+// (change_estimate.h): a candidate passes when the upper bound
+// estimate + searchZ x se of every metric is inside its bound. The LSC then
+// confirms the answer on data the search has not seen (light_source_cleaner.h).
+// With one half, fit and check use the same data (no confidence).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "film/light_group_image.h"
+#include "lsc/change_estimate.h"
 #include "lsc/group_basis.h"
 #include "lsc/metrics.h"
 
@@ -29,13 +32,14 @@ struct ScaleProblem {
   Bounds bounds;
   float exposure = 1.f;
   std::vector<float> mask;  // empty or one weight per pixel (see Bounds::maxMaskDeltaE)
-  // With two halves: judge the estimated TRUE change instead of the noisy
-  // one (see BoundsChecker). Off: check on half B and the merged image.
-  bool noiseAware = true;
+  // The optimizers' checks accept a candidate when estimate + searchZ x se is
+  // within the bounds (0 = the point estimate). The final decision is taken
+  // elsewhere, on fresh data, at a higher confidence.
+  double searchZ = 0.5;
+  ChangeEstimatorOptions estimator;
 
   bool IsFixed(int g) const { return !fixedGroups.empty() && fixedGroups[size_t(g)]; }
   int FitHalf() const { return buffers && buffers->NumHalves() >= 2 ? 0 : -1; }
-  int CheckHalf() const { return buffers && buffers->NumHalves() >= 2 ? 1 : -1; }
   int NumGroups() const { return buffers ? buffers->NumGroups() : 0; }
 };
 
@@ -53,9 +57,14 @@ using ProgressCallback = std::function<bool(int iteration, int total, double bes
 
 struct ScaleSolution {
   std::vector<float> scales;           // per group
-  bool withinBounds = false;           // true bounds on the check data
-  MetricValues checkMetrics;           // check half (or the only image)
-  MetricValues fullMetrics;            // merged halves (== check with one half)
+  bool withinBounds = false;           // the checks' verdict on the search data
+  MetricValues checkMetrics;           // the upper bounds the verdict is on (or the only image's metrics)
+  MetricValues estimateMetrics;        // the point estimate of the true change
+  MetricValues fullMetrics;            // plain comparison of the merged images (noise included)
+  // Other answers the search accepted, each with fewer lights than the one
+  // before (the original is not among them; `scales` is the last). The LSC
+  // picks among them by its objective (render time or light count).
+  std::vector<std::vector<float>> frontier;
   std::vector<TraceEntry> trace;
   std::vector<int> essentialGroups;    // never removable (skipped by the search)
   int trueEvaluations = 0;             // full-resolution metric evaluations
@@ -69,65 +78,56 @@ struct ScaleSolution {
   }
 };
 
-// Full-resolution check of the true bounds. Holds the check targets and the
-// scratch images, so repeated checks allocate nothing.
+// The bounds checked on the pixels of one data set (the search buffers, or
+// fresh data for the final decision). Holds the targets and the scratch
+// images, so repeated checks allocate nothing.
 //
-// Noise-aware mode (two halves, ScaleProblem::noiseAware): the change a
-// candidate makes, D = C - T, is computed on both independent halves, D_A and
-// D_B. Noise is independent between halves while the real change is not, so
-// the product of the two halves' differences (in Lab, and per channel) is an
-// unbiased estimate of the TRUE squared change, where |D_A|^2 would add the
-// noise to it. The bounds are judged on these products averaged over a
-// (2 kNoiseWindowRadius + 1)^2 window (PerceptualMetrics::EvaluateCross),
-// around the merged target ("check"). That keeps a change that is consistent
-// over the window in full however far below the per-pixel noise it is (a
-// moved light's smooth footprint), and gives about zero for pure noise (the
-// noise difference between a light and the coincident twin that replaces it
-// at scale 2, which a plain comparison on half B counts as a change). The
-// plain merged comparison T_full vs C_full is reported as "full".
-// Without noise-aware mode: "check" = half B (or the only image), "full" =
-// the merged image.
+// With two halves, D_h = sum_g (s_g - 1) B_g^h on each half and the
+// ChangeEstimator's estimate and confidence bounds at z; the verdict is on
+// the upper bounds ("check"). With one half, the plain comparison of the
+// only image decides (no confidence). "full" is the plain comparison of the
+// merged images (noise included), for reports.
 class BoundsChecker {
  public:
-  // Window of the noise-aware estimate: (2 r + 1)^2 pixels.
-  static constexpr int kNoiseWindowRadius = 3;
-  explicit BoundsChecker(const ScaleProblem &problem);
+  // data: the images to check on (default: problem.buffers); z: default
+  // problem.searchZ.
+  explicit BoundsChecker(const ScaleProblem &problem, const LightGroupImage *data = nullptr, double z = -1);
   struct Result {
     bool within = false;
-    MetricValues check, full;
+    MetricValues check;       // what the verdict is on (upper bounds, or the plain metrics with one half)
+    ChangeEstimate change;    // estimate / upper / lower (two halves)
+    MetricValues full;
     bool fullEvaluated = false;
   };
   // Decides on "check"; "full" is evaluated when checkFull and (the check
-  // passed or stopEarly is false). In plain two-half mode "full" must pass too.
+  // passed or stopEarly is false).
   Result Check(const std::vector<float> &scales, bool stopEarly = true, bool checkFull = true);
-  bool NoiseAware() const { return noiseAware_; }
+  bool TwoHalves() const { return twoHalves_; }
+  double Z() const { return z_; }
   int Evaluations() const { return evaluations_; }
-  const GroupImageView &CheckView() const { return checkView_; }
   const GroupImageView &FullView() const { return fullView_; }
-  const std::vector<float> &CheckTarget() const { return checkTarget_; }
   const std::vector<float> &FullTarget() const { return fullTarget_; }
 
  private:
   const ScaleProblem *problem_;
-  GroupImageView checkView_, fullView_;
-  // The last candidate combined on one view, kept so that the next one is
-  // built from it when it differs in fewer groups than from the target (the
-  // optimizers' greedy steps change one or two scales at a time).
+  const LightGroupImage *data_;
+  double z_;
+  GroupImageView fullView_, viewA_, viewB_;
+  // The last candidate's change on one view, kept so that the next one is
+  // built from it when it differs in few groups (the optimizers' greedy
+  // steps change one or two scales at a time).
   struct Combination {
-    std::vector<float> scales, image, spare;
+    std::vector<float> scales, change, spare;
   };
-  // The candidate's image on `view` (= target + sum (s_g - 1) group_g); valid
-  // until the next call with the same Combination.
-  const float *Combine(const GroupImageView &view, const std::vector<float> &target, const std::vector<float> &scales,
-                       Combination *last);
-  Combination lastCheck_, lastFull_, lastA_;
-  std::vector<float> checkTarget_, fullTarget_, scratch_, delta_;
-  // Noise-aware mode.
-  GroupImageView viewA_;
-  std::vector<float> targetA_, scratchA_, merged_;
-  PerceptualMetrics::CrossScratch cross_;
-  PerceptualMetrics checkMetrics_, fullMetrics_;
-  bool twoHalves_ = false, noiseAware_ = false;
+  // sum_g (s_g - 1) group_g on `view`; valid until the next call with the
+  // same Combination.
+  const float *ChangeOn(const GroupImageView &view, const std::vector<float> &scales, Combination *last);
+  Combination lastA_, lastB_, lastFull_;
+  std::vector<float> fullTarget_, scratch_, delta_, zeros_;
+  ChangeEstimator estimator_;
+  ChangeEstimator::Scratch estimatorScratch_;
+  PerceptualMetrics fullMetrics_;
+  bool twoHalves_ = false;
   int evaluations_ = 0;
 };
 

@@ -283,7 +283,8 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
       // files given on the command line as one scene, in order).
       std::string stem = fs::path(sc.files.Get(f).path).stem().string();
       for (int k = 1;; ++k) {
-        std::string name = stem + (k == 1 ? ".lsc.pbrt" : ".lsc" + std::to_string(k) + ".pbrt");
+        std::string name =
+            stem + opt.includeSuffix + (k == 1 ? std::string(".pbrt") : std::to_string(k) + ".pbrt");
         std::string p = (fs::path(outDir) / name).string();
         if (!used.count(Canon(p)) && !inputs.count(Canon(p))) {
           newPath[size_t(f)] = p;

@@ -67,6 +67,9 @@ struct LightEditability {
 struct RewriteOptions {
   std::string outputPath;  // the new top-level file (ignored in place)
   bool inPlace = false;    // overwrite the input files
+  // Include files with changes are written as "<stem><includeSuffix>.pbrt"
+  // beside the output (a rejected answer uses ".lsc-rejected").
+  std::string includeSuffix = ".lsc";
 };
 
 struct RewrittenFile {

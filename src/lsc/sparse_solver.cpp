@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <numeric>
@@ -132,7 +133,7 @@ struct LocalCandidate {
   int removed;
   std::vector<double> x;
 };
-void LocalRemovals(const GramSystem &sys, const std::vector<double> &x, int j, int maxPartners,
+void LocalRemovalCandidates(const GramSystem &sys, const std::vector<double> &x, int j, int maxPartners,
                    std::vector<LocalCandidate> &out) {
   std::vector<int> K;
   for (int i : Support(x))
@@ -166,156 +167,177 @@ void LocalRemovals(const GramSystem &sys, const std::vector<double> &x, int j, i
 
 }  // namespace
 
-double BoundsRatio(const MetricValues &m, const Bounds &b) {
-  double r = 0;
-  if (b.useMeanDeltaE) r = std::max(r, m.meanDeltaE / std::max(1e-9f, b.maxMeanDeltaE));
-  if (b.useP99DeltaE) r = std::max(r, m.p99DeltaE / std::max(1e-9f, b.maxP99DeltaE));
-  if (b.useRelL1) r = std::max(r, m.relL1 / std::max(1e-9f, b.maxRelL1));
-  return r;
+namespace {
+
+// One run of the solver: its state, and one method per documented step
+// (sparse_solver.h). Solve() calls them in order.
+class SparseSolve {
+ public:
+  SparseSolve(const ScaleProblem &problem, const SparseSolverOptions &options)
+      : problem_(problem), o_(options), checker_(problem), t0_(Clock::now()), G_(problem.NumGroups()) {
+    for (int g = 0; g < G_; ++g)
+      if (!problem.IsFixed(g)) free_.push_back(g);
+    n_ = int(free_.size());
+    scales_.assign(size_t(G_), 1.f);
+  }
+  bool HasFreeGroups() const { return n_ > 0; }
+
+  void BuildSurrogate();       // 1
+  void EliminationPath();      // 2
+  void CheckPath();            // 3
+  void GreedyContinuation();   // 4
+  void SwapRefinement();       // 5
+  void SnapScales();           // 6
+  void LocalRemovals();        // 7
+  ScaleSolution Finish(const std::string &note = "");
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Candidate {
+    double error;
+    int removed;
+    std::vector<double> x;
+  };
+  static double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+  double Rms(double err) const { return std::sqrt(std::max(0.0, err) / entries_); }
+  // Scales of the free groups' state x (rounded, the fixed groups at 1), and back.
+  std::vector<float> ToScales(const std::vector<double> &x) const {
+    std::vector<float> s(size_t(G_), 1.f);
+    for (int i = 0; i < n_; ++i) s[size_t(free_[size_t(i)])] = RoundScale(float(x[size_t(i)]));
+    return s;
+  }
+  std::vector<double> ToFree(const std::vector<float> &scales) const {
+    std::vector<double> x(static_cast<size_t>(n_));
+    for (int i = 0; i < n_; ++i) x[size_t(i)] = scales[size_t(free_[size_t(i)])];
+    return x;
+  }
+  bool Passes(const std::vector<float> &scales) { return checker_.Check(scales, true, false).within; }
+  void Accept(const std::vector<double> &x) {
+    x_ = x;
+    accepted_.push_back(ToScales(x));
+  }
+  void Note(const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+  const ScaleProblem &problem_;
+  const SparseSolverOptions &o_;
+  BoundsChecker checker_;
+  Clock::time_point t0_;
+  int G_, n_ = 0;
+  std::vector<int> free_;          // free groups; local index i -> group free_[i]
+  GramSystem sys_;                 // the surrogate on the free groups
+  double entries_ = 1;             // surrogate entries (for its RMS)
+  std::vector<PathState> path_;    // step 2
+  int best_ = -1;                  // step 3: the sparsest path state that passed
+  std::vector<double> x_;          // the current answer (free groups)
+  std::vector<float> scales_;      // the current answer (all groups), from step 6 on
+  std::vector<std::vector<float>> accepted_;  // every accepted answer, in order
+  ScaleSolution sol_;
+};
+
+void SparseSolve::Note(const char *fmt, ...) {
+  char buf[200];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  sol_.notes += buf;
 }
 
-ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
-  auto t0 = std::chrono::steady_clock::now();
-  ScaleSolution sol;
-  const int G = problem.NumGroups();
-  sol.scales.assign(size_t(G), 1.f);
-  BoundsChecker checker(problem);
-
-  std::vector<int> freeGroups;
-  for (int g = 0; g < G; ++g)
-    if (!problem.IsFixed(g)) freeGroups.push_back(g);
-  const int n = int(freeGroups.size());
-
-  auto toScales = [&](const std::vector<double> &x) {
-    std::vector<float> s(size_t(G), 1.f);
-    for (int i = 0; i < n; ++i) s[size_t(freeGroups[size_t(i)])] = RoundScale(float(x[size_t(i)]));
-    return s;
-  };
-  // Its inverse: the free groups' scales of a full scale vector.
-  auto toFree = [&](const std::vector<float> &scales) {
-    std::vector<double> x(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) x[size_t(i)] = scales[size_t(freeGroups[size_t(i)])];
-    return x;
-  };
-  auto finishWith = [&](const std::vector<float> &scales, const BoundsChecker::Result &r) {
-    sol.scales = scales;
-    sol.withinBounds = r.within;
-    sol.checkMetrics = r.check;
-    sol.fullMetrics = r.full;
-    sol.trueEvaluations = checker.Evaluations();
-    sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return sol;
-  };
-  auto finish = [&](const std::vector<float> &scales) { return finishWith(scales, checker.Check(scales, false)); };
-  if (n == 0) {
-    sol.notes = "no removable light group";
-    return finish(sol.scales);
-  }
-
-  // ---- surrogate ----
-  GroupImageView fitView(*problem.buffers, problem.FitHalf());
-  int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), options_.gramMaxPixels);
+// 1. The Lab-weighted least-squares surrogate on box-downsampled buffers.
+void SparseSolve::BuildSurrogate() {
+  GroupImageView fitView(*problem_.buffers, problem_.FitHalf());
+  const int factor = DownsampledBasis::FactorFor(fitView.Width(), fitView.Height(), o_.gramMaxPixels);
   DownsampledBasis basis(fitView, factor, DownsampledBasis::Channels::RGB);
   // The plain Gram of the fit half, not the cross-half one (gram.h): that
   // one is unbiased but indefinite, and NNLS on it finds "exact" fits that
   // are not (measured on dragon50 at 256 spp: an initial fit with 16 of 50
   // lights at surrogate error 0, far outside the true bounds). The plain
-  // Gram's noise only shrinks noisy groups' scales a little; the true checks
-  // are noise-aware.
-  GramSystem sys = BuildLabWeightedGram(basis, freeGroups, problem.fixedGroups, problem.exposure);
-  auto since = [&](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  char buf[160];
-  std::snprintf(buf, sizeof(buf), "surrogate %dx%d (1/%d) ready after %.2f s; ", basis.Width(), basis.Height(),
-                factor, since(t0));
-  sol.notes += buf;
-  auto tPath = std::chrono::steady_clock::now();
-  const double entries = double(basis.Stride());
-  auto rms = [&](double err) { return std::sqrt(std::max(0.0, err) / entries); };
+  // Gram's noise only shrinks noisy groups' scales a little; the checks are
+  // noise-aware.
+  sys_ = BuildLabWeightedGram(basis, free_, problem_.fixedGroups, problem_.exposure);
+  entries_ = double(basis.Stride());
+  Note("surrogate %dx%d (1/%d) ready after %.2f s; ", basis.Width(), basis.Height(), factor, Since(t0_));
+}
 
-  // ---- elimination path ----
-  std::vector<PathState> path;
-  {
-    PathState s0;
-    s0.x.assign(size_t(n), 0.0);
-    std::vector<int> all(static_cast<size_t>(n));
-    std::iota(all.begin(), all.end(), 0);
-    s0.error = SolveNNLS(sys, all, s0.x);
-    path.push_back(s0);
-  }
-  sol.trace.push_back({0, rms(path[0].error), int(Support(path[0].x).size()) + (G - n), rms(path[0].error)});
+// 2. Backward elimination on the surrogate: a path of ever sparser NNLS fits.
+void SparseSolve::EliminationPath() {
+  const auto t = Clock::now();
+  PathState s0;
+  s0.x.assign(size_t(n_), 0.0);
+  std::vector<int> all(static_cast<size_t>(n_));
+  std::iota(all.begin(), all.end(), 0);
+  s0.error = SolveNNLS(sys_, all, s0.x);
+  path_.push_back(s0);
+  sol_.trace.push_back({0, Rms(s0.error), int(Support(s0.x).size()) + (G_ - n_), Rms(s0.error)});
   const double stopRms = 50.0;  // far beyond any acceptable state (50 dL* RMS)
-  for (int step = 1; step <= n; ++step) {
+  for (int step = 1; step <= n_; ++step) {
     PathState next;
     int j = -1;
-    if (!BestRemoval(sys, path.back().x, options_.exactRefitsPerStep, -1, next.x, next.error, j)) break;
+    if (!BestRemoval(sys_, path_.back().x, o_.exactRefitsPerStep, -1, next.x, next.error, j)) break;
     next.removed = j;
-    path.push_back(next);
-    int on = int(Support(next.x).size()) + (G - n);
-    sol.trace.push_back({step, rms(next.error), on, rms(next.error)});
-    if (options_.progress && !options_.progress(step, n, rms(next.error), on)) {
-      sol.notes += "cancelled; ";
+    path_.push_back(next);
+    const int on = int(Support(next.x).size()) + (G_ - n_);
+    sol_.trace.push_back({step, Rms(next.error), on, Rms(next.error)});
+    if (o_.progress && !o_.progress(step, n_, Rms(next.error), on)) {
+      Note("cancelled; ");
       break;
     }
-    if (rms(next.error) > stopRms) break;
+    if (Rms(next.error) > stopRms) break;
   }
+  Note("path of %zu states in %.2f s; ", path_.size(), Since(t));
+}
 
-  std::snprintf(buf, sizeof(buf), "path of %zu states in %.2f s; ", path.size(), since(tPath));
-  sol.notes += buf;
-  auto tChecks = std::chrono::steady_clock::now();
-  // ---- true bounds along the path ----
-  std::vector<char> tested(path.size(), 0), passed(path.size(), 0);
+// 3. The checks along the path: binary search for the sparsest passing
+// state (the error grows along the path), then a few states past it.
+void SparseSolve::CheckPath() {
+  std::vector<char> tested(path_.size(), 0), passed(path_.size(), 0);
   auto test = [&](int i) {
     if (!tested[size_t(i)]) {
       tested[size_t(i)] = 1;
-      passed[size_t(i)] = checker.Check(toScales(path[size_t(i)].x), true, false).within;
+      passed[size_t(i)] = Passes(ToScales(path_[size_t(i)].x));
     }
     return bool(passed[size_t(i)]);
   };
-  int best = -1;
   if (test(0)) {
-    int lo = 0, hi = int(path.size()) - 1;  // invariant: lo passes
+    int lo = 0, hi = int(path_.size()) - 1;  // invariant: lo passes
     while (lo < hi) {
       int mid = (lo + hi + 1) / 2;
       if (test(mid)) lo = mid;
       else hi = mid - 1;
     }
-    best = lo;
-    // Probe a little past the first failure in case the error is not monotone.
-    for (int probe = best + 1; probe < int(path.size()) && probe <= best + 3; ++probe)
-      if (test(probe)) best = probe;
+    best_ = lo;
+    for (int probe = best_ + 1; probe < int(path_.size()) && probe <= best_ + 3; ++probe)
+      if (test(probe)) best_ = probe;
   }
-  std::vector<double> x;
-  std::vector<std::vector<double>> accepted;  // states that passed the check half, in order
-  if (best >= 0) {
-    x = path[size_t(best)].x;
-    accepted.push_back(x);
+  if (best_ >= 0) {
+    Accept(path_[size_t(best_)].x);
   } else {
     // Even the full refit fails (e.g. the fit half's noise): start from the
-    // original scales and remove with true checks only.
-    x.assign(size_t(n), 1.0);
-    sol.notes += "initial refit failed the bounds, started from the original scales; ";
+    // original scales and remove with checks only.
+    x_.assign(size_t(n_), 1.0);
+    Note("initial refit failed the bounds, started from the original scales; ");
   }
+}
 
-  // ---- greedy continuation with true checks ----
-  std::vector<char> notRemovable(static_cast<size_t>(n), 0);
+// 4. Greedy continuation: the surrogate's best removals, a few checks each.
+// A group that fails is not tried again (the thesis's "skip lights that can
+// never be removed", applied lazily where it saves checks).
+void SparseSolve::GreedyContinuation() {
+  std::vector<char> notRemovable(static_cast<size_t>(n_), 0);
   for (;;) {
-    std::vector<int> P = Support(x);
+    std::vector<int> P = Support(x_);
     std::vector<std::pair<double, int>> cand;
-    std::vector<std::vector<double>> xs(static_cast<size_t>(n));
+    std::vector<std::vector<double>> xs(static_cast<size_t>(n_));
     for (int j : P) {
       if (notRemovable[size_t(j)]) continue;
-      double err = RefitWithout(sys, x, P, j, xs[size_t(j)]);
-      cand.push_back({err, j});
+      cand.push_back({RefitWithout(sys_, x_, P, j, xs[size_t(j)]), j});
     }
     std::sort(cand.begin(), cand.end());
     bool removedOne = false;
-    for (int c = 0; c < std::min<int>(options_.trueChecksPerStep, int(cand.size())); ++c) {
-      int j = cand[size_t(c)].second;
-      if (checker.Check(toScales(xs[size_t(j)]), true, false).within) {
-        x = xs[size_t(j)];
-        accepted.push_back(x);
+    for (int c = 0; c < std::min<int>(o_.trueChecksPerStep, int(cand.size())); ++c) {
+      const int j = cand[size_t(c)].second;
+      if (Passes(ToScales(xs[size_t(j)]))) {
+        Accept(xs[size_t(j)]);
         removedOne = true;
         break;
       }
@@ -323,207 +345,241 @@ ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
     }
     if (!removedOne) break;
   }
+}
 
-  // ---- swap refinement: +1 removed group, -2 kept groups ----
-  for (int round = 0; round < options_.swapRounds; ++round) {
-    std::vector<int> K = Support(x);
+// 5. Swaps: add back the removed group with the largest surrogate gradient,
+// remove the two best on the surrogate; accepted when the check passes.
+void SparseSolve::SwapRefinement() {
+  const auto t = Clock::now();
+  for (int round = 0; round < o_.swapRounds; ++round) {
+    std::vector<int> K = Support(x_);
     if (K.size() < 2) break;
     std::vector<std::pair<double, int>> grad;
-    for (int j = 0; j < n; ++j) {
-      if (x[size_t(j)] > 0) continue;
-      double w = sys.b[size_t(j)];
-      for (int i : K) w -= sys.At(j, i) * x[size_t(i)];
+    for (int j = 0; j < n_; ++j) {
+      if (x_[size_t(j)] > 0) continue;
+      double w = sys_.b[size_t(j)];
+      for (int i : K) w -= sys_.At(j, i) * x_[size_t(i)];
       if (w > 0) grad.push_back({-w, j});
     }
     std::sort(grad.begin(), grad.end());
     bool improved = false;
-    for (int c = 0; c < std::min<int>(options_.swapCandidates, int(grad.size())) && !improved; ++c) {
-      int j = grad[size_t(c)].second;
+    for (int c = 0; c < std::min<int>(o_.swapCandidates, int(grad.size())) && !improved; ++c) {
+      const int j = grad[size_t(c)].second;
       std::vector<int> allowed = K;
       allowed.push_back(j);
-      std::vector<double> y = x;
-      SolveNNLS(sys, allowed, y);
+      std::vector<double> y = x_;
+      SolveNNLS(sys_, allowed, y);
       if (!(y[size_t(j)] > 0)) continue;
       double err;
       int r1, r2;
       std::vector<double> y1, y2;
-      if (!BestRemoval(sys, y, options_.exactRefitsPerStep, j, y1, err, r1)) continue;
-      if (!BestRemoval(sys, y1, options_.exactRefitsPerStep, j, y2, err, r2)) continue;
+      if (!BestRemoval(sys_, y, o_.exactRefitsPerStep, j, y1, err, r1)) continue;
+      if (!BestRemoval(sys_, y1, o_.exactRefitsPerStep, j, y2, err, r2)) continue;
       if (Support(y2).size() >= K.size()) continue;
-      if (checker.Check(toScales(y2), true, false).within) {
-        x = y2;
-        accepted.push_back(x);
+      if (Passes(ToScales(y2))) {
+        Accept(y2);
         improved = true;
       }
     }
     if (!improved) break;
   }
+  Note("%d checks in %.2f s; ", checker_.Evaluations(), Since(t));
+}
 
-  std::snprintf(buf, sizeof(buf), "%d true evaluations in %.2f s; ", checker.Evaluations(), since(tChecks));
-  sol.notes += buf;
-  // Simplest scales: a kept light whose scale can be its nearest whole
-  // number (1 = statement untouched, 2 = replaces a twin) without breaking
-  // the bounds gets it. Least-squares refits spread small changes over every
-  // kept light; on noisy buffers those changes are mostly noise.
-  std::vector<float> scales = toScales(x);
-  {
-    std::vector<std::pair<float, int>> order;
-    for (int g = 0; g < G; ++g)
-      if (scales[size_t(g)] > 0 && !problem.IsFixed(g)) {
-        float nice = std::max(1.f, std::round(scales[size_t(g)]));
-        if (nice != scales[size_t(g)]) order.push_back({std::fabs(nice - scales[size_t(g)]), g});
-      }
-    std::sort(order.begin(), order.end());
-    int snapped = 0;
-    // All at once first (the usual outcome), one by one otherwise.
-    std::vector<float> all = scales;
-    for (auto [dist, g] : order) all[size_t(g)] = std::max(1.f, std::round(scales[size_t(g)]));
-    if (order.size() > 1 && checker.Check(all, true, false).within) {
-      scales = all;
-      snapped = int(order.size());
-      order.clear();
+// 6. Simplest scales: each kept light's scale becomes its nearest whole
+// number >= 1 when the check still passes (1 = its statement stays
+// untouched, 2 = it replaces a twin), closest first; all at once first.
+void SparseSolve::SnapScales() {
+  scales_ = ToScales(x_);
+  std::vector<std::pair<float, int>> order;
+  for (int g = 0; g < G_; ++g)
+    if (scales_[size_t(g)] > 0 && !problem_.IsFixed(g)) {
+      const float nice = std::max(1.f, std::round(scales_[size_t(g)]));
+      if (nice != scales_[size_t(g)]) order.push_back({std::fabs(nice - scales_[size_t(g)]), g});
     }
-    for (auto [dist, g] : order) {
-      std::vector<float> trial = scales;
-      trial[size_t(g)] = std::max(1.f, std::round(scales[size_t(g)]));
-      if (checker.Check(trial, true, false).within) {
-        scales = trial;
-        ++snapped;
-      }
-    }
-    if (snapped) sol.notes += std::to_string(snapped) + " scales snapped to whole numbers; ";
+  std::sort(order.begin(), order.end());
+  int snapped = 0;
+  std::vector<float> all = scales_;
+  for (auto [dist, g] : order) all[size_t(g)] = std::max(1.f, std::round(scales_[size_t(g)]));
+  if (order.size() > 1 && Passes(all)) {
+    scales_ = all;
+    snapped = int(order.size());
+    order.clear();
   }
-  // Local removals: remove one light and let only a few partners take over
-  // its light (every other kept light keeps its scale, usually the whole
-  // number just snapped to). A full NNLS refit spreads the change over every
-  // kept light, which keeps the least-squares error low but not the p99 of
-  // per-pixel deltaE; a GA finds answers like "drop light 5, raise light 4
-  // to 1.28" that no full refit reaches. Candidates are ranked on the
-  // surrogate, at most localRemovalChecks true checks in all.
-  // The answer so far, checked before the local moves below: the checker
-  // builds each candidate from the last one, so after other candidates the
-  // same scales can differ by rounding, which decides at bounds of zero (a
-  // removed twin: 2 x A vs A + A). Without a local removal this stays the
-  // final check, as it was without the local moves.
-  const std::vector<float> beforeLocal = scales;
-  const BoundsChecker::Result beforeLocalCheck = checker.Check(scales, false);
+  for (auto [dist, g] : order) {
+    std::vector<float> trial = scales_;
+    trial[size_t(g)] = std::max(1.f, std::round(scales_[size_t(g)]));
+    if (Passes(trial)) {
+      scales_ = trial;
+      ++snapped;
+    }
+  }
+  if (snapped) {
+    accepted_.push_back(scales_);
+    Note("%d scales snapped to whole numbers; ", snapped);
+  }
+}
+
+// 7. Local removals: remove one light and refit only the 1-3 partners that
+// best take over its light on the surrogate (everyone else keeps its
+// scale); when none passes, a coordinate search on the checked metrics over
+// the nearest candidates' changed scales. A full NNLS refit spreads the
+// change over every kept light, which keeps the least-squares error low but
+// not the per-pixel p99; a GA finds answers like "drop light 5, raise light
+// 4 to 1.28" that no full refit reaches. Bounded numbers of checks.
+void SparseSolve::LocalRemovals() {
+  const auto t = Clock::now();
+  const int evalsBefore = checker_.Evaluations();
+  // A check costs about its pixel count: the budget is set for 640x480 and
+  // grows on smaller images (at most 8x); the search runs only below
+  // 640x480 (all of localSearchChecks from 320x192 down).
+  const double pixelRatio = 640.0 * 480.0 / std::max(1.0, double(problem_.buffers->NumPixels()));
+  int budget = int(o_.localRemovalChecks * std::clamp(pixelRatio, 1.0, 8.0));
+  int searchBudget = int(o_.localSearchChecks * std::clamp((pixelRatio - 1) / 4, 0.0, 1.0));
   int removedLocal = 0;
-  {
-    auto tLocal = std::chrono::steady_clock::now();
-    const int evalsBefore = checker.Evaluations();
-    // A check costs about its pixel count: the budget is set for 640x480
-    // and grows on smaller images (at most 8x); the search runs only below
-    // 640x480 (all of localSearchChecks from 320x192 down).
-    const double pixelRatio = 640.0 * 480.0 / std::max(1.0, double(problem.buffers->NumPixels()));
-    int budget = int(options_.localRemovalChecks * std::clamp(pixelRatio, 1.0, 8.0));
-    int searchBudget = int(options_.localSearchChecks * std::clamp((pixelRatio - 1) / 4, 0.0, 1.0));
-    bool removedOne = false;
-    auto accept = [&](const std::vector<float> &trial, std::vector<double> state) {
-      scales = trial;
-      accepted.push_back(std::move(state));
-      removedOne = true;
-      ++removedLocal;
-    };
-    while (budget > 0) {
-      const std::vector<double> xs = toFree(scales);
-      std::vector<LocalCandidate> cand;
-      for (int j : Support(xs)) LocalRemovals(sys, xs, j, options_.localRefitPartners, cand);
-      std::stable_sort(cand.begin(), cand.end(), [](const LocalCandidate &a, const LocalCandidate &b) {
-        return a.error < b.error || (a.error == b.error && a.removed < b.removed);
-      });
-      removedOne = false;
-      std::vector<std::vector<float>> tried;
-      std::vector<std::pair<double, std::vector<float>>> near;  // failed candidates: (bounds ratio, scales)
-      for (const LocalCandidate &c : cand) {
-        if (budget <= 0) break;
-        std::vector<float> trial = toScales(c.x);
-        if (std::find(tried.begin(), tried.end(), trial) != tried.end()) continue;
-        tried.push_back(trial);
-        --budget;
-        BoundsChecker::Result r0 = checker.Check(trial, false, false);
-        if (r0.within) {
-          accept(trial, c.x);
-          break;
-        }
-        near.push_back({BoundsRatio(r0.check, problem.bounds), trial});
+  bool removedOne = false;
+  auto accept = [&](const std::vector<float> &trial) {
+    scales_ = trial;
+    accepted_.push_back(trial);
+    removedOne = true;
+    ++removedLocal;
+  };
+  while (budget > 0) {
+    const std::vector<double> xs = ToFree(scales_);
+    std::vector<LocalCandidate> cand;
+    for (int j : Support(xs)) LocalRemovalCandidates(sys_, xs, j, o_.localRefitPartners, cand);
+    std::stable_sort(cand.begin(), cand.end(), [](const LocalCandidate &a, const LocalCandidate &b) {
+      return a.error < b.error || (a.error == b.error && a.removed < b.removed);
+    });
+    removedOne = false;
+    std::vector<std::vector<float>> tried;
+    std::vector<std::pair<double, std::vector<float>>> near;  // failed candidates: (bounds ratio, scales)
+    for (const LocalCandidate &c : cand) {
+      if (budget <= 0) break;
+      std::vector<float> trial = ToScales(c.x);
+      if (std::find(tried.begin(), tried.end(), trial) != tried.end()) continue;
+      tried.push_back(trial);
+      --budget;
+      const BoundsChecker::Result r0 = checker_.Check(trial, false, false);
+      if (r0.within) {
+        accept(trial);
+        break;
       }
-      // None passes: polish the nearest few on the true metrics, moving
-      // only the scales they changed (coordinate search, steps 0.1 -> 0.025).
-      std::stable_sort(near.begin(), near.end(),
-                       [](const auto &a, const auto &b) { return a.first < b.first; });
-      for (size_t t = 0; t < near.size() && t < size_t(options_.localSearchStarts) && !removedOne &&
-                         near[t].first <= options_.localSearchMaxRatio;
-           ++t) {
-        std::vector<float> cur = near[t].second;
-        double ratio = near[t].first;
-        std::vector<int> moved;
-        for (int g = 0; g < G; ++g)
-          if (cur[size_t(g)] > 0 && cur[size_t(g)] != scales[size_t(g)]) moved.push_back(g);
-        for (float step = 0.1f; step > 0.02f && searchBudget > 0 && !removedOne; step *= 0.5f) {
-          bool better = true;
-          while (better && searchBudget > 0 && !removedOne) {
-            better = false;
-            for (int g : moved) {
-              for (float dir : {1.f, -1.f}) {
-                if (searchBudget <= 0 || removedOne) break;
-                std::vector<float> trial = cur;
-                trial[size_t(g)] = RoundScale(std::max(0.05f, cur[size_t(g)] + dir * step));
-                if (trial == cur) continue;
-                --searchBudget;
-                BoundsChecker::Result r = checker.Check(trial, false, false);
-                if (r.within) {
-                  accept(trial, toFree(trial));
-                  break;
-                }
-                double q = BoundsRatio(r.check, problem.bounds);
-                if (q < ratio) {
-                  ratio = q;
-                  cur = trial;
-                  better = true;
-                  break;
-                }
+      near.push_back({BoundsRatio(r0.check, problem_.bounds), trial});
+    }
+    std::stable_sort(near.begin(), near.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
+    for (size_t k = 0; k < near.size() && k < size_t(o_.localSearchStarts) && !removedOne &&
+                       near[k].first <= o_.localSearchMaxRatio;
+         ++k) {
+      std::vector<float> cur = near[k].second;
+      double ratio = near[k].first;
+      std::vector<int> moved;
+      for (int g = 0; g < G_; ++g)
+        if (cur[size_t(g)] > 0 && cur[size_t(g)] != scales_[size_t(g)]) moved.push_back(g);
+      for (float step = 0.1f; step > 0.02f && searchBudget > 0 && !removedOne; step *= 0.5f) {
+        bool better = true;
+        while (better && searchBudget > 0 && !removedOne) {
+          better = false;
+          for (int g : moved) {
+            for (float dir : {1.f, -1.f}) {
+              if (searchBudget <= 0 || removedOne) break;
+              std::vector<float> trial = cur;
+              trial[size_t(g)] = RoundScale(std::max(0.05f, cur[size_t(g)] + dir * step));
+              if (trial == cur) continue;
+              --searchBudget;
+              const BoundsChecker::Result r = checker_.Check(trial, false, false);
+              if (r.within) {
+                accept(trial);
+                break;
+              }
+              const double q = BoundsRatio(r.check, problem_.bounds);
+              if (q < ratio) {
+                ratio = q;
+                cur = trial;
+                better = true;
+                break;
               }
             }
           }
         }
       }
-      if (!removedOne) break;
     }
-    std::snprintf(buf, sizeof(buf), "local removals: %d lights, %d true evaluations in %.2f s; ", removedLocal,
-                  checker.Evaluations() - evalsBefore, since(tLocal));
-    sol.notes += buf;
+    if (!removedOne) break;
   }
-  BoundsChecker::Result finalCheck = beforeLocalCheck;
-  if (removedLocal > 0) {
-    // Accepted on the check half alone; with the merged image too, or undone.
-    finalCheck = checker.Check(scales, false);
-    if (!finalCheck.within && beforeLocalCheck.within) {
-      scales = beforeLocal;
-      finalCheck = beforeLocalCheck;
-      sol.notes += "local removals undone (failed with the merged image); ";
-    }
-  }
-  // The search accepted on the check half alone; the answer must also pass
-  // on the merged image. Walk back through the accepted states if not.
-  bool steppedBack = false;
-  if (problem.buffers->NumHalves() >= 2 && !problem.noiseAware && !finalCheck.within) {
-    steppedBack = true;
-    scales.assign(size_t(G), 1.f);
-    for (auto it = accepted.rbegin(); it != accepted.rend(); ++it) {
-      std::vector<float> c = toScales(*it);
-      if (checker.Check(c, false).within) {
-        scales = c;
-        break;
-      }
-    }
-    sol.notes += "sparsest state failed on the merged image, stepped back; ";
-  }
-  ScaleSolution out = steppedBack ? finish(scales) : finishWith(scales, finalCheck);
-  if (!out.withinBounds && best < 0) {
-    // Nothing removable passes: the original scales are the trivial answer.
-    out.notes += "no removal keeps the bounds; ";
-  }
-  return out;
+  Note("local removals: %d lights, %d checks in %.2f s; ", removedLocal, checker_.Evaluations() - evalsBefore,
+       Since(t));
 }
+
+// The answer's own check (on the merged image too), and the frontier: the
+// last accepted answer for each light count, sparsest last.
+ScaleSolution SparseSolve::Finish(const std::string &note) {
+  if (x_.empty() && n_ > 0) x_.assign(size_t(n_), 1.0);
+  BoundsChecker::Result r = checker_.Check(scales_, false);
+  if (!r.within) {
+    // Rounding differences between chained and fresh combinations can
+    // decide at a bound of zero (a removed twin): walk back through the
+    // accepted answers.
+    for (auto it = accepted_.rbegin(); it != accepted_.rend() && !r.within; ++it)
+      if (*it != scales_) {
+        BoundsChecker::Result q = checker_.Check(*it, false);
+        if (q.within) {
+          scales_ = *it;
+          r = q;
+          Note("final check failed, stepped back to an earlier answer; ");
+        }
+      }
+  }
+  if (!r.within && best_ < 0) Note("no removal keeps the bounds; ");
+  sol_.notes += note;
+  sol_.scales = scales_;
+  sol_.withinBounds = r.within;
+  sol_.checkMetrics = r.check;
+  sol_.estimateMetrics = r.change.estimate;
+  sol_.fullMetrics = r.full;
+  // Frontier: one answer per light count, fewer lights along it.
+  auto on = [](const std::vector<float> &s) {
+    int k = 0;
+    for (float v : s) k += v != 0;
+    return k;
+  };
+  for (const std::vector<float> &a : accepted_) {
+    if (a == scales_ && r.within) continue;
+    while (!sol_.frontier.empty() && on(sol_.frontier.back()) <= on(a)) sol_.frontier.pop_back();
+    sol_.frontier.push_back(a);
+  }
+  if (r.within) {
+    while (!sol_.frontier.empty() && on(sol_.frontier.back()) <= on(scales_)) sol_.frontier.pop_back();
+    sol_.frontier.push_back(scales_);
+  }
+  sol_.trueEvaluations = checker_.Evaluations();
+  sol_.seconds = Since(t0_);
+  return sol_;
+}
+
+}  // namespace
+
+ScaleSolution SparseScaleSolver::Solve(const ScaleProblem &problem) const {
+  SparseSolve run(problem, options_);
+  if (!run.HasFreeGroups()) return run.Finish("no removable light group; ");
+  run.BuildSurrogate();
+  run.EliminationPath();
+  run.CheckPath();
+  run.GreedyContinuation();
+  run.SwapRefinement();
+  run.SnapScales();
+  run.LocalRemovals();
+  return run.Finish();
+}
+
+LSC_REGISTER_PLUGIN(ScaleOptimizerRegistry, "sparse",
+                    (ScaleOptimizerEntry{"sparse non-negative regression on a perceptual surrogate, checked on the pixels "
+                                         "(default)",
+                                         {},
+                                         [](const SettingValues &, const ProgressCallback &progress) {
+                                           SparseSolverOptions o;
+                                           o.progress = progress;
+                                           return std::unique_ptr<ScaleOptimizer>(new SparseScaleSolver(o));
+                                         },
+                                         "elimination step", "surrogate RMS error (dL*)"}));
 
 }  // namespace lsc

@@ -54,7 +54,7 @@
 #pragma once
 #include <cstddef>
 
-#include "lsc/scale_problem.h"
+#include "lsc/scale_optimizer.h"
 
 namespace lsc {
 
@@ -72,15 +72,10 @@ struct SparseSolverOptions {
   ProgressCallback progress;    // after every elimination step
 };
 
-// How far outside the bounds: the largest metric / bound of the bounds in use
-// (<= 1 inside, ignoring the optional tile and mask bounds). Step 7 polishes
-// candidates with a ratio <= localSearchMaxRatio.
-double BoundsRatio(const MetricValues &m, const Bounds &b);
-
-class SparseScaleSolver {
+class SparseScaleSolver : public ScaleOptimizer {
  public:
   explicit SparseScaleSolver(SparseSolverOptions options = {}) : options_(std::move(options)) {}
-  ScaleSolution Solve(const ScaleProblem &problem) const;
+  ScaleSolution Solve(const ScaleProblem &problem) const override;
 
  private:
   SparseSolverOptions options_;

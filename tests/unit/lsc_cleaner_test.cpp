@@ -28,7 +28,7 @@ std::string ReadText(const fs::path &p) {
 // footprint chosen by its position ("point from" x, or 9 for area lights)
 // times its intensity (I or L, times "scale"). Linear in the lights like the
 // real one, so rewritten scenes render as the optimizer predicted.
-VerifyRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2) {
+LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2) {
   const int W = 48, H = 32;
   std::vector<LightGroup> groups = BuildLightGroups(s);
   std::vector<int> groupOf = LightGroupIndexOfLights(groups, s.lights.size());
@@ -45,12 +45,15 @@ VerifyRender FakeRender(const SceneDescription &s, const std::vector<float> &sca
       imgs[size_t(groupOf[i])][p] += float(v);
     }
   }
-  VerifyRender r;
+  LscRender r;
   r.image = lsc::testing::MakeLightGroupImage(W, H, imgs, halves, 0.002f, seed);
   for (size_t g = 0; g < groups.size(); ++g) r.image.MutableGroups()[g] = groups[g];
-  r.seconds = 0.01 * double(s.lights.size());
+  int on = 0;
+  for (size_t i = 0; i < s.lights.size(); ++i) on += scale.empty() || scale[i] != 0;
+  r.cpuSeconds = r.wallSeconds = 0.01 * double(on);
   return r;
 }
+LscRender FakeRender(const LscRenderRequest &req) { return FakeRender(*req.scene, req.lightScales, req.seed); }
 
 const char *kScene =
     "LookAt 0 0 5 0 0 0 0 1 0\nCamera \"perspective\"\nWorldBegin\n"
@@ -74,11 +77,9 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   { std::ofstream(dir / "scene.pbrt") << kScene; }
   auto scene = ParseFiles({(dir / "scene.pbrt").string()});
   REQUIRE(scene->lights.size() == 4);
-  VerifyRender first = FakeRender(*scene, {}, 1);
+  LscRender first = FakeRender(*scene, {}, 1);
   LscOptions o;
-  RenderCallback cb = [](const SceneDescription &s, const std::vector<float> &sc, uint64_t seed) {
-    return FakeRender(s, sc, seed);
-  };
+  LscRenderer cb = [](const LscRenderRequest &req) { return FakeRender(req); };
   LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
   CHECK(r.withinBounds);
   CHECK(r.lightsBefore == 4);
@@ -89,7 +90,10 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(r.hasNoiseFloor);
   CHECK(r.verified);
   CHECK(r.verifyPassed);
-  CHECK(r.estimatedSavingUniform == doctest::Approx(0.5));
+  CHECK(r.confirmedOnFreshData);
+  CHECK(r.reduced);
+  CHECK(r.Chosen().piloted);  // the time objective measured it
+  CHECK(r.measuredSpeedup > 1);
   CHECK(r.outputPath == (dir / "scene.lsc.pbrt").string());
   CHECK(fs::exists(dir / "scene.lsc.json"));
   CHECK(fs::exists(dir / "scene.lsc.html"));
@@ -103,8 +107,7 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
 
   // The GA through the same driver, binary mode: removes the dark light.
   o.optimizer = "ga";
-  o.ga.mode = GeneticOptions::Mode::Binary;
-  o.ga.generations = 60;
+  o.optimizerSettings = {{"ga-mode", "binary"}, {"ga-generations", "60"}};
   o.outputPath = (dir / "ga.pbrt").string();
   LscResult g = LightSourceCleaner(o).Run(*scene, first.image, cb);
   CHECK(g.lightScales[2] == 0.f);
@@ -162,9 +165,15 @@ TEST_CASE("lsc cleaner: bad input gives clear errors, trivial inputs trivial ans
   empty.SetUnitWeights(0);
   b = o;
   b.outputPath = (dir / "none.lsc.pbrt").string();
+  // The time objective writes no scene when the original is the answer ...
   LscResult r = LightSourceCleaner(b).Run(*none, empty);
   CHECK(r.lightsBefore == 0);
   CHECK(r.lightsAfter == 0);
+  CHECK_FALSE(r.reduced);
+  CHECK_FALSE(fs::exists(dir / "none.lsc.pbrt"));
+  // ... the lights objective writes it unchanged.
+  b.objective = LscObjective::Lights;
+  r = LightSourceCleaner(b).Run(*none, empty);
   CHECK(ReadText(dir / "none.lsc.pbrt") == "WorldBegin\nShape \"sphere\"\nWorldEnd\n");
   // One essential light.
   auto one = ParseString("WorldBegin\nLightSource \"point\" \"point from\" [1 0 0]\nWorldEnd\n",

@@ -91,8 +91,8 @@ TEST_CASE("lsc metrics: tile bound catches a small lost feature; mask is strict"
   b.useRelL1 = false;
   CHECK(m.Within(b));
   CHECK(m.maxTileMeanDeltaE == doctest::Approx(m.maxDeltaE).epsilon(1e-4));
-  b.useTileBound = true;
-  b.tileFactor = 2;
+  b.useTileMeanDeltaE = true;
+  b.maxTileMeanDeltaE = 2 * b.maxMeanDeltaE;
   CHECK_FALSE(m.Within(b));
 
   std::vector<float> mask(W * H, 0.f);
@@ -100,7 +100,7 @@ TEST_CASE("lsc metrics: tile bound catches a small lost feature; mask is strict"
   m = EvaluateImages(W, H, t.data(), c.data(), 1.f, mask);
   CHECK(m.hasMask);
   CHECK(m.maskMaxWeightedDeltaE == doctest::Approx(m.maxDeltaE).epsilon(1e-4));
-  b.useTileBound = false;
+  b.useTileMeanDeltaE = false;
   CHECK_FALSE(m.Within(b));
   mask.assign(W * H, 0.f);
   mask[0] = 1.f;  // outside: untouched

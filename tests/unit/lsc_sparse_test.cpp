@@ -148,9 +148,11 @@ TEST_CASE("lsc sparse: noise-aware check merges noisy twins but keeps a real fai
   CHECK(s.scales[0] + s.scales[1] == 2.f);
   CHECK(s.scales[2] == 1.f);
   CHECK(s.scales[3] == 1.f);
-  // The plain half-B check sees the twins' noise difference as a change.
-  p.noiseAware = false;
-  ScaleSolution plain = SparseScaleSolver().Solve(p);
+  // A plain check of one noisy image sees the twins' noise difference as a change.
+  LightGroupImage one = MakeLightGroupImage(W, H, g, 1, 0.08f, 11);
+  ScaleProblem q;
+  q.buffers = &one;
+  ScaleSolution plain = SparseScaleSolver().Solve(q);
   MESSAGE("plain check keeps " << plain.GroupsOn() << " groups; noise-aware " << s.GroupsOn());
   CHECK(plain.GroupsOn() >= s.GroupsOn());
   CHECK(plain.scales[3] > 0.f);
@@ -159,15 +161,14 @@ TEST_CASE("lsc sparse: noise-aware check merges noisy twins but keeps a real fai
 TEST_CASE("lsc bounds checker: a candidate built from the previous one matches a fresh check") {
   // The checker combines a candidate from the last one when they differ in
   // few groups (a greedy step); the metrics must be those of a fresh
-  // combination, in noise-aware and in plain two-half mode.
+  // combination, with two halves (noise-aware) and with one (plain).
   const int W = 48, H = 40;
   std::vector<std::vector<float>> g;
   for (int i = 0; i < 6; ++i) g.push_back(SmoothImage(W, H, 60 + i, 0.15f, 1.f, 0.6f + 0.05f * i, 0.4f));
-  LightGroupImage img = MakeLightGroupImage(W, H, g, 2, 0.03f, 5);
-  for (bool noiseAware : {true, false}) {
+  for (int halves : {2, 1}) {
+    LightGroupImage img = MakeLightGroupImage(W, H, g, halves, 0.03f, 5);
     ScaleProblem p;
     p.buffers = &img;
-    p.noiseAware = noiseAware;
     const std::vector<std::vector<float>> seq = {
         {1.3f, 0.7f, 0, 1, 1.2f, 0}, {1.3f, 0.7f, 0, 1, 1.5f, 0}, {1.3f, 0, 0, 1, 1.5f, 0}, {1, 1, 1, 1, 1, 1},
         {1, 1, 1, 0, 1, 1}, {1.3f, 0, 0, 1, 1.5f, 0}};

@@ -160,6 +160,25 @@ bool ReadWholeFile(const std::string &path, size_t limit, std::string *out, std:
   return true;
 }
 
+// ReadWholeFile, or the text of opts.fileOverrides for that path.
+bool ReadSceneFile(const ParseOptions &opts, const std::string &path, size_t limit, std::string *out,
+                   std::string *err) {
+  if (!opts.fileOverrides.empty()) {
+    std::error_code ec;
+    const std::string key = std::filesystem::absolute(path, ec).lexically_normal().string();
+    for (const auto &[p, text] : opts.fileOverrides)
+      if (std::filesystem::absolute(p, ec).lexically_normal().string() == key) {
+        if (text.size() > limit) {
+          *err = "file is larger than the limit of " + std::to_string(limit) + " bytes";
+          return false;
+        }
+        *out = text;
+        return true;
+      }
+  }
+  return ReadWholeFile(path, limit, out, err);
+}
+
 std::string ParentDirectory(const std::string &path) {
   std::filesystem::path p(path);
   return p.parent_path().string();
@@ -250,7 +269,7 @@ class Parser {
     } else {
       f.displayName = path;
       std::string err;
-      if (!ReadWholeFile(path, fileLimit_, &text, &err))
+      if (!ReadSceneFile(opts_, path, fileLimit_, &text, &err))
         throw ParseError(path + ": error: cannot read scene file: " + err, SourceSpan{});
     }
     if (scene_.files.Count() == 0 && scene_.searchDirectory.empty())
@@ -661,7 +680,7 @@ class Parser {
     std::string canon = Canonical(path);
     if (tok.IsOpen(canon)) Fail("Include cycle: '" + name + "' is already being read", nameTok);
     std::string text, err;
-    if (!ReadWholeFile(path, fileLimit_, &text, &err))
+    if (!ReadSceneFile(opts_, path, fileLimit_, &text, &err))
       Fail("cannot Include '" + name + "' (" + path + "): " + err, nameTok);
     CountBytes(text.size(), &nameTok);
     SourceFile f;

@@ -1,6 +1,7 @@
 // pbrt-v3 scene parsing: tokenizer + directive parser + graphics state.
 #pragma once
 #include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -31,6 +32,10 @@ struct ParseOptions {
   // graphics state, so a MakeNamedMaterial inside AttributeBegin/End is
   // forgotten at AttributeEnd. false keeps named materials global instead.
   bool scopedNamedMaterials = true;
+  // Files to read from memory instead of the disk, by path (compared as
+  // absolute, lexically normal paths): the LSC parses its rewritten scene
+  // before it writes it.
+  std::map<std::string, std::string> fileOverrides;
 };
 
 // Parses one or more top-level files in order into one scene (as pbrt-v3 does

@@ -1,5 +1,6 @@
 #include "render/render.h"
 
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -17,6 +18,12 @@
 #include "util/memory_limit.h"
 
 namespace lsc {
+
+double ProcessCpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 size_t PeakRSSBytes() {
   std::ifstream f("/proc/self/status");
@@ -215,7 +222,8 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
     film.SlideWindow(y1);
   };
   if (!tiles.empty() && scene.sampler) {
-    ProgressBar progress(int64_t(tiles.size()), "Rendering", opts.quiet);
+    ProgressBar progress(int64_t(tiles.size()), opts.progressTitle.empty() ? "Rendering" : opts.progressTitle,
+                         opts.quiet);
     const int tokens = TilesInFlight();
     std::vector<std::unique_ptr<TileWork>> pool;
     std::vector<TileWork *> freeList;
@@ -469,6 +477,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   film.Image().part = part;  // a banded part's sink writes a part's file
 
   const auto t1 = std::chrono::steady_clock::now();
+  const double cpu1 = ProcessCpuSeconds();
   std::atomic<int64_t> cameraSamples{0};
   std::string sinkError;
   if (render) {
@@ -478,6 +487,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
   const auto t2 = std::chrono::steady_clock::now();
+  const double cpu2 = ProcessCpuSeconds();
 
   // Report.
   const size_t heldBytes = film.Image().MemoryBytes();
@@ -497,6 +507,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   if (stats) {
     stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
     stats->seconds = std::chrono::duration<double>(t2 - t0).count();
+    stats->renderCpuSeconds = cpu2 - cpu1;
     const double rs = std::chrono::duration<double>(t2 - t1).count();
     stats->cameraSamples = cameraSamples.load();
     stats->samplesPerSecond = rs > 0 ? double(stats->cameraSamples) / rs : 0;

@@ -31,6 +31,7 @@ struct RenderOptions {
   uint64_t seed = 0;
   bool quick = false;        // pbrt-v3 --quick: 1/4 resolution per axis, 1 spp, fewer light samples
   bool quiet = false;        // no progress bar, no diagnostics on stderr
+  std::string progressTitle; // the progress bar's title ("" = "Rendering")
   bool haveCrop = false;     // crop overrides Film "cropwindow"
   float crop[4] = {0, 1, 0, 1};
   bool halves = false;       // keep two half-sample estimates (first / second half of each pixel's samples)
@@ -72,6 +73,7 @@ class FilmRowSink {
 
 struct RenderStats {
   double seconds = 0, samplesPerSecond = 0;
+  double renderCpuSeconds = 0;  // CPU time (all threads) of the render phase, scene build excluded
   int64_t rays = 0, cameraSamples = 0;
   size_t peakRSSBytes = 0;
   double buildSeconds = 0;
@@ -103,6 +105,8 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
 // pixels), whether and how it was banded, the peak RSS. Printed after a render.
 std::string FilmMemoryReport(const RenderStats &stats);
 
+// User + system CPU seconds of this process so far (all threads).
+double ProcessCpuSeconds();
 // Peak resident set size of this process (VmHWM), 0 if unknown.
 size_t PeakRSSBytes();
 

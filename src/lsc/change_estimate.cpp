@@ -1,0 +1,460 @@
+#include "lsc/change_estimate.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "lsc/display_colour.h"
+#include "lsc/metrics.h"
+
+namespace lsc {
+
+using namespace colour;
+
+double NormalQuantile(double p) {
+  if (!(p > 0 && p < 1)) throw std::invalid_argument("NormalQuantile: p must be in (0, 1)");
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
+  const double lo = 0.02425, hi = 1 - lo;
+  if (p < lo) {
+    double q = std::sqrt(-2 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  if (p > hi) return -NormalQuantile(1 - p);
+  double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+namespace {
+
+// Channels of the sum statistics' window (per pixel, box-filtered).
+enum SumChannel {
+  kQE, kQE2,                      // Lab product and its square
+  kQR, kQG, kQB, kQR2, kQG2, kQB2,  // RGB products and squares
+  kQY, kQY2,                      // display-luminance product and square
+  kNoiseU,                        // |u_A - u_B|^2: the halves' Lab noise
+  kRel, kRel2,                    // sum_c d_Ac d_Bc / (T_c^2 + 0.01) (relMSE) and its square
+  kSumChannels
+};
+// Per-pixel values kept unfiltered: the Lab product and |mean(u_A, u_B)|^2.
+enum PixelChannel { kPixQE, kPixU2, kPixelChannels };
+
+// In-place (2r+1)^2 box mean (clipped at the borders) of an image with C
+// interleaved channels; tmp has the same size. Sums in double: the products
+// span many orders of magnitude.
+void BoxMean(float *img, float *tmp, int W, int H, int C, int r) {
+  tbb::parallel_for(0, H, [&](int y) {
+    const float *in = img + size_t(y) * W * C;
+    float *out = tmp + size_t(y) * W * C;
+    std::vector<double> acc(size_t(C), 0.0);
+    int cnt = 0;
+    for (int x = 0; x <= std::min(r, W - 1); ++x, ++cnt)
+      for (int c = 0; c < C; ++c) acc[size_t(c)] += in[x * C + c];
+    for (int x = 0; x < W; ++x) {
+      for (int c = 0; c < C; ++c) out[x * C + c] = float(acc[size_t(c)] / cnt);
+      int add = x + r + 1, rem = x - r;
+      if (add < W) {
+        for (int c = 0; c < C; ++c) acc[size_t(c)] += in[add * C + c];
+        ++cnt;
+      }
+      if (rem >= 0) {
+        for (int c = 0; c < C; ++c) acc[size_t(c)] -= in[rem * C + c];
+        --cnt;
+      }
+    }
+  });
+  // Vertical pass row by row over strips of columns (streams rows through
+  // the cache; the same additions as a walk down each column).
+  tbb::parallel_for(tbb::blocked_range<int>(0, W, 32), [&](const tbb::blocked_range<int> &cols) {
+    const size_t x0 = size_t(cols.begin()) * C, len = size_t(cols.end() - cols.begin()) * C;
+    const size_t row = size_t(W) * C;
+    std::vector<double> acc(len, 0.0);
+    int cnt = 0;
+    for (int y = 0; y <= std::min(r, H - 1); ++y, ++cnt) {
+      const float *in = tmp + size_t(y) * row + x0;
+      for (size_t k = 0; k < len; ++k) acc[k] += in[k];
+    }
+    for (int y = 0; y < H; ++y) {
+      float *out = img + size_t(y) * row + x0;
+      for (size_t k = 0; k < len; ++k) out[k] = float(acc[k] / cnt);
+      int add = y + r + 1, rem = y - r;
+      if (add < H) {
+        const float *in = tmp + size_t(add) * row + x0;
+        for (size_t k = 0; k < len; ++k) acc[k] += in[k];
+        ++cnt;
+      }
+      if (rem >= 0) {
+        const float *in = tmp + size_t(rem) * row + x0;
+        for (size_t k = 0; k < len; ++k) acc[k] -= in[k];
+        --cnt;
+      }
+    }
+  });
+}
+
+inline float SqrtPos(float v) { return v > 0 ? std::sqrt(v) : 0.f; }
+
+// Secant slope of clamp(x, 0, 1) between a and b (the clipped part of a
+// change is invisible); the tangent where a == b.
+inline float ClampSecant(float a, float b) {
+  const float d = b - a;
+  if (std::fabs(d) > 1e-7f) return (Clamp01(b) - Clamp01(a)) / d;
+  return a >= 0 && a < 1 ? 1.f : 0.f;
+}
+
+// Linearised display change of the two halves at one pixel (see the
+// header): Lab changes uA, uB, display-luminance changes yA, yB.
+struct PixelChange {
+  float uA[3], uB[3];
+  float yA, yB;
+};
+inline PixelChange LineariseDisplayChange(const float *t, const float *dA, const float *dB, float e) {
+  PixelChange pc;
+  float kA[3], kB[3], mid[3];  // display-linear changes and the clamped midpoint
+  for (int c = 0; c < 3; ++c) {
+    const float a = t[c] * e, b = (t[c] + 0.5f * (dA[c] + dB[c])) * e;
+    const float k = ClampSecant(a, b);
+    kA[c] = k * e * dA[c];
+    kB[c] = k * e * dB[c];
+    mid[c] = 0.5f * (Clamp01(a) + Clamp01(b));
+  }
+  float X = kM[0][0] * mid[0] + kM[0][1] * mid[1] + kM[0][2] * mid[2];
+  float Y = kM[1][0] * mid[0] + kM[1][1] * mid[1] + kM[1][2] * mid[2];
+  float Z = kM[2][0] * mid[0] + kM[2][1] * mid[1] + kM[2][2] * mid[2];
+  const float sx = LabFPrime(X / kXn) / kXn, sy = LabFPrime(Y / kYn) / kYn, sz = LabFPrime(Z / kZn) / kZn;
+  auto lab = [&](const float *k, float *u) {
+    float dX = kM[0][0] * k[0] + kM[0][1] * k[1] + kM[0][2] * k[2];
+    float dY = kM[1][0] * k[0] + kM[1][1] * k[1] + kM[1][2] * k[2];
+    float dZ = kM[2][0] * k[0] + kM[2][1] * k[1] + kM[2][2] * k[2];
+    float fx = sx * dX, fy = sy * dY, fz = sz * dZ;
+    u[0] = 116.f * fy;
+    u[1] = 500.f * (fx - fy);
+    u[2] = 200.f * (fy - fz);
+  };
+  lab(kA, pc.uA);
+  lab(kB, pc.uB);
+  // Display luminance: clamp secant on the luminance, sRGB curve's tangent
+  // at the midpoint.
+  const float ya = e * Rec709Luminance(t[0], t[1], t[2]);
+  const float yb = e * (Rec709Luminance(t[0], t[1], t[2]) +
+                        0.5f * (Rec709Luminance(dA[0], dA[1], dA[2]) + Rec709Luminance(dB[0], dB[1], dB[2])));
+  const float ky = ClampSecant(ya, yb);
+  const float ym = 0.5f * (Clamp01(ya) + Clamp01(yb));
+  const float slope = ym <= 0.0031308f ? 12.92f : (1.055f / 2.4f) * std::pow(ym, 1.f / 2.4f - 1.f);
+  pc.yA = slope * ky * e * Rec709Luminance(dA[0], dA[1], dA[2]);
+  pc.yB = slope * ky * e * Rec709Luminance(dB[0], dB[1], dB[2]);
+  return pc;
+}
+
+inline float Finite(float v) { return std::isfinite(v) ? v : 1e30f; }
+
+constexpr int kHistBins = 16384;  // deltaE76 in [0, 256) at 1/64
+constexpr float kHistScale = 64.f;
+
+struct Histogram {
+  std::vector<uint32_t> bins = std::vector<uint32_t>(kHistBins, 0);
+  void Add(float v) { bins[size_t(v < 256.f ? int(std::max(0.f, v) * kHistScale) : kHistBins - 1)]++; }
+  void Join(const Histogram &o) {
+    for (int i = 0; i < kHistBins; ++i) bins[size_t(i)] += o.bins[size_t(i)];
+  }
+  // Nearest-rank quantile, interpolated inside its bin; at most `max`.
+  double Quantile(double q, uint64_t n, double max) const {
+    const uint64_t rank = uint64_t(std::ceil(q * double(n)));
+    uint64_t cum = 0;
+    for (int i = 0; i < kHistBins; ++i) {
+      const uint32_t c = bins[size_t(i)];
+      if (cum + c >= rank) {
+        double frac = c ? double(rank - cum) / double(c) : 0;
+        return std::min(max, (i + frac) / kHistScale);
+      }
+      cum += c;
+    }
+    return max;
+  }
+};
+
+// Sums of one metric's per-pixel values: estimate, and the variance terms of
+// its standard error.
+struct SumStat {
+  double value = 0, variance = 0;
+  void Add(float v, float var) {
+    value += v;
+    variance += var;
+  }
+  void Join(const SumStat &o) {
+    value += o.value;
+    variance += o.variance;
+  }
+};
+
+struct Accum {
+  SumStat dE, rgb, y, yMSE, rel;
+  Histogram p99[3];  // estimate, upper, lower
+  float maxDE = 0;
+  float maxTile[3] = {0, 0, 0};
+  float maskMax[3] = {0, 0, 0};
+  double maskSum = 0, maskW = 0;
+  std::vector<double> tileValue, tileVar;  // scratch for one band
+  void Join(const Accum &o) {
+    dE.Join(o.dE);
+    rgb.Join(o.rgb);
+    y.Join(o.y);
+    yMSE.Join(o.yMSE);
+    rel.Join(o.rel);
+    for (int k = 0; k < 3; ++k) {
+      p99[k].Join(o.p99[k]);
+      maxTile[k] = std::max(maxTile[k], o.maxTile[k]);
+      maskMax[k] = std::max(maskMax[k], o.maskMax[k]);
+    }
+    maxDE = std::max(maxDE, o.maxDE);
+    maskSum += o.maskSum;
+    maskW += o.maskW;
+  }
+};
+
+}  // namespace
+
+ChangeEstimator::ChangeEstimator(int width, int height, const float *target, float exposure, std::vector<float> mask,
+                                 int tileSize, ChangeEstimatorOptions options)
+    : width_(width), height_(height), tileSize_(std::max(1, tileSize)), exposure_(exposure), target_(target),
+      mask_(std::move(mask)), options_(options) {
+  const size_t n = size_t(width) * size_t(height);
+  if (!mask_.empty() && mask_.size() != n)
+    throw std::invalid_argument("LSC mask has " + std::to_string(mask_.size()) + " pixels, image has " +
+                                std::to_string(n));
+  double sum = 0;
+  for (size_t i = 0; i < 3 * n; ++i) sum += std::fabs(double(target[i]));
+  targetSumAbs_ = sum;
+}
+
+ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, double zIn, Scratch *s) const {
+  ChangeEstimate out;
+  const int W = width_, H = height_;
+  const size_t n = size_t(W) * size_t(H);
+  if (n == 0) return out;
+  const float e = exposure_, z = float(zIn);
+  const int rs = options_.sumRadius, rp = options_.p99Radius;
+  const bool ownP99 = rp != rs;
+  s->sums.resize(n * kSumChannels);
+  s->sumsTmp.resize(n * kSumChannels);
+  s->pixel.resize(n * kPixelChannels);
+  if (ownP99) {
+    s->p99.resize(n * 2);
+    s->p99Tmp.resize(n * 2);
+  }
+  float *q = s->sums.data(), *pix = s->pixel.data(), *q99 = ownP99 ? s->p99.data() : nullptr;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 2048), [&](const tbb::blocked_range<size_t> &r) {
+    for (size_t p = r.begin(); p < r.end(); ++p) {
+      const float *a = dA + 3 * p, *b = dB + 3 * p, *t = target_ + 3 * p;
+      const PixelChange c = LineariseDisplayChange(t, a, b, e);
+      float *o = q + kSumChannels * p;
+      const float qE = Finite(c.uA[0] * c.uB[0] + c.uA[1] * c.uB[1] + c.uA[2] * c.uB[2]);
+      o[kQE] = qE;
+      o[kQE2] = Finite(qE * qE);
+      for (int k = 0; k < 3; ++k) {
+        const float v = Finite(a[k] * b[k]);
+        o[kQR + k] = v;
+        o[kQR2 + k] = Finite(v * v);
+      }
+      float rel = 0;
+      for (int k = 0; k < 3; ++k) rel += o[kQR + k] / (t[k] * t[k] + 0.01f);
+      o[kRel] = Finite(rel);
+      o[kRel2] = Finite(rel * rel);
+      const float qY = Finite(c.yA * c.yB);
+      o[kQY] = qY;
+      o[kQY2] = Finite(qY * qY);
+      float nu = 0, m2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const float d = c.uA[k] - c.uB[k], m = 0.5f * (c.uA[k] + c.uB[k]);
+        nu += d * d;
+        m2 += m * m;
+      }
+      o[kNoiseU] = Finite(nu);
+      pix[kPixelChannels * p + kPixQE] = qE;
+      pix[kPixelChannels * p + kPixU2] = Finite(m2);
+      if (q99) {
+        q99[2 * p] = qE;
+        q99[2 * p + 1] = o[kQE2];
+      }
+    }
+  });
+  if (rs > 0) BoxMean(q, s->sumsTmp.data(), W, H, kSumChannels, rs);
+  if (q99 && rp > 0) BoxMean(q99, s->p99Tmp.data(), W, H, 2, rp);
+
+  const int T = tileSize_;
+  const int bands = (H + T - 1) / T, tilesX = (W + T - 1) / T;
+  const bool hasMask = !mask_.empty();
+  const float pixelZ = options_.pixelZ;
+  auto windowCount = [&](int x, int y, int r) {
+    return float((std::min(x + r, W - 1) - std::max(x - r, 0) + 1) * (std::min(y + r, H - 1) - std::max(y - r, 0) + 1));
+  };
+  // Value and variance of sqrt(max(0, window mean)) (delta method, bounded
+  // where the mean is within its noise; see the header).
+  auto rootOf = [](float mean, float meanSq, float count, float *var, float *sd) {
+    const float varQ = std::max(0.f, meanSq - mean * mean) / count;
+    *sd = std::sqrt(varQ);
+    *var = varQ / (4.f * std::max({mean, *sd, 1e-30f}));
+    return SqrtPos(mean);
+  };
+
+  struct Body {
+    const ChangeEstimator *self;
+    const decltype(windowCount) *wc;
+    const decltype(rootOf) *root;
+    const float *q, *q99, *pix;
+    int W, H, T, tilesX, rs, rp;
+    float z, pixelZ;
+    bool hasMask;
+    Accum acc;
+    void operator()(const tbb::blocked_range<int> &r) {
+      acc.tileValue.assign(size_t(tilesX), 0.0);
+      acc.tileVar.assign(size_t(tilesX), 0.0);
+      for (int band = r.begin(); band < r.end(); ++band) {
+        std::fill(acc.tileValue.begin(), acc.tileValue.end(), 0.0);
+        std::fill(acc.tileVar.begin(), acc.tileVar.end(), 0.0);
+        const int y0 = band * T, y1 = std::min(H, y0 + T);
+        for (int y = y0; y < y1; ++y)
+          for (int x = 0; x < W; ++x) {
+            const size_t p = size_t(y) * size_t(W) + size_t(x);
+            const float *o = q + kSumChannels * p;
+            const float cs = (*wc)(x, y, rs);
+            float var, sd;
+            // Sum statistics.
+            const float rE = (*root)(o[kQE], o[kQE2], cs, &var, &sd);
+            acc.dE.Add(rE, var);
+            acc.tileValue[size_t(x / T)] += rE;
+            acc.tileVar[size_t(x / T)] += var;
+            const float rEUp = SqrtPos(o[kQE] + z * sd), rELo = SqrtPos(o[kQE] - z * sd);
+            for (int k = 0; k < 3; ++k) {
+              float v, s2;
+              acc.rgb.Add((*root)(o[kQR + k], o[kQR2 + k], cs, &v, &s2), v);
+            }
+            {
+              float v, s2;
+              acc.y.Add((*root)(o[kQY], o[kQY2], cs, &v, &s2), v);
+              acc.yMSE.Add(o[kQY], std::max(0.f, o[kQY2] - o[kQY] * o[kQY]) / cs);
+              acc.rel.Add(o[kRel], std::max(0.f, o[kRel2] - o[kRel] * o[kRel]) / cs);
+            }
+            // p99: the small window's root, or the pixel's own product when
+            // it is clearly above its noise.
+            float r99, up99, lo99;
+            {
+              const float c99 = (*wc)(x, y, rp);
+              const float m = q99 ? q99[2 * p] : o[kQE], m2 = q99 ? q99[2 * p + 1] : o[kQE2];
+              float v, s99;
+              r99 = (*root)(m, m2, c99, &v, &s99);
+              up99 = SqrtPos(m + z * s99);
+              lo99 = SqrtPos(m - z * s99);
+            }
+            {
+              // Per component variance of one half's Lab change, pooled
+              // over the sum window: E|u_A - u_B|^2 = 6 sigma^2.
+              const float sigma2 = std::max(0.f, o[kNoiseU]) / 6.f;
+              const float q0 = pix[kPixelChannels * p + kPixQE];
+              const float m0 = std::max(0.f, pix[kPixelChannels * p + kPixU2] - 1.5f * sigma2);
+              const float sd0 = std::sqrt(2.f * sigma2 * m0 + 3.f * sigma2 * sigma2);
+              const float strong = SqrtPos(q0 - pixelZ * sd0);
+              r99 = std::max(r99, strong);
+              up99 = std::max(up99, strong);
+              lo99 = std::max(lo99, strong);
+            }
+            acc.p99[0].Add(r99);
+            acc.p99[1].Add(up99);
+            acc.p99[2].Add(lo99);
+            acc.maxDE = std::max(acc.maxDE, up99);
+            if (hasMask) {
+              const float w = self->mask_[p];
+              if (w > 0) {
+                acc.maskMax[0] = std::max(acc.maskMax[0], w * rE);
+                acc.maskMax[1] = std::max(acc.maskMax[1], w * std::max(rEUp, up99));
+                acc.maskMax[2] = std::max(acc.maskMax[2], w * rELo);
+                acc.maskSum += double(w) * rE;
+                acc.maskW += w;
+              }
+            }
+          }
+        const float nW = float((2 * rs + 1) * (2 * rs + 1));
+        for (int tx = 0; tx < tilesX; ++tx) {
+          const int w = std::min(W, (tx + 1) * T) - tx * T, cnt = w * (y1 - y0);
+          const float mean = float(acc.tileValue[size_t(tx)] / cnt);
+          const float se = std::sqrt(float(acc.tileVar[size_t(tx)]) * std::min(nW, float(cnt))) / float(cnt);
+          acc.maxTile[0] = std::max(acc.maxTile[0], mean);
+          acc.maxTile[1] = std::max(acc.maxTile[1], mean + z * se);
+          acc.maxTile[2] = std::max(acc.maxTile[2], std::max(0.f, mean - z * se));
+        }
+      }
+    }
+    Body(const ChangeEstimator *s_, const decltype(windowCount) *w_, const decltype(rootOf) *r_, const float *q_,
+         const float *q99_, const float *pix_, int W_, int H_, int T_, int tx, int rs_, int rp_, float z_, float pz,
+         bool hm)
+        : self(s_), wc(w_), root(r_), q(q_), q99(q99_), pix(pix_), W(W_), H(H_), T(T_), tilesX(tx), rs(rs_), rp(rp_),
+          z(z_), pixelZ(pz), hasMask(hm) {}
+    Body(Body &o, tbb::split)
+        : Body(o.self, o.wc, o.root, o.q, o.q99, o.pix, o.W, o.H, o.T, o.tilesX, o.rs, o.rp, o.z, o.pixelZ,
+               o.hasMask) {}
+    void join(const Body &o) { acc.Join(o.acc); }
+  };
+  Body body(this, &windowCount, &rootOf, q, q99, pix, W, H, T, tilesX, rs, rp, z, pixelZ, hasMask);
+  tbb::parallel_deterministic_reduce(tbb::blocked_range<int>(0, bands, 1), body);
+  const Accum &a = body.acc;
+
+  // Standard error of a mean over pixels of window values: about n_W pixels
+  // share each window's noise.
+  const double N = double(n), nW = double((2 * rs + 1) * (2 * rs + 1));
+  auto fill = [&](const SumStat &st, double scale, double *est, double *up, double *lo) {
+    const double m = st.value / scale, se = std::sqrt(std::max(0.0, st.variance) * nW) / scale;
+    *est = m;
+    *up = m + zIn * se;
+    *lo = std::max(0.0, m - zIn * se);
+  };
+  MetricValues &E = out.estimate, &U = out.upper, &L = out.lower;
+  fill(a.dE, N, &E.meanDeltaE, &U.meanDeltaE, &L.meanDeltaE);
+  if (targetSumAbs_ > 0) {
+    fill(a.rgb, targetSumAbs_, &E.relL1, &U.relL1, &L.relL1);
+  } else {
+    const double v = a.rgb.value > 0 ? 1e30 : 0;
+    E.relL1 = U.relL1 = L.relL1 = v;
+  }
+  fill(a.y, N, &E.simpleDifference, &U.simpleDifference, &L.simpleDifference);
+  {
+    const double m = a.yMSE.value / N, se = std::sqrt(std::max(0.0, a.yMSE.variance) * nW) / N;
+    E.luminanceMSE = std::max(0.0, m);
+    U.luminanceMSE = std::max(0.0, m + zIn * se);
+    L.luminanceMSE = std::max(0.0, m - zIn * se);
+  }
+  {
+    const double m = a.rel.value / (3 * N), se = std::sqrt(std::max(0.0, a.rel.variance) * nW) / (3 * N);
+    E.relMSE = std::max(0.0, m);
+    U.relMSE = std::max(0.0, m + zIn * se);
+    L.relMSE = std::max(0.0, m - zIn * se);
+  }
+  E.p99DeltaE = a.p99[0].Quantile(0.99, n, a.maxDE);
+  U.p99DeltaE = a.p99[1].Quantile(0.99, n, a.maxDE);
+  L.p99DeltaE = a.p99[2].Quantile(0.99, n, a.maxDE);
+  E.maxTileMeanDeltaE = a.maxTile[0];
+  U.maxTileMeanDeltaE = a.maxTile[1];
+  L.maxTileMeanDeltaE = a.maxTile[2];
+  for (MetricValues *m : {&E, &U, &L}) {
+    m->maxDeltaE = a.maxDE;
+    m->hasMask = hasMask;
+    m->maskMeanDeltaE = a.maskW > 0 ? a.maskSum / a.maskW : 0;
+  }
+  E.maskMaxWeightedDeltaE = a.maskMax[0];
+  U.maskMaxWeightedDeltaE = a.maskMax[1];
+  L.maskMaxWeightedDeltaE = a.maskMax[2];
+  return out;
+}
+
+}  // namespace lsc

@@ -1,0 +1,44 @@
+// Equal-quality render time: how much sooner a reduced scene reaches the
+// quality the original reaches at its own settings.
+//
+// Quality is pbrt's relMSE against the original's noise-free image I:
+// mean over pixels and channels of (X - I)^2 / (I^2 + 0.01). A render of n
+// samples per pixel has error v / n + b^2: v is the per-sample variance (in
+// those units) and b^2 the squared change the reduction makes (0 for the
+// original). The original at its N samples reaches v_O / N; the reduced
+// scene needs n = v_R / (v_O / N - b^2) samples for that, so with per-sample
+// costs c:
+//
+//   speed-up = N c_O / (n c_R) = (v_O c_O) / (v_R c_R) x (1 - b^2 N / v_O)
+//
+// (0 when b^2 >= v_O / N: the reduced scene never gets there). v comes from a
+// render's two half-sample sets, X = (A + B) / 2 and Var X = E (A - B)^2 / 4;
+// c is CPU seconds of the render phase per sample per pixel. Both are
+// measured: by short pilot renders for the LSC's prediction, by the
+// verification renders for the measured value. The confidence interval
+// combines the standard errors of the variances (over pixels), of b^2, and
+// of the timing (log-normal, relative sd `timingSd`), by the delta method
+// on log(speed-up).
+#pragma once
+#include <vector>
+
+#include "film/light_group_image.h"
+
+namespace lsc {
+
+struct RenderVariance {
+  double perSample = 0;  // v: relMSE-normalised variance of one sample per pixel
+  double se = 0;         // its standard error (pixels as independent)
+};
+// v of a two-half render against the reference image (width*height*3).
+RenderVariance VarianceFromHalves(const LightGroupImage &render, const std::vector<float> &reference);
+
+struct Speedup {
+  double value = 0, low = 0, high = 0;
+};
+// The formula above; N = the original's samples per pixel; z = two-sided
+// normal quantile of the interval (1.96 = 95 %).
+Speedup EqualQualitySpeedup(const RenderVariance &original, double costOriginal, const RenderVariance &reduced,
+                            double costReduced, double bias2, double bias2Se, double N, double timingSd, double z);
+
+}  // namespace lsc
