@@ -39,17 +39,36 @@ double NormalQuantile(double p) {
 
 namespace {
 
-// Channels of the sum statistics' window (per pixel, box-filtered).
+// Channels of the window statistics (per pixel, box-filtered over the
+// sum window). The last group (the halves' window means and noise per
+// channel) only for lower bounds.
 enum SumChannel {
-  kQE, kQE2,                      // Lab product and its square
+  kQE, kQE2,                        // Lab product and its square
   kQR, kQG, kQB, kQR2, kQG2, kQB2,  // RGB products and squares
-  kQY, kQY2,                      // display-luminance product and square
-  kNoiseU,                        // |u_A - u_B|^2: the halves' Lab noise
-  kRel, kRel2,                    // sum_c d_Ac d_Bc / (T_c^2 + 0.01) (relMSE) and its square
-  kSumChannels
+  kQY, kQY2,                        // display-luminance product and square
+  kNoiseU,                          // |u_A - u_B|^2: the halves' Lab noise
+  kRel, kRel2,                      // sum_c d_Ac d_Bc / (T_c^2 + 0.01) (relMSE) and its square
+  kSumChannels,
+  kUA = kSumChannels, kUB = kUA + 3,  // window means of u_A, u_B
+  kDA = kUB + 3, kDB = kDA + 3,       // window means of d_A, d_B
+  kNoiseRGB = kDB + 3,                // (d_Ac - d_Bc)^2
+  kAllChannels = kNoiseRGB + 3
 };
 // Per-pixel values kept unfiltered: the Lab product and |mean(u_A, u_B)|^2.
 enum PixelChannel { kPixQE, kPixU2, kPixelChannels };
+
+// The bias correction of a root of a window mean: E sqrt(max(0, Q + c sd +
+// sd Z)) >= sqrt(Q) for every Q >= 0 at c = 0.3 (min over Q of the excess is
+// +0.04 sd^(1/2), at Q ~ sd; c = 0 is biased low by up to 0.1 sd^(1/2) there). 0.4: the window's sd is itself estimated.
+constexpr float kRootBias = 0.4f;
+// The lower bounds' roots are biased low instead: sqrt(max(0, Q - c sd)).
+constexpr float kLowerBias = 2.f;
+// The lower per-pixel values of p99: far enough in the tail that fewer than
+// 1 % of pure-noise pixels exceed it, so that the p99 of the lower values is
+// not noise. A product of two 3-vectors of normals has heavy tails: it is
+// above 2.5 / 3 / 3.5 of its standard deviations with probability 1.3 % /
+// 0.57 % / 0.25 % (measured, 400k draws).
+constexpr float kLowerPixelZ = 3.5f;
 
 // In-place (2r+1)^2 box mean (clipped at the borders) of an image with C
 // interleaved channels; tmp has the same size. Sums in double: the products
@@ -200,7 +219,7 @@ struct SumStat {
 };
 
 struct Accum {
-  SumStat dE, rgb, y, yMSE, rel;
+  SumStat dE, rgb, y, yMSE, rel, dELow, rgbLow;
   Histogram p99[3];  // estimate, upper, lower
   float maxDE = 0;
   float maxTile[3] = {0, 0, 0};
@@ -213,6 +232,8 @@ struct Accum {
     y.Join(o.y);
     yMSE.Join(o.yMSE);
     rel.Join(o.rel);
+    dELow.Join(o.dELow);
+    rgbLow.Join(o.rgbLow);
     for (int k = 0; k < 3; ++k) {
       p99[k].Join(o.p99[k]);
       maxTile[k] = std::max(maxTile[k], o.maxTile[k]);
@@ -239,37 +260,34 @@ ChangeEstimator::ChangeEstimator(int width, int height, const float *target, flo
   targetSumAbs_ = sum;
 }
 
-ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, double zIn, Scratch *s) const {
+ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, double zIn, Scratch *s,
+                                        bool lowerBounds) const {
   ChangeEstimate out;
   const int W = width_, H = height_;
   const size_t n = size_t(W) * size_t(H);
   if (n == 0) return out;
   const float e = exposure_, z = float(zIn);
-  const int rs = options_.sumRadius, rp = options_.p99Radius;
-  const bool ownP99 = rp != rs;
-  s->sums.resize(n * kSumChannels);
-  s->sumsTmp.resize(n * kSumChannels);
+  const int rs = options_.sumRadius;
+  const int C = lowerBounds ? int(kAllChannels) : int(kSumChannels);
+  s->sums.resize(n * size_t(C));
+  s->sumsTmp.resize(n * size_t(C));
   s->pixel.resize(n * kPixelChannels);
-  if (ownP99) {
-    s->p99.resize(n * 2);
-    s->p99Tmp.resize(n * 2);
-  }
-  float *q = s->sums.data(), *pix = s->pixel.data(), *q99 = ownP99 ? s->p99.data() : nullptr;
+  float *q = s->sums.data(), *pix = s->pixel.data();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 2048), [&](const tbb::blocked_range<size_t> &r) {
     for (size_t p = r.begin(); p < r.end(); ++p) {
       const float *a = dA + 3 * p, *b = dB + 3 * p, *t = target_ + 3 * p;
       const PixelChange c = LineariseDisplayChange(t, a, b, e);
-      float *o = q + kSumChannels * p;
+      float *o = q + size_t(C) * p;
       const float qE = Finite(c.uA[0] * c.uB[0] + c.uA[1] * c.uB[1] + c.uA[2] * c.uB[2]);
       o[kQE] = qE;
       o[kQE2] = Finite(qE * qE);
+      float rel = 0;
       for (int k = 0; k < 3; ++k) {
         const float v = Finite(a[k] * b[k]);
         o[kQR + k] = v;
         o[kQR2 + k] = Finite(v * v);
+        rel += v / (t[k] * t[k] + 0.01f);
       }
-      float rel = 0;
-      for (int k = 0; k < 3; ++k) rel += o[kQR + k] / (t[k] * t[k] + 0.01f);
       o[kRel] = Finite(rel);
       o[kRel2] = Finite(rel * rel);
       const float qY = Finite(c.yA * c.yB);
@@ -282,42 +300,57 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
         m2 += m * m;
       }
       o[kNoiseU] = Finite(nu);
+      if (lowerBounds)
+        for (int k = 0; k < 3; ++k) {
+          o[kUA + k] = Finite(c.uA[k]);
+          o[kUB + k] = Finite(c.uB[k]);
+          o[kDA + k] = Finite(a[k]);
+          o[kDB + k] = Finite(b[k]);
+          o[kNoiseRGB + k] = Finite((a[k] - b[k]) * (a[k] - b[k]));
+        }
       pix[kPixelChannels * p + kPixQE] = qE;
       pix[kPixelChannels * p + kPixU2] = Finite(m2);
-      if (q99) {
-        q99[2 * p] = qE;
-        q99[2 * p + 1] = o[kQE2];
-      }
     }
   });
-  if (rs > 0) BoxMean(q, s->sumsTmp.data(), W, H, kSumChannels, rs);
-  if (q99 && rp > 0) BoxMean(q99, s->p99Tmp.data(), W, H, 2, rp);
+  if (rs > 0) BoxMean(q, s->sumsTmp.data(), W, H, C, rs);
 
   const int T = tileSize_;
   const int bands = (H + T - 1) / T, tilesX = (W + T - 1) / T;
   const bool hasMask = !mask_.empty();
-  const float pixelZ = options_.pixelZ;
-  auto windowCount = [&](int x, int y, int r) {
-    return float((std::min(x + r, W - 1) - std::max(x - r, 0) + 1) * (std::min(y + r, H - 1) - std::max(y - r, 0) + 1));
-  };
-  // Value and variance of sqrt(max(0, window mean)) (delta method, bounded
-  // where the mean is within its noise; see the header).
-  auto rootOf = [](float mean, float meanSq, float count, float *var, float *sd) {
-    const float varQ = std::max(0.f, meanSq - mean * mean) / count;
-    *sd = std::sqrt(varQ);
-    *var = varQ / (4.f * std::max({mean, *sd, 1e-30f}));
-    return SqrtPos(mean);
-  };
+  const float nW = float((2 * rs + 1) * (2 * rs + 1));
 
   struct Body {
     const ChangeEstimator *self;
-    const decltype(windowCount) *wc;
-    const decltype(rootOf) *root;
-    const float *q, *q99, *pix;
-    int W, H, T, tilesX, rs, rp;
-    float z, pixelZ;
-    bool hasMask;
+    const float *q, *pix;
+    int W, H, T, tilesX, rs, C;
+    float z, nW;
+    bool hasMask, lower;
     Accum acc;
+    float WindowCount(int x, int y) const {
+      return float((std::min(x + rs, W - 1) - std::max(x - rs, 0) + 1) *
+                   (std::min(y + rs, H - 1) - std::max(y - rs, 0) + 1));
+    }
+    // The root of a window mean, bias-corrected to be conservative (see
+    // kRootBias), and its variance (delta method, bounded near 0).
+    static float Root(float mean, float meanSq, float count, float *var) {
+      const float sd = std::sqrt(std::max(0.f, meanSq - mean * mean) / count);
+      const float v = std::max(0.f, mean + kRootBias * sd);
+      *var = sd * sd / (4.f * std::max({v, sd, 1e-30f}));
+      return std::sqrt(v);
+    }
+    // Lower root of |mean_W x|^2 from the halves' window means a, b (3
+    // each), with noise variance sigma2 per component of one half: biased
+    // low (kLowerBias).
+    static float LowerRoot(const float *a, const float *b, float sigma2, float count, int comps, float *var) {
+      const float prod = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+      const float s2 = sigma2 / count;  // variance of one half's window mean, per component
+      const float m2 = std::max(0.f, 0.25f * ((a[0] + b[0]) * (a[0] + b[0]) + (a[1] + b[1]) * (a[1] + b[1]) +
+                                              (a[2] + b[2]) * (a[2] + b[2])) - 0.5f * float(comps) * s2);
+      const float sd = std::sqrt(2.f * s2 * m2 + float(comps) * s2 * s2);
+      const float v = std::max(0.f, prod - kLowerBias * sd);
+      *var = sd * sd / (4.f * std::max({v, sd, 1e-30f}));
+      return std::sqrt(v);
+    }
     void operator()(const tbb::blocked_range<int> &r) {
       acc.tileValue.assign(size_t(tilesX), 0.0);
       acc.tileVar.assign(size_t(tilesX), 0.0);
@@ -328,48 +361,44 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
         for (int y = y0; y < y1; ++y)
           for (int x = 0; x < W; ++x) {
             const size_t p = size_t(y) * size_t(W) + size_t(x);
-            const float *o = q + kSumChannels * p;
-            const float cs = (*wc)(x, y, rs);
-            float var, sd;
-            // Sum statistics.
-            const float rE = (*root)(o[kQE], o[kQE2], cs, &var, &sd);
+            const float *o = q + size_t(C) * p;
+            const float cs = WindowCount(x, y);
+            float var;
+            // Sum statistics: conservative window roots.
+            const float rE = Root(o[kQE], o[kQE2], cs, &var);
             acc.dE.Add(rE, var);
             acc.tileValue[size_t(x / T)] += rE;
             acc.tileVar[size_t(x / T)] += var;
-            const float rEUp = SqrtPos(o[kQE] + z * sd), rELo = SqrtPos(o[kQE] - z * sd);
             for (int k = 0; k < 3; ++k) {
-              float v, s2;
-              acc.rgb.Add((*root)(o[kQR + k], o[kQR2 + k], cs, &v, &s2), v);
+              float v;
+              acc.rgb.Add(Root(o[kQR + k], o[kQR2 + k], cs, &v), v);
             }
             {
-              float v, s2;
-              acc.y.Add((*root)(o[kQY], o[kQY2], cs, &v, &s2), v);
+              float v;
+              acc.y.Add(Root(o[kQY], o[kQY2], cs, &v), v);
               acc.yMSE.Add(o[kQY], std::max(0.f, o[kQY2] - o[kQY] * o[kQY]) / cs);
               acc.rel.Add(o[kRel], std::max(0.f, o[kRel2] - o[kRel] * o[kRel]) / cs);
             }
-            // p99: the small window's root, or the pixel's own product when
-            // it is clearly above its noise.
-            float r99, up99, lo99;
-            {
-              const float c99 = (*wc)(x, y, rp);
-              const float m = q99 ? q99[2 * p] : o[kQE], m2 = q99 ? q99[2 * p + 1] : o[kQE2];
-              float v, s99;
-              r99 = (*root)(m, m2, c99, &v, &s99);
-              up99 = SqrtPos(m + z * s99);
-              lo99 = SqrtPos(m - z * s99);
+            // Per component variance of one half's Lab change, pooled over
+            // the window: E|u_A - u_B|^2 = 6 sigma^2.
+            const float sigma2 = std::max(0.f, o[kNoiseU]) / 6.f;
+            if (lower) {
+              float v;
+              acc.dELow.Add(LowerRoot(o + kUA, o + kUB, sigma2, nW, 3, &v), v);
+              for (int k = 0; k < 3; ++k) {
+                const float a1[3] = {o[kDA + k], 0, 0}, b1[3] = {o[kDB + k], 0, 0};
+                const float s2 = std::max(0.f, o[kNoiseRGB + k]) / 2.f;
+                float vk;
+                acc.rgbLow.Add(LowerRoot(a1, b1, s2, nW, 1, &vk), vk);
+              }
             }
-            {
-              // Per component variance of one half's Lab change, pooled
-              // over the sum window: E|u_A - u_B|^2 = 6 sigma^2.
-              const float sigma2 = std::max(0.f, o[kNoiseU]) / 6.f;
-              const float q0 = pix[kPixelChannels * p + kPixQE];
-              const float m0 = std::max(0.f, pix[kPixelChannels * p + kPixU2] - 1.5f * sigma2);
-              const float sd0 = std::sqrt(2.f * sigma2 * m0 + 3.f * sigma2 * sigma2);
-              const float strong = SqrtPos(q0 - pixelZ * sd0);
-              r99 = std::max(r99, strong);
-              up99 = std::max(up99, strong);
-              lo99 = std::max(lo99, strong);
-            }
+            // p99: per pixel, the pixel's own product (no window: a window
+            // would smooth thin features away) with its standard deviation
+            // from the pooled noise: Var(u_A . u_B) = 2 sigma^2 |u|^2 + 3 sigma^4.
+            const float q0 = pix[kPixelChannels * p + kPixQE];
+            const float m0 = std::max(0.f, pix[kPixelChannels * p + kPixU2] - 1.5f * sigma2);
+            const float sd0 = std::sqrt(2.f * sigma2 * m0 + 3.f * sigma2 * sigma2);
+            const float r99 = SqrtPos(q0), up99 = SqrtPos(q0 + z * sd0), lo99 = SqrtPos(q0 - kLowerPixelZ * sd0);
             acc.p99[0].Add(r99);
             acc.p99[1].Add(up99);
             acc.p99[2].Add(lo99);
@@ -377,15 +406,14 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
             if (hasMask) {
               const float w = self->mask_[p];
               if (w > 0) {
-                acc.maskMax[0] = std::max(acc.maskMax[0], w * rE);
-                acc.maskMax[1] = std::max(acc.maskMax[1], w * std::max(rEUp, up99));
-                acc.maskMax[2] = std::max(acc.maskMax[2], w * rELo);
+                acc.maskMax[0] = std::max(acc.maskMax[0], w * r99);
+                acc.maskMax[1] = std::max(acc.maskMax[1], w * up99);
+                acc.maskMax[2] = std::max(acc.maskMax[2], w * lo99);
                 acc.maskSum += double(w) * rE;
                 acc.maskW += w;
               }
             }
           }
-        const float nW = float((2 * rs + 1) * (2 * rs + 1));
         for (int tx = 0; tx < tilesX; ++tx) {
           const int w = std::min(W, (tx + 1) * T) - tx * T, cnt = w * (y1 - y0);
           const float mean = float(acc.tileValue[size_t(tx)] / cnt);
@@ -396,56 +424,52 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
         }
       }
     }
-    Body(const ChangeEstimator *s_, const decltype(windowCount) *w_, const decltype(rootOf) *r_, const float *q_,
-         const float *q99_, const float *pix_, int W_, int H_, int T_, int tx, int rs_, int rp_, float z_, float pz,
-         bool hm)
-        : self(s_), wc(w_), root(r_), q(q_), q99(q99_), pix(pix_), W(W_), H(H_), T(T_), tilesX(tx), rs(rs_), rp(rp_),
-          z(z_), pixelZ(pz), hasMask(hm) {}
+    Body(const ChangeEstimator *s_, const float *q_, const float *pix_, int W_, int H_, int T_, int tx, int rs_,
+         int C_, float z_, float nW_, bool hm, bool lo)
+        : self(s_), q(q_), pix(pix_), W(W_), H(H_), T(T_), tilesX(tx), rs(rs_), C(C_), z(z_), nW(nW_), hasMask(hm),
+          lower(lo) {}
     Body(Body &o, tbb::split)
-        : Body(o.self, o.wc, o.root, o.q, o.q99, o.pix, o.W, o.H, o.T, o.tilesX, o.rs, o.rp, o.z, o.pixelZ,
-               o.hasMask) {}
+        : Body(o.self, o.q, o.pix, o.W, o.H, o.T, o.tilesX, o.rs, o.C, o.z, o.nW, o.hasMask, o.lower) {}
     void join(const Body &o) { acc.Join(o.acc); }
   };
-  Body body(this, &windowCount, &rootOf, q, q99, pix, W, H, T, tilesX, rs, rp, z, pixelZ, hasMask);
+  Body body(this, q, pix, W, H, T, tilesX, rs, C, z, nW, hasMask, lowerBounds);
   tbb::parallel_deterministic_reduce(tbb::blocked_range<int>(0, bands, 1), body);
   const Accum &a = body.acc;
 
   // Standard error of a mean over pixels of window values: about n_W pixels
   // share each window's noise.
-  const double N = double(n), nW = double((2 * rs + 1) * (2 * rs + 1));
-  auto fill = [&](const SumStat &st, double scale, double *est, double *up, double *lo) {
-    const double m = st.value / scale, se = std::sqrt(std::max(0.0, st.variance) * nW) / scale;
-    *est = m;
-    *up = m + zIn * se;
-    *lo = std::max(0.0, m - zIn * se);
-  };
+  const double N = double(n);
+  auto se = [&](const SumStat &st, double scale) { return std::sqrt(std::max(0.0, st.variance) * nW) / scale; };
   MetricValues &E = out.estimate, &U = out.upper, &L = out.lower;
-  fill(a.dE, N, &E.meanDeltaE, &U.meanDeltaE, &L.meanDeltaE);
+  E.meanDeltaE = a.dE.value / N;
+  U.meanDeltaE = E.meanDeltaE + zIn * se(a.dE, N);
+  L.meanDeltaE = lowerBounds ? std::max(0.0, a.dELow.value / N - zIn * se(a.dELow, N)) : 0;
   if (targetSumAbs_ > 0) {
-    fill(a.rgb, targetSumAbs_, &E.relL1, &U.relL1, &L.relL1);
+    E.relL1 = a.rgb.value / targetSumAbs_;
+    U.relL1 = E.relL1 + zIn * se(a.rgb, targetSumAbs_);
+    L.relL1 = lowerBounds ? std::max(0.0, a.rgbLow.value / targetSumAbs_ - zIn * se(a.rgbLow, targetSumAbs_)) : 0;
   } else {
     const double v = a.rgb.value > 0 ? 1e30 : 0;
-    E.relL1 = U.relL1 = L.relL1 = v;
+    E.relL1 = U.relL1 = v;
+    L.relL1 = 0;
   }
-  fill(a.y, N, &E.simpleDifference, &U.simpleDifference, &L.simpleDifference);
-  {
-    const double m = a.yMSE.value / N, se = std::sqrt(std::max(0.0, a.yMSE.variance) * nW) / N;
-    E.luminanceMSE = std::max(0.0, m);
-    U.luminanceMSE = std::max(0.0, m + zIn * se);
-    L.luminanceMSE = std::max(0.0, m - zIn * se);
-  }
-  {
-    const double m = a.rel.value / (3 * N), se = std::sqrt(std::max(0.0, a.rel.variance) * nW) / (3 * N);
-    E.relMSE = std::max(0.0, m);
-    U.relMSE = std::max(0.0, m + zIn * se);
-    L.relMSE = std::max(0.0, m - zIn * se);
-  }
+  E.simpleDifference = a.y.value / N;
+  U.simpleDifference = E.simpleDifference + zIn * se(a.y, N);
+  L.simpleDifference = 0;
+  auto unbiasedMean = [&](const SumStat &st, double count, double *est, double *up, double *lo) {
+    const double m = st.value / count, e2 = std::sqrt(std::max(0.0, st.variance) * nW) / count;
+    *est = std::max(0.0, m);
+    *up = std::max(0.0, m + zIn * e2);
+    *lo = std::max(0.0, m - zIn * e2);
+  };
+  unbiasedMean(a.yMSE, N, &E.luminanceMSE, &U.luminanceMSE, &L.luminanceMSE);
+  unbiasedMean(a.rel, 3 * N, &E.relMSE, &U.relMSE, &L.relMSE);
   E.p99DeltaE = a.p99[0].Quantile(0.99, n, a.maxDE);
   U.p99DeltaE = a.p99[1].Quantile(0.99, n, a.maxDE);
   L.p99DeltaE = a.p99[2].Quantile(0.99, n, a.maxDE);
   E.maxTileMeanDeltaE = a.maxTile[0];
   U.maxTileMeanDeltaE = a.maxTile[1];
-  L.maxTileMeanDeltaE = a.maxTile[2];
+  L.maxTileMeanDeltaE = 0;  // no valid lower bound from window roots
   for (MetricValues *m : {&E, &U, &L}) {
     m->maxDeltaE = a.maxDE;
     m->hasMask = hasMask;

@@ -20,28 +20,35 @@
 //
 // Sum statistics (mean deltaE, relative L1, simple difference, tile means).
 // The products are averaged over a (2 r + 1)^2 window W(p) (r = sumRadius):
-// Q(p) estimates the window's mean square change, and R(p) = sqrt(max(0, Q))
-// its root mean square. Because RMS >= mean absolute value on every window,
-// mean_p R*(p) >= mean_p |u*(p)|: the estimate is CONSERVATIVE for these
-// metrics, exactly where the old one (sqrt(Q - se), a window minus one
-// standard error) was biased towards accepting. Noise adds a positive bias
-// of about 0.41 sqrt(se(Q)) per pixel where nothing changes, which falls as
-// 1/sqrt(spp). The standard error of the mean of R uses the delta method per
-// pixel, var R = var Q / (4 max(Q, sd Q)), and n_W pixels per independent
-// window (overlapping windows); the upper bound is estimate + z se.
+// Q(p) estimates the window's mean square change and R(p) its root mean
+// square. RMS >= mean absolute value on every window, so mean_p R*(p) >=
+// mean_p |u*(p)|: conservative, exactly where the old estimate (sqrt(Q - se))
+// was biased towards accepting. The root of a noisy Q is biased low near
+// Q ~ sd(Q) (Jensen), so R = sqrt(max(0, Q + 0.4 sd(Q))), which is >= the
+// true root in expectation for every Q (a constant change, whose RMS equals
+// its mean, is covered too). Where nothing changes noise adds about
+// 0.55 sqrt(sd Q) per pixel; it falls as 1/sqrt(spp). The standard error of
+// the mean uses the delta method per pixel and n_W pixels per independent
+// window; upper bound = estimate + z se.
 //
-// p99. A window smooths a thin feature (a 1-pixel line loses sqrt(3) at
-// r = 1), so p99 uses a smaller window (p99Radius) and, per pixel, the
-// larger of it and the pixel's own product minus z_pixel of its standard
-// deviation (strong thin changes are kept). Per pixel, the upper value is
-// sqrt(max(0, Q + z sd Q)) (and the lower one with - z): the p99 of the
-// upper values is >= the true p99 whenever at most 1 % of pixels are
-// under-covered, which at z = 1.645 per pixel holds with far more than 95 %
-// probability; noise makes it conservative (fireflies in noisy regions).
+// p99. Any window would smooth a thin feature away (a 1-pixel line loses
+// sqrt(3) at r = 1), so p99 is taken of per-pixel values: the pixel's own
+// product q = u_A . u_B, with its standard deviation from the noise pooled
+// over the window (Var q = 2 sigma^2 |u|^2 + 3 sigma^4, sigma^2 the per
+// component variance of one half): estimate sqrt(max(0, q)) (median
+// unbiased), upper sqrt(max(0, q + z sd)), lower sqrt(max(0, q - z sd)).
+// The p99 of the upper values is >= the true p99 whenever the pixels above
+// the true p99 are covered, each with probability ~1 - alpha; noise makes it
+// conservative elsewhere. It needs per-pixel noise of the change below about
+// a third of the bound: the LSC adds samples until then.
 //
-// Coverage is tested against converged ground truth (tests/lsc_truth), and
-// documented in tests/README.md. The luminance MSE is the plain mean of the
-// display-luminance products (unbiased).
+// Lower bounds (verification fails only when a lower bound exceeds a
+// bound): the magnitude of the window's SIGNED mean change, |mean_W u| <=
+// mean_W |u|, from the product of the halves' window means, biased low.
+//
+// Coverage is tested on synthetic changes with known truth
+// (tests/unit/lsc_change_estimate_test.cpp) and end to end against converged
+// renders (tests/lsc_truth); tests/README.md documents both.
 #pragma once
 #include <vector>
 
@@ -56,9 +63,7 @@ struct ChangeEstimate {
 };
 
 struct ChangeEstimatorOptions {
-  int sumRadius = 3;    // window of the sum statistics: (2 r + 1)^2
-  int p99Radius = 1;    // window of the p99 per-pixel values
-  float pixelZ = 2.5f;  // a pixel's own product counts when it is this many sd above 0
+  int sumRadius = 3;    // window of the sum statistics and of the pooled noise: (2 r + 1)^2
 };
 
 class ChangeEstimator {
@@ -70,11 +75,14 @@ class ChangeEstimator {
                   int tileSize = 16, ChangeEstimatorOptions options = {});
 
   struct Scratch {
-    std::vector<float> sums, sumsTmp, p99, p99Tmp, pixel;
+    std::vector<float> sums, sumsTmp, pixel;
   };
   // dA, dB: the two halves' changes C_h - T_h (width*height*3 each).
   // z: the one-sided normal quantile of the bounds (1.645 = 95 %).
-  ChangeEstimate Estimate(const float *dA, const float *dB, double z, Scratch *scratch) const;
+  // lowerBounds: also the lower bounds of the sum statistics (costs about
+  // twice the time); without, lower holds only p99's and the mask's.
+  ChangeEstimate Estimate(const float *dA, const float *dB, double z, Scratch *scratch,
+                          bool lowerBounds = false) const;
 
   int Width() const { return width_; }
   int Height() const { return height_; }

@@ -758,7 +758,7 @@ void LscRun::Verify() {
     }
     ChangeEstimator est(R_.width, R_.height, ref.data(), o_.exposure, mask_, o_.bounds.tileSize, o_.estimator);
     ChangeEstimator::Scratch scratch;
-    R_.verifyChange = est.Estimate(dA.data(), dB.data(), z, &scratch);
+    R_.verifyChange = est.Estimate(dA.data(), dB.data(), z, &scratch, /*lowerBounds=*/true);
     // Fails only when confidently outside: the lower bound of a metric above
     // its bound. (Its upper bound may be above a bound when the renders are
     // noisier than the confirmation data; the decision was made there.)

@@ -201,7 +201,12 @@ struct LscResult {
   float exposure = 1.f;
   Bounds bounds;
 
-  const LscCandidate &Chosen() const { return candidates[size_t(chosen)]; }
+  // The chosen candidate (an empty one when there are none, e.g. a result
+  // filled by hand).
+  const LscCandidate &Chosen() const {
+    static const LscCandidate none;
+    return chosen >= 0 && size_t(chosen) < candidates.size() ? candidates[size_t(chosen)] : none;
+  }
 };
 
 class LightSourceCleaner {

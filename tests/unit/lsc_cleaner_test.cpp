@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -28,7 +29,11 @@ std::string ReadText(const fs::path &p) {
 // footprint chosen by its position ("point from" x, or 9 for area lights)
 // times its intensity (I or L, times "scale"). Linear in the lights like the
 // real one, so rewritten scenes render as the optimizer predicted.
-LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2) {
+// Its noise falls as 1 / sqrt(spp) like a renderer's (16 spp when 0), and
+// its cost is 0.01 s per light per 16 spp.
+LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2,
+                     int spp = 0) {
+  if (spp <= 0) spp = 16;
   const int W = 48, H = 32;
   std::vector<LightGroup> groups = BuildLightGroups(s);
   std::vector<int> groupOf = LightGroupIndexOfLights(groups, s.lights.size());
@@ -46,14 +51,17 @@ LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale,
     }
   }
   LscRender r;
-  r.image = lsc::testing::MakeLightGroupImage(W, H, imgs, halves, 0.002f, seed);
+  r.image = lsc::testing::MakeLightGroupImage(W, H, imgs, halves, 0.02f / std::sqrt(float(spp) / 16), seed);
+  r.image.samplesPerPixel = spp;
   for (size_t g = 0; g < groups.size(); ++g) r.image.MutableGroups()[g] = groups[g];
   int on = 0;
   for (size_t i = 0; i < s.lights.size(); ++i) on += scale.empty() || scale[i] != 0;
-  r.cpuSeconds = r.wallSeconds = 0.01 * double(on);
+  r.cpuSeconds = r.wallSeconds = 0.01 * double(on) * spp / 16;
   return r;
 }
-LscRender FakeRender(const LscRenderRequest &req) { return FakeRender(*req.scene, req.lightScales, req.seed); }
+LscRender FakeRender(const LscRenderRequest &req) {
+  return FakeRender(*req.scene, req.lightScales, req.seed, 2, req.spp);
+}
 
 const char *kScene =
     "LookAt 0 0 5 0 0 0 0 1 0\nCamera \"perspective\"\nWorldBegin\n"
@@ -81,6 +89,11 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   LscOptions o;
   LscRenderer cb = [](const LscRenderRequest &req) { return FakeRender(req); };
   LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("toy scene: " << r.lightsAfter << " lights; " << r.choiceReason << "; " << r.stopReason);
+  for (const LscCandidate &c : r.candidates)
+    MESSAGE("  candidate " << c.lights << " lights, confirmed " << c.confirmed << ", upper "
+                           << FormatMetrics(c.change.upper, o.bounds) << ", predicted " << c.predictedSpeedup << " ["
+                           << c.predictedSpeedupLow << ", " << c.predictedSpeedupHigh << "]");
   CHECK(r.withinBounds);
   CHECK(r.lightsBefore == 4);
   CHECK(r.lightsAfter == 2);
