@@ -1,197 +1,291 @@
-// bench/speedup: the point of the LSC, time to quality. For every many-light
-// scene the LSC (default optimizer "sparse", default bounds) rewrites the
-// scene; the original and the rewritten scene are then rendered for the same
-// CPU budget (bench_common.h: "Equal time") per integrator and compared with
-// a long ground truth of the ORIGINAL (so the reduction's own deviation
-// counts against it).
+// bench/speedup: the point of the LSC, time to quality, as a user gets it.
 //
-// Speed-up: Monte Carlo MSE falls as 1/time, so the time the original needs
-// to reach the reduced scene's error is t * MSE_orig / MSE_reduced; the
-// factor is MSE_orig / MSE_reduced at equal time (times the ratio of the CPU
-// times the two images really got). The ground truth's own noise is left in
-// both MSEs; it can only pull the factor towards 1. It is given for the 8-bit
-// RMSE (ImageMagick compare) and for relMSE. "spp ratio" is the plain
-// throughput gain (samples per pixel the reduced scene fits into the budget).
+// For every many-light scene and integrator, the LSC runs as `lsc-pbrt --lsc`
+// does (default objective "time", auto samples, verification on) and writes
+// the rewritten scene. Then its claim is checked three ways:
 //
-// Cost of the LSC: rendering its buffers (the scene's own integrator, --lsc-spp
-// samples per pixel, two halves) + optimising + rewriting, in CPU seconds. A frame at this quality
-// saves t * (1 - 1/speed-up), so the LSC pays for itself after
-// ceil(cost / saving) frames (for an animation of that scene with the same
-// lights, or a re-render).
+//   predicted  the LSC's own prediction from its pilot renders
+//   measured   the LSC's verification renders (half-sample variances, CPU times)
+//   vs truth   independent renders of the original and the rewritten scene at
+//              the scene's own settings (K seeds each) against a long ground
+//              truth of the ORIGINAL with light groups: relMSE = variance +
+//              squared change, the change's own b^2 exact from the ground
+//              truth's groups (so the reduction's deviation counts against it)
+//   pbrt-v3    the same with the real pbrt-v3 ($PBRT_V3), which has no seed:
+//              one render per scene file, error against the same ground truth
 //
-//   bench_speedup [--time 2 --gt-time 40 --res-scale 0.5 --integrators path,bdpt,mlt]
+// All are the equal-quality speed-up of equal_quality_time.h:
+//   (v_O c_O) / (v_R c_R) x (1 - b^2 N / v_O),  v = N (relMSE - b^2)
+// with c the CPU seconds of the render phase per sample (pbrt-v3: wall
+// seconds of the process, alternating runs, median of 3; its threads are
+// the same as ours). The LSC's total cost (its renders) and its break-even
+// in frames are printed too.
+//
+//   bench_speedup [--scenes demo/demo,...] [--integrators scene,bdpt] [--gt-time 40] [--seeds 3]
+#include <cstdlib>
+
 #include "bench_common.h"
+#include "lsc/equal_quality_time.h"
 #include "lsc/light_source_cleaner.h"
+#include "lsc/lsc_settings.h"
+#include "lsc/metrics.h"
+#include "parser/parser.h"
 
 using namespace lsc;
 using namespace lsc::bench;
 
 namespace {
 
-struct Result {
+struct Row {
   std::string scene, integrator;
   int before = 0, after = 0;
   double lscCpu = 0;
-  int sppO = 0, sppR = 0;
-  double cpuO = 0, cpuR = 0;
-  ErrorPair eO, eR;
-  double speedRmse = 0, speedRel = 0;
-  double breakEven = -1;  // frames; < 0 = never
+  int lscSpp = 0;
+  double predicted = 0, predictedLow = 0, predictedHigh = 0;
+  double measured = 0, measuredLow = 0, measuredHigh = 0;
+  double truth = 0, truthLow = 0, truthHigh = 0;
+  double pbrt = -1;  // < 0: not run
+  double bias2 = 0;
+  double breakEven = -1;
   std::string note;
 };
+
+// relMSE of x against r (bench_common's RelMse) on the combined beauty.
+double RelMseOf(const LightGroupImage &x, const std::vector<float> &r) { return RelMse(x.Combine(), r); }
+
+// Per-light scales of a rewritten scene relative to the original: 0 for a
+// removed light, the "scale" ratio otherwise, read from the LSC's result.
+std::vector<float> GroupScalesFor(const LightGroupImage &gt, const LscResult &r) {
+  std::vector<float> s(size_t(gt.NumGroups()), 1.f);
+  for (int g = 0; g < gt.NumGroups(); ++g) {
+    const std::vector<int> &lights = gt.Groups()[size_t(g)].lights;
+    if (!lights.empty() && size_t(lights[0]) < r.lightScales.size()) s[size_t(g)] = r.lightScales[size_t(lights[0])];
+  }
+  return s;
+}
+
+// pbrt-v3 on a scene description: written out by FormatScene (Include
+// expanded, resolution as given), rendered with --outfile, timed.
+struct PbrtRun {
+  bool ok = false;
+  double wall = 0;
+  std::vector<float> rgb;
+  std::string error;
+};
+PbrtRun RunPbrtV3(const std::string &pbrt, const SceneDescription &scene, const fs::path &dir, const std::string &name,
+                  int threads) {
+  PbrtRun r;
+  const fs::path file = dir / (name + ".pbrt"), exr = dir / (name + ".exr");
+  {
+    std::ofstream os(file);
+    os << FormatScene(scene);
+  }
+  const std::string cmd = "'" + pbrt + "' --quiet --nthreads " + std::to_string(threads) + " --outfile '" +
+                          exr.string() + "' '" + file.string() + "' > '" + (dir / (name + ".log")).string() + "' 2>&1";
+  const double w0 = WallSeconds();
+  const int rc = std::system(cmd.c_str());
+  r.wall = WallSeconds() - w0;
+  if (rc != 0) {
+    r.error = "pbrt-v3 exit " + std::to_string(rc) + " (see " + (dir / (name + ".log")).string() + ")";
+    return r;
+  }
+  Image img;
+  std::string err;
+  if (!ReadImage(exr.string(), &img, &err, true) || img.channels < 3) {
+    r.error = "cannot read pbrt-v3's output: " + err;
+    return r;
+  }
+  r.rgb.resize(size_t(img.width) * img.height * 3);
+  for (size_t p = 0; p < size_t(img.width) * img.height; ++p)
+    for (int c = 0; c < 3; ++c) r.rgb[3 * p + c] = img.pixels[p * size_t(img.channels) + size_t(c)];
+  r.ok = true;
+  return r;
+}
+
+bool UsesCompressedPly(const SceneDescription &s) {
+  for (int i = 0; i < s.files.Count(); ++i)
+    if (s.files.Get(i).text.find(".ply.gz") != std::string::npos) return true;
+  return false;
+}
 
 }  // namespace
 
 int main(int argc, char **argv) {
-  Flags flags("bench_speedup", "Original vs LSC-rewritten scene: error at equal time, speed-up, break-even frames.");
+  Flags flags("bench_speedup", "Predicted vs measured equal-quality speed-up of the LSC's answers, in lsc-pbrt and pbrt-v3.");
   flags.Declare("scenes",
                 "balls/balls_extra,dragon/dragon_extra,corridor/corridor_extra,cherry/cherry_extra,watch/watch_extra,"
                 "luxballs33/luxballs33,dragon50/dragon50,fish100/fish100,demo/demo",
                 "scenes as <dir>/<file stem> under scenes/");
-  flags.Declare("integrators", "path,bdpt,mlt", "integrators (replacing the scene's Integrator in memory)");
-  flags.Declare("strategy", "power", "light-sampling strategy for path/bdpt");
-  flags.Declare("optimizer", "sparse", "LSC optimizer");
-  flags.Declare("lsc-spp", "128", "samples per pixel of the LSC's buffers (-1: the scene's sampler)");
-  DeclareEqualTimeFlags(&flags, "film resolution scale (for the LSC's buffers too)",
-                        "render seed (ground truth uses seed + 1000, the LSC's buffers seed + 2000)", "speedup");
+  flags.Declare("integrators", "scene", "integrators: 'scene' = the scene's own, or names (path,bdpt,...)");
+  flags.Declare("seeds", "3", "independent renders per scene file for the check against the ground truth");
+  flags.Declare("lsc-flags", "", "LSC settings as name=value,... (e.g. max-spp=256)");
+  flags.Declare("pbrt-runs", "3", "pbrt-v3 runs per scene file (alternating, median wall time); 0 = skip");
+  DeclareEqualTimeFlags(&flags, "film resolution scale", "render seed (ground truth seed + 1000)", "speedup");
   int code = 0;
   if (!flags.Parse(argc, argv, &code)) return code;
   try {
     const EqualTimeSetup setup(flags);
     const int threads = setup.threads;
-    const double budget = setup.budget, gtBudget = setup.gtBudget, scale = setup.scale;
-    const uint64_t seed = setup.seed;
-    const fs::path &out = setup.out;
+    const double scale = setup.scale;
+    const char *pbrtEnv = std::getenv("PBRT_V3");
+    const std::string pbrt = pbrtEnv ? pbrtEnv : "";
+    const int pbrtRuns = flags.Int("pbrt-runs");
     std::printf("bench_speedup: %s\n", MachineLine().c_str());
-    std::printf("equal time: %.1f CPU s of render phase per image (%g s at %d threads); ground truth (original, path) "
-                "%.0f CPU s; resolution x%g; LSC: %s, default bounds\n\n",
-                budget, setup.seconds, threads, gtBudget, scale, flags.Str("optimizer").c_str());
-    Csv csv(out / "speedup.csv");
-    csv.Row({"scene", "integrator", "lights_before", "lights_after", "lsc_cpu_s", "spp_orig", "spp_reduced",
-             "cpu_orig_s", "cpu_reduced_s", "rmse_orig", "rmse_reduced", "relmse_orig", "relmse_reduced",
-             "speedup_rmse", "speedup_relmse", "spp_ratio", "break_even_frames", "note"});
-    std::vector<Result> results;
-    std::vector<std::string> fallbacks;
-    const char *hdr = "%-11s %-5s %8s %8s %10s %19s %8s %8s %8s %9s\n";
-    std::printf(hdr, "scene", "integ", "lights", "LSC CPUs", "spp o/r", "RMSE orig/reduced", "speedup", "(relMSE)",
-                "spp x", "break-even");
-
+    std::printf("resolution x%g, %d threads, ground truth %.0f CPU s (path, power), %d seeds per check; pbrt-v3: %s\n\n",
+                scale, threads, setup.gtBudget, flags.Int("seeds"), pbrt.empty() ? "not set (PBRT_V3)" : pbrt.c_str());
+    Csv csv(setup.out / "speedup.csv");
+    csv.Row({"scene", "integrator", "lights_before", "lights_after", "lsc_spp", "lsc_cpu_s", "predicted", "predicted_low",
+             "predicted_high", "measured", "measured_low", "measured_high", "vs_truth", "vs_truth_low", "vs_truth_high",
+             "pbrt_v3", "bias2", "break_even_frames", "note"});
+    std::vector<Row> rows;
     for (const std::string &spec : flags.List("scenes")) {
-      fs::path file = RepoRoot() / "scenes" / (spec + ".pbrt");
-      std::string label = fs::path(spec).filename().string();
-      auto orig = LoadScene(file);
-      ScaleResolution(orig.get(), scale);
-
-      // The LSC, as `lsc-pbrt --lsc` runs it: buffers with the scene's own
-      // integrator and sampler, optimise, rewrite (verification off: the
-      // renders below are the verification).
-      double c0 = CpuSeconds();
-      int spp = flags.Int("lsc-spp");
-      if (spp <= 0) spp = IntParam(orig->sampler.params, "pixelsamples", 16);
-      TimedRender buf = RenderScene(*orig, spp, seed + 2000, threads, /*halves=*/true);
-      LscOptions o;
-      o.optimizer = flags.Str("optimizer");
-      o.outputPath = (out / (label + ".lsc.pbrt")).string();
-      o.verify = false;
-      o.writeReport = false;
-      LscResult lsc = LightSourceCleaner(o).Run(*orig, buf.image, BenchLscRenderer(threads));
-      buf.image = LightGroupImage();
-      for (const std::string &w : lsc.warnings) std::printf("%s: LSC warning: %s\n", label.c_str(), w.c_str());
-      double lscCpu = CpuSeconds() - c0;
-      auto reduced = LoadScene(o.outputPath);
-      ScaleResolution(reduced.get(), scale);
-      std::printf("%s: LSC %d -> %d lights (%s bounds, mean dE %.3f) in %.1f CPU s; wrote %s\n", label.c_str(),
-                  lsc.lightsBefore, lsc.lightsAfter, lsc.withinBounds ? "within" : "NOT within",
-                  lsc.fullMetrics.meanDeltaE, lscCpu, o.outputPath.c_str());
-
-      double gtCpu = 0;
-      bool cached = false;
-      LightGroupImage gtImg = SceneGroundTruth(*orig, label, scale, gtBudget, threads, seed + 1000, &gtCpu, &cached);
-      std::vector<float> gt = gtImg.Combine();
-      WritePng(out / (label + "_gt.png"), gtImg.Width(), gtImg.Height(), gt);
-      std::printf("%s: ground truth %lld spp%s\n", label.c_str(), (long long)gtImg.samplesPerPixel,
-                  cached ? " (cached)" : (" (" + Fmt("%.0f", gtCpu) + " CPU s)").c_str());
-      gtImg = LightGroupImage();
-
-      for (const std::string &integ : flags.List("integrators")) {
-        Result r;
-        r.scene = label;
-        r.integrator = integ;
-        r.before = lsc.lightsBefore;
-        r.after = lsc.lightsAfter;
-        r.lscCpu = lscCpu;
-        if (!CheckIntegrator(integ, &fallbacks)) {
-          r.note = "falls back to path";
-          if (!setup.runFallbacks) {
-            std::printf(hdr, label.c_str(), integ.c_str(), "-", "-", "-", "n/a (falls back to path)", "", "", "", "");
-            csv.Row({label, integ, std::to_string(r.before), std::to_string(r.after), Fmt("%.2f", lscCpu), "", "", "",
-                     "", "", "", "", "", "", "", "", "", "not available: falls back to path"});
-            continue;
+      const fs::path file = RepoRoot() / "scenes" / (spec + ".pbrt");
+      const std::string label = fs::path(spec).filename().string();
+      std::vector<std::string> integrators;
+      for (const std::string &i : flags.List("integrators")) integrators.push_back(i);
+      for (const std::string &integ : integrators) {
+        auto orig = LoadScene(file);
+        ScaleResolution(orig.get(), scale);
+        if (integ != "scene") SetIntegrator(orig.get(), integ, "");
+        const std::string itype = orig->integrator.type.empty() ? "path" : orig->integrator.type;
+        Row row;
+        row.scene = label;
+        row.integrator = itype;
+        // The scene as the LSC sees it (resolution and integrator changed in
+        // memory): written out, so that the rewritten file can be read back.
+        const fs::path dir = setup.out / (label + "_" + itype);
+        fs::create_directories(dir);
+        const fs::path input = dir / (label + ".pbrt");
+        {
+          std::ofstream os(input);
+          os << FormatScene(*orig);
+        }
+        auto scene = LoadScene(input);
+        // ---- the LSC, as lsc-pbrt --lsc ----
+        LscOptions o;
+        o.outputPath = (dir / (label + ".lsc.pbrt")).string();
+        o.sceneSpp = IntParam(scene->sampler.params, "pixelsamples", 16);
+        o.seed = setup.seed;
+        for (const std::string &kv : flags.List("lsc-flags")) {
+          const size_t eq = kv.find('=');
+          if (eq != std::string::npos) ApplyLscSetting(&o, kv.substr(0, eq), kv.substr(eq + 1));
+        }
+        const double c0 = CpuSeconds();
+        LscResult r = LightSourceCleaner(o).Run(*scene, BenchLscRenderer(threads));
+        row.lscCpu = CpuSeconds() - c0;
+        row.before = r.lightsBefore;
+        row.after = r.lightsAfter;
+        row.lscSpp = r.totalSpp;
+        const LscCandidate &ch = r.Chosen();
+        row.predicted = ch.piloted ? ch.predictedSpeedup : 1;
+        row.predictedLow = ch.piloted ? ch.predictedSpeedupLow : 1;
+        row.predictedHigh = ch.piloted ? ch.predictedSpeedupHigh : 1;
+        row.measured = r.verified ? r.measuredSpeedup : 1;
+        row.measuredLow = r.verified ? r.measuredSpeedupLow : 1;
+        row.measuredHigh = r.verified ? r.measuredSpeedupHigh : 1;
+        std::printf("%s/%s: LSC %d -> %d lights in %.1f CPU s (%d spp, %s); %s\n", label.c_str(), itype.c_str(),
+                    r.lightsBefore, r.lightsAfter, row.lscCpu, r.totalSpp, r.stopReason.c_str(), r.choiceReason.c_str());
+        for (const std::string &w : r.warnings) std::printf("  LSC warning: %s\n", w.c_str());
+        if (!r.reduced || r.rejected) {
+          row.note = r.rejected ? "rejected by verification" : "no reduction (the original is the answer)";
+          row.truth = row.truthLow = row.truthHigh = 1;
+          rows.push_back(row);
+          std::printf("  %s: speed-up 1 by definition\n", row.note.c_str());
+          continue;
+        }
+        // ---- vs the ground truth ----
+        double gtCpu = 0;
+        bool cached = false;
+        const LightGroupImage gtImg =
+            SceneGroundTruth(*scene, label + "_" + itype, 1.0, setup.gtBudget, threads, setup.seed + 1000, &gtCpu, &cached);
+        const std::vector<float> gt = gtImg.Combine();
+        const std::vector<float> gtReduced = gtImg.Combine(GroupScalesFor(gtImg, r));
+        row.bias2 = RelMse(gtReduced, gt);
+        auto reduced = LoadScene(o.outputPath);
+        const int N = std::max(1, o.sceneSpp);
+        double mO = 0, mR = 0, tO = 0, tR = 0;
+        const int K = std::max(1, flags.Int("seeds"));
+        std::vector<double> msO, msR;
+        for (int k = 0; k < K; ++k) {
+          TimedRender a = RenderScene(*scene, N, setup.seed + 10 + uint64_t(k), threads);
+          TimedRender b = RenderScene(*reduced, N, setup.seed + 10 + uint64_t(k), threads);
+          msO.push_back(RelMseOf(a.image, gt));
+          msR.push_back(RelMseOf(b.image, gt));
+          tO += a.renderCpu / K;
+          tR += b.renderCpu / K;
+        }
+        for (int k = 0; k < K; ++k) {
+          mO += msO[size_t(k)] / K;
+          mR += msR[size_t(k)] / K;
+        }
+        auto sdOf = [&](const std::vector<double> &v, double m) {
+          double s = 0;
+          for (double x : v) s += (x - m) * (x - m);
+          return K > 1 ? std::sqrt(s / (K - 1) / K) : 0.5 * m;
+        };
+        RenderVariance vO{N * mO, N * sdOf(msO, mO)}, vR{N * std::max(1e-12, mR - row.bias2), N * sdOf(msR, mR)};
+        const Speedup st = EqualQualitySpeedup(vO, tO / N, vR, tR / N, row.bias2, 0, N, 0.05, 1.96);
+        row.truth = st.value;
+        row.truthLow = st.low;
+        row.truthHigh = st.high;
+        // ---- pbrt-v3 ----
+        if (!pbrt.empty() && pbrtRuns > 0) {
+          if (UsesCompressedPly(*scene)) {
+            row.note += "pbrt-v3 skipped (.ply.gz); ";
+          } else {
+            std::vector<double> wO, wR;
+            PbrtRun pO, pR;
+            for (int k = 0; k < pbrtRuns; ++k) {  // alternating
+              pO = RunPbrtV3(pbrt, *scene, dir, "pbrt_original", threads);
+              pR = RunPbrtV3(pbrt, *reduced, dir, "pbrt_reduced", threads);
+              if (!pO.ok || !pR.ok) break;
+              wO.push_back(pO.wall);
+              wR.push_back(pR.wall);
+            }
+            if (pO.ok && pR.ok && pO.rgb.size() == gt.size()) {
+              std::sort(wO.begin(), wO.end());
+              std::sort(wR.begin(), wR.end());
+              const double eO = RelMse(pO.rgb, gt), eR = RelMse(pR.rgb, gt);
+              RenderVariance pvO{N * eO, 0}, pvR{N * std::max(1e-12, eR - row.bias2), 0};
+              row.pbrt = EqualQualitySpeedup(pvO, wO[wO.size() / 2] / N, pvR, wR[wR.size() / 2] / N, row.bias2, 0, N,
+                                             0, 1.96).value;
+            } else {
+              row.note += "pbrt-v3 failed: " + (pO.ok ? pR.error : pO.error) + "; ";
+            }
           }
         }
-        EqualTimePair pair = RenderPairForCpuBudget(*orig, *reduced, integ, flags.Str("strategy"), setup, gt, gt,
-                                                    out / (label + "_" + integ + "_orig.png"),
-                                                    out / (label + "_" + integ + "_reduced.png"));
-        const TimedRender &ro = pair.a, &rr = pair.b;
-        r.sppO = ro.spp;
-        r.sppR = rr.spp;
-        r.cpuO = ro.renderCpu;
-        r.cpuR = rr.renderCpu;
-        r.eO = pair.eA;
-        r.eR = pair.eB;
-        // MSE per unit of time; time differences between the two renders
-        // are folded in (MSE * t is the inverse efficiency).
-        // Raw ratios: the ground truth's own noise adds the same to both MSEs,
-        // so it can only pull the factor towards 1 (it has ~20x the samples).
-        // (Its half-vs-half difference is no estimate of it: with halton the
-        // even and odd samples of a pixel lie in different halves of it.)
-        r.speedRmse = (r.eO.rmse8 * r.eO.rmse8 * std::max(1e-3, ro.renderCpu)) /
-                      (std::max(1e-12, r.eR.rmse8 * r.eR.rmse8) * std::max(1e-3, rr.renderCpu));
-        r.speedRel = (r.eO.relMse * std::max(1e-3, ro.renderCpu)) / (std::max(1e-12, r.eR.relMse) * std::max(1e-3, rr.renderCpu));
-        double saving = budget * (1 - 1 / r.speedRmse);
-        r.breakEven = saving > 0 ? std::ceil(lscCpu / saving) : -1;
-        if (r.after == r.before) {
-          // Nothing removed: the two scenes render the same; the factor is measurement noise.
-          r.note = "no light removed (same scene): factor is noise";
-          r.breakEven = -1;
-        }
-        std::printf(hdr, label.c_str(), integ.c_str(), (std::to_string(r.before) + "->" + std::to_string(r.after)).c_str(),
-                    Fmt("%.1f", lscCpu).c_str(), (std::to_string(r.sppO) + "/" + std::to_string(r.sppR)).c_str(),
-                    (Fmt("%.5f", r.eO.rmse8) + "/" + Fmt("%.5f", r.eR.rmse8)).c_str(),
-                    (Fmt("%.2f", r.speedRmse) + "x").c_str(), (Fmt("%.2f", r.speedRel) + "x").c_str(),
-                    Fmt("%.2f", double(r.sppR) / std::max(1, r.sppO)).c_str(),
-                    r.after == r.before ? "n/a" : r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven).c_str());
-        if (!r.note.empty()) std::printf("%11s (%s)\n", "", r.note.c_str());
+        const double frame = tO;  // the original at its settings, CPU s
+        const double saving = frame * (1 - 1 / std::max(1e-9, row.truth));
+        row.breakEven = saving > 0 ? std::ceil(r.renderCpuSeconds / saving) : -1;
+        std::printf("  predicted %.2fx [%.2f, %.2f], measured %.2fx [%.2f, %.2f], vs truth %.2fx [%.2f, %.2f]%s, "
+                    "b^2 %.2e; LSC renders %.1f CPU s, break-even %s frames\n",
+                    row.predicted, row.predictedLow, row.predictedHigh, row.measured, row.measuredLow, row.measuredHigh,
+                    row.truth, row.truthLow, row.truthHigh,
+                    row.pbrt >= 0 ? (", pbrt-v3 " + Fmt("%.2f", row.pbrt) + "x").c_str() : "", row.bias2,
+                    r.renderCpuSeconds, row.breakEven < 0 ? "never" : Fmt("%.0f", row.breakEven).c_str());
         std::fflush(stdout);
-        csv.Row({label, integ, std::to_string(r.before), std::to_string(r.after), Fmt("%.2f", lscCpu),
-                 std::to_string(r.sppO), std::to_string(r.sppR), Fmt("%.2f", r.cpuO), Fmt("%.2f", r.cpuR),
-                 Fmt("%.6f", r.eO.rmse8), Fmt("%.6f", r.eR.rmse8), Fmt("%.4e", r.eO.relMse), Fmt("%.4e", r.eR.relMse),
-                 Fmt("%.3f", r.speedRmse), Fmt("%.3f", r.speedRel), Fmt("%.3f", double(r.sppR) / std::max(1, r.sppO)),
-                 r.after == r.before ? "n/a" : r.breakEven < 0 ? "never" : Fmt("%.0f", r.breakEven), r.note});
-        results.push_back(r);
+        rows.push_back(row);
       }
     }
-    PrintFallbacks(fallbacks, "rows", setup.runFallbacks ? "path renders" : "skipped");
-    std::printf("speed-up = (MSE x CPU time) of the original / that of the reduced scene; break-even = LSC CPU s / CPU s saved per frame at this quality\n");
-    std::printf("total wall %.0f s; CSV %s\n", WallSeconds() - setup.t0, (out / "speedup.csv").c_str());
-    {
-      std::ofstream dat(out / "speedup.dat");
-      for (const Result &r : results)
-        dat << '"' << r.scene << "\\n" << r.integrator << "\" " << r.speedRmse << " " << r.speedRel << " "
-            << double(r.sppR) / std::max(1, r.sppO) << "\n";
-      std::ofstream gp(out / "speedup.gp");
-      gp << "set terminal pngcairo size " << std::max(800, 95 * int(results.size()) + 200) << ",480 font 'sans,9' noenhanced\n"
-         << "set output '" << (out / "speedup.png").string() << "'\n"
-         << "set title 'LSC speed-up at equal error (original vs rewritten scene, " << Fmt("%g", setup.seconds)
-         << " s x " << threads << " threads per render)'\n"
-         << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-         << "set ylabel 'speed-up factor'\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset grid ytics\nset key top left\nset bmargin 5\n"
-         << "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'black'\n"
-         << "plot '" << (out / "speedup.dat").string()
-         << "' using 2:xtic(1) title 'speed-up (8-bit RMSE)' lc rgb '#3a7dc9', '' using 3 title 'speed-up (relMSE)' "
-            "lc rgb '#5cb85c', '' using 4 title 'spp ratio' lc rgb '#f0ad4e'\n";
+    std::printf("\n| scene | integrator | lights | LSC spp | LSC CPU s | predicted | measured (verification) | vs ground truth "
+                "| pbrt-v3 | break-even frames |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const Row &r : rows) {
+      std::printf("| %s | %s | %d -> %d | %d | %.1f | %.2fx [%.2f, %.2f] | %.2fx [%.2f, %.2f] | %.2fx [%.2f, %.2f] | %s | "
+                  "%s |%s\n",
+                  r.scene.c_str(), r.integrator.c_str(), r.before, r.after, r.lscSpp, r.lscCpu, r.predicted,
+                  r.predictedLow, r.predictedHigh, r.measured, r.measuredLow, r.measuredHigh, r.truth, r.truthLow,
+                  r.truthHigh, r.pbrt >= 0 ? (Fmt("%.2f", r.pbrt) + "x").c_str() : "-",
+                  r.breakEven < 0 ? "-" : Fmt("%.0f", r.breakEven).c_str(), r.note.empty() ? "" : (" " + r.note).c_str());
+      csv.Row({r.scene, r.integrator, std::to_string(r.before), std::to_string(r.after), std::to_string(r.lscSpp),
+               Fmt("%.2f", r.lscCpu), Fmt("%.3f", r.predicted), Fmt("%.3f", r.predictedLow), Fmt("%.3f", r.predictedHigh),
+               Fmt("%.3f", r.measured), Fmt("%.3f", r.measuredLow), Fmt("%.3f", r.measuredHigh), Fmt("%.3f", r.truth),
+               Fmt("%.3f", r.truthLow), Fmt("%.3f", r.truthHigh), r.pbrt >= 0 ? Fmt("%.3f", r.pbrt) : "",
+               Fmt("%.3e", r.bias2), r.breakEven < 0 ? "" : Fmt("%.0f", r.breakEven), r.note});
     }
-    Plot(out / "speedup.gp", out / "speedup.png");
+    std::printf("\nprediction error (predicted / vs truth - 1) where a reduction was chosen:");
+    for (const Row &r : rows)
+      if (r.after < r.before && r.note.empty()) std::printf(" %s %+.0f%%", r.scene.c_str(), 100 * (r.predicted / r.truth - 1));
+    std::printf("\ntotal wall %.0f s; CSV %s\n", WallSeconds() - setup.t0, (setup.out / "speedup.csv").c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "bench_speedup: error: %s\n", e.what());
     return 1;

@@ -157,20 +157,57 @@ TEST_CASE("cli: --list-lights lists every light with its location") {
 TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses and keeps non-light bytes") {
   fs::path d = TempDir("lsc");
   fs::path out = d / "demo.lsc.pbrt";
-  // 64 spp: enough samples for the verification renders to resolve the bounds
-  // (at 16 spp the demo's noise floor is ~5 mean deltaE, see the LSC warning).
-  RunResult r = Run("--quiet --spp 64 --lsc --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
+  // The fewest-lights objective, samples added automatically up to 256 spp.
+  // scenes/demo/README.md: the 4 useless lights (lights 8-11: under the
+  // floor, into the void, far away, facing up) change nothing and go at any
+  // spp; merging the 2 coincident twin pairs (the optimum, 6 lights) needs
+  // their per-pixel noise below the p99 bound, about 1024 spp.
+  RunResult r = Run("--quiet --spp 64 --lsc --lsc-objective lights --lsc-max-spp 256 --lsc-out " + out.string() + " " +
+                    (kScenes / "demo/demo.pbrt").string());
   REQUIRE_MESSAGE(r.exitCode == 0, r.output);
   REQUIRE(fs::exists(out));
   auto original = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
   auto reduced = ParseFiles({out.string()});
-  CHECK(reduced->lights.size() < original->lights.size());
-  // scenes/demo/README.md: 4 useless lights and one of each of 2 coincident
-  // twin pairs can go; the known optimum keeps 6 of 12.
-  CHECK(reduced->lights.size() == 6);
+  CHECK(reduced->lights.size() <= 8);
+  CHECK(reduced->lights.size() >= 6);
+  for (const LightEntity &l : reduced->lights) CHECK(l.span.line < 86);  // lights 8-11 are gone
   CHECK(reduced->shapes.size() == original->shapes.size());  // removed area lights keep their geometry
   CHECK(fs::exists(d / "demo.lsc.json"));
   CHECK(fs::exists(d / "demo.lsc.html"));
+  const std::string json = ReadFileBytes(d / "demo.lsc.json");
+  CHECK(json.find("\"confirmedOnFreshData\": true") != std::string::npos);
+  CHECK(json.find("\"withinBounds\": true") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("cli: --lsc with the time objective measures the speed-up, Integrator \"lsc\" runs the same") {
+  fs::path d = TempDir("lsctime");
+  fs::path out = d / "demo.lsc.pbrt";
+  RunResult r = Run("--spp 32 --lsc --lsc-spp 32 --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(r.output.find("predicted") != std::string::npos);
+  const std::string json = ReadFileBytes(d / "demo.lsc.json");
+  CHECK(json.find("\"objective\": \"time\"") != std::string::npos);
+  if (fs::exists(out)) {
+    // A reduction was chosen: the headline is its measured speed-up.
+    CHECK(r.output.find("measured equal-quality speed-up") != std::string::npos);
+    CHECK(json.find("\"measured\": null") == std::string::npos);
+  } else {
+    CHECK(r.output.find("no reduction") != std::string::npos);
+  }
+  // The same from the scene file: Integrator "lsc" wrapping path (the demo
+  // reads no other file, so a copy of it renders anywhere).
+  std::string text = ReadFileBytes(kScenes / "demo/demo.pbrt");
+  const std::string line = "Integrator \"path\" \"integer maxdepth\" [ 5 ]";
+  const size_t at = text.find(line);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, line.size(),
+               "Integrator \"lsc\" \"string integrator\" \"path\" \"integer maxdepth\" [ 5 ] \"string lsc.spp\" \"16\" "
+               "\"string lsc.objective\" \"lights\" \"string lsc.outfile\" \"" + (d / "s.lsc.pbrt").string() + "\"");
+  WriteFile(d / "scene.pbrt", text);
+  r = Run("--quiet " + (d / "scene.pbrt").string());
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(fs::exists(d / "s.lsc.pbrt"));
   fs::remove_all(d);
 }
 
@@ -179,7 +216,8 @@ TEST_CASE("cli: --lsc into a read-only folder fails cleanly without partial file
     // root ignores directory permissions; use a path below a regular file instead.
     fs::path d = TempDir("ro");
     WriteFile(d / "file", "x");
-    RunResult r = Run("--quiet --spp 4 --lsc --lsc-verify off --lsc-out " + (d / "file" / "out.pbrt").string() +
+    RunResult r = Run("--quiet --spp 4 --lsc --lsc-spp 4 --lsc-objective lights --lsc-verify off --lsc-out " +
+                      (d / "file" / "out.pbrt").string() +
                       " " + (kScenes / "demo/demo.pbrt").string());
     CHECK(r.exitCode == 1);
     CHECK(r.output.find("error") != std::string::npos);
@@ -188,8 +226,8 @@ TEST_CASE("cli: --lsc into a read-only folder fails cleanly without partial file
   }
   fs::path d = TempDir("ro");
   chmod(d.c_str(), 0555);
-  RunResult r = Run("--quiet --spp 4 --lsc --lsc-verify off --lsc-out " + (d / "out.pbrt").string() + " " +
-                    (kScenes / "demo/demo.pbrt").string());
+  RunResult r = Run("--quiet --spp 4 --lsc --lsc-spp 4 --lsc-objective lights --lsc-verify off --lsc-out " +
+                    (d / "out.pbrt").string() + " " + (kScenes / "demo/demo.pbrt").string());
   CHECK(r.exitCode == 1);
   chmod(d.c_str(), 0755);
   CHECK(fs::is_empty(d));

@@ -32,7 +32,7 @@ std::string ReadText(const fs::path &p) {
 // Its noise falls as 1 / sqrt(spp) like a renderer's (16 spp when 0), and
 // its cost is 0.01 s per light per 16 spp.
 LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale, uint64_t seed, int halves = 2,
-                     int spp = 0) {
+                     int spp = 0, bool ignoreScaleParam = false) {
   if (spp <= 0) spp = 16;
   const int W = 48, H = 32;
   std::vector<LightGroup> groups = BuildLightGroups(s);
@@ -41,7 +41,7 @@ LscRender FakeRender(const SceneDescription &s, const std::vector<float> &scale,
   for (size_t i = 0; i < s.lights.size(); ++i) {
     const LightEntity &l = s.lights[i];
     const Param *I = l.params.FindSpectrum(l.isArea ? "L" : "I");
-    const Param *sc = l.params.FindSpectrum("scale");
+    const Param *sc = ignoreScaleParam ? nullptr : l.params.FindSpectrum("scale");
     double key = l.isArea ? 9 : l.params.GetPoint3("from", Vec3f{0, 0, 0}).x;
     std::vector<float> fp = lsc::testing::SmoothImage(W, H, uint64_t(100 + key * 10), 0.1f);
     double k = scale.empty() ? 1.0 : scale[i];
@@ -126,6 +126,31 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(g.lightScales[2] == 0.f);
   CHECK(g.trace.size() == 60);
   CHECK(fs::exists(dir / "ga.html"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lsc cleaner: a failed verification writes <out>.rejected.pbrt, never the output name") {
+  fs::path dir = TempDir("rejected");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  // A renderer that ignores "scale" in the scene text: the rewritten scene
+  // (one twin at "rgb scale" [2 2 2]) renders a quarter darker than decided.
+  LscRenderer broken = [](const LscRenderRequest &req) {
+    return FakeRender(*req.scene, req.lightScales, req.seed, 2, req.spp, /*ignoreScaleParam=*/true);
+  };
+  LscOptions o;
+  o.objective = LscObjective::Lights;
+  o.outputPath = (dir / "out.pbrt").string();
+  LscResult r = LightSourceCleaner(o).Run(*scene, broken);
+  REQUIRE(r.reduced);
+  CHECK(r.verified);
+  CHECK_FALSE(r.verifyPassed);
+  CHECK(r.rejected);
+  MESSAGE(r.verifyMessage);
+  CHECK_FALSE(fs::exists(dir / "out.pbrt"));
+  CHECK(fs::exists(dir / "out.rejected.pbrt"));
+  CHECK(fs::exists(dir / "out.json"));
+  CHECK(ReadText(dir / "out.json").find("\"rejected\": true") != std::string::npos);
   fs::remove_all(dir);
 }
 
