@@ -9,6 +9,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/build.sh" lsc-pbrt
 out=$root/results/demo
 mkdir -p "$out"
-"${LSC_BUILD_DIR:-$root/build}/lsc-pbrt" --spp 64 --lsc --lsc-out "$out/demo.lsc.pbrt" \
+# At the scene's own settings, default objective (render time): the LSC adds
+# samples until its answer is confirmed, then measures the speed-up.
+"${LSC_BUILD_DIR:-$root/build}/lsc-pbrt" --lsc --lsc-out "$out/demo.lsc.pbrt" \
   --outfile "$out/demo.exr" "$root/scenes/demo/demo.pbrt"
 echo "demo: reduced scene in $out/demo.lsc.pbrt, report in $out/demo.lsc.html"

@@ -142,7 +142,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
       }
     }
     if (!cl.quiet) PrintSummary(result);
-    if (cl.mixer && !WriteMixerPageAfterLsc(scene, buffers, result, cl)) return 1;  // --lsc --mixer
+    if (cl.mixer && !WriteMixerPageAfterLsc(scene, result.searchBuffers, result, cl)) return 1;  // --lsc --mixer
     if (result.verified && !result.verifyPassed) {
       std::fprintf(stderr, "lsc-pbrt: error: verification failed: %s\n", result.verifyMessage.c_str());
       return 1;

@@ -1,5 +1,7 @@
 #include "app/mixer_command.h"
 
+#include "lsc/change_estimate.h"
+
 #include <chrono>
 #include <cstdio>
 #include <algorithm>
@@ -202,43 +204,34 @@ int RunApplyCommand(SceneDescription &scene, const CommandLine &cl) {
     const std::vector<float> page = RecompositeRgb(buffers, s, -1);
     PerceptualMetrics pm(W, H, target.data(), o.exposure, {}, o.bounds.tileSize);
     MetricValues plain = pm.Evaluate(got.data()), plainFloor = pm.Evaluate(page.data());
-    bool passed;
-    MetricValues cross, crossFloor;
+    bool passed = true;
+    ChangeEstimate change;
     const bool noiseAware = rv.NumHalves() >= 2 && ov.NumHalves() >= 2;
     if (noiseAware) {
       // D_h = rewritten_h - recomposite(original_h): two independent
-      // estimates of the true change, placed around the target.
+      // estimates of the true change. As the LSC's verification: it fails
+      // when the change is confidently outside a bound (a lower confidence
+      // bound above it), at 95 % for the bounds together.
       const std::vector<Spectrum> ones(size_t(rv.NumGroups()), Spectrum(1.f));
-      auto around = [&](const std::vector<float> &x, const std::vector<float> &y, std::vector<float> *c) {
-        c->resize(target.size());
-        for (size_t i = 0; i < target.size(); ++i) (*c)[i] = target[i] + (x[i] - y[i]);
-      };
-      std::vector<float> a, b;
-      const std::vector<float> oA = RecompositeRgb(ov, s, 0), oB = RecompositeRgb(ov, s, 1);
-      around(RecompositeRgb(rv, ones, 0), oA, &a);
-      around(RecompositeRgb(rv, ones, 1), oB, &b);
-      PerceptualMetrics::CrossScratch scratch;
-      cross = pm.EvaluateCross(a.data(), b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
-      if (buffers.NumHalves() >= 2) {
-        // The estimator's floor: two independent renders of the original
-        // (the buffers and the verification render), both recomposited.
-        around(RecompositeRgb(buffers, s, 0), oA, &a);
-        around(RecompositeRgb(buffers, s, 1), oB, &b);
-        crossFloor = pm.EvaluateCross(a.data(), b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
-        passed = cross.WithinWithSlack(o.bounds, crossFloor);
-      } else {
-        passed = cross.Within(o.bounds);
-      }
+      int bounds = 0;
+      for (const MetricSpec &m : MetricTable()) bounds += m.Active(o.bounds, nullptr);
+      const double z = NormalQuantile(1 - 0.05 / std::max(1, bounds));
+      change = EstimateChange(W, H, target, RecompositeRgb(rv, ones, 0), RecompositeRgb(rv, ones, 1),
+                              RecompositeRgb(ov, s, 0), RecompositeRgb(ov, s, 1), z, o.exposure, {}, o.bounds.tileSize);
+      passed = change.lower.Within(o.bounds);
     } else {
-      passed = plain.WithinWithSlack(o.bounds, plainFloor);
+      // One sample set: the plain difference, with the buffers' own
+      // difference from the independent render as slack.
+      for (const MetricSpec &m : MetricTable())
+        if (m.Active(o.bounds, &plain) && plain.*m.value > double(o.bounds.*m.bound) + plainFloor.*m.value) passed = false;
     }
     if (!cl.quiet) {
       std::printf("Verification (the rewritten scene rendered vs the original's groups recomposited):\n");
       PrintMetrics("plain (independent renders):", plain);
       PrintMetrics("plain noise floor (buffers):", plainFloor);
       if (noiseAware) {
-        PrintMetrics("noise-aware (estimated true change):", cross);
-        if (buffers.NumHalves() >= 2) PrintMetrics("  its floor (two originals):", crossFloor);
+        PrintMetrics("noise-aware estimate of the change:", change.estimate);
+        PrintMetrics("  its lower confidence bounds:", change.lower);
       }
       std::printf("  render time: rewritten %.2f s, original %.2f s\n", tNew, tOld);
       std::printf("  verification: %s\n", passed ? "passed" : "FAILED");
@@ -246,7 +239,7 @@ int RunApplyCommand(SceneDescription &scene, const CommandLine &cl) {
     if (!passed) {
       std::fprintf(stderr, "lsc-pbrt: error: verification failed: the rewritten scene differs from the mix beyond "
                            "the noise: %s\n",
-                   (noiseAware ? cross : plain).Violations(o.bounds).c_str());
+                   (noiseAware ? change.lower : plain).Violations(o.bounds).c_str());
       return 1;
     }
     return 0;

@@ -481,4 +481,21 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
   return out;
 }
 
+ChangeEstimate EstimateChange(int width, int height, const std::vector<float> &target, const std::vector<float> &xA,
+                              const std::vector<float> &xB, const std::vector<float> &yA, const std::vector<float> &yB,
+                              double z, float exposure, const std::vector<float> &mask, int tileSize,
+                              ChangeEstimatorOptions options) {
+  const size_t n = size_t(width) * size_t(height) * 3;
+  if (target.size() != n || xA.size() != n || xB.size() != n || yA.size() != n || yB.size() != n)
+    throw std::invalid_argument("EstimateChange: images of different sizes");
+  std::vector<float> dA(n), dB(n);
+  for (size_t i = 0; i < n; ++i) {
+    dA[i] = xA[i] - yA[i];
+    dB[i] = xB[i] - yB[i];
+  }
+  ChangeEstimator est(width, height, target.data(), exposure, mask, tileSize, options);
+  ChangeEstimator::Scratch scratch;
+  return est.Estimate(dA.data(), dB.data(), z, &scratch, /*lowerBounds=*/true);
+}
+
 }  // namespace lsc

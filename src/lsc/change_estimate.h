@@ -98,6 +98,15 @@ class ChangeEstimator {
   ChangeEstimatorOptions options_;
 };
 
+// The change from y to x where both are two-half renders given as their
+// halves' images (linear RGB, width*height*3): D_h = x_h - y_h, estimated
+// around `target` (usually the merged y). With lower bounds. What the LSC's
+// verification and the light mixer's --lsc-apply judge a rewritten scene by.
+ChangeEstimate EstimateChange(int width, int height, const std::vector<float> &target, const std::vector<float> &xA,
+                              const std::vector<float> &xB, const std::vector<float> &yA, const std::vector<float> &yB,
+                              double z, float exposure = 1.f, const std::vector<float> &mask = {}, int tileSize = 16,
+                              ChangeEstimatorOptions options = {});
+
 // One-sided standard normal quantile (Acklam's rational approximation,
 // |error| < 1.2e-9): NormalQuantile(0.95) = 1.645.
 double NormalQuantile(double p);

@@ -481,7 +481,6 @@ void LscRun::Decide() {
     answers = PickCandidates(optimistic);
   }
   R_.searchMetrics = sol.estimateMetrics;
-  R_.fullMetrics = sol.fullMetrics;
   R_.confirmedOnFreshData = canConfirm;
   R_.totalSpp = 0;
   for (const LscPass &p : R_.passes) R_.totalSpp += p.spp;
@@ -664,6 +663,10 @@ void LscRun::FillLights() {
   R_.reduced = R_.chosen != 0;
   R_.originalImage = fullView.Beauty();
   R_.reducedImage = fullView.Combine(R_.groupScales);
+  // The plain comparison of the chosen answer on the merged search data
+  // (noise included): what a viewer of the buffers sees.
+  R_.fullMetrics = EvaluateImages(R_.width, R_.height, R_.originalImage.data(), R_.reducedImage.data(), o_.exposure,
+                                  mask_, o_.bounds.tileSize);
 }
 
 // ---- 4. Rewrite (in memory) ----
@@ -749,16 +752,10 @@ void LscRun::Verify() {
     // The change the rewritten scene makes: its halves against the search
     // data's halves (independent renders of the original), around the
     // search data's target.
-    const std::vector<float> rA = GroupImageView(rv.image, 0).Beauty(), rB = GroupImageView(rv.image, 1).Beauty();
-    const std::vector<float> sA = GroupImageView(search_, 0).Beauty(), sB = GroupImageView(search_, 1).Beauty();
-    std::vector<float> dA(rA.size()), dB(rB.size());
-    for (size_t i = 0; i < dA.size(); ++i) {
-      dA[i] = rA[i] - sA[i];
-      dB[i] = rB[i] - sB[i];
-    }
-    ChangeEstimator est(R_.width, R_.height, ref.data(), o_.exposure, mask_, o_.bounds.tileSize, o_.estimator);
-    ChangeEstimator::Scratch scratch;
-    R_.verifyChange = est.Estimate(dA.data(), dB.data(), z, &scratch, /*lowerBounds=*/true);
+    R_.verifyChange = EstimateChange(R_.width, R_.height, ref, GroupImageView(rv.image, 0).Beauty(),
+                                     GroupImageView(rv.image, 1).Beauty(), GroupImageView(search_, 0).Beauty(),
+                                     GroupImageView(search_, 1).Beauty(), z, o_.exposure, mask_, o_.bounds.tileSize,
+                                     o_.estimator);
     // Fails only when confidently outside: the lower bound of a metric above
     // its bound. (Its upper bound may be above a bound when the renders are
     // noisier than the confirmation data; the decision was made there.)

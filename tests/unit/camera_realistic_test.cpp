@@ -156,7 +156,7 @@ Spot Measure(const std::vector<float> &rgb, int res) {
 
 }  // namespace
 
-TEST_CASE("realistic camera: a point at the focus distance renders as a small sharp spot; same seed, same image") {
+TEST_CASE("realistic camera: a point at the focus distance renders as a small sharp spot, same seed, same image") {
   TempDir dir("realistic_spot");
   dir.Write("lens.dat", kLens);
   std::vector<float> focused = RenderSpot(dir.path.string(), 0.3f, 1);

@@ -180,7 +180,7 @@ TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses an
   fs::remove_all(d);
 }
 
-TEST_CASE("cli: --lsc with the time objective measures the speed-up, Integrator \"lsc\" runs the same") {
+TEST_CASE("cli: --lsc with the time objective measures the speed-up, and Integrator lsc runs the same") {
   fs::path d = TempDir("lsctime");
   fs::path out = d / "demo.lsc.pbrt";
   RunResult r = Run("--spp 32 --lsc --lsc-spp 32 --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());

@@ -131,7 +131,7 @@ std::vector<LightGroupImage> RenderParts(const std::string &scene, const std::ve
 
 }  // namespace
 
-TEST_CASE("farm: path parts at the halves' boundary are the whole render bit for bit; others within rounding") {
+TEST_CASE("farm: path parts at the halves' boundary are the whole render bit for bit, others within rounding") {
   const int spp = 16;
   for (const char *sampler : {"halton", "random", "stratified", "sobol"}) {
     for (const char *filter : {"PixelFilter \"box\"", "PixelFilter \"gaussian\" \"float xwidth\" 1.5 \"float ywidth\" 1.5"}) {
@@ -191,7 +191,7 @@ TEST_CASE("farm: a part is its samples only: an empty range is black, ranges pas
   CHECK(stats.errors == 1);
 }
 
-TEST_CASE("farm: bdpt parts keep their splats apart; merged they are the whole render") {
+TEST_CASE("farm: bdpt parts keep their splats apart, merged they are the whole render") {
   const std::string scene =
       Scene("Sampler \"random\" \"integer pixelsamples\" [8]", "", "Integrator \"bdpt\" \"integer maxdepth\" [3]");
   LightGroupImage whole = RenderWhole(scene);
@@ -221,7 +221,7 @@ TEST_CASE("farm: mlt splits by chains, within rounding of the whole render") {
   CHECK(d < 1e-3);  // and in practice far below it
 }
 
-TEST_CASE("farm: sppm splits by iterations; a split is not the whole render (own radius schedule per part)") {
+TEST_CASE("farm: sppm splits by iterations, a split is not the whole render (own radius schedule per part)") {
   const std::string scene = Scene("", "", "Integrator \"sppm\" \"integer maxdepth\" [3] \"integer iterations\" [6] \"float radius\" [0.5] \"integer photonsperiteration\" [20000]");
   LightGroupImage whole = RenderWhole(scene);
   std::vector<LightGroupImage> one = RenderParts(scene, {{0, 6}});

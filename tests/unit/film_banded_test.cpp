@@ -206,7 +206,7 @@ TEST_CASE("film: ShiftRowsUp keeps the rows below and zeroes the freed rows") {
   }
 }
 
-TEST_CASE("exr: a streamed light-group EXR reads back as the image; uncommitted streams leave no file") {
+TEST_CASE("exr: a streamed light-group EXR reads back as the image, uncommitted streams leave no file") {
   auto desc = test::ParseScene(Scene(R"(PixelFilter "mitchell")", R"("float cropwindow" [0 1 0.1 0.7])"));
   RenderOptions o;
   o.quiet = true;

@@ -115,7 +115,7 @@ TEST_CASE("bdpt: wide filter, crop window and orthographic camera stay unbiased"
   CHECK(co.chi < 2);
 }
 
-TEST_CASE("bdpt: same seed, same image for any thread count; other seed, other image") {
+TEST_CASE("bdpt: same seed, same image for any thread count, other seed, other image") {
   std::string scene =
       ThreeLightScene(kBDPT, 8, 40, R"(PixelFilter "gaussian" "float xwidth" [2] "float ywidth" [2])");
   CheckDeterministicAcrossThreads(scene, 5);

@@ -19,7 +19,7 @@ LightGroupImage UselessLightsScene(int W, int H, int faint) {
 }
 }  // namespace
 
-TEST_CASE("lsc ga: binary mode removes useless lights; same seed, same result") {
+TEST_CASE("lsc ga: binary mode removes useless lights, same seed, same result") {
   LightGroupImage img = UselessLightsScene(48, 32, 6);
   ScaleProblem p;
   p.buffers = &img;

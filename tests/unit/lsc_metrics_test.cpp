@@ -77,7 +77,7 @@ TEST_CASE("lsc metrics: mean, p99, relL1 and thesis metrics on hand-made images"
   CHECK(EvaluateImages(W, H, two.data(), one.data(), 0.5f).meanDeltaE > 10);
 }
 
-TEST_CASE("lsc metrics: tile bound catches a small lost feature; mask is strict") {
+TEST_CASE("lsc metrics: tile bound catches a small lost feature, mask is strict") {
   const int W = 64, H = 64;
   std::vector<float> t(W * H * 3, 0.5f), c = t;
   // A 16x16 tile loses 10 % of its light: ~ 3.5 dE inside, mean over the

@@ -165,7 +165,7 @@ TEST_CASE("lsc rewriter: edits only light statements, writes changed includes be
   fs::remove_all(dir);
 }
 
-TEST_CASE("lsc rewriter: output elsewhere keeps every path resolving; errors and in-place") {
+TEST_CASE("lsc rewriter: output elsewhere keeps every path resolving, errors and in-place") {
   fs::path dir = MakeScene("paths");
   auto scene = ParseFiles({(dir / "scene.pbrt").string()});
   SceneRewriter rw(*scene);
@@ -234,7 +234,7 @@ TEST_CASE("lsc rewriter: output elsewhere keeps every path resolving; errors and
   fs::remove_all(dir);
 }
 
-TEST_CASE("lsc rewriter: nested area lights are not removable; number format round-trips") {
+TEST_CASE("lsc rewriter: nested area lights are not removable, number format round-trips") {
   auto scene = ParseString(
       "WorldBegin\nAttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\nShape \"sphere\"\n"
       "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [2 2 2]\nShape \"sphere\"\nAttributeEnd\n"

@@ -10,6 +10,8 @@
 // message) when Chromium, node or tests/browser/node_modules is missing.
 #include <doctest/doctest.h>
 
+#include "lsc/change_estimate.h"
+
 #include <Imath/half.h>
 
 #include <cmath>
@@ -309,26 +311,18 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   REQUIRE(ReadLightGroupExr(dir / "applied.exr", &rendered, &err));
   REQUIRE(rendered.NumHalves() == 2);
   REQUIRE(buffers.NumHalves() == 2);
-  // The LSC's noise-aware estimate of the true change (PerceptualMetrics::
-  // EvaluateCross): D_h = render_h - recomposite_h of two independent
-  // renders, one per half-sample set; its floor is the same estimate for
-  // the buffers against themselves recomposited with another seed's noise,
-  // here simply two renders of the original: within the bounds.
+  // The LSC's noise-aware estimate of the true change (change_estimate.h,
+  // as the LSC's verification): D_h = render_h - recomposite_h of two
+  // independent renders, one per half-sample set; the verdict is on its
+  // lower confidence bounds (confidently outside fails).
   auto cross = [&](const std::vector<Spectrum> &scales) {
     std::vector<Spectrum> ones(size_t(rendered.NumGroups()), Spectrum(1.f));
-    std::vector<float> t = RecompositeRgb(buffers, scales, -1);
-    std::vector<float> a = RecompositeRgb(rendered, ones, 0), b = RecompositeRgb(rendered, ones, 1);
-    std::vector<float> ta = RecompositeRgb(buffers, scales, 0), tb = RecompositeRgb(buffers, scales, 1);
-    for (size_t i = 0; i < t.size(); ++i) {
-      a[i] = t[i] + (a[i] - ta[i]);
-      b[i] = t[i] + (b[i] - tb[i]);
-    }
-    PerceptualMetrics pm(W, H, t.data(), 1.f);
-    PerceptualMetrics::CrossScratch scratch;
-    return pm.EvaluateCross(a.data(), b.data(), BoundsChecker::kNoiseWindowRadius, &scratch);
+    const std::vector<float> t = RecompositeRgb(buffers, scales, -1);
+    return EstimateChange(W, H, t, RecompositeRgb(rendered, ones, 0), RecompositeRgb(rendered, ones, 1),
+                          RecompositeRgb(buffers, scales, 0), RecompositeRgb(buffers, scales, 1), 2.13).lower;
   };
   MetricValues right = cross(s);
-  MESSAGE("rendered vs recomposite (noise-aware): mean " << right.meanDeltaE << " p99 " << right.p99DeltaE << " relL1 "
+  MESSAGE("rendered vs recomposite (noise-aware lower bounds): mean " << right.meanDeltaE << " p99 " << right.p99DeltaE << " relL1 "
                                                          << right.relL1);
   CHECK(right.Within(Bounds{}));
   // ... and a mix that is not the one applied (the key light 30 % brighter)

@@ -38,7 +38,7 @@ TEST_CASE("state: CTM composition order") {
   CHECK_FALSE(s->shapes[0].objectToWorld.IsAnimated());
 }
 
-TEST_CASE("state: WorldBegin resets the CTM; camera transforms and named systems") {
+TEST_CASE("state: WorldBegin resets the CTM, camera transforms and named systems") {
   auto s = Parse("LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\"\nWorldBegin\n"
                  "Shape \"sphere\"\n"
                  "CoordSysTransform \"camera\"\nLightSource \"point\"\n"
@@ -297,7 +297,7 @@ TEST_CASE("state: parameter values of every type") {
   CHECK(p.Unused().empty());
 }
 
-TEST_CASE("state: Include paths resolve against the first file's directory; stdin") {
+TEST_CASE("state: Include paths resolve against the first file's directory, stdin") {
   TempDir dir("paths");
   dir.Write("scenes/geometry/a.pbrt", "Include \"geometry/b.pbrt\"\n");  // relative to scenes/, not geometry/
   dir.Write("scenes/geometry/b.pbrt", "Shape \"sphere\"\n");

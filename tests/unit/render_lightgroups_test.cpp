@@ -75,7 +75,7 @@ TEST_CASE("render: light groups are named and assigned like the contract says") 
   CHECK(ChannelSafeName("a.b c/d") == "a_b_c_d");
 }
 
-TEST_CASE("render: beauty is the sum of groups; each group matches a render of its lights alone") {
+TEST_CASE("render: beauty is the sum of groups, each group matches a render of its lights alone") {
   auto desc = test::ParseScene(kGroupsScene);
   RenderOptions o;
   o.quiet = true;

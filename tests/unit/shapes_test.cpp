@@ -129,7 +129,7 @@ TEST_CASE("heightfield: pbrt-v3 grid, triangle count, bounds, uvs") {
   CHECK_FALSE(TessellateHeightfield(1, 3, std::vector<float>(3), &p, &uv, &tri, &err));
 }
 
-TEST_CASE("nurbs: a bilinear patch is planar; a bicubic one interpolates its corners") {
+TEST_CASE("nurbs: a bilinear patch is planar, a bicubic one interpolates its corners") {
   NurbsPatch s;
   s.nu = s.nv = 2;
   s.uorder = s.vorder = 2;

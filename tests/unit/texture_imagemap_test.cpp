@@ -127,7 +127,7 @@ TEST_CASE("imagemap: filtering footprints (trilinear and EWA) reach the image av
   CHECK(e.r <= 0.85f);
 }
 
-TEST_CASE("imagemap: PNG gamma defaults to sRGB decoding; \"bool gamma\" false keeps the encoded values") {
+TEST_CASE("imagemap: PNG gamma defaults to sRGB decoding, \"bool gamma\" false keeps the encoded values") {
   TempDir dir;
   Image img(2, 2, 3);
   for (float &v : img.pixels) v = 0.2f;  // linear; the PNG stores sRGB(0.2)
@@ -166,7 +166,7 @@ TEST_CASE("mipmap: non-power-of-two images are resampled without changing a cons
     for (int s = 0; s < b.Width(); ++s) CHECK(b.Texel(0, s, t).r >= 0.f);
 }
 
-TEST_CASE("mipmap: the pyramid averages 2x2 blocks; degenerate footprints are safe") {
+TEST_CASE("mipmap: the pyramid averages 2x2 blocks, degenerate footprints are safe") {
   float data[16];
   for (int i = 0; i < 16; ++i) data[i] = float(i);
   MIPMap<float> m(4, 4, data);
