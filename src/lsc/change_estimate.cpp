@@ -364,18 +364,21 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
             const float *o = q + size_t(C) * p;
             const float cs = WindowCount(x, y);
             float var;
-            // Sum statistics: conservative window roots.
+            // Sum statistics: conservative window roots. (Each root is computed
+            // before Add reads its variance: argument order is unspecified.)
             const float rE = Root(o[kQE], o[kQE2], cs, &var);
             acc.dE.Add(rE, var);
             acc.tileValue[size_t(x / T)] += rE;
             acc.tileVar[size_t(x / T)] += var;
             for (int k = 0; k < 3; ++k) {
               float v;
-              acc.rgb.Add(Root(o[kQR + k], o[kQR2 + k], cs, &v), v);
+              const float r = Root(o[kQR + k], o[kQR2 + k], cs, &v);
+              acc.rgb.Add(r, v);
             }
             {
               float v;
-              acc.y.Add(Root(o[kQY], o[kQY2], cs, &v), v);
+              const float r = Root(o[kQY], o[kQY2], cs, &v);
+              acc.y.Add(r, v);
               acc.yMSE.Add(o[kQY], std::max(0.f, o[kQY2] - o[kQY] * o[kQY]) / cs);
               acc.rel.Add(o[kRel], std::max(0.f, o[kRel2] - o[kRel] * o[kRel]) / cs);
             }
@@ -384,12 +387,14 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
             const float sigma2 = std::max(0.f, o[kNoiseU]) / 6.f;
             if (lower) {
               float v;
-              acc.dELow.Add(LowerRoot(o + kUA, o + kUB, sigma2, nW, 3, &v), v);
+              const float r = LowerRoot(o + kUA, o + kUB, sigma2, nW, 3, &v);
+              acc.dELow.Add(r, v);
               for (int k = 0; k < 3; ++k) {
                 const float a1[3] = {o[kDA + k], 0, 0}, b1[3] = {o[kDB + k], 0, 0};
                 const float s2 = std::max(0.f, o[kNoiseRGB + k]) / 2.f;
                 float vk;
-                acc.rgbLow.Add(LowerRoot(a1, b1, s2, nW, 1, &vk), vk);
+                const float r = LowerRoot(a1, b1, s2, nW, 1, &vk);
+                acc.rgbLow.Add(r, vk);
               }
             }
             // p99: per pixel, the pixel's own product (no window: a window

@@ -242,7 +242,12 @@ TEST_CASE("cli: --sample-range parts, --merge, and --lsc-buffers on the merged f
   const std::string scenePath = dir / "scene.pbrt";
   {
     std::ofstream f(scenePath);
-    f << Scene("Sampler \"halton\" \"integer pixelsamples\" [8]", "", "");
+    // A third light under the floor adds nothing the camera sees: the LSC on
+    // the merged buffers must find it.
+    std::string scene = Scene("Sampler \"halton\" \"integer pixelsamples\" [8]", "", "");
+    const std::string light = "LightSource \"point\" \"point from\" [1 3 -1]";
+    scene.replace(scene.find(light), 0, "LightSource \"point\" \"point from\" [0 -3 0] \"rgb I\" [3 3 3]\n");
+    f << scene;
   }
   auto run = [&](const std::string &args) { return test::RunLscPbrt("--quiet --nthreads 2 " + args); };
   // Parts, one of them banded (a film budget of 0.001 MiB streams it row band by row band).
@@ -322,9 +327,11 @@ TEST_CASE("cli: --sample-range parts, --merge, and --lsc-buffers on the merged f
     CHECK(ExrString(f->header(), "lsc:sampleRanges") == "2:4");
   }
   // The LSC runs on the merged buffers.
-  r = test::RunLscPbrt("--quiet --nthreads 2 --lsc-verify off --lsc-buffers " + (dir / "m.exr") + " --lsc-out " +
-                       (dir / "reduced.pbrt") + " " + scenePath);
+  r = test::RunLscPbrt("--quiet --nthreads 2 --lsc-verify off --lsc-objective lights --lsc-buffers " + (dir / "m.exr") +
+                       " --lsc-out " + (dir / "reduced.pbrt") + " " + scenePath);
   CHECK_MESSAGE(r.exitCode == 0, r.output);
-  CHECK(std::filesystem::exists(dir / "reduced.pbrt"));
+  REQUIRE(std::filesystem::exists(dir / "reduced.pbrt"));
+  auto reduced = test::ParseScene(test::ReadFileBytes(dir / "reduced.pbrt"));
+  CHECK(reduced->lights.size() == 2);
   CHECK_FALSE(dir.HasTempFiles());
 }
