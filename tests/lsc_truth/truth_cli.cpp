@@ -59,6 +59,9 @@ struct Args {
   double minRate = 0.95, sceneMinRate = 0.9;
   std::vector<std::string> knownFailing;
   int optimumMargin = -1;
+  // The configurations the margin applies to: the fewest-lights objective
+  // (the time objective may keep more lights when that renders faster).
+  std::vector<std::string> optimumConfigs = {"lights"};
   bool summary = false, optimum = true, quiet = false, table = false;
 };
 
@@ -106,6 +109,7 @@ const char *kUsage = R"(usage: lsc_truth [options]
   --scene-min-rate R    coverage required per scene and configuration (default 0.9)
   --known-failing LIST  scenes (or "summary") whose coverage failure exits 77 (skipped) instead of 1
   --optimum-margin K    require answers to keep at most optimum + K lights (default -1: print only)
+  --optimum-configs L   the configurations --optimum-margin applies to (default: lights)
   --optimum 0|1         compute the exact optimum (default 1)
   --summary 0|1         only read <work>/results/*.tsv and assert the overall coverage
   --quiet 0|1           no per-run lines
@@ -152,6 +156,7 @@ bool ParseArgs(int argc, char **argv, const TruthCliDefaults &d, Args *a) {
     else if (f == "--scene-min-rate") a->sceneMinRate = std::stod(v);
     else if (f == "--known-failing") a->knownFailing = Split(v, ',');
     else if (f == "--optimum-margin") a->optimumMargin = std::stoi(v);
+    else if (f == "--optimum-configs") a->optimumConfigs = Split(v, ',');
     else if (f == "--optimum") a->optimum = v == "1";
     else if (f == "--summary") a->summary = v == "1";
     else if (f == "--quiet") a->quiet = v == "1";
@@ -555,7 +560,8 @@ int RunScene(const Args &a, const std::string &name) {
       if (r.kind == LscRun::Kind::Error) ++errors;
       else kept.push_back(r.keptLights);
       if (r.kind == LscRun::Kind::Answer) worstNoiseRatio = std::max(worstNoiseRatio, bounds.Ratio(r.eval.noise));
-      if (a.optimumMargin >= 0 && opt.fewest >= 0 && r.kind == LscRun::Kind::Answer && r.keptLights > opt.fewest + a.optimumMargin)
+      if (a.optimumMargin >= 0 && Contains(a.optimumConfigs, config) && opt.fewest >= 0 && r.kind == LscRun::Kind::Answer &&
+          r.keptLights > opt.fewest + a.optimumMargin)
         ++overMargin;
       Row row;
       row.scene = name;
