@@ -150,7 +150,7 @@ def point(I, at):
 
 
 def spot(I, frm, to, cone, delta=5):
-    return '"spot" %s "point from" [ %s ] "point to" [ %s ] "float coneangle" [ %s ] "float conedelta" [ %s ]' % (
+    return '"spot" %s "point from" [ %s ] "point to" [ %s ] "float coneangle" [ %s ] "float conedeltaangle" [ %s ]' % (
         rgb('I', I), fl(frm), fl(to), fmt(cone), fmt(delta))
 
 
