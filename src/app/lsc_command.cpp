@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 #include "app/mixer_command.h"
 #include "app/outputs.h"
@@ -122,6 +123,13 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
   };
 
   std::string error;
+  std::error_code ec;
+  if (!cl.outFile.empty() && !cl.lscBuffers.empty() && std::filesystem::exists(cl.outFile) &&
+      std::filesystem::equivalent(cl.outFile, cl.lscBuffers, ec)) {
+    std::fprintf(stderr, "lsc-pbrt: error: --outfile %s is the --lsc-buffers input; name another file\n",
+                 cl.outFile.c_str());
+    return 1;
+  }
   try {
     LscResult result;
     if (!cl.lscBuffers.empty()) {
@@ -134,15 +142,21 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     } else {
       result = LightSourceCleaner(options).Run(scene, render);
     }
-    if (!cl.outFile.empty() && cl.lscBuffers.empty()) {
-      // --outfile with --lsc: the buffers the LSC rendered (every pass).
+    if (!cl.outFile.empty()) {
+      // --outfile with --lsc: the buffers the LSC searched on (every pass,
+      // after the given --lsc-buffers when there are any), which are also
+      // what a --mixer page holds. Never over the input buffers.
       if (!WriteRenderOutput(cl.outFile, result.searchBuffers, scene, cl, &error)) {
         std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
         return 1;
       }
     }
     if (!cl.quiet) PrintSummary(result);
-    if (cl.mixer && !WriteMixerPageAfterLsc(scene, result.searchBuffers, result, cl)) return 1;  // --lsc --mixer
+    if (cl.mixer) {  // --lsc --mixer: the page holds what --outfile wrote, when it wrote it
+      LightGroupImage written;
+      const bool fromFile = !cl.outFile.empty() && ReadLightGroupExr(cl.outFile, &written, &error);
+      if (!WriteMixerPageAfterLsc(scene, fromFile ? written : result.searchBuffers, result, cl)) return 1;
+    }
     if (result.verified && !result.verifyPassed) {
       std::fprintf(stderr, "lsc-pbrt: error: verification failed: %s\n", result.verifyMessage.c_str());
       return 1;

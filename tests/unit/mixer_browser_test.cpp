@@ -120,8 +120,11 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   RunResult render = RunLscPbrt("--quiet --nthreads 2 --mixer --outfile " + dir / "buffers.exr" + " --mixer-out " +
                                 dir / "first.html " + scene.string());
   REQUIRE_MESSAGE(render.exitCode == 0, render.output);
+  // The LSC adds confirmation passes to the given buffers; the page holds
+  // all of them, which --outfile writes (lscbuffers.exr).
   RunResult lsc = RunLscPbrt("--quiet --lsc --mixer --lsc-verify off --lsc-buffers " + dir / "buffers.exr" +
-                             " --mixer-out " + dir / "page.html " + scene.string());
+                             " --outfile " + dir / "lscbuffers.exr" + " --mixer-out " + dir / "page.html " +
+                             scene.string());
   REQUIRE_MESSAGE(lsc.exitCode == 0, lsc.output);
   REQUIRE(fs::exists(dir / "page.html"));
   REQUIRE(fs::exists(dir / "scene.lsc.json"));
@@ -166,7 +169,7 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   // ---- what the page should show: the C++ recomposite of the buffers ----
   LightGroupImage buffers;
   std::string err;
-  REQUIRE(ReadLightGroupExr(dir / "buffers.exr", &buffers, &err));
+  REQUIRE(ReadLightGroupExr(dir / "lscbuffers.exr", &buffers, &err));
   const int W = buffers.Width(), H = buffers.Height();
   std::vector<Spectrum> s(size_t(buffers.NumGroups()), Spectrum(1.f));
   s[GroupIndex(buffers, "fill")] = Spectrum(0.f);
