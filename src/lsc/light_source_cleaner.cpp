@@ -171,6 +171,7 @@ class LscRun {
   LscRender RenderPass(int spp, const std::string &title, uint64_t seed);
   void AddSearchPass(LscRender pass, const std::string &role);
   std::vector<std::vector<float>> PickCandidates(const ScaleSolution &sol) const;
+  void AddNestedRemovals(std::vector<std::vector<float>> *out) const;
   bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                std::vector<LscCandidate> *judged);
   void ChooseByObjective();
@@ -358,7 +359,47 @@ std::vector<std::vector<float>> LscRun::PickCandidates(const ScaleSolution &sol)
                              return std::all_of(s.begin(), s.end(), [](float v) { return v == 1.f; });
                            }),
             out.end());
+  AddNestedRemovals(&out);
   return out;
+}
+
+// The search often jumps straight to its answer, so the frontier has one
+// entry; when fresh data cannot confirm that answer, the light count falls
+// back to the original. Removals nested inside the answer (its removed groups,
+// the faintest first, the others at scale 1) give the confirmation a fallback
+// between the two: lights that add nothing are removed even when the answer's
+// last removals cannot be confirmed.
+void LscRun::AddNestedRemovals(std::vector<std::vector<float>> *out) const {
+  if (out->empty() || out->size() >= 4) return;
+  const std::vector<float> &answer = out->back();
+  std::vector<std::pair<double, int>> removed;  // (energy, group)
+  for (int g = 0; g < int(answer.size()); ++g) {
+    if (answer[size_t(g)] != 0.f) continue;
+    double e = 0;
+    for (float v : search_.GroupRGB(g)) e += std::fabs(double(v));
+    removed.push_back({e, g});
+  }
+  if (removed.size() < 2) return;
+  std::sort(removed.begin(), removed.end());
+  const size_t extra = std::min(4 - out->size(), removed.size() - 1);
+  std::vector<std::vector<float>> nested;
+  for (size_t i = 0; i < extra; ++i) {
+    // Evenly spaced prefix lengths in [1, removed - 1], longest last.
+    const size_t m = extra == 1 ? std::max<size_t>(1, removed.size() / 2)
+                                : 1 + (i * (removed.size() - 2)) / (extra - 1);
+    std::vector<float> s(answer.size(), 1.f);
+    for (size_t j = 0; j < m; ++j) s[size_t(removed[j].second)] = 0.f;
+    const int lights = LightsOn(s, groupLights_);
+    const bool known = std::any_of(out->begin(), out->end(), [&](const std::vector<float> &o) {
+      return o == s || LightsOn(o, groupLights_) == lights;
+    }) || std::any_of(nested.begin(), nested.end(), [&](const std::vector<float> &o) { return o == s; });
+    if (!known) nested.push_back(std::move(s));
+  }
+  // Most lights first, the answer (fewest) last, as the frontier is ordered.
+  out->insert(out->begin(), nested.begin(), nested.end());
+  std::stable_sort(out->begin(), out->end(), [&](const std::vector<float> &a, const std::vector<float> &b) {
+    return LightsOn(a, groupLights_) > LightsOn(b, groupLights_);
+  });
 }
 
 bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,

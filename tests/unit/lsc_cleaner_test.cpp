@@ -94,8 +94,25 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
     MESSAGE("  candidate " << c.lights << " lights, confirmed " << c.confirmed << ", upper "
                            << FormatMetrics(c.change.upper, o.bounds) << ", predicted " << c.predictedSpeedup << " ["
                            << c.predictedSpeedupLow << ", " << c.predictedSpeedupHigh << "]");
+  // The time objective: the confirmed answer with the best lower confidence
+  // bound of its predicted equal-quality speed-up, measured after.
   CHECK(r.withinBounds);
   CHECK(r.lightsBefore == 4);
+  CHECK(r.reduced);
+  CHECK(r.lightScales[2] == 0.f);  // the dark light goes in every confirmed answer
+  CHECK(r.Chosen().piloted);
+  for (const LscCandidate &c : r.candidates)
+    if (c.confirmed && c.piloted) CHECK(c.predictedSpeedupLow <= r.Chosen().predictedSpeedupLow);
+  CHECK(r.Chosen().predictedSpeedupLow > 1);
+  CHECK(r.measuredSpeedup > 1);
+  CHECK(r.verified);
+  CHECK(r.verifyPassed);
+
+  // The lights objective: the fewest lights, the twin doubled.
+  o.objective = LscObjective::Lights;
+  r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("toy scene, lights objective: " << r.lightsAfter << " lights; " << r.choiceReason);
+  CHECK(r.withinBounds);
   CHECK(r.lightsAfter == 2);
   CHECK(r.lightScales[2] == 0.f);
   CHECK(r.lightScales[3] == 1.f);
@@ -105,8 +122,6 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(r.verifyPassed);
   CHECK(r.confirmedOnFreshData);
   CHECK(r.reduced);
-  CHECK(r.Chosen().piloted);  // the time objective measured it
-  CHECK(r.measuredSpeedup > 1);
   CHECK(r.outputPath == (dir / "scene.lsc.pbrt").string());
   CHECK(fs::exists(dir / "scene.lsc.json"));
   CHECK(fs::exists(dir / "scene.lsc.html"));
