@@ -27,19 +27,23 @@ add_dependencies(lsc_truth lsc-pbrt)
 add_dependencies(lsc_tests lsc_truth)  # scripts/test.sh builds lsc-pbrt and lsc_tests
 set(LSC_TRUTH_SCENE_LIST twins hidden offscreen dimfill areagrid caustic)
 # Overridable with -D (e.g. -DLSC_TRUTH_SEEDS=1-30 for a longer run).
+# CI runs three seeds per scene and configuration (36 runs, about 3 min on
+# 2 cores with the ground truth); bench_truth runs 30 at the default settings.
 if(NOT DEFINED LSC_TRUTH_SEEDS)
-  set(LSC_TRUTH_SEEDS "1-10")
+  set(LSC_TRUTH_SEEDS "1-3")
 endif()
 # Run configurations "name=flags|name=flags"; a configuration whose flags
 # lsc-pbrt does not know (yet) is skipped with a message.
+# Both objectives with the sample limit at 256 spp (the default 1024 lets a
+# run take up to a minute): the answers must hold at any limit, a lower one
+# only keeps more lights.
 if(NOT DEFINED LSC_TRUTH_CONFIGS)
-  set(LSC_TRUTH_CONFIGS "default=|lights=--lsc-objective lights")
+  set(LSC_TRUTH_CONFIGS "default=--lsc-max-spp 256|lights=--lsc-objective lights --lsc-max-spp 256")
 endif()
 # Scenes (and "summary") whose coverage failure is reported as skipped
-# (exit 77) instead of failed: today's LSC breaks its bounds on them (issue 11,
-# items 1-4). Empty this list when the LSC's answers hold.
+# (exit 77) instead of failed. Empty: every scene's answers hold (issue 11).
 if(NOT DEFINED LSC_TRUTH_KNOWN_FAILING)
-  set(LSC_TRUTH_KNOWN_FAILING twins offscreen dimfill caustic summary)
+  set(LSC_TRUTH_KNOWN_FAILING "")
 endif()
 string(REPLACE ";" "," _truth_known "${LSC_TRUTH_KNOWN_FAILING}")
 set(_truth_args --work ${CMAKE_BINARY_DIR}/lsc_truth --seeds ${LSC_TRUTH_SEEDS}
