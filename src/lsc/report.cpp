@@ -361,8 +361,12 @@ std::string LscReportHtml(const LscResult &r) {
        "<th>predicted speed-up</th></tr>";
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const LscCandidate &c = r.candidates[i];
-    o << "<tr" << (int(i) == r.chosen ? " style=\"font-weight:bold\"" : "") << "><td>"
-      << (i == 0 ? "original" : "#" + std::to_string(i)) << (int(i) == r.chosen ? " (chosen)" : "") << "</td><td>"
+    o << "<tr" << (int(i) == r.chosen ? " style=\"font-weight:bold\"" : "") << "><td>";
+    if (i == 0)
+      o << "original";
+    else
+      o << '#' << i;  // streamed, not "#" + to_string: g++ 12 -O3 warns falsely on that (GCC bug 105329)
+    o << (int(i) == r.chosen ? " (chosen)" : "") << "</td><td>"
       << c.lights << "</td><td>" << (c.confirmed ? "yes" : "no") << "</td><td>"
       << (i == 0 ? std::string("&ndash;") : Esc(FormatMetrics(c.change.upper, b), true)) << "</td><td>"
       << (c.piloted ? F(c.predictedSpeedup, 2) + "&times; [" + F(c.predictedSpeedupLow, 2) + ", " +
