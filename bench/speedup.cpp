@@ -91,7 +91,7 @@ PbrtRun RunPbrtV3(const std::string &pbrt, const SceneDescription &scene, const 
   }
   Image img;
   std::string err;
-  if (!ReadImage(exr.string(), &img, &err, true) || img.channels < 3) {
+  if (!ReadImage(exr.string(), &img, &err, false) || img.channels < 3) {  // linear EXR: no sRGB decoding
     r.error = "cannot read pbrt-v3's output: " + err;
     return r;
   }
