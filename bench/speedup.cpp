@@ -156,6 +156,14 @@ int main(int argc, char **argv) {
         const fs::path dir = setup.out / (label + "_" + itype);
         fs::create_directories(dir);
         const fs::path input = dir / (label + ".pbrt");
+        // The scene's relative references (PLY meshes, textures) resolve
+        // against the written file's folder: link the scene folder's entries.
+        for (const fs::directory_entry &e : fs::directory_iterator(file.parent_path())) {
+          const fs::path link = dir / e.path().filename();
+          std::error_code ec;
+          if (e.path().extension() != ".pbrt" && !fs::exists(fs::symlink_status(link, ec)))
+            fs::create_symlink(fs::absolute(e.path()), link, ec);
+        }
         {
           std::ofstream os(input);
           os << FormatScene(*orig);
