@@ -89,6 +89,12 @@ void PrintSummary(const LscResult &r) {
 
 int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
   LscOptions options;
+  std::string error;
+  // A scene may name only new files for the LSC to write (app/outputs.h).
+  if (!CheckSceneNamedLscOutputs(scene.integrator, scene, cl, &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 1;
+  }
   try {
     ExtractLscIntegrator(&scene, &options);  // Integrator "lsc": lsc.* parameters first,
     for (const auto &[name, value] : cl.lscSettings)  // command-line flags override them
@@ -117,12 +123,14 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     RenderStats stats;
     LscRender out;
     out.image = Render(*req.scene, ro, &stats);
+    // Errors (without --permissive) or a film that cannot fit: no pixels,
+    // nothing to conclude from.
+    if (!stats.rendered) throw LscError(NotRenderedMessage(stats));
     out.cpuSeconds = stats.renderCpuSeconds;
     out.wallSeconds = stats.seconds - stats.buildSeconds;
     return out;
   };
 
-  std::string error;
   std::error_code ec;
   if (!cl.outFile.empty() && !cl.lscBuffers.empty() && std::filesystem::exists(cl.outFile) &&
       std::filesystem::equivalent(cl.outFile, cl.lscBuffers, ec)) {
@@ -134,7 +142,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     LscResult result;
     if (!cl.lscBuffers.empty()) {
       LightGroupImage buffers;
-      if (!ReadLightGroupExr(cl.lscBuffers, &buffers, &error)) {
+      if (!ReadLightGroupExr(cl.lscBuffers, &buffers, &error) || !CheckBuffersForScene(buffers, scene, cl, &error)) {
         std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
         return 1;
       }

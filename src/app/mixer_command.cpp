@@ -40,7 +40,7 @@ LscOptions SettingsFrom(const CommandLine &cl) {
 bool GetBuffers(const SceneDescription &scene, const CommandLine &cl, LightGroupImage *buffers) {
   std::string error;
   if (!cl.lscBuffers.empty()) {
-    if (!ReadLightGroupExr(cl.lscBuffers, buffers, &error)) {
+    if (!ReadLightGroupExr(cl.lscBuffers, buffers, &error) || !CheckBuffersForScene(*buffers, scene, cl, &error)) {
       std::fprintf(stderr, "lsc-pbrt: error: %s\n", error.c_str());
       return false;
     }
@@ -51,7 +51,10 @@ bool GetBuffers(const SceneDescription &scene, const CommandLine &cl, LightGroup
   ro.wholeFilmReason = "the light mixer needs every group buffer (both halves) at once";
   RenderStats stats;
   *buffers = Render(scene, ro, &stats);
-  if (buffers->NumPixels() == 0) return false;
+  if (!stats.rendered) {
+    std::fprintf(stderr, "lsc-pbrt: error: %s\n", NotRenderedMessage(stats).c_str());
+    return false;
+  }
   if (!cl.quiet) std::fprintf(stderr, "lsc-pbrt %s\n", FilmMemoryReport(stats).c_str());
   if (!cl.outFile.empty()) {
     if (!WriteRenderOutput(cl.outFile, *buffers, scene, cl, &error)) {
@@ -150,6 +153,11 @@ bool WriteMixerPageAfterLsc(const SceneDescription &scene, const LightGroupImage
 int RunApplyCommand(SceneDescription &scene, const CommandLine &cl) {
   try {
     LscOptions o;
+    std::string sceneOutputs;
+    if (!CheckSceneNamedLscOutputs(scene.integrator, scene, cl, &sceneOutputs)) {
+      std::fprintf(stderr, "%s\n", sceneOutputs.c_str());
+      return 1;
+    }
     ExtractLscIntegrator(&scene, &o);  // its lsc.* settings, then the command line's
     for (const auto &[name, value] : cl.lscSettings) ApplyLscSetting(&o, name, value);
     o.bounds.Validate();

@@ -1,12 +1,16 @@
 #include "app/outputs.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
 #include "parser/scene_hash.h"
 
 namespace lsc {
+
+namespace fs = std::filesystem;
 
 RenderOptions MakeRenderOptions(const CommandLine &cl) {
   RenderOptions ro;
@@ -136,11 +140,88 @@ bool RenderToOutput(const SceneDescription &scene, const std::string &path, cons
 
 std::string NotRenderedMessage(const RenderStats &stats) {
   if (stats.errors == 0) return "nothing rendered";
-  if (!stats.renderable)  // no camera, sampler or integrator: rendering anyway is no option
+  if (!stats.renderable)  // no camera, sampler or integrator, or no memory: --permissive is no option
     return "nothing rendered: the scene has " + std::to_string(stats.errors) + " error" + (stats.errors == 1 ? "" : "s") +
            " (listed above)";
   return "nothing rendered: the scene has " + std::to_string(stats.errors) + " error" + (stats.errors == 1 ? "" : "s") +
          " (listed above; --permissive renders anyway, as pbrt-v3 does)";
+}
+
+bool CheckSceneNamedLscOutputs(const Entity &integrator, const SceneDescription &scene, const CommandLine &cl,
+                               std::string *error) {
+  if (integrator.type != "lsc") return true;
+  const bool outFromCommandLine = cl.lscSettings.count("out") || cl.lscSettings.count("outfile");
+  for (const Param &p : integrator.params.Items()) {
+    const std::string where = scene.Location(p.span) + ": error: \"" + p.name + "\"";
+    if (p.name == "lsc.in-place" && !cl.lscSettings.count("in-place")) {
+      const bool off = (!p.bools.empty() && !p.bools[0]) ||
+                       (!p.strings.empty() && (p.strings[0] == "off" || p.strings[0] == "false" ||
+                                               p.strings[0] == "0" || p.strings[0] == "no"));
+      if (!off) {
+        *error = where + ": a scene cannot ask to rewrite its own files (they may be someone else's, or Include "
+                         "files elsewhere); in-place rewriting is only from the command line (--lsc-in-place)";
+        return false;
+      }
+    }
+    if ((p.name == "lsc.out" || p.name == "lsc.outfile") && !outFromCommandLine && !p.strings.empty()) {
+      const std::string &out = p.strings[0];
+      const fs::path path(out);
+      if (path.extension() != ".pbrt") {
+        *error = where + " \"" + out + "\": a scene may name only a new .pbrt file as the LSC's output "
+                 "(--lsc-out on the command line may name any)";
+        return false;
+      }
+      const std::string base = (path.parent_path() / path.stem()).string();
+      for (const std::string &f : {out, base + ".json", base + ".html", base + ".rejected.pbrt"}) {
+        std::error_code ec;
+        if (fs::exists(fs::symlink_status(f, ec)) || fs::is_symlink(fs::symlink_status(f, ec))) {
+          *error = where + " \"" + out + "\": " + f + " exists; a scene may not replace files (name another "
+                   "output, remove it, or give --lsc-out on the command line)";
+          return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+bool CheckBuffersForScene(const LightGroupImage &b, const SceneDescription &scene, const CommandLine &cl,
+                          std::string *error) {
+  auto size = [](int w, int h) { return std::to_string(w) + "x" + std::to_string(h); };
+  int w = scene.film.params.GetInt("xresolution", 1280), h = scene.film.params.GetInt("yresolution", 720);
+  if (cl.quick) w = std::max(1, w / 4), h = std::max(1, h / 4);  // as the scene builder
+  if (b.fullWidth > 0 && b.fullHeight > 0 && (b.fullWidth != w || b.fullHeight != h)) {
+    *error = cl.lscBuffers + ": the buffers are a " + size(b.fullWidth, b.fullHeight) + " render, the scene's film is " +
+             size(w, h) + (cl.quick ? " (with --quick)" : "") +
+             ": buffers of another resolution, or of another scene";
+    return false;
+  }
+  // Sums in double: a 4K film's totals lose nothing that matters here.
+  const size_t n = size_t(b.NumPixels());
+  for (int half = 0; half < b.NumHalves(); ++half) {
+    const std::string where = b.NumHalves() > 1 ? " in half " + std::to_string(half) : "";
+    double weight = 0;
+    for (size_t p = 0; p < n; ++p) weight += double(b.Weight(half)[p]);
+    if (weight < 0) {
+      *error = cl.lscBuffers + ": the filter weights" + where + " sum to " + std::to_string(weight) +
+               " < 0: no render gives that (were the values negated?)";
+      return false;
+    }
+    for (int g = 0; g < b.NumGroups(); ++g) {
+      double total[3] = {0, 0, 0};
+      const float *sum = b.Sum(half, g);
+      for (size_t p = 0; p < n; ++p)
+        for (int c = 0; c < 3; ++c) total[c] += double(sum[3 * p + c]);
+      for (int c = 0; c < 3; ++c)
+        if (total[c] < 0) {
+          *error = cl.lscBuffers + ": light group '" + b.Groups()[size_t(g)].name + "' has a negative " + "RGB"[c] +
+                   " total" + where + " (" + std::to_string(total[c]) +
+                   "): light is never negative (were the values negated?)";
+          return false;
+        }
+    }
+  }
+  return true;
 }
 
 void PrintRenderStats(const RenderStats &stats, double wallSeconds) {

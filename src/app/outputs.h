@@ -33,6 +33,24 @@ bool RenderToOutput(const SceneDescription &scene, const std::string &path, cons
 // Why a render produced no image (RenderStats::rendered false): the count
 // of errors and the way to render anyway (--permissive).
 std::string NotRenderedMessage(const RenderStats &stats);
+// --lsc-buffers: true when `buffers` can be a render of `scene` under this
+// command line: the same full frame as the scene's film (after --quick),
+// and no layer whose light or filter weight sums to less than zero (no
+// render gives that: the values were negated). Otherwise false with *error.
+// Checked whether verification runs or not (with it off, nothing else
+// would notice).
+bool CheckBuffersForScene(const LightGroupImage &buffers, const SceneDescription &scene, const CommandLine &cl,
+                          std::string *error);
+// Integrator "lsc" in a scene file may name the LSC's output ("string
+// lsc.out"), but a scene from someone else must not choose which files are
+// replaced: a scene-named output must be a .pbrt file that does not exist,
+// with no <stem>.json, .html or .rejected.pbrt beside it, and
+// "lsc.in-place" is refused (in-place rewriting only from the command line,
+// --lsc-in-place). What the command line gives (--lsc-out, --lsc-in-place)
+// wins and is not checked here. `lscIntegrator` is the scene's Integrator
+// before ExtractLscIntegrator. False with *error ("file:line:col: error: ...").
+bool CheckSceneNamedLscOutputs(const Entity &lscIntegrator, const SceneDescription &scene, const CommandLine &cl,
+                               std::string *error);
 // One line that bench/render.sh reads:
 // "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB",
 // then "lsc-pbrt film: ..." (FilmMemoryReport).

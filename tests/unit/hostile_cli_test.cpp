@@ -290,6 +290,21 @@ TEST_CASE("hostile: pixel counts are 64-bit and a film that cannot fit fails fas
     CHECK(seconds < 20);
     CHECK_FALSE(fs::exists(d / "big.exr"));
   }
+  // The LSC at 20000^2 printed that it needs 21 GiB and ended in bad_alloc
+  // later: its first render stops at the same check, and --permissive is
+  // not offered (it cannot help).
+  WriteText(d / "lsc.pbrt", Scene(kLight + kSphere, "", 20000, 20000));
+  {
+    auto t0 = std::chrono::steady_clock::now();
+    RunResult r = RunLimited(3072, "--quiet --lsc --lsc-out " + d / "lsc.lsc.pbrt" + " " + d / "lsc.pbrt");
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, "lsc.pbrt:3:1: error: the film (1 group x 2 halves x 20000x20000 px) needs 11.9 GiB"), r.output);
+    CHECK_FALSE(Has(r, "--permissive"));
+    CHECK_FALSE(Has(r, "bad_alloc"));
+    CHECK(seconds < 20);
+    CHECK_FALSE(fs::exists(d / "lsc.lsc.pbrt"));
+  }
   // 2147483647 x 1: float raster positions cannot address such a film.
   WriteText(d / "wide.pbrt", Scene(kLight + kSphere, "", 2147483647, 1));
   RunResult r = RunLimited(3072, "--quiet --outfile " + d / "wide.exr" + " " + d / "wide.pbrt");
@@ -303,4 +318,44 @@ TEST_CASE("hostile: pixel counts are 64-bit and a film that cannot fit fails fas
   r = RunLscPbrt("--quiet --outfile " + d / "grid.pfm" + " " + d / "grid.pbrt");
   CHECK(r.exitCode == 1);
   CHECK_MESSAGE(Has(r, "has 8 density values; expected nx*ny*nz = 2000*2000*2000 = 8000000000"), r.output);
+}
+
+TEST_CASE("hostile: --lsc-buffers of another resolution or with negated values is refused, verification or not") {
+  ScopedTempDir d("lsc_hostile_buffers");
+  const std::string world = "LightSource \"point\" \"point from\" [0 0 -3] \"string lightgroup\" \"key\"\n"
+                            "LightSource \"point\" \"point from\" [1 1 -3] \"string lightgroup\" \"fill\"\n" + kSphere;
+  WriteText(d / "scene.pbrt", Scene(world));
+  WriteText(d / "wide.pbrt", Scene(world, "", 24, 16));
+  RunResult r = RunLscPbrt("--quiet --outfile " + d / "b.exr" + " " + d / "scene.pbrt");
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  // The same groups, another film: accepted before (with verification off
+  // nothing re-rendered the scene to notice).
+  for (const char *verify : {"off", "on"}) {
+    CAPTURE(verify);
+    r = RunLscPbrt("--quiet --lsc-verify " + std::string(verify) + " --lsc-buffers " + d / "b.exr" + " --lsc-out " +
+                   d / "x.pbrt" + " " + d / "wide.pbrt");
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, "b.exr: the buffers are a 16x16 render, the scene's film is 24x16"), r.output);
+    CHECK_FALSE(fs::exists(d / "x.pbrt"));
+  }
+  // Negated light.
+  LightGroupImage img;
+  std::string err;
+  REQUIRE_MESSAGE(ReadLightGroupExr(d / "b.exr", &img, &err), err);
+  for (int h = 0; h < img.NumHalves(); ++h)
+    for (int g = 0; g < img.NumGroups(); ++g)
+      for (size_t i = 0; i < size_t(img.NumPixels()) * 3; ++i) img.Sum(h, g)[i] = -img.Sum(h, g)[i];
+  REQUIRE_MESSAGE(WriteLightGroupExr(d / "neg.exr", img, &err), err);
+  r = RunLscPbrt("--quiet --lsc-verify off --lsc-buffers " + d / "neg.exr" + " --lsc-out " + d / "x.pbrt" + " " +
+                 d / "scene.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, "neg.exr: light group 'key' has a negative R total"), r.output);
+  CHECK(Has(r, "were the values negated?"));
+  CHECK_FALSE(fs::exists(d / "x.pbrt"));
+  // /dev/zero as the mask hung.
+  r = RunShell("timeout 20 " + std::string(LSC_PBRT_EXE) + " --quiet --lsc-buffers " + d / "b.exr" +
+               " --lsc-mask /dev/zero --lsc-out " + d / "x.pbrt" + " " + d / "scene.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, "LSC mask: /dev/zero: not a regular file (a character device)"), r.output);
+  CHECK_FALSE(fs::exists(d / "x.pbrt"));
 }

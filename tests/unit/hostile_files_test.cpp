@@ -314,3 +314,54 @@ TEST_CASE("hostile: with input protection on, in-place rewriting still replaces 
   CHECK(ReadFileBytes(d / "lights.pbrt").find("\"rgb scale\" [0.5 0.5 0.5]") != std::string::npos);
   CHECK_FALSE(d.HasTempFiles());
 }
+
+TEST_CASE("hostile: a scene cannot choose which files the LSC replaces") {
+  // Integrator "lsc" "string lsc.outfile" "/elsewhere/victim.txt" overwrote
+  // victim.txt (and .json, .html) during a plain render; "lsc.in-place"
+  // rewrote a file the scene Includes by absolute path.
+  ScopedTempDir d("lsc_hostile_scene_out");
+  WriteText(d / "victim.txt", "precious");
+  WriteText(d / "taken.pbrt", "precious");
+  WriteText(d / "lights.pbrt", "LightSource \"point\" \"point from\" [ 1 1 -3 ]\n");
+  struct Case {
+    const char *name, *integrator, *message;
+  } cases[] = {
+      {"txt", "\"string lsc.outfile\" \"VICTIM\"",
+       "txt.pbrt:5:18: error: \"lsc.outfile\" \"VICTIM\": a scene may name only a new .pbrt file"},
+      {"exists", "\"string lsc.out\" \"TAKEN\"", "exists.pbrt:5:18: error: \"lsc.out\" \"TAKEN\": TAKEN exists"},
+      {"inplace", "\"bool lsc.in-place\" \"true\"",
+       "inplace.pbrt:5:18: error: \"lsc.in-place\": a scene cannot ask to rewrite its own files"},
+  };
+  auto expand = [&](std::string s) {
+    for (auto [key, value] : {std::pair<std::string, std::string>{"VICTIM", d / "victim.txt"},
+                              {"TAKEN", d / "taken.pbrt"}})
+      for (size_t p; (p = s.find(key)) != std::string::npos;) s.replace(p, key.size(), value);
+    return s;
+  };
+  for (const Case &c : cases) {
+    CAPTURE(c.name);
+    const std::string scene = d / (std::string(c.name) + ".pbrt");
+    WriteText(scene, Scene("Include \"" + d / "lights.pbrt" + "\"\nShape \"sphere\"\n", 16, 16, 2,
+                           expand(std::string("Integrator \"lsc\" ") + c.integrator + "\n")));
+    const std::string before = ReadFileBytes(scene);
+    RunResult r = RunLscPbrt("--quiet --outfile " + d / "out.exr" + " " + scene);
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, expand(c.message)), r.output);
+    CHECK(ReadFileBytes(d / "victim.txt") == "precious");
+    CHECK(ReadFileBytes(d / "taken.pbrt") == "precious");
+    CHECK(ReadFileBytes(d / "lights.pbrt") == "LightSource \"point\" \"point from\" [ 1 1 -3 ]\n");
+    CHECK(ReadFileBytes(scene) == before);
+    for (const char *f : {"victim.json", "victim.html", "taken.json", "taken.html", "out.exr"})
+      CHECK_FALSE(fs::exists(d.path / f));
+  }
+  // A new .pbrt is fine: the LSC writes it and its report beside it.
+  WriteText(d / "fresh.pbrt", Scene("Include \"" + d / "lights.pbrt" + "\"\nShape \"sphere\"\n", 16, 16, 2,
+                                    "Integrator \"lsc\" \"string lsc.out\" \"" + d / "new.pbrt" + "\"\n"));
+  RunResult r = RunLscPbrt("--quiet --lsc-max-spp 64 --lsc-verify off " + d / "fresh.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(fs::exists(d / "new.json"));
+  // ... but not twice.
+  r = RunLscPbrt("--quiet --lsc-max-spp 64 --lsc-verify off " + d / "fresh.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, " exists; a scene may not replace files"), r.output);
+}

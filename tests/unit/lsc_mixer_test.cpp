@@ -294,7 +294,8 @@ TEST_CASE("mixer cli: --mixer writes and names the page, --lsc-apply errors are 
   WriteTextFile(dir.path / "other.pbrt", "WorldBegin\nLightSource \"point\"\nWorldEnd\n");
   r = RunLscPbrt("--quiet --mixer --lsc-buffers " + dir / "b.exr " + dir / "other.pbrt");
   CHECK(r.exitCode == 1);
-  CHECK(r.output.find("do not match the scene") != std::string::npos);
+  // (its 1280x720 film differs first: "buffers of another resolution, or of another scene")
+  CHECK_MESSAGE(r.output.find("of another scene") != std::string::npos, r.output);
   // Choices.
   WriteTextFile(dir.path / "bad.json", "{\"format\": \"lsc-mixer-choice-1\",\n \"groups\": [{\"name\": \"nope\"}]}");
   r = RunLscPbrt("--lsc-apply " + dir / "bad.json " + scene.string());

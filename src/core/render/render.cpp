@@ -471,7 +471,8 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   const size_t fullBytes = FullFilmBytes(film);
   const bool canRender = integrator && scene->sampler && scene->camera && rangeOk;
   const FilmPlan plan = canRender ? PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx) : FilmPlan{};
-  const bool render = canRender && FilmFits(film, plan, opts, *integrator, desc, ctx) &&
+  const bool fits = canRender && FilmFits(film, plan, opts, *integrator, desc, ctx);
+  const bool render = fits &&
                       (opts.permissive || CountErrors(desc.diagnostics) + CountErrors(ctx.diagnostics) == 0);
   film.SetWindowRows(!render ? 0 : plan.banded ? plan.windowRows : H);
   film.Image().part = part;  // a banded part's sink writes a part's file
@@ -531,7 +532,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
     }
     stats->errors += int(CountErrors(desc.diagnostics));
     stats->rendered = render;
-    stats->renderable = canRender;
+    stats->renderable = fits;
   }
   return img;
 }

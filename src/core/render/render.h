@@ -79,7 +79,8 @@ struct RenderStats {
   double buildSeconds = 0;
   int warnings = 0, errors = 0;  // diagnostics of the parse and the build
   bool rendered = false;         // false: errors (not --permissive), or the film does not fit
-  bool renderable = false;       // false: no camera, sampler or integrator (--permissive cannot help)
+  bool renderable = false;       // false: no camera, sampler or integrator, or the film does not
+                                 // fit (--permissive cannot help)
   // Relative standard error of a factor the whole image carries
   // (Integrator::ImageScaleRelativeError: MLT's normalisation), 0 if none.
   double imageScaleRelativeError = 0;
