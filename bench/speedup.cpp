@@ -153,17 +153,22 @@ int main(int argc, char **argv) {
         row.integrator = itype;
         // The scene as the LSC sees it (resolution and integrator changed in
         // memory): written out, so that the rewritten file can be read back.
-        const fs::path dir = setup.out / (label + "_" + itype);
+        // The scene as it sits in scenes/ (its folder's entries and the
+        // other scene folders linked), so that relative references such as
+        // "geometry/x.ply" or "../dragon50/geometry/y.ply.gz" resolve.
+        const fs::path root = setup.out / (label + "_" + itype), dir = root / file.parent_path().filename();
         fs::create_directories(dir);
         const fs::path input = dir / (label + ".pbrt");
-        // The scene's relative references (PLY meshes, textures) resolve
-        // against the written file's folder: link the scene folder's entries.
-        for (const fs::directory_entry &e : fs::directory_iterator(file.parent_path())) {
-          const fs::path link = dir / e.path().filename();
-          std::error_code ec;
-          if (e.path().extension() != ".pbrt" && !fs::exists(fs::symlink_status(link, ec)))
-            fs::create_symlink(fs::absolute(e.path()), link, ec);
-        }
+        auto linkEntries = [](const fs::path &from, const fs::path &to, const fs::path &skip) {
+          for (const fs::directory_entry &e : fs::directory_iterator(from)) {
+            const fs::path link = to / e.path().filename();
+            std::error_code ec;
+            if (e.path() != skip && e.path().extension() != ".pbrt" && !fs::exists(fs::symlink_status(link, ec)))
+              fs::create_symlink(fs::absolute(e.path()), link, ec);
+          }
+        };
+        linkEntries(file.parent_path(), dir, {});
+        linkEntries(file.parent_path().parent_path(), root, file.parent_path());
         {
           std::ofstream os(input);
           os << FormatScene(*orig);
