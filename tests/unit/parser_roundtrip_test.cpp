@@ -196,8 +196,27 @@ TEST_CASE("--cat round trip of every corpus scene") {
     ++topLevel;
     for (int i = 1; i < scene->files.Count(); ++i)
       included.insert(std::filesystem::weakly_canonical(scene->files.Get(i).path).string());
-    for (const Diagnostic &d : scene->diagnostics)
-      CHECK_MESSAGE(d.severity != Diagnostic::Severity::Error, f << ": " << d.message);
+    // The corpus's own mistakes, which pbrt-v3 reports as errors too (and
+    // renders on; lsc-pbrt does with --permissive): they must be reported,
+    // and nothing else may be.
+    static const std::vector<std::pair<std::string, std::string>> kCorpusErrors = {
+        {"contemporary-bathroom.pbrt", "NamedMaterial \"light\" unknown"},
+        {"contemporary-bathroom.pbrt", "NamedMaterial \"low_light\" unknown"},
+    };
+    const std::string name = std::filesystem::path(f).filename().string();
+    for (const auto &[file, message] : kCorpusErrors) {
+      if (file != name) continue;
+      bool reported = false;
+      for (const Diagnostic &d : scene->diagnostics)
+        reported = reported || (d.severity == Diagnostic::Severity::Error && d.message.find(message) != std::string::npos);
+      CHECK_MESSAGE(reported, f << ": the corpus's error '" << message << "' was not reported");
+    }
+    for (const Diagnostic &d : scene->diagnostics) {
+      const bool known = std::any_of(kCorpusErrors.begin(), kCorpusErrors.end(), [&](const auto &k) {
+        return k.first == name && d.message.find(k.second) != std::string::npos;
+      });
+      CHECK_MESSAGE((d.severity != Diagnostic::Severity::Error || known), f << ": " << d.message);
+    }
     std::string why;
     CHECK_MESSAGE(RoundTrips(*scene, &why), f << ": " << why);
   }
