@@ -46,6 +46,7 @@ struct Row {
   double truth = 0, truthLow = 0, truthHigh = 0;
   double pbrt = -1;  // < 0: not run
   double bias2 = 0;
+  double gtNoise = 0;  // relMSE of the ground truth's own noise (subtracted)
   double breakEven = -1;
   std::string note;
 };
@@ -214,6 +215,15 @@ int main(int argc, char **argv) {
         const std::vector<float> gt = gtImg.Combine();
         const std::vector<float> gtReduced = gtImg.Combine(GroupScalesFor(gtImg, r));
         row.bias2 = RelMse(gtReduced, gt);
+        // The ground truth's own noise adds to every relMSE against it (its
+        // errors are independent of the renders'): estimated from its two
+        // halves, subtracted below. Without it a short ground truth pulls
+        // every ratio towards 1.
+        const double gtNoise =
+            gtImg.NumHalves() >= 2
+                ? VarianceFromHalves(gtImg, gt).perSample / double(std::max<int64_t>(1, gtImg.samplesPerPixel))
+                : 0;
+        row.gtNoise = gtNoise;
         auto reduced = LoadScene(o.outputPath);
         const int N = std::max(1, o.sceneSpp);
         double mO = 0, mR = 0, tO = 0, tR = 0;
@@ -222,8 +232,8 @@ int main(int argc, char **argv) {
         for (int k = 0; k < K; ++k) {
           TimedRender a = RenderScene(*scene, N, setup.seed + 10 + uint64_t(k), threads);
           TimedRender b = RenderScene(*reduced, N, setup.seed + 10 + uint64_t(k), threads);
-          msO.push_back(RelMseOf(a.image, gt));
-          msR.push_back(RelMseOf(b.image, gt));
+          msO.push_back(std::max(1e-12, RelMseOf(a.image, gt) - gtNoise));
+          msR.push_back(std::max(1e-12, RelMseOf(b.image, gt) - gtNoise));
           tO += a.renderCpu / K;
           tR += b.renderCpu / K;
         }
@@ -258,7 +268,8 @@ int main(int argc, char **argv) {
             if (pO.ok && pR.ok && pO.rgb.size() == gt.size()) {
               std::sort(wO.begin(), wO.end());
               std::sort(wR.begin(), wR.end());
-              const double eO = RelMse(pO.rgb, gt), eR = RelMse(pR.rgb, gt);
+              const double eO = std::max(1e-12, RelMse(pO.rgb, gt) - gtNoise),
+                           eR = std::max(1e-12, RelMse(pR.rgb, gt) - gtNoise);
               RenderVariance pvO{N * eO, 0}, pvR{N * std::max(1e-12, eR - row.bias2), 0};
               row.pbrt = EqualQualitySpeedup(pvO, wO[wO.size() / 2] / N, pvR, wR[wR.size() / 2] / N, row.bias2, 0, N,
                                              0, 1.96).value;
@@ -271,11 +282,12 @@ int main(int argc, char **argv) {
         const double saving = frame * (1 - 1 / std::max(1e-9, row.truth));
         row.breakEven = saving > 0 ? std::ceil(r.renderCpuSeconds / saving) : -1;
         std::printf("  predicted %.2fx [%.2f, %.2f], measured %.2fx [%.2f, %.2f], vs truth %.2fx [%.2f, %.2f]%s, "
-                    "b^2 %.2e; LSC renders %.1f CPU s, break-even %s frames\n",
+                    "b^2 %.2e, ground-truth noise %.2e (subtracted; originals' relMSE %.2e); LSC renders %.1f CPU s, "
+                    "break-even %s frames\n",
                     row.predicted, row.predictedLow, row.predictedHigh, row.measured, row.measuredLow, row.measuredHigh,
                     row.truth, row.truthLow, row.truthHigh,
-                    row.pbrt >= 0 ? (", pbrt-v3 " + Fmt("%.2f", row.pbrt) + "x").c_str() : "", row.bias2,
-                    r.renderCpuSeconds, row.breakEven < 0 ? "never" : Fmt("%.0f", row.breakEven).c_str());
+                    row.pbrt >= 0 ? (", pbrt-v3 " + Fmt("%.2f", row.pbrt) + "x").c_str() : "", row.bias2, row.gtNoise,
+                    mO, r.renderCpuSeconds, row.breakEven < 0 ? "never" : Fmt("%.0f", row.breakEven).c_str());
         std::fflush(stdout);
         rows.push_back(row);
       }
