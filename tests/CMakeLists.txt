@@ -27,10 +27,10 @@ add_dependencies(lsc_truth lsc-pbrt)
 add_dependencies(lsc_tests lsc_truth)  # scripts/test.sh builds lsc-pbrt and lsc_tests
 set(LSC_TRUTH_SCENE_LIST twins hidden offscreen dimfill areagrid caustic)
 # Overridable with -D (e.g. -DLSC_TRUTH_SEEDS=1-30 for a longer run).
-# CI runs three seeds per scene and configuration (36 runs, about 3 min on
-# 2 cores with the ground truth); bench_truth runs 30 at the default settings.
+# Ten seeds per scene and configuration (120 runs: about 11 CPU-min, 2 more
+# for the ground truth); bench_truth runs 30 at the default settings.
 if(NOT DEFINED LSC_TRUTH_SEEDS)
-  set(LSC_TRUTH_SEEDS "1-3")
+  set(LSC_TRUTH_SEEDS "1-10")
 endif()
 # Run configurations "name=flags|name=flags"; a configuration whose flags
 # lsc-pbrt does not know (yet) is skipped with a message.
