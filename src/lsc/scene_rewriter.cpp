@@ -171,6 +171,16 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
     if (s == 1.f && !tinted) continue;
     const LightEditability &e = edit_[i];
     const std::string where = sc.Location(l.span);
+    // A new spectrum "scale": over a non-spectrum one (which pbrt-v3
+    // ignores), else inserted after the light's type.
+    auto SetScaleParam = [&](const Param *p, const std::string &ins) {
+      if (p && p->span.Valid()) {
+        ed.Replace(p->span, ins);
+      } else {
+        const SourceSpan &typeSpan = sc.directives[size_t(l.directive)].argSpans[0];
+        ed.Insert(typeSpan.file, typeSpan.end, " " + ins);
+      }
+    };
     if (s == 0) {
       if (!e.removable) throw RewriteError(where + ": light cannot be removed: " + e.reason);
       ed.DeleteStatement(sc.directives[size_t(l.directive)].span);
@@ -200,12 +210,7 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
         std::string ins = change.kelvin > 0 ? "\"blackbody scale\" [" + FormatSceneNumber(change.kelvin) + " " +
                                                   FormatSceneNumber(s) + "]"
                                             : rgbText(t * s);
-        if (p && p->span.Valid()) {
-          ed.Replace(p->span, ins);  // pbrt-v3 ignores a non-spectrum "scale"
-        } else {
-          const SourceSpan &typeSpan = sc.directives[size_t(l.directive)].argSpans[0];
-          ed.Insert(typeSpan.file, typeSpan.end, " " + ins);
-        }
+        SetScaleParam(p, ins);
       }
       ++res.scaledLights;
     } else {
@@ -231,12 +236,7 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
       } else {
         std::string ss = FormatSceneNumber(s);
         std::string ins = "\"rgb scale\" [" + ss + " " + ss + " " + ss + "]";
-        if (p && p->span.Valid()) {
-          ed.Replace(p->span, ins);  // pbrt-v3 ignores a non-spectrum "scale"
-        } else {
-          const SourceSpan &typeSpan = sc.directives[size_t(l.directive)].argSpans[0];
-          ed.Insert(typeSpan.file, typeSpan.end, " " + ins);
-        }
+        SetScaleParam(p, ins);
       }
       ++res.scaledLights;
     }

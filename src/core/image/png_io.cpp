@@ -134,17 +134,25 @@ bool HasPngMagic(const std::string &path) {
   return n == 8 && png_sig_cmp(sig, 0, 8) == 0;
 }
 
-bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string *why) {
-  PngReadState s;
-  s.file = std::fopen(path.c_str(), "rb");
-  if (!s.file) {
+// Opens path, runs ReadPngRaw and releases libpng and the file; false with
+// *why set when the file cannot be opened (*ok then undefined).
+bool ReadPngFile(const std::string &path, PngReadState *s, PngErrorContext *ctx, bool *ok, std::string *why) {
+  s->file = std::fopen(path.c_str(), "rb");
+  if (!s->file) {
     *why = std::string("cannot open: ") + std::strerror(errno);
     return false;
   }
+  *ok = ReadPngRaw(s, ctx);
+  png_destroy_read_struct(s->png ? &s->png : nullptr, s->info ? &s->info : nullptr, nullptr);
+  std::fclose(s->file);
+  return true;
+}
+
+bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string *why) {
+  PngReadState s;
   PngErrorContext ctx;
-  bool ok = ReadPngRaw(&s, &ctx);
-  png_destroy_read_struct(s.png ? &s.png : nullptr, s.info ? &s.info : nullptr, nullptr);
-  std::fclose(s.file);
+  bool ok = false;
+  if (!ReadPngFile(path, &s, &ctx, &ok, why)) return false;
   if (!ok) {
     *why = s.tooLarge ? "image too large (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ")" +
                             (s.tooLargeWhy.empty() ? "" : ": " + s.tooLargeWhy)
@@ -174,15 +182,9 @@ bool ReadPng(const std::string &path, Image *out, int *alphaChannel, std::string
 bool ReadPngSize(const std::string &path, int *width, int *height, int *channels, std::string *why) {
   PngReadState s;
   s.infoOnly = true;
-  s.file = std::fopen(path.c_str(), "rb");
-  if (!s.file) {
-    *why = std::string("cannot open: ") + std::strerror(errno);
-    return false;
-  }
   PngErrorContext ctx;
-  bool ok = ReadPngRaw(&s, &ctx);
-  png_destroy_read_struct(s.png ? &s.png : nullptr, s.info ? &s.info : nullptr, nullptr);
-  std::fclose(s.file);
+  bool ok = false;
+  if (!ReadPngFile(path, &s, &ctx, &ok, why)) return false;
   if (!ok) {
     *why = std::string("cannot read PNG: ") + ctx.message;
     return false;
