@@ -89,6 +89,10 @@ Light Source Cleaner:
                        scales) that leave the image perceptually unchanged,
                        and write <scene>.lsc.pbrt plus a report.
   --lsc-out <path>     Output scene file (default <scene>.lsc.pbrt).
+  --lsc-overwrite      Let the LSC's outputs that the scene names (Integrator
+                       "lsc" "string lsc.out", or <scene>.lsc.pbrt when only
+                       the scene asks for the LSC) replace existing files;
+                       without it such a run stops before rendering.
   --lsc-buffers <exr>  Skip rendering: optimise over the light-group layers of
                        an EXR written by an earlier render of the same scene.
   --lsc-<setting> <v>  Any Light Source Cleaner setting (list below).
@@ -141,6 +145,7 @@ bool ParseCommandLine(int argc, char **argv, CommandLine *cl, std::string *error
     else if (a == "--toply") cl->toPly = true;
     else if (a == "--list-lights") cl->listLights = true;
     else if (a == "--lsc") cl->lsc = cl->lscFlag = true;
+    else if (a == "--lsc-overwrite") cl->lscOverwrite = true;  // a permission: runs nothing by itself
     else if (a == "--mixer") cl->mixer = true;
     else if (a == "--merge-incomplete") cl->mergeIncomplete = true;
     else if (a == "--permissive") cl->permissive = true;

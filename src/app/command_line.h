@@ -35,6 +35,7 @@ struct CommandLine {
   std::string lscBuffers;           // optimise over an existing EXR instead of rendering
   std::map<std::string, std::string> lscSettings;  // "--lsc-foo V" -> {"foo", "V"}
   bool lscFlag = false;             // "--lsc" itself was given (not only --lsc-* settings)
+  bool lscOverwrite = false;        // --lsc-overwrite: LSC outputs named by the scene may replace files
 
   // The light mixer (app/mixer_command.h).
   bool mixer = false;               // --mixer: write the mixer page

@@ -91,6 +91,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
   LscOptions options;
   std::string error;
   // A scene may name only new files for the LSC to write (app/outputs.h).
+  const Entity lscIntegrator = scene.integrator;  // before ExtractLscIntegrator
   if (!CheckSceneNamedLscOutputs(scene.integrator, scene, cl, &error)) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
@@ -104,6 +105,8 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     std::fprintf(stderr, "lsc-pbrt: error: %s\n", e.what());
     return 1;
   }
+  // Output names from the scene: every file the LSC writes must be new.
+  options.replaceExisting = !LscOutputsMustBeNew(lscIntegrator, cl);
   options.sceneSpp = OwnSamplesPerPixel(scene, cl);
   options.seed = cl.seed;
   if (!cl.quiet) options.log = [](const std::string &line) { std::fprintf(stderr, "%s\n", line.c_str()); };

@@ -158,6 +158,7 @@ int RunApplyCommand(SceneDescription &scene, const CommandLine &cl) {
       std::fprintf(stderr, "%s\n", sceneOutputs.c_str());
       return 1;
     }
+    const bool newFilesOnly = LscOutputsMustBeNew(scene.integrator, cl);  // before ExtractLscIntegrator
     ExtractLscIntegrator(&scene, &o);  // its lsc.* settings, then the command line's
     for (const auto &[name, value] : cl.lscSettings) ApplyLscSetting(&o, name, value);
     o.bounds.Validate();
@@ -179,7 +180,7 @@ int RunApplyCommand(SceneDescription &scene, const CommandLine &cl) {
     RewriteResult rr;
     try {
       rr = rewriter.Rewrite(changes, ro);
-      SceneRewriter::Write(rr);
+      SceneRewriter::Write(rr, newFilesOnly);
     } catch (const RewriteError &e) {
       throw LscError(e.what());
     }

@@ -6,6 +6,7 @@
 
 #include "image/image_io.h"
 #include "image/light_group_exr.h"
+#include "lsc/light_source_cleaner.h"
 #include "parser/scene_hash.h"
 
 namespace lsc {
@@ -147,10 +148,53 @@ std::string NotRenderedMessage(const RenderStats &stats) {
          " (listed above; --permissive renders anyway, as pbrt-v3 does)";
 }
 
+static bool OutFromCommandLine(const CommandLine &cl) {
+  return cl.lscSettings.count("out") || cl.lscSettings.count("outfile") || cl.lscSettings.count("in-place");
+}
+
+static bool SceneNamesLscOut(const Entity &integrator) {
+  for (const Param &p : integrator.params.Items())
+    if ((p.name == "lsc.out" || p.name == "lsc.outfile") && !p.strings.empty()) return true;
+  return false;
+}
+
+// The scene asked for the LSC, and the command line neither asked for it nor
+// named its output: the default output's name is the scene's choice.
+static bool SceneChoosesDefaultLscOut(const Entity &integrator, const CommandLine &cl) {
+  return integrator.type == "lsc" && !cl.lsc && cl.lscApply.empty() && !OutFromCommandLine(cl) &&
+         !SceneNamesLscOut(integrator);
+}
+
+bool LscOutputsMustBeNew(const Entity &integrator, const CommandLine &cl) {
+  if (integrator.type != "lsc" || cl.lscOverwrite || OutFromCommandLine(cl)) return false;
+  return SceneNamesLscOut(integrator) || SceneChoosesDefaultLscOut(integrator, cl);
+}
+
+// The first of `out` and the files the LSC writes beside it that exists, or "".
+static std::string ExistingLscOutput(const std::string &out) {
+  const fs::path path(out);
+  const std::string base = (path.parent_path() / path.stem()).string();
+  for (const std::string &f : {out, base + ".json", base + ".html", base + ".rejected.pbrt"}) {
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(f, ec))) return f;  // a dangling link too
+  }
+  return "";
+}
+
 bool CheckSceneNamedLscOutputs(const Entity &integrator, const SceneDescription &scene, const CommandLine &cl,
                                std::string *error) {
   if (integrator.type != "lsc") return true;
-  const bool outFromCommandLine = cl.lscSettings.count("out") || cl.lscSettings.count("outfile");
+  const bool outFromCommandLine = OutFromCommandLine(cl);
+  if (SceneChoosesDefaultLscOut(integrator, cl) && !cl.lscOverwrite) {
+    const std::string out = DefaultLscOutputPath(scene);
+    const std::string f = ExistingLscOutput(out);
+    if (!f.empty()) {
+      *error = scene.Location(integrator.span) + ": error: Integrator \"lsc\" writes its answer as " + out +
+               " (the default output), but " + f + " exists; a scene may not replace files (remove it, or on the "
+               "command line name the output with --lsc-out, or allow replacing with --lsc-overwrite)";
+      return false;
+    }
+  }
   for (const Param &p : integrator.params.Items()) {
     const std::string where = scene.Location(p.span) + ": error: \"" + p.name + "\"";
     if (p.name == "lsc.in-place" && !cl.lscSettings.count("in-place")) {
@@ -171,14 +215,12 @@ bool CheckSceneNamedLscOutputs(const Entity &integrator, const SceneDescription 
                  "(--lsc-out on the command line may name any)";
         return false;
       }
-      const std::string base = (path.parent_path() / path.stem()).string();
-      for (const std::string &f : {out, base + ".json", base + ".html", base + ".rejected.pbrt"}) {
-        std::error_code ec;
-        if (fs::exists(fs::symlink_status(f, ec)) || fs::is_symlink(fs::symlink_status(f, ec))) {
-          *error = where + " \"" + out + "\": " + f + " exists; a scene may not replace files (name another "
-                   "output, remove it, or give --lsc-out on the command line)";
-          return false;
-        }
+      const std::string f = cl.lscOverwrite ? std::string() : ExistingLscOutput(out);
+      if (!f.empty()) {
+        *error = where + " \"" + out + "\": " + f + " exists; a scene may not replace files (name another "
+                 "output, remove it, or on the command line name the output with --lsc-out, or allow replacing "
+                 "with --lsc-overwrite)";
+        return false;
       }
     }
   }

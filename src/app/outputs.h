@@ -46,11 +46,21 @@ bool CheckBuffersForScene(const LightGroupImage &buffers, const SceneDescription
 // replaced: a scene-named output must be a .pbrt file that does not exist,
 // with no <stem>.json, .html or .rejected.pbrt beside it, and
 // "lsc.in-place" is refused (in-place rewriting only from the command line,
-// --lsc-in-place). What the command line gives (--lsc-out, --lsc-in-place)
-// wins and is not checked here. `lscIntegrator` is the scene's Integrator
-// before ExtractLscIntegrator. False with *error ("file:line:col: error: ...").
+// --lsc-in-place). The same holds for the default output <stem>.lsc.pbrt
+// when the scene alone asked for the LSC (no --lsc or other --lsc-* flag):
+// a plain render of a scene with Integrator "lsc" never replaces an earlier
+// answer. What the command line gives (--lsc-out, --lsc-in-place, --lsc
+// with its default output) wins and is not checked here; --lsc-overwrite
+// lets scene-chosen names replace existing files (still .pbrt only, never
+// an input). `lscIntegrator` is the scene's Integrator before
+// ExtractLscIntegrator. False with *error ("file:line:col: error: ...").
 bool CheckSceneNamedLscOutputs(const Entity &lscIntegrator, const SceneDescription &scene, const CommandLine &cl,
                                std::string *error);
+// True when the names of the files the LSC (or --lsc-apply) writes come from
+// the scene, as above, and --lsc-overwrite is not given: every file it
+// writes, Include copies and the report too, must then be new
+// (LscOptions::replaceExisting false).
+bool LscOutputsMustBeNew(const Entity &lscIntegrator, const CommandLine &cl);
 // One line that bench/render.sh reads:
 // "lsc-pbrt stats: wall W s, render R s, samples/s S, rays/s Y, peak RSS M MB",
 // then "lsc-pbrt film: ..." (FilmMemoryReport).

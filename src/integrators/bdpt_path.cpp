@@ -281,6 +281,7 @@ int GenerateCameraSubpath(const Scene &scene, Sampler &sampler, MemoryArena &are
   cs.pLens = sampler.Get2D();
   RayDifferential ray;
   float w = camera.GenerateRayDifferential(cs, &ray);
+  BlameCameraRay();
   Spectrum beta(w);
   ray.ScaleDifferentials(raySpread);
   ray.medium = scene.cameraMedium;
@@ -305,6 +306,7 @@ int GenerateLightSubpath(const Scene &scene, Sampler &sampler, MemoryArena &aren
   Vec2f u1 = sampler.Get2D();
   Vec2f u2 = sampler.Get2D();
   Spectrum Le = light->Sample_Le(u1, u2, time, &ray, &nLight, &pdfPos, &pdfDir);
+  BlameEmittedRay(light->descIndex);
   if (pdfPos == 0 || pdfDir == 0 || Le.IsBlack()) return 0;
   // Rays leave finite lights in the light's medium (pbrt-v3: rays of
   // infinite and distant lights start in vacuum).
@@ -449,6 +451,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
       Vec3f wi;
       float pdf = 0;
       Spectrum lightWeight = light.Sample_Li(pt.It(), sampler.Get2D(), &wi, &pdf, &vis);
+      BlameSampledLight(light.descIndex);
       if (pdf > 0 && lightPdf > 0 && !lightWeight.IsBlack()) {
         sampled = Vertex::MakeLight(&light, vis.p1, lightWeight / (pdf * lightPdf), 0);
         sampled.pdfFwd = sampled.PdfLightOrigin(scene, pt, ls);

@@ -201,6 +201,7 @@ void TracePhoton(const Scene &scene, const bdpt::LightSampling &ls, const Grid &
   Vec3f nLight;
   float pdfPos = 0, pdfDir = 0;
   const Spectrum Le = light.Sample_Le(u0, u1, time, &r, &nLight, &pdfPos, &pdfDir);
+  BlameEmittedRay(light.descIndex);
   if (pdfPos == 0 || pdfDir == 0 || Le.IsBlack()) return;
   Spectrum beta = Le * (AbsDot(nLight, r.d) / (lightPdf * pdfPos * pdfDir));
   if (beta.IsBlack() || beta.HasNaN()) return;
@@ -331,6 +332,7 @@ void SPPMIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
           cs.pLens = sampler->Get2D();
           RayDifferential ray;
           const float w = scene.camera->GenerateRayDifferential(cs, &ray);
+          BlameCameraRay();
           if (!(w > 0)) continue;
           ray.medium = scene.cameraMedium;
           ray.ScaleDifferentials(invSqrtSPP);

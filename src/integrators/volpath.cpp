@@ -61,6 +61,7 @@ Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Li
   float lightPdf = 0, scatteringPdf = 0;
   VisibilityTester vis;
   Spectrum Li = light.Sample_Li(it, uLight, &wi, &lightPdf, &vis);
+  BlameSampledLight(light.descIndex);
   if (lightPdf > 0 && !Li.IsBlack()) {
     Spectrum f = sp.F(wi, flags, &scatteringPdf);
     if (!f.IsBlack()) {

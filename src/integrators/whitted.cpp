@@ -37,6 +37,7 @@ class WhittedIntegrator : public Integrator {
       if (IsDeltaLight(light->flags)) sampler.Skip2D();
       else u = sampler.Get2D();
       Spectrum Li = light->Sample_Li(isect, u, &wi, &pdf, &vis);
+      BlameSampledLight(light->descIndex);
       if (Li.IsBlack() || pdf == 0) continue;
       Spectrum f = isect.bsdf->f(wo, wi);
       if (!f.IsBlack() && vis.Unoccluded(scene)) L->Add(light->group, beta * f * Li * (AbsDot(wi, n) / pdf));

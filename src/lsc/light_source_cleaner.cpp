@@ -838,6 +838,21 @@ void LscRun::Verify() {
 
 // ---- 6. Report ----
 void LscRun::Report() {
+  std::string base = o_.reportBasePath;
+  if (base.empty()) {
+    fs::path p(R_.outputPath);
+    base = (p.parent_path() / p.stem()).string() + (o_.inPlace ? ".lsc" : "");
+  }
+  // Names the scene chose: every file new, or none written.
+  const bool newOnly = !o_.replaceExisting;
+  auto requireNew = [&](const std::string &f) {
+    std::error_code ec;
+    if (newOnly && fs::exists(fs::symlink_status(f, ec)))
+      throw LscError(f + ": exists; not replacing it: the LSC's output names come from the scene, which may not "
+                         "replace files (nothing was written; --lsc-out or --lsc-overwrite on the command line "
+                         "replaces it)");
+  };
+  if (o_.writeReport) requireNew(base + ".json"), requireNew(base + ".html");
   if (haveRewrite_) {
     RewriteResult out = rewrite_;
     if (R_.verified && !R_.verifyPassed && !o_.inPlace) {
@@ -855,7 +870,8 @@ void LscRun::Report() {
       R_.warnings.push_back("verification failed: the scene files were not changed (in-place mode)");
     }
     try {
-      if (!out.files.empty()) SceneRewriter::Write(out);
+      for (const RewrittenFile &f : out.files) requireNew(f.path);
+      if (!out.files.empty()) SceneRewriter::Write(out, newOnly);
     } catch (const RewriteError &e) {
       throw LscError(e.what());
     }
@@ -863,16 +879,11 @@ void LscRun::Report() {
     if (R_.rejected) R_.topLevelFiles.clear();
   }
   if (o_.writeReport) {
-    std::string base = o_.reportBasePath;
-    if (base.empty()) {
-      fs::path p(R_.outputPath);
-      base = (p.parent_path() / p.stem()).string() + (o_.inPlace ? ".lsc" : "");
-    }
     R_.reportJsonPath = base + ".json";
     R_.reportHtmlPath = base + ".html";
     R_.totalSeconds = Since(t0_);
     std::string err;
-    if (!WriteLscReport(R_, R_.reportJsonPath, R_.reportHtmlPath, &err)) throw LscError("LSC report: " + err);
+    if (!WriteLscReport(R_, R_.reportJsonPath, R_.reportHtmlPath, &err, newOnly)) throw LscError("LSC report: " + err);
     R_.writtenFiles.push_back(R_.reportJsonPath);
     R_.writtenFiles.push_back(R_.reportHtmlPath);
   }

@@ -91,6 +91,9 @@ struct LscOptions {
   bool writeScene = true;               // false: optimise and report only
   bool writeReport = true;
   std::string reportBasePath;           // "" = output path without ".pbrt": <base>.json / <base>.html
+  // false: the output names come from the scene (app/outputs.h), and no file
+  // the LSC writes may exist already: an error before any is written.
+  bool replaceExisting = true;
   bool verify = true;                   // needs a renderer
   uint64_t verifySeed = 0x5eed0001;     // the reduced scene's render; +1 for the original's
   ProgressCallback progress;            // forwarded to the optimizer

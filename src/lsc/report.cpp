@@ -419,7 +419,7 @@ std::string LscReportHtml(const LscResult &r) {
 }
 
 bool WriteLscReport(const LscResult &r, const std::string &jsonPath, const std::string &htmlPath,
-                    std::string *error) {
+                    std::string *error, bool newFilesOnly) {
   auto write = [&](const std::string &path, const std::string &text, AtomicFile &af) {
     std::ofstream os(af.TempPath(), std::ios::binary | std::ios::trunc);
     os.write(text.data(), std::streamsize(text.size()));
@@ -430,7 +430,8 @@ bool WriteLscReport(const LscResult &r, const std::string &jsonPath, const std::
     }
     return true;
   };
-  AtomicFile aj(jsonPath), ah(htmlPath);
+  const unsigned flags = newFilesOnly ? unsigned(AtomicFile::kNoReplace) : 0u;
+  AtomicFile aj(jsonPath, flags), ah(htmlPath, flags);
   if (!write(jsonPath, LscReportJson(r), aj)) return false;
   if (!write(htmlPath, LscReportHtml(r), ah)) return false;
   return aj.Commit(error) && ah.Commit(error);

@@ -11,8 +11,9 @@ namespace lsc {
 struct LscResult;
 
 // Writes both files atomically. Returns false and sets *error on failure.
+// newFilesOnly: neither file may exist (AtomicFile::kNoReplace).
 bool WriteLscReport(const LscResult &result, const std::string &jsonPath, const std::string &htmlPath,
-                    std::string *error);
+                    std::string *error, bool newFilesOnly = false);
 
 std::string LscReportJson(const LscResult &result);
 std::string LscReportHtml(const LscResult &result);

@@ -347,15 +347,24 @@ RewriteResult SceneRewriter::Rewrite(const std::vector<LightChange> &changes, co
   return res;
 }
 
-void SceneRewriter::Write(const RewriteResult &result) {
+void SceneRewriter::Write(const RewriteResult &result, bool newFilesOnly) {
   std::vector<std::unique_ptr<AtomicFile>> files;
+  if (newFilesOnly)
+    for (const RewrittenFile &f : result.files) {
+      std::error_code ec;
+      if (fs::exists(fs::symlink_status(f.path, ec)))
+        throw RewriteError(f.path + ": exists; not replacing it (the output's name comes from the scene, which "
+                                    "may not replace files; nothing was written)");
+    }
   for (const RewrittenFile &f : result.files) {
     fs::path parent = fs::path(f.path).parent_path();
     const std::string dir = parent.empty() ? std::string(".") : parent.string();
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw RewriteError(f.path + ": output folder " + dir + " does not exist");
     if (access(dir.c_str(), W_OK) != 0) throw RewriteError(f.path + ": output folder " + dir + " is not writable");
-    files.push_back(std::make_unique<AtomicFile>(f.path, f.replacesInput ? AtomicFile::kMayReplaceInput : 0u));
+    files.push_back(std::make_unique<AtomicFile>(
+        f.path, (f.replacesInput ? unsigned(AtomicFile::kMayReplaceInput) : 0u) |
+                    (newFilesOnly ? unsigned(AtomicFile::kNoReplace) : 0u)));
     std::ofstream os(files.back()->TempPath(), std::ios::binary | std::ios::trunc);
     os.write(f.text.data(), std::streamsize(f.text.size()));
     os.close();

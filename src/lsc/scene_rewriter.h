@@ -118,8 +118,11 @@ class SceneRewriter {
 
   // Writes every file atomically: all temporaries first, renamed only when
   // all were written (a failure leaves no partial or new file). Throws
-  // RewriteError naming the path (e.g. a read-only folder).
-  static void Write(const RewriteResult &result);
+  // RewriteError naming the path (e.g. a read-only folder). newFilesOnly:
+  // every file must be new (names a scene chose, app/outputs.h): an
+  // existing one is an error before anything is written (and AtomicFile's
+  // kNoReplace catches one created in between).
+  static void Write(const RewriteResult &result, bool newFilesOnly = false);
 
  private:
   const SceneDescription &scene_;

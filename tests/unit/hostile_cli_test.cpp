@@ -95,7 +95,40 @@ TEST_CASE("hostile: rays Embree would abort on are skipped and counted, not pass
   WriteText(d / "far.pbrt", scene);
   RunResult r = RunLscPbrt("--outfile " + d / "far.pfm" + " " + d / "far.pbrt");
   CHECK_MESSAGE(r.exitCode == 0, r.output);
-  CHECK(Has(r, "rays with a NaN or infinite origin or direction were skipped"));
+  // Charged to the Camera statement, with every camera ray counted (16x16, 2 spp).
+  CHECK_MESSAGE(Has(r, "far.pbrt:2:1: warning: 512 camera rays with a NaN or infinite origin or direction (or beyond "
+                       "Embree's range, 1.8e18) were skipped"),
+                r.output);
+}
+
+TEST_CASE("hostile: skipped rays name the light responsible, most rays first, repeats collapsed") {
+  // Two spheres 1.5e18 away make the world's radius 1.5e18 (Embree drops
+  // anything farther): a distant light's shadow rays then end 3e18 away,
+  // beyond what Embree takes. Five such lights: three warnings in full,
+  // the other two summed up in one line.
+  ScopedTempDir d("lsc_hostile_far_light");
+  std::string lights;
+  for (int i = 0; i < 5; ++i)
+    lights += "LightSource \"distant\" \"point from\" [ 0 " + std::to_string(i) + " -1 ] \"point to\" [ 0 0 0 ] "
+              "\"rgb L\" [ " + std::to_string(i + 1) + " 1 1 ]\n";
+  const std::string far = "AttributeBegin\nTranslate 1.5e18 0 0\nShape \"sphere\"\nAttributeEnd\n"
+                          "AttributeBegin\nTranslate -1.5e18 0 0\nShape \"sphere\"\nAttributeEnd\n";
+  WriteText(d / "one.pbrt", Scene(kLight + lights.substr(0, lights.find('\n') + 1) + kSphere + far));
+  RunResult r = RunLscPbrt("--outfile " + d / "one.pfm" + " " + d / "one.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK_MESSAGE(Has(r, "one.pbrt:7:1: warning: "), r.output);
+  CHECK_MESSAGE(Has(r, " rays to or from this light with a NaN or infinite origin or direction"), r.output);
+  CHECK_FALSE(Has(r, "camera rays"));
+  CHECK_FALSE(Has(r, "this shape"));
+
+  WriteText(d / "five.pbrt", Scene(kLight + lights + kSphere + far));
+  r = RunLscPbrt("--outfile " + d / "five.pfm" + " " + d / "five.pbrt");
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  int full = 0;
+  for (int line = 7; line <= 11; ++line)
+    full += Has(r, "five.pbrt:" + std::to_string(line) + ":1: warning: ");
+  CHECK_MESSAGE(full == 3, r.output);
+  CHECK_MESSAGE(Has(r, "from 2 more statements like the above"), r.output);
 }
 
 TEST_CASE("hostile: an error means exit 1 before rendering; --permissive renders as pbrt-v3 does") {

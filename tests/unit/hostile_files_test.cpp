@@ -365,3 +365,89 @@ TEST_CASE("hostile: a scene cannot choose which files the LSC replaces") {
   CHECK(r.exitCode == 1);
   CHECK_MESSAGE(Has(r, " exists; a scene may not replace files"), r.output);
 }
+
+TEST_CASE("hostile: a plain render of a scene with Integrator lsc never replaces an earlier answer") {
+  // The default output <stem>.lsc.pbrt (and .json, .html) is the scene's
+  // choice when only the scene asks for the LSC: an existing file there was
+  // replaced by a plain render. It stays unless the command line names the
+  // output (--lsc-out), asks for the LSC (--lsc) or allows it (--lsc-overwrite).
+  ScopedTempDir d("lsc_hostile_default_out");
+  const std::string scene = d / "plain.pbrt";
+  WriteText(scene, Scene("Shape \"sphere\"\n", 16, 16, 2, "Integrator \"lsc\"\n"));
+  const std::string flags = "--quiet --lsc-max-spp 64 --lsc-verify off ";
+  for (const char *existing : {"plain.lsc.pbrt", "plain.lsc.json", "plain.lsc.html"}) {
+    CAPTURE(existing);
+    WriteText(d / existing, "precious");
+    RunResult r = RunLscPbrt("--quiet --outfile " + d / "out.exr" + " " + scene);
+    CHECK(r.exitCode == 1);
+    CHECK_MESSAGE(Has(r, "plain.pbrt:5:1: error: Integrator \"lsc\" writes its answer as " + d / "plain.lsc.pbrt" +
+                             " (the default output), but " + d / existing + " exists; a scene may not replace files"),
+                  r.output);
+    CHECK_MESSAGE(Has(r, "--lsc-overwrite"), r.output);
+    CHECK(ReadFileBytes(d / existing) == "precious");
+    CHECK_FALSE(fs::exists(d / "out.exr"));  // stopped before rendering
+    for (const char *f : {"plain.lsc.pbrt", "plain.lsc.json", "plain.lsc.html"})
+      if (std::string(f) != existing) CHECK_FALSE(fs::exists(d.path / f));
+    fs::remove(d / existing);
+  }
+  // No earlier answer: written. A second plain render refuses to replace it.
+  RunResult r = RunLscPbrt("--lsc-objective lights " + flags + scene);
+  REQUIRE_MESSAGE(r.exitCode == 0, r.output);
+  REQUIRE(fs::exists(d / "plain.lsc.pbrt"));
+  WriteText(d / "plain.lsc.pbrt", "edited by hand");
+  // (--lsc-objective is a command-line LSC flag: use the scene's settings only.)
+  WriteText(scene, Scene("Shape \"sphere\"\n", 16, 16, 2,
+                         "Integrator \"lsc\" \"string lsc.objective\" \"lights\" \"integer lsc.max-spp\" 64 "
+                         "\"bool lsc.verify\" \"false\"\n"));
+  r = RunLscPbrt("--quiet " + scene);
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, " exists; a scene may not replace files"), r.output);
+  CHECK(ReadFileBytes(d / "plain.lsc.pbrt") == "edited by hand");
+  // --lsc-overwrite allows it (a permission, not a request: the scene asked for the LSC).
+  r = RunLscPbrt("--quiet --lsc-overwrite " + scene);
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(ReadFileBytes(d / "plain.lsc.pbrt").find("WorldBegin") != std::string::npos);
+  // --lsc on the command line: its documented default output is replaced, as an image output is.
+  WriteText(d / "plain.lsc.pbrt", "edited by hand");
+  r = RunLscPbrt("--quiet --lsc " + scene);
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(ReadFileBytes(d / "plain.lsc.pbrt").find("WorldBegin") != std::string::npos);
+  // --lsc-out names it: replaced.
+  WriteText(d / "plain.lsc.pbrt", "edited by hand");
+  r = RunLscPbrt("--quiet --lsc-out " + d / "plain.lsc.pbrt" + " " + scene);
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(ReadFileBytes(d / "plain.lsc.pbrt").find("WorldBegin") != std::string::npos);
+  // A scene cannot grant itself the permission.
+  WriteText(d / "self.pbrt", Scene("Shape \"sphere\"\n", 16, 16, 2, "Integrator \"lsc\" \"bool lsc.overwrite\" \"true\"\n"));
+  r = RunLscPbrt("--quiet " + d / "self.pbrt");
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, "self.pbrt:5:18: error: unknown lsc setting 'overwrite'"), r.output);
+  CHECK(d.HasTempFiles() == false);
+}
+
+TEST_CASE("hostile: an LSC output named by the scene never replaces the Include copies beside it") {
+  // The rewritten copy of a changed Include file goes beside the output as
+  // <stem>.lsc.pbrt; with a scene-named output it must be new like the
+  // others, or nothing is written.
+  ScopedTempDir d("lsc_hostile_include_copy");
+  // A light behind the sphere: the camera sees nothing of it, the LSC removes it.
+  WriteText(d / "lights.pbrt", "LightSource \"point\" \"point from\" [ 0 0 30 ]\n");
+  WriteText(d / "lights.lsc.pbrt", "precious");
+  const std::string scene = d / "inc.pbrt";
+  WriteText(scene, Scene("Include \"lights.pbrt\"\nShape \"sphere\"\n", 16, 16, 2,
+                         "Integrator \"lsc\" \"string lsc.out\" \"" + d / "new.pbrt" +
+                             "\" \"string lsc.objective\" \"lights\" \"integer lsc.max-spp\" 64 "
+                             "\"bool lsc.verify\" \"false\"\n"));
+  RunResult r = RunLscPbrt("--quiet " + scene);
+  CHECK(r.exitCode == 1);
+  CHECK_MESSAGE(Has(r, d / "lights.lsc.pbrt" + ": exists; not replacing it"), r.output);
+  CHECK(ReadFileBytes(d / "lights.lsc.pbrt") == "precious");
+  for (const char *f : {"new.pbrt", "new.json", "new.html"}) CHECK_FALSE(fs::exists(d.path / f));
+  CHECK_FALSE(d.HasTempFiles());
+  // With --lsc-overwrite the answer is written, the Include copy included.
+  r = RunLscPbrt("--quiet --lsc-overwrite " + scene);
+  CHECK_MESSAGE(r.exitCode == 0, r.output);
+  CHECK(fs::exists(d / "new.pbrt"));
+  CHECK(ReadFileBytes(d / "lights.lsc.pbrt").find("precious") == std::string::npos);
+  CHECK(ReadFileBytes(d / "lights.pbrt") == "LightSource \"point\" \"point from\" [ 0 0 30 ]\n");
+}

@@ -304,3 +304,40 @@ TEST_CASE("curve: ribbon orientation, bspline and multi-segment bezier") {
   CHECK(Hit(*m, Vec3f(-1.99f, 0.005f, -5), Vec3f(0, 0, 1), &si, &t));
   CHECK_FALSE(Hit(*m, Vec3f(0, 1.06f, -5), Vec3f(0, 0, 1), &si, &t));
 }
+
+TEST_CASE("skipped rays are charged to the statement that made them (scene/ray_blame.h)") {
+  std::unique_ptr<SceneDescription> keep;
+  auto scene = BuildFromText("LightSource \"point\" \"point from\" [0 0 -3]\nShape \"disk\"\nShape \"sphere\" \"float radius\" 0.5\n",
+                             &keep);
+  REQUIRE(ErrorCount(*scene) == 0);
+  const float nan = std::nanf("");
+  SurfaceInteraction si;
+  // A camera ray with a NaN origin: the camera's.
+  BlameCameraRay();
+  CHECK_FALSE(scene->Intersect(Ray(Vec3f(nan, 0, -5), Vec3f(0, 0, 1)), &si));
+  // A hit on the sphere (shape 1; the disk at z = 0 is behind it), then a
+  // continuation ray with a NaN direction: the sphere's.
+  REQUIRE(scene->Intersect(Ray(Vec3f(0, 0, -5), Vec3f(0, 0, 1)), &si));
+  CHECK(si.p.z == doctest::Approx(-0.5f));
+  CHECK_FALSE(scene->Intersect(Ray(si.p, Vec3f(nan, 0, 1)), &si));
+  // A light sampled, then a shadow ray with a huge direction: the light's; a
+  // shadow ray with a bad origin stays the surface's.
+  BlameSampledLight(0);
+  CHECK_FALSE(scene->IntersectP(Ray(Vec3f(0, 0, -0.5f), Vec3f(0, 0, -1e19f), 0.999f)));
+  CHECK_FALSE(scene->IntersectP(Ray(Vec3f(0, 0, -0.5f), Vec3f(0, 0, -3e19f), 0.999f)));
+  CHECK_FALSE(scene->IntersectP(Ray(Vec3f(0, 0, 1e19f), Vec3f(0, 0, -1), 0.999f)));
+  CHECK(scene->invalidRays.load() == 5);
+  // Most rays first: the sphere (the NaN direction, the bad origin) and the
+  // light (two shadow rays), then the camera.
+  std::vector<Scene::InvalidRayCount> b = scene->InvalidRaysByBlame();
+  REQUIRE(b.size() == 3);
+  auto rays = [&](RayBlame::Kind kind, int index) -> int64_t {
+    for (const Scene::InvalidRayCount &c : b)
+      if (c.kind == kind && c.index == index) return c.rays;
+    return 0;
+  };
+  CHECK(rays(RayBlame::kShape, 1) == 2);
+  CHECK(rays(RayBlame::kLight, 0) == 2);
+  CHECK(rays(RayBlame::kCamera, -1) == 1);
+  CHECK(b[2].kind == RayBlame::kCamera);
+}

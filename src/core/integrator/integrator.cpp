@@ -108,6 +108,7 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
   float lightPdf = 0, scatteringPdf = 0;
   VisibilityTester vis;
   Spectrum Li = light.Sample_Li(it, uLight, &wi, &lightPdf, &vis);
+  BlameSampledLight(light.descIndex);
   if (lightPdf > 0 && !Li.IsBlack()) {
     Spectrum f = it.bsdf->f(it.wo, wi, bsdfFlags) * AbsDot(wi, it.shading.n);
     scatteringPdf = it.bsdf->Pdf(it.wo, wi, bsdfFlags);

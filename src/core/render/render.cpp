@@ -19,6 +19,41 @@
 
 namespace lsc {
 
+// Rays Embree would abort on, skipped by Scene::Intersect(P): one warning per
+// statement to blame (scene/ray_blame.h), most rays first, the first
+// RepeatLimiter::kShown in full and the rest summed up in one line.
+static void WarnInvalidRays(const Scene &scene, const SceneDescription &desc, SceneBuildContext &ctx) {
+  const std::vector<Scene::InvalidRayCount> blame = scene.InvalidRaysByBlame();
+  const std::string what = " with a NaN or infinite origin or direction (or beyond Embree's range, 1.8e18) were "
+                           "skipped";
+  int64_t restRays = 0;
+  size_t rest = 0, shown = 0;
+  for (const Scene::InvalidRayCount &b : blame) {
+    if (shown == size_t(RepeatLimiter::kShown)) {
+      restRays += b.rays, ++rest;
+      continue;
+    }
+    ++shown;
+    const std::string n = WithThousands(b.rays);
+    if (b.kind == RayBlame::kShape && size_t(b.index) < desc.shapes.size()) {
+      ctx.Warning(desc.shapes[size_t(b.index)].span, n + " rays from this shape's surface" + what +
+                                                         " (degenerate or huge geometry); those samples lose light");
+    } else if (b.kind == RayBlame::kLight && size_t(b.index) < desc.lights.size()) {
+      ctx.Warning(desc.lights[size_t(b.index)].span,
+                  n + " rays to or from this light" + what + " (a degenerate or far-away light); those samples lose light");
+    } else if (b.kind == RayBlame::kCamera) {
+      ctx.Warning(desc.camera.span, n + " camera rays" + what +
+                                        " (the camera's position or lens is degenerate or too far away); those samples "
+                                        "are black");
+    } else {
+      ctx.Warning(SourceSpan{}, n + " rays" + what + " (degenerate geometry or light); those samples lose light");
+    }
+  }
+  if (rest > 0)
+    ctx.Warning(SourceSpan{}, WithThousands(restRays) + " more rays" + what + ", from " + WithThousands(int64_t(rest)) +
+                                  " more statements like the above");
+}
+
 double ProcessCpuSeconds() {
   rusage u;
   getrusage(RUSAGE_SELF, &u);
@@ -176,6 +211,7 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
         cs.pLens = sampler->Get2D();
         RayDifferential ray;
         float wt = scene.camera->GenerateRayDifferential(cs, &ray);
+        BlameCameraRay();
         ray.medium = scene.cameraMedium;
         ray.ScaleDifferentials(rayDiffScale);
         L.Clear();
@@ -494,9 +530,7 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   const size_t heldBytes = film.Image().MemoryBytes();
   if (plan.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
 
-  if (int64_t bad = scene->invalidRays.load())
-    ctx.Warning(SourceSpan{}, std::to_string(bad) + " rays with a NaN or infinite origin or direction were skipped "
-                              "(degenerate geometry or light; those samples lose light)");
+  if (scene->invalidRays.load() > 0) WarnInvalidRays(*scene, desc, ctx);
   ctx.FlushRepeats();
   LightGroupImage img = film.TakeImage();
   // Integrators that count their own samples (sppm: iterations, mlt:

@@ -7,7 +7,9 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "camera/camera.h"
@@ -18,6 +20,7 @@
 #include "material/material.h"
 #include "sampler/sampler.h"
 #include "scene/build_context.h"
+#include "scene/ray_blame.h"
 
 namespace lsc {
 
@@ -29,6 +32,7 @@ struct GeometryRecord {
   const Material *material = nullptr;
   // Area lights: lights[firstLight + primID] (meshes), lights[firstLight] (analytic); -1 = none.
   int firstLight = -1;
+  int shape = -1;  // SceneDescription::shapes index (warnings about its rays)
   // Instances: the object's records and the instance-to-world transform;
   // for a moving instance (animated ObjectInstance or animated shape) its
   // motion, evaluated at the ray's time (instanceToWorld is then the start).
@@ -96,10 +100,22 @@ class Scene {
 
   mutable tbb::enumerable_thread_specific<int64_t> rayCounter{int64_t(0)};
   // Rays Embree would abort on (NaN or huge origin/direction), skipped as
-  // misses; the renderer warns when there were any.
+  // misses; the renderer warns when there were any, per statement to blame
+  // (scene/ray_blame.h): InvalidRaysByBlame() after the render.
   mutable std::atomic<int64_t> invalidRays{0};
+  struct InvalidRayCount {
+    RayBlame::Kind kind;
+    int index;  // SceneDescription::shapes / lights index (-1 for the camera and unknown)
+    int64_t rays;
+  };
+  // Most rays first.
+  std::vector<InvalidRayCount> InvalidRaysByBlame() const;
 
  private:
+  // Counts a skipped ray against the statement tlsRayBlame names (the slow path).
+  void CountInvalidRay(bool shadowRay, bool originOk) const;
+  mutable std::mutex invalidMutex_;
+  mutable std::map<std::pair<int, int>, int64_t> invalidByBlame_;
   // ++ of this thread's rayCounter slot; the slot is cached per thread
   // (keyed by uid_, never reused) so the hot path skips TBB's hash lookup.
   void CountRay() const;

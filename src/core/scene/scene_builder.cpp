@@ -1,5 +1,6 @@
 #include "scene/scene_builder.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -139,6 +140,27 @@ static inline bool EmbreeAcceptsRay(float ox, float oy, float oz, float dx, floa
 static inline bool EmbreeAcceptsRay(const Ray &r) {
   return EmbreeAcceptsRay(r.o.x, r.o.y, r.o.z, r.d.x, r.d.y, r.d.z, r.tMax);
 }
+static inline bool EmbreeAcceptsOrigin(const Ray &r) {
+  return EmbreeAcceptsRay(r.o.x, r.o.y, r.o.z, 0.f, 0.f, 0.f, 0.f);
+}
+
+void Scene::CountInvalidRay(bool shadowRay, bool originOk) const {
+  invalidRays.fetch_add(1, std::memory_order_relaxed);
+  const RayBlame &b = tlsRayBlame;
+  std::pair<int, int> key{int(b.surfaceKind), b.surfaceKind == RayBlame::kCamera ? -1 : b.surface};
+  if (shadowRay && originOk && b.light >= 0) key = {int(RayBlame::kLight), b.light};
+  if (key.first != int(RayBlame::kCamera) && key.second < 0) key = {int(RayBlame::kUnknown), -1};
+  std::lock_guard<std::mutex> lock(invalidMutex_);
+  ++invalidByBlame_[key];
+}
+
+std::vector<Scene::InvalidRayCount> Scene::InvalidRaysByBlame() const {
+  std::vector<InvalidRayCount> out;
+  std::lock_guard<std::mutex> lock(invalidMutex_);
+  for (const auto &[key, n] : invalidByBlame_) out.push_back({RayBlame::Kind(key.first), key.second, n});
+  std::stable_sort(out.begin(), out.end(), [](const InvalidRayCount &a, const InvalidRayCount &b) { return a.rays > b.rays; });
+  return out;
+}
 
 static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->org_x = r.o.x; ray->org_y = r.o.y; ray->org_z = r.o.z;
@@ -154,7 +176,7 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
 bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   CountRay();
   if (!EmbreeAcceptsRay(r)) {
-    invalidRays.fetch_add(1, std::memory_order_relaxed);
+    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
     return false;
   }
   RTCIntersectContext ictx;
@@ -173,6 +195,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   } else {
     g = &rootGeoms[rh.hit.geomID];
   }
+  BlameHitShape(g->shape);
   // A moving instance's frame at the ray's time (Embree found the hit in it).
   Transform instanceToWorld;
   if (inst) instanceToWorld = inst->motion ? inst->motion->Interpolate(r.time) : inst->instanceToWorld;
@@ -205,7 +228,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
 bool Scene::IntersectP(const Ray &r) const {
   CountRay();
   if (!EmbreeAcceptsRay(r)) {
-    invalidRays.fetch_add(1, std::memory_order_relaxed);
+    CountInvalidRay(true, EmbreeAcceptsOrigin(r));
     return false;
   }
   RTCIntersectContext ictx;
@@ -616,6 +639,7 @@ class Builder {
       return skip();
     }
     GeometryRecord rec;
+    rec.shape = shapeIndex;
     auto material = ctx_->GetMaterial(sh.material);
     rec.material = material.get();
     rec.mediumTransition = sh.media.IsTransition();
