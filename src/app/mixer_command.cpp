@@ -13,6 +13,7 @@
 #include "lsc/lsc_settings.h"
 #include "lsc/mixer_choice.h"
 #include "lsc/mixer_page.h"
+#include "lsc/report.h"
 #include "lsc/scale_problem.h"
 #include "lsc/scene_rewriter.h"
 #include "parser/parser.h"
@@ -140,9 +141,7 @@ bool WriteMixerPageAfterLsc(const SceneDescription &scene, const LightGroupImage
     LscOptions o;
     o.exposure = result.exposure;
     o.bounds = result.bounds;
-    MixerPreset p{"LSC answer (" + std::to_string(result.lightsAfter) + " of " + std::to_string(result.lightsBefore) +
-                      " lights)",
-                  result.groupScales};
+    MixerPreset p{LscAnswerPresetName(result), result.groupScales};
     return WritePage(scene, buffers, cl, o, {p});
   } catch (const std::exception &e) {
     std::fprintf(stderr, "lsc-pbrt: error: mixer page: %s\n", e.what());

@@ -883,7 +883,13 @@ void LscRun::Report() {
     R_.reportHtmlPath = base + ".html";
     R_.totalSeconds = Since(t0_);
     std::string err;
-    if (!WriteLscReport(R_, R_.reportJsonPath, R_.reportHtmlPath, &err, newOnly)) throw LscError("LSC report: " + err);
+    LscReportViewer viewer;  // the light mixer's viewer over the search data
+    viewer.scene = &scene_;
+    viewer.buffers = &search_;
+    viewer.maxMiB = o_.reportViewerMiB;
+    if (!WriteLscReport(R_, R_.reportJsonPath, R_.reportHtmlPath, &err, newOnly, &viewer))
+      throw LscError("LSC report: " + err);
+    if (!viewer.note.empty()) Log(viewer.note);
     R_.writtenFiles.push_back(R_.reportJsonPath);
     R_.writtenFiles.push_back(R_.reportHtmlPath);
   }

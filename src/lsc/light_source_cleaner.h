@@ -94,6 +94,9 @@ struct LscOptions {
   // false: the output names come from the scene (app/outputs.h), and no file
   // the LSC writes may exist already: an error before any is written.
   bool replaceExisting = true;
+  // The report's interactive viewer (the light mixer's, over the buffers):
+  // its pixel data at most this many MiB of the HTML file; 0 = none.
+  double reportViewerMiB = 32;
   bool verify = true;                   // needs a renderer
   uint64_t verifySeed = 0x5eed0001;     // the reduced scene's render; +1 for the original's
   ProgressCallback progress;            // forwarded to the optimizer

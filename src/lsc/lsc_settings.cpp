@@ -101,6 +101,11 @@ std::vector<Setting> MakeSettings() {
        [](LscOptions *o, const std::string &n, const std::string &v) { o->inPlace = ToBool(n, v); }},
       {"report", "write the HTML/JSON report (default on)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->writeReport = ToBool(n, v); }},
+      {"report-viewer", "MiB | off: the HTML report embeds the light mixer's viewer (original vs reduced, A/B) "
+                        "when its pixel data take at most this many MiB of the file (default 32)",
+       [](LscOptions *o, const std::string &n, const std::string &v) {
+         o->reportViewerMiB = v == "off" ? 0.0 : ToPositive(n, v, true);
+       }},
   };
   // One bound setting per metric of the table: its value, 0 turns it off.
   for (const MetricSpec &m : MetricTable()) {

@@ -207,14 +207,20 @@ std::vector<MixerGroupInfo> MixerGroupsFor(const SceneDescription &scene, const 
   return out;
 }
 
-std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt, MixerPageStats *stats) {
+std::string MixerViewerCss() { return mixer_assets::kMixerCss; }
+
+std::string MixerViewerHtml(const MixerPageInput &in, const std::string &headingHtml, const MixerPageOptions &opt,
+                            MixerPageStats *stats) {
   auto t0 = std::chrono::steady_clock::now();
   const int G = int(in.groups.size());
   if (!in.buffers || in.buffers->NumGroups() != G || in.buffers->Width() != in.width ||
       in.buffers->Height() != in.height)
     throw LscError("mixer page: the group list does not match the buffers");
   const LightGroupImage &b = *in.buffers;
+  const size_t n = size_t(in.width) * size_t(in.height);
   MixerPageStats st;
+  st.halfBytes = size_t(G) * n * 6;
+  st.floatBytes = size_t(G) * n * 12;
   std::ostringstream data, groupsJson;
   for (int g = 0; g < G; ++g) {
     size_t lit = 0;
@@ -223,13 +229,18 @@ std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt,
     st.dataBytes += z.size();
     st.runPixels += lit;
     st.deflatedGroups += deflated;
+    if (opt.maxDataBytes > 0 && st.dataBytes > opt.maxDataBytes) {  // stop here: no viewer
+      st.overLimit = true;
+      st.encodedGroups = g + 1;
+      st.encodeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (stats) *stats = st;
+      return std::string();
+    }
     data << "<script type=\"application/octet-stream\" id=\"lsc-g" << g << "\">" << Base64Encode(z) << "</script>\n";
     groupsJson << (g ? ",\n  " : "") << "{\"id\": \"lsc-g" << g << "\", \"bytes\": " << z.size()
                << ", \"deflated\": " << (deflated ? "true" : "false") << "}";
   }
-  const size_t n = size_t(in.width) * size_t(in.height);
-  st.halfBytes = size_t(G) * n * 6;
-  st.floatBytes = size_t(G) * n * 12;
+  st.encodedGroups = G;
 
   // Metadata for the script.
   std::ostringstream m;
@@ -249,22 +260,25 @@ std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt,
     m << "}";
   }
   m << "],\n \"presets\": [";
+  bool initialFound = in.initialPreset.empty();
   for (size_t p = 0; p < in.presets.size(); ++p) {
     const MixerPreset &pr = in.presets[p];
     if (int(pr.scales.size()) != G) throw LscError("mixer page: preset '" + pr.name + "' has the wrong size");
+    initialFound = initialFound || pr.name == in.initialPreset;
     m << (p ? ", " : "") << "{\"name\": " << Js(pr.name) << ", \"scales\": [";
     for (int g = 0; g < G; ++g) m << (g ? ", " : "") << NumF(pr.scales[size_t(g)]);
     m << "]}";
   }
-  m << "],\n \"blackbody\": " << BlackbodyJson() << ",\n \"data\": {\"encoding\": \"half-runs-1\", \"groups\": [\n  " << groupsJson.str() << "]}}";
+  if (!initialFound) throw LscError("mixer page: no preset '" + in.initialPreset + "' to start from");
+  m << "],\n \"initialPreset\": " << Js(in.initialPreset);
+  m << ",\n \"blackbody\": " << BlackbodyJson() << ",\n \"data\": {\"encoding\": \"half-runs-1\", \"groups\": [\n  " << groupsJson.str() << "]}}";
 
   const Bounds &bd = in.bounds;
   auto bound = [](bool on, float v) { return on ? NumF(v) : std::string("&ndash;"); };
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>Light mixer: " << HtmlEsc(in.title)
-    << "</title>\n<style>\n" << mixer_assets::kMixerCss << "</style></head>\n<body>\n"
-    << "<header><h1>Light mixer</h1><span class=\"info\">" << HtmlEsc(in.title) << " &middot; " << in.width << "x"
-    << in.height << " &middot; " << G << " light groups</span><span id=\"status\">loading&hellip;</span></header>\n"
+  h << "<div class=\"lsc-mixer" << (opt.embedded ? " embedded" : "") << "\" id=\"lsc-mixer\">\n<div class=\"vhead\">"
+    << headingHtml << "<span class=\"info\">" << HtmlEsc(in.title) << " &middot; " << in.width << "x" << in.height
+    << " &middot; " << G << " light groups</span><span id=\"status\">loading&hellip;</span></div>\n"
     << "<main>\n<section id=\"view\">\n<div class=\"toolbar\">"
     << "<button id=\"ab\" title=\"A/B against the original lighting (key B)\">A: mix</button>"
     << "<label>exposure <input type=\"range\" id=\"exposure\" min=\"-6\" max=\"6\" step=\"0.1\" value=\"0\"> "
@@ -291,10 +305,29 @@ std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt,
        "close colours</button><button id=\"collapse\">collapse list</button><span id=\"shown\"></span></div>\n"
        "<div id=\"rows\"></div>\n</section>\n</main>\n"
     << "<script type=\"application/json\" id=\"lsc-mixer-meta\">" << m.str() << "</script>\n"
-    << data.str() << "<script>\n" << mixer_assets::kMixerJs << "</script>\n</body></html>\n";
+    << data.str() << "<script>\n" << mixer_assets::kMixerJs << "</script>\n</div>\n";
   std::string html = h.str();
   st.htmlBytes = html.size();
   st.encodeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stats) *stats = st;
+  return html;
+}
+
+std::string MixerPageHtml(const MixerPageInput &in, const MixerPageOptions &opt, MixerPageStats *stats) {
+  MixerPageOptions o = opt;
+  o.embedded = false;
+  MixerPageStats st;
+  std::string viewer = MixerViewerHtml(in, "<h1>Light mixer</h1>", o, &st);
+  if (viewer.empty()) {
+    if (stats) *stats = st;
+    return std::string();
+  }
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>Light mixer: " << HtmlEsc(in.title)
+    << "</title>\n<style>\n" << mixer_assets::kMixerCss << "</style></head>\n<body class=\"lsc-mixer-page\">\n"
+    << viewer << "</body></html>\n";
+  std::string html = h.str();
+  st.htmlBytes = html.size();
   if (stats) *stats = st;
   return html;
 }

@@ -49,12 +49,17 @@ struct MixerPageInput {
   std::vector<MixerGroupInfo> groups;
   const LightGroupImage *buffers = nullptr;  // groups' pixels (all halves merged)
   std::vector<MixerPreset> presets;
+  std::string initialPreset;  // "" = the original lighting at load; else a preset's name
   float exposure = 1.f;    // the LSC's exposure (metrics, heat map, default view)
   Bounds bounds;           // shown beside the live metrics
 };
 
 struct MixerPageOptions {
   int zlibLevel = 0;  // 0: raw blocks (the fastest to open)
+  // > 0: give up (an empty page, stats->overLimit) as soon as the pixel data
+  // (before base64) would exceed this many bytes; the encoding stops there.
+  size_t maxDataBytes = 0;
+  bool embedded = false;  // the viewer inside another page (MixerViewerHtml)
 };
 
 struct MixerPageStats {
@@ -65,6 +70,8 @@ struct MixerPageStats {
   size_t halfBytes = 0;        // the same uncompressed (groups x pixels x 3 x 2)
   size_t floatBytes = 0;       // as float32
   double encodeSeconds = 0;
+  bool overLimit = false;      // maxDataBytes exceeded: no page
+  int encodedGroups = 0;       // groups encoded (all of them unless overLimit)
 };
 
 // Group rows from the scene and its buffers: names, light types and
@@ -72,8 +79,18 @@ struct MixerPageStats {
 // Throws LscError when the buffers do not match the scene.
 std::vector<MixerGroupInfo> MixerGroupsFor(const SceneDescription &scene, const LightGroupImage &buffers);
 
+// The whole page: <body class="lsc-mixer-page"> around MixerViewerHtml.
 std::string MixerPageHtml(const MixerPageInput &input, const MixerPageOptions &options = {},
                           MixerPageStats *stats = nullptr);
+// The viewer alone, for a page of its own or inside another one (the LSC's
+// report): one <div class="lsc-mixer" id="lsc-mixer"> holding a heading line
+// (headingHtml, then the title, size and the status), the toolbar, canvas,
+// metrics and group list, the metadata, the pixel data and the script. Its
+// element ids are fixed (one viewer per page); MixerViewerCss() is its style
+// (every rule scoped to .lsc-mixer), which the page puts in its <head>.
+std::string MixerViewerHtml(const MixerPageInput &input, const std::string &headingHtml,
+                            const MixerPageOptions &options = {}, MixerPageStats *stats = nullptr);
+std::string MixerViewerCss();
 // Writes the page atomically; false and *error on failure.
 bool WriteMixerPage(const std::string &path, const std::string &html, std::string *error);
 // "<dir>/<stem>.mixer.html" of the scene's first file.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -10,9 +11,12 @@
 #include "lsc/light_source_cleaner.h"
 #include "lsc/metric_table.h"
 #include "lsc/metrics.h"
+#include "lsc/mixer_page.h"
 #include "util/atomic_file.h"
 
 namespace lsc {
+
+namespace fs = std::filesystem;
 
 std::string Base64Encode(const std::vector<unsigned char> &in) {
   static const char *tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -137,7 +141,65 @@ const char *ObjectiveName(LscObjective o) { return o == LscObjective::Time ? "ti
 
 }  // namespace
 
-std::string LscReportJson(const LscResult &r) {
+std::string LscAnswerPresetName(const LscResult &r) {
+  std::string name = "LSC answer (";
+  name += std::to_string(r.lightsAfter);
+  name += " of ";
+  name += std::to_string(r.lightsBefore);
+  name += r.reduced ? " lights)" : " lights: the original)";
+  return name;
+}
+
+void PrepareLscReportViewer(const LscResult &r, LscReportViewer *v) {
+  v->prepared = true;
+  v->html.clear();
+  v->bytes = 0;
+  v->note.clear();
+  if (!v->scene || !v->buffers || v->maxMiB <= 0) return;
+  try {
+    const LightGroupImage &b = *v->buffers;
+    if (r.groupScales.size() != size_t(b.NumGroups())) {
+      v->note = "the report's interactive viewer is left out: the answer's scales do not match the buffers' groups";
+      return;
+    }
+    MixerPageInput in;
+    in.scenePath = v->scene->files.Count() ? v->scene->files.Get(0).path : std::string("-");
+    in.title = fs::path(in.scenePath).filename().string();
+    in.width = b.Width();
+    in.height = b.Height();
+    in.groups = MixerGroupsFor(*v->scene, b);
+    in.buffers = &b;
+    in.presets.push_back({LscAnswerPresetName(r), r.groupScales});
+    in.initialPreset = in.presets[0].name;
+    in.exposure = r.exposure;
+    in.bounds = r.bounds;
+    MixerPageOptions o;
+    o.embedded = true;
+    // The cap is on the file's bytes: base64 makes 4 of every 3.
+    const double cap = v->maxMiB * 1048576.0;
+    o.maxDataBytes = std::max<size_t>(1, size_t(cap * 0.75));
+    MixerPageStats st;
+    v->html = MixerViewerHtml(in, "<b>Original and reduced</b>", o, &st);
+    if (st.overLimit) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "the report's interactive viewer is left out: the buffers' pixel data (sparse half floats, base64) "
+             "exceed its cap of "
+          << v->maxMiB << " MiB after " << st.encodedGroups << " of " << b.NumGroups()
+          << " groups (--lsc-report-viewer MiB raises it, 0 turns it off); lsc-pbrt --mixer --lsc-buffers "
+             "FILE.exr writes the same viewer as a page of its own";
+      v->note = why.str();
+      v->html.clear();
+      return;
+    }
+    v->bytes = v->html.size();
+  } catch (const std::exception &e) {
+    v->html.clear();
+    v->note = std::string("the report's interactive viewer is left out: ") + e.what();
+  }
+}
+
+std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
   o << "{\n  \"format\": \"lsc-report-2\",\n  \"optimizer\": " << J(r.optimizer) << ", \"objective\": "
@@ -217,7 +279,9 @@ std::string LscReportJson(const LscResult &r) {
   for (size_t i = 0; i < r.trace.size(); ++i)
     o << (i ? ", " : "") << "[" << r.trace[i].iteration << ", " << N(r.trace[i].fitness) << ", " << r.trace[i].lightsOn
       << ", " << N(r.trace[i].difference) << "]";
-  o << "],\n  \"files\": [";
+  o << "],\n  \"viewer\": {\"embedded\": " << (viewer && !viewer->html.empty() ? "true" : "false")
+    << ", \"bytes\": " << (viewer ? viewer->bytes : 0) << ", \"note\": " << J(viewer ? viewer->note : std::string())
+    << "},\n  \"files\": [";
   for (size_t i = 0; i < r.writtenFiles.size(); ++i) o << (i ? ", " : "") << J(r.writtenFiles[i]);
   o << "]\n}\n";
   return o.str();
@@ -295,7 +359,7 @@ std::string MetricRow(const std::string &name, const MetricValues &m, const Boun
 
 }  // namespace
 
-std::string LscReportHtml(const LscResult &r) {
+std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
   const LscCandidate &chosen = r.Chosen();
@@ -305,7 +369,10 @@ std::string LscReportHtml(const LscResult &r) {
        "td:first-child,th:first-child{text-align:left}.imgs{display:flex;gap:12px;flex-wrap:wrap}"
        ".imgs figure{margin:0}.imgs img{max-width:420px;border:1px solid #999;image-rendering:pixelated}"
        ".removed{color:#999}.warn{color:#a40}.ok{color:#070}.fail{color:#c00;font-weight:bold}"
-       ".headline{font-size:20px}</style></head><body>\n";
+       ".headline{font-size:20px}</style>\n";
+  const bool withViewer = viewer && !viewer->html.empty();
+  if (withViewer) o << "<style>\n" << MixerViewerCss() << "</style>\n";
+  o << "</head><body>\n";
   o << "<h1>Light Source Cleaner</h1>\n";
   // Headline: the measured saving (what the user gets), beside the prediction.
   o << "<p class=\"headline\">";
@@ -339,7 +406,19 @@ std::string LscReportHtml(const LscResult &r) {
       o << "<figure><img alt=\"" << alt << "\" src=\"data:image/png;base64," << Base64Encode(png) << "\"><figcaption>"
         << cap << "</figcaption></figure>";
     };
-    o << "<h2>Images</h2><div class=\"imgs\">";
+    o << "<h2>Original and reduced</h2>\n";
+    if (withViewer) {
+      o << "<p>The light mixer's viewer (<code>lsc-pbrt --mixer</code>) over the LSC's buffers ("
+        << viewer->buffers->samplesPerPixel << " samples per pixel, every pass merged, as half floats): it opens on the LSC's answer (preset <i>"
+        << Esc(LscAnswerPresetName(r), true)
+        << "</i>); <b>A/B</b> (key B) flips to the original lighting; the heat map and the metrics compare the mix "
+           "with the original on the buffers (noise included, as the row \"merged buffers\" below). Every group "
+           "can be switched, scaled and tinted; <b>Save</b> writes a choice for <code>lsc-pbrt --lsc-apply</code>.</p>\n"
+        << viewer->html;
+    } else if (viewer && !viewer->note.empty()) {
+      o << "<p class=\"warn\">" << Esc(viewer->note, true) << ".</p>\n";
+    }
+    o << "<h3>Still images</h3><div class=\"imgs\">";
     img(ToDisplayBytes(r.originalImage, r.exposure), "original", "original (all lights)");
     img(ToDisplayBytes(r.reducedImage, r.exposure), "reduced", "reduced (" + std::to_string(r.lightsAfter) + " lights)");
     img(DeltaEHeatMap(r.originalImage, r.reducedImage, r.exposure, hm), "error",
@@ -419,7 +498,8 @@ std::string LscReportHtml(const LscResult &r) {
 }
 
 bool WriteLscReport(const LscResult &r, const std::string &jsonPath, const std::string &htmlPath,
-                    std::string *error, bool newFilesOnly) {
+                    std::string *error, bool newFilesOnly, LscReportViewer *viewer) {
+  if (viewer && !viewer->prepared) PrepareLscReportViewer(r, viewer);
   auto write = [&](const std::string &path, const std::string &text, AtomicFile &af) {
     std::ofstream os(af.TempPath(), std::ios::binary | std::ios::trunc);
     os.write(text.data(), std::streamsize(text.size()));
@@ -432,8 +512,8 @@ bool WriteLscReport(const LscResult &r, const std::string &jsonPath, const std::
   };
   const unsigned flags = newFilesOnly ? unsigned(AtomicFile::kNoReplace) : 0u;
   AtomicFile aj(jsonPath, flags), ah(htmlPath, flags);
-  if (!write(jsonPath, LscReportJson(r), aj)) return false;
-  if (!write(htmlPath, LscReportHtml(r), ah)) return false;
+  if (!write(jsonPath, LscReportJson(r, viewer), aj)) return false;
+  if (!write(htmlPath, LscReportHtml(r, viewer), ah)) return false;
   return aj.Commit(error) && ah.Commit(error);
 }
 

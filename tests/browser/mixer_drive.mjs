@@ -1,4 +1,5 @@
-// Drives light mixer pages as a user would and writes what they showed:
+// Drives light mixer viewers as a user would and writes what they showed:
+// the mixer's own pages and the LSC's report, which embeds the same viewer.
 //   node mixer_drive.mjs --runs RUNS.json
 // RUNS.json: [{"page": "P.html", "out": "DIR", "renderer": "cpu" (optional: WebGL2 otherwise),
 //              "actions": [...], "save": true, "screenshot": "shot.png",
@@ -13,8 +14,10 @@
 //   {"preset": NAME}                 the preset menu ("" = original lighting)
 //   {"exposure": EV}                 the typed exposure
 //   {"search": TEXT}                 the search box (result.json: shownRows)
+//   {"ab": true}                     the A/B button (flips between the mix and the original)
 // Per run, DIR gets result.json (renderer, load time and phases, the page's
-// metrics), canvas.rgba (the canvas's pixels, 2W x H RGBA: the image, then
+// metrics; the page's title, its h1/h2 headings, the preset menu's value and
+// the A/B button's text), canvas.rgba (the canvas's pixels, 2W x H RGBA: the image, then
 // the heat map), composite.f32 and original.f32 (the page's float
 // recomposite and original, W x H x 3), choice.json ("Save", with save) and
 // a screenshot; with "probe": true also probe.f32, a candidate image made
@@ -55,6 +58,7 @@ async function drive(run) {
     if (x.preset !== undefined) await page.selectOption('#preset', x.preset);
     if (x.exposure !== undefined) { await page.fill('#exposure-num', String(x.exposure)); await page.press('#exposure-num', 'Enter'); }
     if (x.search !== undefined) await page.fill('#search', x.search);
+    if (x.ab) await page.click('#ab');
     if (!x.group) continue;
     const r = row(x.group);
     if (x.off) await r.locator('.on').uncheck();
@@ -78,6 +82,13 @@ async function drive(run) {
     return { renderer: m.renderer, glError: m.stats.glError || null, loadMs: m.stats.navigationMs,
              phases: m.stats.phases, metrics: m.metrics(), width: m.meta.width, height: m.meta.height };
   });
+  Object.assign(result, await page.evaluate(() => ({
+    title: document.title,
+    headings: [...document.querySelectorAll('h1, h2')].map((e) => e.textContent),
+    preset: document.getElementById('preset').value,
+    ab: document.getElementById('ab').textContent,
+    embedded: !!document.querySelector('.lsc-mixer.embedded'),
+  })));
   result.logs = logs;
   result.shownRows = await page.locator('.row:not(.hidden)').count();
   if (run.probe) {

@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -129,6 +130,11 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(json.find("\"lightsAfter\": 2") != std::string::npos);
   CHECK(html.find("data:image/png;base64,iVBOR") != std::string::npos);  // PNG signature in base64
   CHECK(html.find("<svg") != std::string::npos);
+  // The light mixer's viewer over the search data, opened on the answer.
+  CHECK(html.find("<div class=\"lsc-mixer embedded\" id=\"lsc-mixer\">") != std::string::npos);
+  CHECK(html.find("\"initialPreset\": \"" + LscAnswerPresetName(r) + "\"") != std::string::npos);
+  CHECK(html.find("id=\"lsc-g3\"") != std::string::npos);  // the four groups' pixel blocks
+  CHECK(json.find("\"viewer\": {\"embedded\": true") != std::string::npos);
   auto out = ParseFiles({r.outputPath});
   CHECK(out->lights.size() == 2);
   CHECK(ReadText(r.outputPath).find("\"rgb scale\" [2 2 2]") != std::string::npos);
@@ -141,6 +147,28 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(g.lightScales[2] == 0.f);
   CHECK(g.trace.size() == 60);
   CHECK(fs::exists(dir / "ga.html"));
+  // The viewer over its size cap: left out, with a message in the report
+  // and the log (the still images stay).
+  o.reportViewerMiB = 0.001;
+  o.outputPath = (dir / "capped.pbrt").string();
+  std::vector<std::string> log;
+  o.log = [&](const std::string &line) { log.push_back(line); };
+  LightSourceCleaner(o).Run(*scene, first.image, cb);
+  const std::string capped = ReadText(dir / "capped.html");
+  CHECK(capped.find("class=\"lsc-mixer") == std::string::npos);
+  CHECK(capped.find("interactive viewer is left out") != std::string::npos);
+  CHECK(capped.find("data:image/png;base64,iVBOR") != std::string::npos);
+  CHECK(ReadText(dir / "capped.json").find("\"viewer\": {\"embedded\": false") != std::string::npos);
+  CHECK(std::count_if(log.begin(), log.end(), [](const std::string &l) {
+          return l.find("interactive viewer is left out") != std::string::npos;
+        }) == 1);
+  // Off: neither a viewer nor a message.
+  o.reportViewerMiB = 0;
+  o.outputPath = (dir / "off.pbrt").string();
+  LightSourceCleaner(o).Run(*scene, first.image, cb);
+  const std::string off = ReadText(dir / "off.html");
+  CHECK(off.find("class=\"lsc-mixer") == std::string::npos);
+  CHECK(off.find("left out") == std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -27,6 +27,7 @@
 #include "lsc/mixer_choice.h"
 #include "lsc/report.h"
 #include "lsc/scale_problem.h"
+#include "browser_test_util.h"
 #include "mixer_test_util.h"
 #include "process_test_util.h"
 #include "spectrum/spectrum_conversion.h"
@@ -34,75 +35,6 @@
 using namespace lsc;
 using namespace lsc::test;
 namespace fs = std::filesystem;
-
-namespace {
-
-std::string BrowserSkipReason() {
-  bool chromium = false;
-  for (const char *p : {"/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"})
-    chromium = chromium || fs::exists(p);
-  if (!chromium) return "chromium not installed (LSC_WITH_CHROMIUM=1 scripts/install-deps.sh)";
-  if (RunShell("node --version").exitCode != 0) return "node not installed";
-  if (!fs::exists(fs::path(LSC_SOURCE_DIR) / "tests/browser/node_modules/playwright-core"))
-    return "tests/browser/node_modules missing (scripts/install-deps.sh runs npm ci there)";
-  return "";
-}
-
-std::vector<float> ReadFloats(const fs::path &p) {
-  std::string b = ReadFileBytes(p);
-  std::vector<float> v(b.size() / 4);
-  std::memcpy(v.data(), b.data(), v.size() * 4);
-  return v;
-}
-
-JsonValue ReadJson(const fs::path &p) { return ParseJson(ReadFileBytes(p), p.string()); }
-
-// Largest |canvas - expected| over the pixels of one half of the canvas
-// (0: the image, 1: the heat map) and how many differ by more than `tol`.
-struct CanvasDiff {
-  int maxDiff = 0;
-  size_t over = 0;
-  size_t worst = 0;  // index (3 * pixel + channel) of the largest difference
-};
-CanvasDiff CompareHalf(const std::string &rgba, int W, int H, int which, const std::vector<unsigned char> &expected,
-                       int tol) {
-  CanvasDiff d;
-  REQUIRE(rgba.size() == size_t(8) * W * H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      for (int c = 0; c < 3; ++c) {
-        int got = (unsigned char)rgba[(size_t(y) * 2 * W + size_t(which * W + x)) * 4 + size_t(c)];
-        int want = expected[(size_t(y) * W + size_t(x)) * 3 + size_t(c)];
-        int e = std::abs(got - want);
-        if (e > d.maxDiff) {
-          d.maxDiff = e;
-          d.worst = (size_t(y) * W + size_t(x)) * 3 + size_t(c);
-        }
-        d.over += e > tol;
-      }
-  return d;
-}
-
-// The buffers' groups as the page holds them (half floats).
-LightGroupImage HalfQuantized(const LightGroupImage &b) {
-  LightGroupImage q(b.Width(), b.Height(), b.Groups(), 1);
-  for (int g = 0; g < b.NumGroups(); ++g) {
-    std::vector<float> rgb = b.GroupRGB(g, -1);
-    for (float &v : rgb) v = float(Imath::half(v));
-    q.SetNormalized(0, g, rgb);
-  }
-  q.SetUnitWeights(0);
-  return q;
-}
-
-size_t GroupIndex(const LightGroupImage &b, const std::string &name) {
-  for (size_t g = 0; g < b.Groups().size(); ++g)
-    if (b.Groups()[g].name == name) return g;
-  FAIL("no group " << name);
-  return 0;
-}
-
-}  // namespace
 
 TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene renders what the page showed") {
   std::string skip = BrowserSkipReason();

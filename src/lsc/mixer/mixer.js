@@ -1,5 +1,5 @@
-// The light mixer (src/lsc/mixer_page.cpp embeds this file in every page it
-// writes). Relights a render from its light-group buffers:
+// The light mixer (src/lsc/mixer_page.cpp embeds this file in every viewer
+// it writes: the mixer page, the LSC's report). Relights a render from its light-group buffers:
 //   image = sum_g scale_g * group_g,  scale_g = gain_g * tint_g (RGB)
 // recomposited with WebGL2 (half-float group textures, float accumulation)
 // or on the CPU (the fallback), tone mapped and compared with the original
@@ -817,6 +817,8 @@
     const ps = $('preset');
     for (const p of meta.presets || []) ps.add(new Option(p.name, p.name));
     ps.onchange = (e) => applyPreset(e.target.value);
+    // The LSC's report opens on its answer (A), the original a click away (B).
+    if (meta.initialPreset) { ps.value = meta.initialPreset; applyPreset(meta.initialPreset); }
     $('reset').onclick = () => { ps.value = ''; applyPreset(''); };
     $('save').onclick = save;
   }
