@@ -179,7 +179,7 @@ void PrepareLscReportViewer(const LscResult &r, LscReportViewer *v) {
     const double cap = v->maxMiB * 1048576.0;
     o.maxDataBytes = std::max<size_t>(1, size_t(cap * 0.75));
     MixerPageStats st;
-    v->html = MixerViewerHtml(in, "<b>Original and reduced</b>", o, &st);
+    v->html = MixerViewerHtml(in, "<b>Light mixer</b>", o, &st);
     if (st.overLimit) {
       std::ostringstream why;
       why.precision(3);
