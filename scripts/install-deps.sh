@@ -8,6 +8,8 @@ packages=(build-essential cmake pkg-config libembree-dev libopenimageio-dev libo
           # OpenImageIO's CMake config checks for its tools (iconvert, ...).
           openimageio-tools)
 if [ "${LSC_WITH_CHROMIUM:-0}" = 1 ]; then packages+=(chromium); fi
+# scripts/check-format.sh (CI): clang-format and git clang-format.
+if [ "${LSC_WITH_FORMAT:-0}" = 1 ]; then packages+=(clang-format); fi
 # The benchmarks' plots (bench/README.md).
 if [ "${LSC_WITH_BENCH:-0}" = 1 ]; then packages+=(gnuplot-nox); fi
 # The browser tests drive Chromium with playwright-core from npm (at the

@@ -190,7 +190,8 @@ bool CheckSceneNamedLscOutputs(const Entity &integrator, const SceneDescription 
     const std::string f = ExistingLscOutput(out);
     if (!f.empty()) {
       *error = scene.Location(integrator.span) + ": error: Integrator \"lsc\" writes its answer as " + out +
-               " (the default output), but " + f + " exists; a scene may not replace files (remove it, or on the "
+               " (the default output), but " + f +
+               " exists; a scene may not replace files (remove it, or on the "
                "command line name the output with --lsc-out, or allow replacing with --lsc-overwrite)";
       return false;
     }
@@ -217,7 +218,8 @@ bool CheckSceneNamedLscOutputs(const Entity &integrator, const SceneDescription 
       }
       const std::string f = cl.lscOverwrite ? std::string() : ExistingLscOutput(out);
       if (!f.empty()) {
-        *error = where + " \"" + out + "\": " + f + " exists; a scene may not replace files (name another "
+        *error = where + " \"" + out + "\": " + f +
+                 " exists; a scene may not replace files (name another "
                  "output, remove it, or on the command line name the output with --lsc-out, or allow replacing "
                  "with --lsc-overwrite)";
         return false;

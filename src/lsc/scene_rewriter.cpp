@@ -362,9 +362,9 @@ void SceneRewriter::Write(const RewriteResult &result, bool newFilesOnly) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw RewriteError(f.path + ": output folder " + dir + " does not exist");
     if (access(dir.c_str(), W_OK) != 0) throw RewriteError(f.path + ": output folder " + dir + " is not writable");
-    files.push_back(std::make_unique<AtomicFile>(
-        f.path, (f.replacesInput ? unsigned(AtomicFile::kMayReplaceInput) : 0u) |
-                    (newFilesOnly ? unsigned(AtomicFile::kNoReplace) : 0u)));
+    files.push_back(
+        std::make_unique<AtomicFile>(f.path, (f.replacesInput ? unsigned(AtomicFile::kMayReplaceInput) : 0u) |
+                                                 (newFilesOnly ? unsigned(AtomicFile::kNoReplace) : 0u)));
     std::ofstream os(files.back()->TempPath(), std::ios::binary | std::ios::trunc);
     os.write(f.text.data(), std::streamsize(f.text.size()));
     os.close();

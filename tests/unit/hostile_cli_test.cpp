@@ -109,8 +109,10 @@ TEST_CASE("hostile: skipped rays name the light responsible, most rays first, re
   ScopedTempDir d("lsc_hostile_far_light");
   std::string lights;
   for (int i = 0; i < 5; ++i)
-    lights += "LightSource \"distant\" \"point from\" [ 0 " + std::to_string(i) + " -1 ] \"point to\" [ 0 0 0 ] "
-              "\"rgb L\" [ " + std::to_string(i + 1) + " 1 1 ]\n";
+    lights += "LightSource \"distant\" \"point from\" [ 0 " + std::to_string(i) +
+              " -1 ] \"point to\" [ 0 0 0 ] "
+              "\"rgb L\" [ " +
+              std::to_string(i + 1) + " 1 1 ]\n";
   const std::string far = "AttributeBegin\nTranslate 1.5e18 0 0\nShape \"sphere\"\nAttributeEnd\n"
                           "AttributeBegin\nTranslate -1.5e18 0 0\nShape \"sphere\"\nAttributeEnd\n";
   WriteText(d / "one.pbrt", Scene(kLight + lights.substr(0, lights.find('\n') + 1) + kSphere + far));
@@ -125,8 +127,7 @@ TEST_CASE("hostile: skipped rays name the light responsible, most rays first, re
   r = RunLscPbrt("--outfile " + d / "five.pfm" + " " + d / "five.pbrt");
   CHECK_MESSAGE(r.exitCode == 0, r.output);
   int full = 0;
-  for (int line = 7; line <= 11; ++line)
-    full += Has(r, "five.pbrt:" + std::to_string(line) + ":1: warning: ");
+  for (int line = 7; line <= 11; ++line) full += Has(r, "five.pbrt:" + std::to_string(line) + ":1: warning: ");
   CHECK_MESSAGE(full == 3, r.output);
   CHECK_MESSAGE(Has(r, "from 2 more statements like the above"), r.output);
 }

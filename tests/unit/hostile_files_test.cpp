@@ -418,7 +418,8 @@ TEST_CASE("hostile: a plain render of a scene with Integrator lsc never replaces
   CHECK_MESSAGE(r.exitCode == 0, r.output);
   CHECK(ReadFileBytes(d / "plain.lsc.pbrt").find("WorldBegin") != std::string::npos);
   // A scene cannot grant itself the permission.
-  WriteText(d / "self.pbrt", Scene("Shape \"sphere\"\n", 16, 16, 2, "Integrator \"lsc\" \"bool lsc.overwrite\" \"true\"\n"));
+  WriteText(d / "self.pbrt",
+            Scene("Shape \"sphere\"\n", 16, 16, 2, "Integrator \"lsc\" \"bool lsc.overwrite\" \"true\"\n"));
   r = RunLscPbrt("--quiet " + d / "self.pbrt");
   CHECK(r.exitCode == 1);
   CHECK_MESSAGE(Has(r, "self.pbrt:5:18: error: unknown lsc setting 'overwrite'"), r.output);

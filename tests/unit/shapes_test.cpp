@@ -307,8 +307,8 @@ TEST_CASE("curve: ribbon orientation, bspline and multi-segment bezier") {
 
 TEST_CASE("skipped rays are charged to the statement that made them (scene/ray_blame.h)") {
   std::unique_ptr<SceneDescription> keep;
-  auto scene = BuildFromText("LightSource \"point\" \"point from\" [0 0 -3]\nShape \"disk\"\nShape \"sphere\" \"float radius\" 0.5\n",
-                             &keep);
+  auto scene = BuildFromText(
+      "LightSource \"point\" \"point from\" [0 0 -3]\nShape \"disk\"\nShape \"sphere\" \"float radius\" 0.5\n", &keep);
   REQUIRE(ErrorCount(*scene) == 0);
   const float nan = std::nanf("");
   SurfaceInteraction si;

@@ -39,8 +39,8 @@ static void WarnInvalidRays(const Scene &scene, const SceneDescription &desc, Sc
       ctx.Warning(desc.shapes[size_t(b.index)].span, n + " rays from this shape's surface" + what +
                                                          " (degenerate or huge geometry); those samples lose light");
     } else if (b.kind == RayBlame::kLight && size_t(b.index) < desc.lights.size()) {
-      ctx.Warning(desc.lights[size_t(b.index)].span,
-                  n + " rays to or from this light" + what + " (a degenerate or far-away light); those samples lose light");
+      ctx.Warning(desc.lights[size_t(b.index)].span, n + " rays to or from this light" + what +
+                                                         " (a degenerate or far-away light); those samples lose light");
     } else if (b.kind == RayBlame::kCamera) {
       ctx.Warning(desc.camera.span, n + " camera rays" + what +
                                         " (the camera's position or lens is degenerate or too far away); those samples "

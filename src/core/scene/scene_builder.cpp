@@ -158,7 +158,8 @@ std::vector<Scene::InvalidRayCount> Scene::InvalidRaysByBlame() const {
   std::vector<InvalidRayCount> out;
   std::lock_guard<std::mutex> lock(invalidMutex_);
   for (const auto &[key, n] : invalidByBlame_) out.push_back({RayBlame::Kind(key.first), key.second, n});
-  std::stable_sort(out.begin(), out.end(), [](const InvalidRayCount &a, const InvalidRayCount &b) { return a.rays > b.rays; });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const InvalidRayCount &a, const InvalidRayCount &b) { return a.rays > b.rays; });
   return out;
 }
 
