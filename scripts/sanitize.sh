@@ -58,10 +58,15 @@ echo "== sanitize: unit tests (${tests})"
 if command -v clang++ >/dev/null 2>&1; then
   echo "== sanitize: fuzz targets over their seed corpora"
   fuzz=$build/fuzz
-  CC=clang CXX=clang++ cmake -S "$root/tests/fuzz" -B "$fuzz" "${launcher[@]}" >/dev/null
-  cmake --build "$fuzz" -j "$jobs"
-  (cd "$fuzz" && ./parser_fuzz -runs=0 "$root/tests/fuzz/corpus") || status=1
-  (cd "$fuzz" && ./ply_fuzz -runs=0 "$root/tests/fuzz/corpus_ply") || status=1
+  if CC=clang CXX=clang++ cmake -S "$root/tests/fuzz" -B "$fuzz" "${launcher[@]}" >/dev/null &&
+     cmake --build "$fuzz" -j "$jobs"; then
+    (cd "$fuzz" && ./parser_fuzz -runs=0 "$root/tests/fuzz/corpus") || status=1
+    (cd "$fuzz" && ./ply_fuzz -runs=0 "$root/tests/fuzz/corpus_ply") || status=1
+  else
+    echo "== sanitize: the fuzz targets do not build" >&2
+    status=1
+    fuzz_seconds=0
+  fi
   if [ "$fuzz_seconds" -gt 0 ]; then
     mkdir -p "$fuzz/corpus-run" "$fuzz/corpus-run-ply"
     (cd "$fuzz" && ./parser_fuzz -max_total_time="$fuzz_seconds" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \

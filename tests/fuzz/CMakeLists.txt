@@ -22,9 +22,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 
+# util/input_files.cpp: the parser checks every file it reads (regular files only).
 file(GLOB LSC_PARSER_SOURCES CONFIGURE_DEPENDS
   ${LSC_ROOT}/src/core/parser/*.cpp
-  ${LSC_ROOT}/src/core/math/*.cpp)
+  ${LSC_ROOT}/src/core/math/*.cpp
+  ${LSC_ROOT}/src/core/util/input_files.cpp)
 add_library(lsc_parser STATIC ${LSC_PARSER_SOURCES})
 target_include_directories(lsc_parser PUBLIC ${LSC_ROOT}/src/core ${LSC_ROOT}/src)
 set(LSC_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)

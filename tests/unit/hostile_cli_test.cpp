@@ -301,7 +301,9 @@ TEST_CASE("hostile: the cases that printed nothing now say what happens") {
   CHECK_FALSE(fs::exists(d / "groups.lsc.pbrt"));
 }
 
-TEST_CASE("hostile: pixel counts are 64-bit and a film that cannot fit fails fast with the number") {
+// Under a 3 GiB address-space limit, which ASan cannot run under: not with kSanitized.
+TEST_CASE("hostile: pixel counts are 64-bit and a film that cannot fit fails fast with the number" *
+          doctest::skip(kSanitized)) {
   ScopedTempDir d("lsc_hostile_big");
   // 65537^2 (--film-memory 0) segfaulted in MergeTile (int pixel count);
   // 46341^2 overflowed into a std::vector length error. Under a 3 GiB

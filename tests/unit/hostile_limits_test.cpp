@@ -36,10 +36,13 @@ std::string Scene(const std::string &world, const std::string &options = "") {
 }
 
 // `args` for lsc-pbrt under `ulimit -v` (MiB) and `timeout` (seconds);
-// `args` must not contain single quotes.
+// `args` must not contain single quotes. Under ASan (kSanitized) without the
+// address-space limit, which ASan cannot run under: the timeout still bounds
+// the run, and the tests whose verdict depends on the limit are skipped.
 RunResult RunBounded(int mib, int seconds, const std::string &args) {
-  return RunShell("timeout " + std::to_string(seconds) + " bash -c 'ulimit -v " + std::to_string(mib * 1024) +
-                  "; exec " + std::string(LSC_PBRT_EXE) + " " + args + "'");
+  const std::string limit = kSanitized ? std::string() : std::string("ulimit -v ") + std::to_string(mib * 1024) + "; ";
+  return RunShell("timeout " + std::to_string(seconds) + " bash -c '" + limit + "exec " + std::string(LSC_PBRT_EXE) +
+                  " " + args + "'");
 }
 
 void PutU32(std::string *s, uint32_t v) {
@@ -182,7 +185,8 @@ TEST_CASE("hostile: endless or non-regular inputs end at once with a message") {
   CHECK(Has(r, "not a regular file"));
 }
 
-TEST_CASE("hostile: a 20000x20000 PNG of a few bytes is refused from its header") {
+// The refusal depends on the memory limit (2 GiB here): not under ASan.
+TEST_CASE("hostile: a 20000x20000 PNG of a few bytes is refused from its header" * doctest::skip(kSanitized)) {
   ScopedTempDir d("lsc_hostile_bomb");
   WriteText(d / "bomb.png", BombPng(20000, 20000));
   WriteText(d / "tex.pbrt", Scene("Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"bomb.png\"\n"

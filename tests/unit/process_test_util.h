@@ -13,6 +13,21 @@
 
 namespace lsc::test {
 
+// Built with AddressSanitizer (scripts/sanitize.sh): lsc-pbrt then cannot start
+// under `ulimit -v` (ASan reserves terabytes of address space for its shadow
+// memory), so tests that need an address-space limit run without it or skip.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 struct RunResult {
   int exitCode = -1;   // 128 when the process did not exit normally
   std::string output;  // stdout + stderr
