@@ -9,7 +9,8 @@
 # HEAD~1 on main itself) is compared with the working tree: committed and uncommitted
 # changes alike. Exit 0 when the changed lines are formatted, 1 with the diff clang-format
 # would make (apply it with --fix, which runs git clang-format on the same lines), 2 on a
-# usage error or when clang-format is missing. Generated files (the Sobol and CIE tables,
+# usage error or when clang-format is missing (0 with a message when there is no default
+# base, as in a clone of depth 1). Generated files (the Sobol and CIE tables,
 # scripts/gen_*.py) are not checked. Environment: LSC_CLANG_FORMAT (default clang-format).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -17,6 +18,7 @@ cd "$root"
 fix=0
 if [ "${1:-}" = --fix ]; then fix=1; shift; fi
 base=${1:-${LSC_FORMAT_BASE:-}}
+given=$base
 binary=${LSC_CLANG_FORMAT:-clang-format}
 if ! command -v "$binary" >/dev/null 2>&1 || ! git clang-format -h >/dev/null 2>&1; then
   echo "check-format: needs $binary and git clang-format (Debian: apt-get install clang-format)" >&2
@@ -31,6 +33,11 @@ if [ -z "$base" ]; then
   fi
 fi
 if ! git rev-parse -q --verify "$base^{commit}" >/dev/null; then
+  if [ -z "$given" ]; then
+    # A clone without history (depth 1): no default base to compare with.
+    echo "check-format: no base commit ($base; a shallow clone?): nothing checked; give one as BASE" >&2
+    exit 0
+  fi
   echo "check-format: base '$base' is not a commit" >&2
   exit 2
 fi
