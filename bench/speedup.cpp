@@ -7,12 +7,20 @@
 //   predicted  the LSC's own prediction from its pilot renders
 //   measured   the LSC's verification renders (half-sample variances, CPU times)
 //   vs truth   independent renders of the original and the rewritten scene at
-//              the scene's own settings (K seeds each) against a long ground
-//              truth of the ORIGINAL with light groups: relMSE = variance +
-//              squared change, the change's own b^2 exact from the ground
-//              truth's groups (so the reduction's deviation counts against it)
-//   pbrt-v3    the same with the real pbrt-v3 ($PBRT_V3), which has no seed:
-//              one render per scene file, error against the same ground truth
+//              the scene's own settings (K seeds each): relMSE against the
+//              noise-free original = variance + squared change. The variance
+//              is the per-pixel sample variance over the K seeds (unbiased,
+//              whatever the sampler: QMC or not, each seed is one draw of the
+//              whole render), the squared change b^2 the product of the two
+//              half-sample sets of a long ground truth of the ORIGINAL with
+//              light groups (D_A . D_B: unbiased, its noise does not add), so
+//              the reduction's deviation counts against it. The ground truth
+//              only normalises (relMSE's 1 / (I^2 + 0.01)).
+//   pbrt-v3    pbrt-v3 ($PBRT_V3) has no seed: its runs differ only in time,
+//              so its variance is one render's squared difference from the
+//              mean of lsc-pbrt's K renders of the same file, minus that
+//              mean's own variance (v / K, known from the seeds): pbrt-v3
+//              and lsc-pbrt render the same expectation (bench_parity)
 //
 // All are the equal-quality speed-up of equal_quality_time.h:
 //   (v_O c_O) / (v_R c_R) x (1 - b^2 N / v_O),  v = N (relMSE - b^2)
@@ -26,6 +34,7 @@
 
 #include "bench_common.h"
 #include "lsc/equal_quality_time.h"
+#include "lsc/group_basis.h"
 #include "lsc/light_source_cleaner.h"
 #include "lsc/lsc_settings.h"
 #include "lsc/metrics.h"
@@ -45,14 +54,13 @@ struct Row {
   double measured = 0, measuredLow = 0, measuredHigh = 0;
   double truth = 0, truthLow = 0, truthHigh = 0;
   double pbrt = -1;  // < 0: not run
-  double bias2 = 0;
+  double bias2 = 0;       // unbiased (ground truth half products)
+  double bias2Naive = 0;  // |D|^2 of the merged ground truth (its noise included)
+  double naive = 0;       // vs truth the former way: relMSE vs the ground truth minus its noise
   double gtNoise = 0;  // relMSE of the ground truth's own noise (subtracted)
   double breakEven = -1;
   std::string note;
 };
-
-// relMSE of x against r (bench_common's RelMse) on the combined beauty.
-double RelMseOf(const LightGroupImage &x, const std::vector<float> &r) { return RelMse(x.Combine(), r); }
 
 // Per-light scales of a rewritten scene relative to the original: 0 for a
 // removed light, the "scale" ratio otherwise, read from the LSC's result.
@@ -101,6 +109,42 @@ PbrtRun RunPbrtV3(const std::string &pbrt, const SceneDescription &scene, const 
     for (int c = 0; c < 3; ++c) r.rgb[3 * p + c] = img.pixels[p * size_t(img.channels) + size_t(c)];
   r.ok = true;
   return r;
+}
+
+// The squared change b^2 (relMSE units) that `scales` make to the noise-free
+// image, from the ground truth's two independent halves: mean of
+// D_A . D_B / (I^2 + 0.01), D_h = half h at the scales - half h at 1.
+// Unbiased (the halves' noise is independent), unlike |D|^2 of the merged
+// image, to which the removed groups' noise adds.
+double HalfProductChange(const LightGroupImage &gt, const std::vector<float> &scales, const std::vector<float> &ref) {
+  if (gt.NumHalves() < 2) return RelMse(gt.Combine(scales), ref);
+  std::vector<float> d[2];
+  for (int h = 0; h < 2; ++h) {
+    GroupImageView view(gt, h);
+    const std::vector<float> changed = view.Combine(scales), beauty = view.Beauty();
+    d[h].resize(changed.size());
+    for (size_t i = 0; i < changed.size(); ++i) d[h][i] = changed[i] - beauty[i];
+  }
+  double sum = 0;
+  for (size_t i = 0; i < ref.size(); ++i) sum += double(d[0][i]) * d[1][i] / (double(ref[i]) * ref[i] + 0.01);
+  return std::max(0.0, sum / double(ref.size()));
+}
+
+std::vector<float> MeanOf(const std::vector<std::vector<float>> &renders) {
+  std::vector<float> m(renders.empty() ? 0 : renders[0].size(), 0.f);
+  for (const std::vector<float> &r : renders)
+    for (size_t i = 0; i < m.size(); ++i) m[i] += r[i] / float(renders.size());
+  return m;
+}
+
+// relMSE of x around c, normalised by the ground truth's I^2 + 0.01.
+double RelMseAround(const std::vector<float> &x, const std::vector<float> &c, const std::vector<float> &gt) {
+  double sum = 0;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    const double d = double(x[i]) - c[i];
+    sum += d * d / (double(gt[i]) * gt[i] + 0.01);
+  }
+  return gt.empty() ? 0 : sum / double(gt.size());
 }
 
 bool UsesCompressedPly(const SceneDescription &s) {
@@ -226,27 +270,28 @@ int main(int argc, char **argv) {
         row.gtNoise = gtNoise;
         auto reduced = LoadScene(o.outputPath);
         const int N = std::max(1, o.sceneSpp);
-        double mO = 0, mR = 0, tO = 0, tR = 0;
-        const int K = std::max(1, flags.Int("seeds"));
-        std::vector<double> msO, msR;
+        double tO = 0, tR = 0;
+        const int K = std::max(2, flags.Int("seeds"));
+        std::vector<std::vector<float>> rendersO, rendersR;
         for (int k = 0; k < K; ++k) {
           TimedRender a = RenderScene(*scene, N, setup.seed + 10 + uint64_t(k), threads);
           TimedRender b = RenderScene(*reduced, N, setup.seed + 10 + uint64_t(k), threads);
-          msO.push_back(std::max(1e-12, RelMseOf(a.image, gt) - gtNoise));
-          msR.push_back(std::max(1e-12, RelMseOf(b.image, gt) - gtNoise));
+          rendersO.push_back(a.image.Combine());
+          rendersR.push_back(b.image.Combine());
           tO += a.renderCpu / K;
           tR += b.renderCpu / K;
         }
+        const RenderVariance vO = VarianceOverSeeds(rendersO, gt, N), vR = VarianceOverSeeds(rendersR, gt, N);
+        row.bias2Naive = row.bias2;
+        row.bias2 = HalfProductChange(gtImg, GroupScalesFor(gtImg, r), gt);
+        double naiveO = 0, naiveR = 0;  // the former estimate: relMSE vs the ground truth minus its noise
         for (int k = 0; k < K; ++k) {
-          mO += msO[size_t(k)] / K;
-          mR += msR[size_t(k)] / K;
+          naiveO += std::max(1e-12, RelMse(rendersO[size_t(k)], gt) - gtNoise) / K;
+          naiveR += std::max(1e-12, RelMse(rendersR[size_t(k)], gt) - gtNoise) / K;
         }
-        auto sdOf = [&](const std::vector<double> &v, double m) {
-          double s = 0;
-          for (double x : v) s += (x - m) * (x - m);
-          return K > 1 ? std::sqrt(s / (K - 1) / K) : 0.5 * m;
-        };
-        RenderVariance vO{N * mO, N * sdOf(msO, mO)}, vR{N * std::max(1e-12, mR - row.bias2), N * sdOf(msR, mR)};
+        row.naive = EqualQualitySpeedup({N * naiveO, 0}, tO / N, {N * std::max(1e-12, naiveR - row.bias2Naive), 0},
+                                        tR / N, row.bias2Naive, 0, N, 0, 1.96)
+                        .value;
         const Speedup st = EqualQualitySpeedup(vO, tO / N, vR, tR / N, row.bias2, 0, N, 0.05, 1.96);
         row.truth = st.value;
         row.truthLow = st.low;
@@ -268,9 +313,9 @@ int main(int argc, char **argv) {
             if (pO.ok && pR.ok && pO.rgb.size() == gt.size()) {
               std::sort(wO.begin(), wO.end());
               std::sort(wR.begin(), wR.end());
-              const double eO = std::max(1e-12, RelMse(pO.rgb, gt) - gtNoise),
-                           eR = std::max(1e-12, RelMse(pR.rgb, gt) - gtNoise);
-              RenderVariance pvO{N * eO, 0}, pvR{N * std::max(1e-12, eR - row.bias2), 0};
+              const double eO = std::max(1e-12, RelMseAround(pO.rgb, MeanOf(rendersO), gt) - vO.perSample / N / K),
+                           eR = std::max(1e-12, RelMseAround(pR.rgb, MeanOf(rendersR), gt) - vR.perSample / N / K);
+              RenderVariance pvO{N * eO, 0}, pvR{N * eR, 0};
               row.pbrt = EqualQualitySpeedup(pvO, wO[wO.size() / 2] / N, pvR, wR[wR.size() / 2] / N, row.bias2, 0, N,
                                              0, 1.96).value;
             } else {
@@ -281,13 +326,15 @@ int main(int argc, char **argv) {
         const double frame = tO;  // the original at its settings, CPU s
         const double saving = frame * (1 - 1 / std::max(1e-9, row.truth));
         row.breakEven = saving > 0 ? std::ceil(r.renderCpuSeconds / saving) : -1;
-        std::printf("  predicted %.2fx [%.2f, %.2f], measured %.2fx [%.2f, %.2f], vs truth %.2fx [%.2f, %.2f]%s, "
-                    "b^2 %.2e, ground-truth noise %.2e (subtracted; originals' relMSE %.2e); LSC renders %.1f CPU s, "
+        std::printf("  predicted %.2fx [%.2f, %.2f], measured %.2fx [%.2f, %.2f], vs truth %.2fx [%.2f, %.2f]%s; "
+                    "b^2 %.2e (merged ground truth: %.2e), original's relMSE at its settings %.2e, reduced %.2e + b^2; "
+                    "the former way (relMSE vs ground truth minus its noise %.2e): %.2fx; LSC renders %.1f CPU s, "
                     "break-even %s frames\n",
                     row.predicted, row.predictedLow, row.predictedHigh, row.measured, row.measuredLow, row.measuredHigh,
                     row.truth, row.truthLow, row.truthHigh,
-                    row.pbrt >= 0 ? (", pbrt-v3 " + Fmt("%.2f", row.pbrt) + "x").c_str() : "", row.bias2, row.gtNoise,
-                    mO, r.renderCpuSeconds, row.breakEven < 0 ? "never" : Fmt("%.0f", row.breakEven).c_str());
+                    row.pbrt >= 0 ? (", pbrt-v3 " + Fmt("%.2f", row.pbrt) + "x").c_str() : "", row.bias2,
+                    row.bias2Naive, vO.perSample / N, vR.perSample / N, row.gtNoise, row.naive, r.renderCpuSeconds,
+                    row.breakEven < 0 ? "never" : Fmt("%.0f", row.breakEven).c_str());
         std::fflush(stdout);
         rows.push_back(row);
       }

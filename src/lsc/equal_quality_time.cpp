@@ -32,6 +32,69 @@ RenderVariance VarianceFromHalves(const LightGroupImage &render, const std::vect
   return v;
 }
 
+RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders, const std::vector<float> &reference,
+                                 double spp) {
+  RenderVariance v;
+  const size_t K = renders.size(), n = reference.size() / 3;
+  if (K < 2 || n == 0) return v;
+  for (const std::vector<float> &r : renders)
+    if (r.size() != reference.size()) return v;
+  double sum = 0, sum2 = 0;
+  for (size_t p = 0; p < n; ++p) {
+    double x = 0;
+    for (int c = 0; c < 3; ++c) {
+      const size_t i = 3 * p + size_t(c);
+      double m = 0, m2 = 0;
+      for (const std::vector<float> &r : renders) m += r[i];
+      m /= double(K);
+      for (const std::vector<float> &r : renders) m2 += (r[i] - m) * (r[i] - m);
+      const double ref = reference[i];
+      x += m2 / double(K - 1) / (ref * ref + 0.01);
+    }
+    x /= 3;
+    sum += x;
+    sum2 += x * x;
+  }
+  const double mean = sum / double(n), var = std::max(0.0, sum2 / double(n) - mean * mean);
+  v.perSample = mean * spp;
+  v.se = std::sqrt(var / double(n)) * spp;
+  return v;
+}
+
+std::vector<float> NormalisationReference(const std::vector<float> &image, int width, int height, int radius) {
+  if (radius <= 0 || width <= 0 || height <= 0 || image.size() != size_t(width) * size_t(height) * 3) return image;
+  // Separable box filter, clamped at the borders (each output the mean of
+  // the pixels inside the image).
+  std::vector<float> tmp(image.size()), out(image.size());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        double s = 0;
+        int n = 0;
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const int xx = x + dx;
+          if (xx < 0 || xx >= width) continue;
+          s += image[(size_t(y) * size_t(width) + size_t(xx)) * 3 + size_t(c)];
+          ++n;
+        }
+        tmp[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)] = float(s / n);
+      }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        double s = 0;
+        int n = 0;
+        for (int dy = -radius; dy <= radius; ++dy) {
+          const int yy = y + dy;
+          if (yy < 0 || yy >= height) continue;
+          s += tmp[(size_t(yy) * size_t(width) + size_t(x)) * 3 + size_t(c)];
+          ++n;
+        }
+        out[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)] = float(s / n);
+      }
+  return out;
+}
+
 Speedup EqualQualitySpeedup(const RenderVariance &o, double cO, const RenderVariance &r, double cR, double bias2,
                             double bias2Se, double N, double timingSd, double z) {
   Speedup s;

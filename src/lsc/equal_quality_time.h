@@ -11,11 +11,17 @@
 //
 //   speed-up = N c_O / (n c_R) = (v_O c_O) / (v_R c_R) x (1 - b^2 N / v_O)
 //
-// (0 when b^2 >= v_O / N: the reduced scene never gets there). v comes from a
-// render's two half-sample sets, X = (A + B) / 2 and Var X = E (A - B)^2 / 4;
+// (0 when b^2 >= v_O / N: the reduced scene never gets there). v comes from
+// K >= 2 renders of N samples with different seeds: the per-pixel sample
+// variance over the seeds, which is the variance of the render the user
+// gets at N samples whatever the sampler. (A render's two half-sample sets
+// would give Var X = E (A - B)^2 / 4 from one render, but with QMC samplers
+// the halves are not independent draws of N / 2 samples: the second half
+// fills the first half's gaps, and that estimate is off by a factor that
+// differs between scenes: bench_speedup measured +30 % on the demo.)
 // c is CPU seconds of the render phase per sample per pixel. Both are
-// measured: by short pilot renders for the LSC's prediction, by the
-// verification renders for the measured value. The confidence interval
+// measured: by pilot renders for the LSC's prediction, by the verification
+// renders for the measured value. The confidence interval
 // combines the standard errors of the variances (over pixels), of b^2, and
 // of the timing (log-normal, relative sd `timingSd`), by the delta method
 // on log(speed-up).
@@ -32,6 +38,17 @@ struct RenderVariance {
 };
 // v of a two-half render against the reference image (width*height*3).
 RenderVariance VarianceFromHalves(const LightGroupImage &render, const std::vector<float> &reference);
+// v from K >= 2 renders (linear RGB, width*height*3 each) of `spp` samples
+// per pixel with different seeds, normalised by the reference as above.
+RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders, const std::vector<float> &reference,
+                                 double spp);
+
+// The image relMSE is normalised by when no noise-free one exists: the
+// merged search buffers, box-filtered over (2 r + 1)^2 pixels. The buffers
+// are noisy, and 1 / (I^2 + 0.01) of a noisy I weights the pixels that
+// noise made dark too much; the filter trades that for a little blur at
+// edges (the normalisation only weights pixels, it does not add error).
+std::vector<float> NormalisationReference(const std::vector<float> &image, int width, int height, int radius = 2);
 
 struct Speedup {
   double value = 0, low = 0, high = 0;

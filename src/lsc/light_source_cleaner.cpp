@@ -172,11 +172,14 @@ class LscRun {
   void AddSearchPass(LscRender pass, const std::string &role);
   std::vector<std::vector<float>> PickCandidates(const ScaleSolution &sol) const;
   void AddNestedRemovals(std::vector<std::vector<float>> *out) const;
+  int MaxConfirmationPasses() const;
+  std::vector<std::vector<float>> WithIncumbent(std::vector<std::vector<float>> answers,
+                                                const std::vector<LscCandidate> &confirmed) const;
   bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                std::vector<LscCandidate> *judged);
   void ChooseByObjective();
   void FillLights();
-  // The bounds the decision is on (the Bonferroni factor).
+  // The bounds the decision is on.
   int ActiveBounds() const {
     MetricValues withMask;
     withMask.hasMask = hasMask_;
@@ -339,8 +342,9 @@ void LscRun::AddSearchPass(LscRender pass, const std::string &role) {
   ++passIndex_;
 }
 
-// At most four answers of the frontier are judged (the Bonferroni factor):
-// the search's answer and up to three others, spread over the light counts.
+// At most four answers of the frontier are judged (each pass's answers are
+// a fixed sequence, see Confirm): the search's answer and up to three
+// others, spread over the light counts.
 std::vector<std::vector<float>> LscRun::PickCandidates(const ScaleSolution &sol) const {
   std::vector<std::vector<float>> out;
   if (!sol.withinBounds) return out;
@@ -402,26 +406,77 @@ void LscRun::AddNestedRemovals(std::vector<std::vector<float>> *out) const {
   });
 }
 
+// The next confirmation judges new answers; the sparsest answer confirmed so
+// far is judged again beside them, on the same fresh data, so that a pass
+// that confirms none of the new ones still has it (an answer dropped from
+// the judged set would be lost, and the time objective could not pilot it).
+std::vector<std::vector<float>> LscRun::WithIncumbent(std::vector<std::vector<float>> answers,
+                                                      const std::vector<LscCandidate> &confirmed) const {
+  const LscCandidate *incumbent = nullptr;
+  for (const LscCandidate &c : confirmed)
+    if (c.confirmed && (!incumbent || c.lights < incumbent->lights)) incumbent = &c;
+  if (!incumbent || std::find(answers.begin(), answers.end(), incumbent->groupScales) != answers.end()) return answers;
+  answers.push_back(incumbent->groupScales);
+  std::stable_sort(answers.begin(), answers.end(), [&](const std::vector<float> &a, const std::vector<float> &b) {
+    return LightsOn(a, groupLights_) > LightsOn(b, groupLights_);
+  });
+  return answers;
+}
+
+// How many confirmation passes --lsc-spp auto can render at most: the
+// schedule of Decide's loop (each pass as many samples as all before it,
+// the last cut at maxSpp), without the time limit (which only stops sooner).
+int LscRun::MaxConfirmationPasses() const {
+  if (o_.spp > 0) return 1;
+  int total = std::max(16, o_.sceneSpp), passes = 0;
+  for (;;) {
+    int spp = total;
+    if (total + spp > o_.maxSpp) {
+      spp = o_.maxSpp - total;
+      if (spp < std::max(2, total / 4)) break;
+    }
+    ++passes;
+    total += spp;
+  }
+  return std::max(1, passes);
+}
+
+// The decision's error rate (tests/README.md, "The decision"): at most
+// 1 - confidence that any confirmed answer is in truth outside a bound.
+//  - Bounds: an answer is confirmed when the upper bound of EVERY metric is
+//    inside its bound: an intersection-union test, whose level is each
+//    metric's level; no correction over the bounds.
+//  - Answers: judged in an order fixed before the fresh data are seen (most
+//    lights first), each at the pass's level; confirmation stops at the
+//    first that fails (the fixed-sequence procedure: the family-wise error
+//    is the level of one test).
+//  - Passes: a later pass may confirm what an earlier one did not, so the
+//    level is split over the passes the schedule allows (alpha / passes).
 bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                      std::vector<LscCandidate> *judged) {
   judged->clear();
   if (answers.empty()) return false;
-  // Bonferroni: every active bound of every judged answer at (1 - confidence) / k.
-  const double k = double(ActiveBounds()) * double(answers.size());
-  const double z = NormalQuantile(1 - (1 - o_.confidence) / k);
+  const double z = NormalQuantile(1 - (1 - o_.confidence) / double(MaxConfirmationPasses()));
   R_.decisionZ = z;
   const ScaleProblem P = MakeProblem(fresh);
   BoundsChecker checker(P, &fresh, z);
-  bool any = false;
-  for (const std::vector<float> &s : answers) {
+  std::vector<const std::vector<float> *> order;
+  for (const std::vector<float> &s : answers) order.push_back(&s);
+  std::stable_sort(order.begin(), order.end(), [&](const std::vector<float> *a, const std::vector<float> *b) {
+    return LightsOn(*a, groupLights_) > LightsOn(*b, groupLights_);
+  });
+  bool any = false, sequenceOpen = true;
+  for (const std::vector<float> *s : order) {
     LscCandidate c;
-    c.groupScales = s;
-    c.lights = LightsOn(s, groupLights_);
-    BoundsChecker::Result r = checker.Check(s, false, false);
+    c.groupScales = *s;
+    c.lights = LightsOn(*s, groupLights_);
+    BoundsChecker::Result r = checker.Check(*s, false, false);
     c.change = r.change;
     // One half-sample set (given buffers without halves, no renderer): the
     // plain comparison of the noisy images decides, without confidence.
-    c.confirmed = r.within && (checker.TwoHalves() || &fresh == &search_);
+    const bool within = r.within && (checker.TwoHalves() || &fresh == &search_);
+    c.confirmed = within && sequenceOpen;
+    sequenceOpen = c.confirmed;
     any = any || c.confirmed;
     judged->push_back(c);
   }
@@ -441,6 +496,14 @@ void LscRun::Decide() {
   };
   auto lightsOf = [&](const ScaleSolution &s) {
     return s.withinBounds ? LightsOn(s.scales, groupLights_) : R_.lightsBefore;
+  };
+  // Whether an answer of `lights` is worth another pass when `confirmed`
+  // lights are confirmed (LscOptions::timeChaseFraction).
+  auto worthChasing = [&](int lights, int confirmed) {
+    if (lights >= confirmed) return false;
+    if (o_.objective == LscObjective::Lights || confirmed >= R_.lightsBefore) return true;
+    const int gain = std::max(2, int(std::ceil(o_.timeChaseFraction * confirmed)));
+    return confirmed - lights >= gain;
   };
   Log("LSC pass 1: " + std::to_string(search_.samplesPerPixel) + " spp, the search keeps " +
       std::to_string(lightsOf(sol)) + " of " + std::to_string(R_.lightsBefore) + " lights");
@@ -504,22 +567,28 @@ void LscRun::Decide() {
     R_.passes.back().candidateLights = lightsOf(sol);
     Log("LSC search on " + std::to_string(search_.samplesPerPixel) + " spp keeps " + std::to_string(lightsOf(sol)) +
         " lights");
-    if (lightsOf(sol) < bestLights) {
-      answers = PickCandidates(sol);  // more samples found fewer lights: confirm them next
+    if (worthChasing(lightsOf(sol), bestLights)) {
+      answers = WithIncumbent(PickCandidates(sol), best);  // more samples found fewer lights: confirm them next
       continue;
     }
     // The search does not improve on the confirmed answer. Would it at the
     // point estimate (what more samples would show if the change is what it
     // seems)? If not, no better answer is in sight: stop.
     ScaleSolution optimistic = Optimise(o_.optimisticZ);
-    if (lightsOf(optimistic) >= bestLights) {
-      R_.stopReason = bestLights < R_.lightsBefore
-                          ? "confirmed; the search finds no answer with fewer lights, not even at its point estimate"
-                          : "no light can be removed, not even at the search's point estimate";
+    if (!worthChasing(lightsOf(optimistic), bestLights)) {
+      std::ostringstream why;
+      if (bestLights >= R_.lightsBefore)
+        why << "no light can be removed, not even at the search's point estimate";
+      else if (lightsOf(optimistic) >= bestLights)
+        why << "confirmed; the search finds no answer with fewer lights, not even at its point estimate";
+      else
+        why << "confirmed; the point estimate's " << lightsOf(optimistic) << " lights remove too few more to be "
+            << "worth more samples for render time";
+      R_.stopReason = why.str();
       break;
     }
     Log("LSC: the point estimate suggests " + std::to_string(lightsOf(optimistic)) + " lights: more samples");
-    answers = PickCandidates(optimistic);
+    answers = WithIncumbent(PickCandidates(optimistic), best);
   }
   R_.searchMetrics = sol.estimateMetrics;
   R_.confirmedOnFreshData = canConfirm;
@@ -576,8 +645,9 @@ void LscRun::ChooseByObjective() {
     return;
   }
   // Time: pilot renders of the original and of the confirmed answers.
-  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp / 4);
-  const std::vector<float> reference = GroupImageView(search_, -1).Beauty();
+  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
+  const std::vector<float> reference =
+      NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(), search_.Height());
   std::vector<size_t> piloted = confirmed;
   if (int(piloted.size()) > o_.maxPilots) {
     std::vector<size_t> keep;
@@ -598,12 +668,22 @@ void LscRun::ChooseByObjective() {
       for (size_t g = 0; g < groupLights_.size(); ++g)
         for (int l : groupLights_[g]) req.lightScales[size_t(l)] = c.groupScales[g];
     }
-    LscRender r = render_(req);
-    R_.renderCpuSeconds += r.cpuSeconds;
-    const RenderVariance v = VarianceFromHalves(r.image, reference);
+    // Two renders with different seeds: their spread is the variance of one
+    // render at these samples, QMC or not (equal_quality_time.h).
+    std::vector<std::vector<float>> images;
+    double cpu = 0, spp = 0;
+    for (uint64_t k = 0; k < 2; ++k) {
+      req.seed = seed + k * 0x10000;
+      LscRender r = render_(req);
+      R_.renderCpuSeconds += r.cpuSeconds;
+      cpu += r.cpuSeconds;
+      spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
+      images.push_back(GroupImageView(r.image, -1).Beauty());
+    }
+    const RenderVariance v = VarianceOverSeeds(images, reference, spp / 2);
     c.piloted = true;
     c.pilotVariance = v.perSample;
-    c.pilotCpuPerSpp = r.cpuSeconds / double(std::max<int64_t>(1, r.image.samplesPerPixel));
+    c.pilotCpuPerSpp = cpu / spp;
     return v;
   };
   LscCandidate &orig = R_.candidates[0];
@@ -780,11 +860,28 @@ void LscRun::Verify() {
   orq.spp = verifySpp;
   orq.title = "LSC verification: original scene";
   LscRender ov = render_(orq);
-  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds;
-  if (rv.image.NumPixels() != search_.NumPixels() || ov.image.NumPixels() != search_.NumPixels())
-    throw LscError("verification renders have another resolution than the buffers");
+  // A second render of each with another seed: the measured variance is the
+  // spread over the seeds (equal_quality_time.h); the change estimate below
+  // uses both renders' halves.
+  rr.seed += 0x10000;
+  orq.seed += 0x10000;
+  LscRender rv2 = render_(rr), ov2 = render_(orq);
+  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds + rv2.cpuSeconds + ov2.cpuSeconds;
+  for (const LscRender *x : {&rv, &ov, &rv2, &ov2})
+    if (x->image.NumPixels() != search_.NumPixels())
+      throw LscError("verification renders have another resolution than the buffers");
   R_.verified = true;
   const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
+  const std::vector<float> norm = NormalisationReference(ref, search_.Width(), search_.Height());
+  const double spO = double(std::max<int64_t>(1, ov.image.samplesPerPixel)),
+               spR = double(std::max<int64_t>(1, rv.image.samplesPerPixel));
+  const RenderVariance vO = VarianceOverSeeds({GroupImageView(ov.image, -1).Beauty(), GroupImageView(ov2.image, -1).Beauty()},
+                                              norm, spO),
+                       vR = VarianceOverSeeds({GroupImageView(rv.image, -1).Beauty(), GroupImageView(rv2.image, -1).Beauty()},
+                                              norm, spR);
+  const double cpuO = (ov.cpuSeconds + ov2.cpuSeconds) / 2, cpuR = (rv.cpuSeconds + rv2.cpuSeconds) / 2;
+  Accumulate(&rv.image, rv2.image);
+  Accumulate(&ov.image, ov2.image);
   const std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
   R_.verifyPlain = EvaluateImages(R_.width, R_.height, oi.data(), ri.data(), o_.exposure, mask_, o_.bounds.tileSize);
   const double z = NormalQuantile(1 - (1 - o_.confidence) / ActiveBounds());
@@ -808,20 +905,16 @@ void LscRun::Verify() {
     R_.warnings.push_back("verification renders have one half-sample set: no verdict on the change");
   }
   // The measured equal-quality speed-up.
-  const RenderVariance vO = VarianceFromHalves(ov.image, ref), vR = VarianceFromHalves(rv.image, ref);
-  R_.originalRenderSeconds = ov.cpuSeconds;
-  R_.reducedRenderSeconds = rv.cpuSeconds;
+  R_.originalRenderSeconds = cpuO;
+  R_.reducedRenderSeconds = cpuR;
   R_.originalVariance = vO.perSample;
   R_.reducedVariance = vR.perSample;
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
   double timingSd = 0.05;
   if (costPerSpp_.size() >= 2 && costPerSpp_[0] > 0 && costPerSpp_[1] > 0)
     timingSd = std::max(timingSd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
-  const double spO = double(std::max<int64_t>(1, ov.image.samplesPerPixel)),
-               spR = double(std::max<int64_t>(1, rv.image.samplesPerPixel));
   const double b2se = std::max(0.0, (R_.verifyChange.upper.relMSE - R_.verifyChange.estimate.relMSE) / std::max(1e-9, z));
-  const Speedup s = EqualQualitySpeedup(vO, ov.cpuSeconds / spO, vR, rv.cpuSeconds / spR, R_.reducedBias2, b2se, spO,
-                                        timingSd, 1.96);
+  const Speedup s = EqualQualitySpeedup(vO, cpuO / spO, vR, cpuR / spR, R_.reducedBias2, b2se, spO, timingSd, 1.96);
   R_.measuredSpeedup = s.value;
   R_.measuredSpeedupLow = s.low;
   R_.measuredSpeedupHigh = s.high;

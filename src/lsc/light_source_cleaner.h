@@ -15,8 +15,10 @@
 //  3. Decide    the answers are CONFIRMED on data the search has not seen: a
 //               fresh pass of the buffers (another seed), judged by the
 //               ChangeEstimator's upper confidence bounds
-//               (change_estimate.h) at `confidence` for all bounds together
-//               (Bonferroni over the bounds and the candidates). Samples are
+//               (change_estimate.h) at `confidence` for all bounds, answers
+//               and passes together (an intersection-union test over the
+//               bounds, a fixed sequence over the answers, the level split
+//               over the passes: LscRun::Confirm). Samples are
 //               added in passes (--lsc-spp auto): the search data grows by
 //               each confirmation pass, and passes continue until a confirmed
 //               answer is not improved on by more samples, or a limit. Then
@@ -68,6 +70,12 @@ struct LscOptions {
   // a search at this z (0 = the point estimate) decides whether more samples
   // could: passes stop when it does not find fewer lights either.
   double optimisticZ = 0;
+  // Time objective: more samples are spent on a smaller answer only when it
+  // removes at least this fraction of the confirmed answer's lights (and at
+  // least two): one light more or less is rarely worth doubling the samples
+  // for render time, and chasing it can cost more than the scene's frames
+  // save. The lights objective chases every light.
+  double timeChaseFraction = 0.1;
   ChangeEstimatorOptions estimator;
   // ---- decision ----
   // Confidence that the true (noise-free) change is within every bound.
@@ -82,7 +90,8 @@ struct LscOptions {
   int sceneSpp = 16;                    // the scene's own samples per pixel (the first pass; pilots' scale)
   uint64_t seed = 0;                    // of the buffer passes (pass k: seed + k)
   // Time objective: pilot renders of the original and of up to maxPilots
-  // answers at pilotSpp (0 = a quarter of sceneSpp, at least 8).
+  // answers at pilotSpp (0 = the scene's own sceneSpp, at least 8: the
+  // regime the user renders in, and precise enough to rank candidates).
   int pilotSpp = 0;
   int maxPilots = 3;
   // ---- outputs ----

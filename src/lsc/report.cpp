@@ -428,7 +428,8 @@ std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
 
   o << "<h2>Decision</h2><p>" << r.totalSpp << " samples per pixel in " << r.passes.size() << " passes; "
     << Esc(r.stopReason, true) << ". Confidence bounds at z = " << F(r.decisionZ, 2)
-    << " per bound and answer (Bonferroni).</p>";
+    << " (5 % error for the whole run: every bound must hold, the answers are judged as a fixed sequence, "
+       "the level is split over the passes).</p>";
   o << "<table><tr><th>pass</th><th>spp</th><th>role</th><th>CPU s</th><th>search keeps</th><th>confirmed</th></tr>";
   for (size_t i = 0; i < r.passes.size(); ++i) {
     const LscPass &p = r.passes[i];
