@@ -55,7 +55,7 @@ enum SumChannel {
   kAllChannels = kNoiseRGB + 3
 };
 // Per-pixel values kept unfiltered: the Lab product and |mean(u_A, u_B)|^2.
-enum PixelChannel { kPixQE, kPixU2, kPixelChannels };
+enum PixelChannel { kPixQE, kPixU2, kPixNoise, kPixelChannels };
 
 // The bias correction of a root of a window mean: E sqrt(max(0, Q + c sd +
 // sd Z)) >= sqrt(Q) for every Q >= 0 at c = 0.3 (min over Q of the excess is
@@ -310,6 +310,7 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
         }
       pix[kPixelChannels * p + kPixQE] = qE;
       pix[kPixelChannels * p + kPixU2] = Finite(m2);
+      pix[kPixelChannels * p + kPixNoise] = Finite(nu);
     }
   });
   if (rs > 0) BoxMean(q, s->sumsTmp.data(), W, H, C, rs);
@@ -403,7 +404,15 @@ ChangeEstimate ChangeEstimator::Estimate(const float *dA, const float *dB, doubl
             const float q0 = pix[kPixelChannels * p + kPixQE];
             const float m0 = std::max(0.f, pix[kPixelChannels * p + kPixU2] - 1.5f * sigma2);
             const float sd0 = std::sqrt(2.f * sigma2 * m0 + 3.f * sigma2 * sigma2);
-            const float r99 = SqrtPos(q0), up99 = SqrtPos(q0 + z * sd0), lo99 = SqrtPos(q0 - kLowerPixelZ * sd0);
+            // The lower value takes the larger of the pooled noise and the
+            // pixel's own (|u_A - u_B|^2 / 6): a firefly in one half is
+            // noise far beyond the window's, and the pooled sd alone made
+            // it look like a confident change (a false verification
+            // failure on the truth scene "hidden", where the true change
+            // is 0).
+            const float sigma2Own = std::max(sigma2, pix[kPixelChannels * p + kPixNoise] / 6.f);
+            const float sdLow = std::sqrt(2.f * sigma2Own * m0 + 3.f * sigma2Own * sigma2Own);
+            const float r99 = SqrtPos(q0), up99 = SqrtPos(q0 + z * sd0), lo99 = SqrtPos(q0 - kLowerPixelZ * sdLow);
             acc.p99[0].Add(r99);
             acc.p99[1].Add(up99);
             acc.p99[2].Add(lo99);

@@ -36,7 +36,9 @@
 // product q = u_A . u_B, with its standard deviation from the noise pooled
 // over the window (Var q = 2 sigma^2 |u|^2 + 3 sigma^4, sigma^2 the per
 // component variance of one half): estimate sqrt(max(0, q)) (median
-// unbiased), upper sqrt(max(0, q + z sd)), lower sqrt(max(0, q - z sd)).
+// unbiased), upper sqrt(max(0, q + z sd)), lower sqrt(max(0, q - 3.5 sd'))
+// where sd' takes the larger of the pooled noise and the pixel's own
+// (|u_A - u_B|^2 / 6; robust to fireflies, which pooled noise misses).
 // The p99 of the upper values is >= the true p99 whenever the pixels above
 // the true p99 are covered, each with probability ~1 - alpha; noise makes it
 // conservative elsewhere. It needs per-pixel noise of the change below about

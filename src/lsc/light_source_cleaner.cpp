@@ -861,8 +861,7 @@ void LscRun::Verify() {
   orq.title = "LSC verification: original scene";
   LscRender ov = render_(orq);
   // A second render of each with another seed: the measured variance is the
-  // spread over the seeds (equal_quality_time.h); the change estimate below
-  // uses both renders' halves.
+  // spread over the seeds (equal_quality_time.h).
   rr.seed += 0x10000;
   orq.seed += 0x10000;
   LscRender rv2 = render_(rr), ov2 = render_(orq);
@@ -880,8 +879,12 @@ void LscRun::Verify() {
                        vR = VarianceOverSeeds({GroupImageView(rv.image, -1).Beauty(), GroupImageView(rv2.image, -1).Beauty()},
                                               norm, spR);
   const double cpuO = (ov.cpuSeconds + ov2.cpuSeconds) / 2, cpuR = (rv.cpuSeconds + rv2.cpuSeconds) / 2;
-  Accumulate(&rv.image, rv2.image);
-  Accumulate(&ov.image, ov2.image);
+  // The change estimate below takes the first render of each only: merged
+  // with the second, the reduced scene's halves were so much less noisy than
+  // the search data's that the original's heavy-tailed noise (light through
+  // a gap, seen by few samples) looked like a confident change in the p99's
+  // lower bound (a false verification failure on the truth scene "hidden").
+
   const std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
   R_.verifyPlain = EvaluateImages(R_.width, R_.height, oi.data(), ri.data(), o_.exposure, mask_, o_.bounds.tileSize);
   const double z = NormalQuantile(1 - (1 - o_.confidence) / ActiveBounds());

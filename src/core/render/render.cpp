@@ -1,6 +1,7 @@
 #include "render/render.h"
 
 #include <sys/resource.h>
+#include <unistd.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -70,12 +71,15 @@ size_t PeakRSSBytes() {
 
 namespace {
 
-// pbrt-v3-like progress bar on stderr: [+++++    ] (elapsed|eta).
+// pbrt-v3-like progress bar on stderr: [+++++    ] (elapsed|eta). Redrawn
+// in place only on a terminal: into a log file or a pipe (CI, a farm's
+// job log) it writes its final line once, not a line every 250 ms.
 class ProgressBar {
  public:
-  ProgressBar(int64_t total, const std::string &title, bool quiet) : total_(total), title_(title), quiet_(quiet) {
+  ProgressBar(int64_t total, const std::string &title, bool quiet)
+      : total_(total), title_(title), quiet_(quiet), terminal_(isatty(STDERR_FILENO) == 1) {
     start_ = std::chrono::steady_clock::now();
-    if (!quiet_) thread_ = std::thread([this] { Run(); });
+    if (!quiet_ && terminal_) thread_ = std::thread([this] { Run(); });
   }
   ~ProgressBar() { Done(); }
   void Update(int64_t n = 1) { done_.fetch_add(n, std::memory_order_relaxed); }
@@ -107,13 +111,14 @@ class ProgressBar {
     std::string bar(size_t(plus), '+');
     bar.resize(width, ' ');
     double eta = d > 0 ? elapsed * double(total_ - d) / double(d) : 0;
-    std::fprintf(stderr, "\r%s: [%s] %lld/%lld (%.1fs|%.1fs)  ", title_.c_str(), bar.c_str(), (long long)d,
+    std::fprintf(stderr, "%s%s: [%s] %lld/%lld (%.1fs|%.1fs)  ", terminal_ ? "\r" : "", title_.c_str(), bar.c_str(),
+                 (long long)d,
                  (long long)total_, elapsed, final ? 0.0 : eta);
     std::fflush(stderr);
   }
   int64_t total_;
   std::string title_;
-  bool quiet_;
+  bool quiet_, terminal_;
   std::atomic<int64_t> done_{0};
   std::chrono::steady_clock::time_point start_;
   std::thread thread_;
