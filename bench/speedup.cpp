@@ -54,7 +54,7 @@ struct Row {
   double measured = 0, measuredLow = 0, measuredHigh = 0;
   double truth = 0, truthLow = 0, truthHigh = 0;
   double pbrt = -1;  // < 0: not run
-  double bias2 = 0;       // unbiased (ground truth half products)
+  double bias2 = 0;  // unbiased (ground truth half products)
   double bias2Naive = 0;  // |D|^2 of the merged ground truth (its noise included)
   double naive = 0;       // vs truth the former way: relMSE vs the ground truth minus its noise
   double gtNoise = 0;  // relMSE of the ground truth's own noise (subtracted)

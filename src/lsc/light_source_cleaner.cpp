@@ -577,8 +577,7 @@ void LscRun::Decide() {
     ScaleSolution optimistic = Optimise(o_.optimisticZ);
     if (!worthChasing(lightsOf(optimistic), bestLights)) {
       std::ostringstream why;
-      if (bestLights >= R_.lightsBefore)
-        why << "no light can be removed, not even at the search's point estimate";
+      if (bestLights >= R_.lightsBefore) why << "no light can be removed, not even at the search's point estimate";
       else if (lightsOf(optimistic) >= bestLights)
         why << "confirmed; the search finds no answer with fewer lights, not even at its point estimate";
       else
@@ -646,8 +645,8 @@ void LscRun::ChooseByObjective() {
   }
   // Time: pilot renders of the original and of the confirmed answers.
   const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
-  const std::vector<float> reference =
-      NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(), search_.Height());
+  const std::vector<float> reference = NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(),
+                                                              search_.Height());
   std::vector<size_t> piloted = confirmed;
   if (int(piloted.size()) > o_.maxPilots) {
     std::vector<size_t> keep;
@@ -874,10 +873,10 @@ void LscRun::Verify() {
   const std::vector<float> norm = NormalisationReference(ref, search_.Width(), search_.Height());
   const double spO = double(std::max<int64_t>(1, ov.image.samplesPerPixel)),
                spR = double(std::max<int64_t>(1, rv.image.samplesPerPixel));
-  const RenderVariance vO = VarianceOverSeeds({GroupImageView(ov.image, -1).Beauty(), GroupImageView(ov2.image, -1).Beauty()},
-                                              norm, spO),
-                       vR = VarianceOverSeeds({GroupImageView(rv.image, -1).Beauty(), GroupImageView(rv2.image, -1).Beauty()},
-                                              norm, spR);
+  const RenderVariance vO = VarianceOverSeeds(
+                           {GroupImageView(ov.image, -1).Beauty(), GroupImageView(ov2.image, -1).Beauty()}, norm, spO),
+                       vR = VarianceOverSeeds(
+                           {GroupImageView(rv.image, -1).Beauty(), GroupImageView(rv2.image, -1).Beauty()}, norm, spR);
   const double cpuO = (ov.cpuSeconds + ov2.cpuSeconds) / 2, cpuR = (rv.cpuSeconds + rv2.cpuSeconds) / 2;
   // The change estimate below takes the first render of each only: merged
   // with the second, the reduced scene's halves were so much less noisy than

@@ -112,8 +112,7 @@ class ProgressBar {
     bar.resize(width, ' ');
     double eta = d > 0 ? elapsed * double(total_ - d) / double(d) : 0;
     std::fprintf(stderr, "%s%s: [%s] %lld/%lld (%.1fs|%.1fs)  ", terminal_ ? "\r" : "", title_.c_str(), bar.c_str(),
-                 (long long)d,
-                 (long long)total_, elapsed, final ? 0.0 : eta);
+                 (long long)d, (long long)total_, elapsed, final ? 0.0 : eta);
     std::fflush(stderr);
   }
   int64_t total_;
