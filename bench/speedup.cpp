@@ -59,6 +59,7 @@ struct Row {
   double naive = 0;       // vs truth the former way: relMSE vs the ground truth minus its noise
   double gtNoise = 0;  // relMSE of the ground truth's own noise (subtracted)
   double breakEven = -1;
+  bool reduced = false;  // a rewritten scene was written and checked
   std::string note;
 };
 
@@ -251,6 +252,7 @@ int main(int argc, char **argv) {
           std::printf("  %s: speed-up 1 by definition\n", row.note.c_str());
           continue;
         }
+        row.reduced = true;
         // ---- vs the ground truth ----
         double gtCpu = 0;
         bool cached = false;
@@ -356,7 +358,7 @@ int main(int argc, char **argv) {
     }
     std::printf("\nprediction error (predicted / vs truth - 1) where a reduction was chosen:");
     for (const Row &r : rows)
-      if (r.after < r.before && r.note.empty()) std::printf(" %s %+.0f%%", r.scene.c_str(), 100 * (r.predicted / r.truth - 1));
+      if (r.reduced) std::printf(" %s %+.0f%%", r.scene.c_str(), 100 * (r.predicted / r.truth - 1));
     std::printf("\ntotal wall %.0f s; CSV %s\n", WallSeconds() - setup.t0, (setup.out / "speedup.csv").c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "bench_speedup: error: %s\n", e.what());
