@@ -446,10 +446,15 @@ int LscRun::MaxConfirmationPasses() const {
 //  - Bounds: an answer is confirmed when the upper bound of EVERY metric is
 //    inside its bound: an intersection-union test, whose level is each
 //    metric's level; no correction over the bounds.
-//  - Answers: judged in an order fixed before the fresh data are seen (most
-//    lights first), each at the pass's level; confirmation stops at the
-//    first that fails (the fixed-sequence procedure: the family-wise error
-//    is the level of one test).
+//  - Answers: judged in an order fixed before the fresh data are seen, each
+//    at the pass's level; confirmation stops at the first that fails (the
+//    fixed-sequence procedure: the family-wise error is the level of one
+//    test). The order is the answers' plausibility on the search data (their
+//    largest bounds ratio there, smallest first): the answers are not nested
+//    (a nested removal keeps the other scales at 1 while the search's answer
+//    refits them), so an order by light count let an implausible answer
+//    block a good one behind it (luxballs33: 26 lights without refit, mean
+//    deltaE 3.2, before the refit 19-light answer).
 //  - Passes: a later pass may confirm what an earlier one did not, so the
 //    level is split over the passes the schedule allows (alpha / passes).
 bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
@@ -460,13 +465,21 @@ bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const Light
   R_.decisionZ = z;
   const ScaleProblem P = MakeProblem(fresh);
   BoundsChecker checker(P, &fresh, z);
-  std::vector<const std::vector<float> *> order;
-  for (const std::vector<float> &s : answers) order.push_back(&s);
-  std::stable_sort(order.begin(), order.end(), [&](const std::vector<float> *a, const std::vector<float> *b) {
-    return LightsOn(*a, groupLights_) > LightsOn(*b, groupLights_);
+  // The sequence's order, from the search data only.
+  std::vector<std::pair<double, const std::vector<float> *>> order;
+  {
+    const ScaleProblem PS = MakeProblem(search_);
+    BoundsChecker onSearch(PS, &search_, z);
+    for (const std::vector<float> &s : answers)
+      order.push_back({BoundsRatio(onSearch.Check(s, false, false).check, o_.bounds), &s});
+  }
+  std::stable_sort(order.begin(), order.end(), [&](const auto &a, const auto &b) {
+    if (a.first != b.first) return a.first < b.first;
+    return LightsOn(*a.second, groupLights_) > LightsOn(*b.second, groupLights_);
   });
   bool any = false, sequenceOpen = true;
-  for (const std::vector<float> *s : order) {
+  for (const auto &entry : order) {
+    const std::vector<float> *s = entry.second;
     LscCandidate c;
     c.groupScales = *s;
     c.lights = LightsOn(*s, groupLights_);
@@ -480,6 +493,9 @@ bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const Light
     any = any || c.confirmed;
     judged->push_back(c);
   }
+  // Shown and reported most lights first.
+  std::stable_sort(judged->begin(), judged->end(),
+                   [](const LscCandidate &a, const LscCandidate &b) { return a.lights > b.lights; });
   return any;
 }
 
