@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lsc/box_mean.h"
 #include "lsc/group_basis.h"
 
 namespace lsc {
@@ -63,35 +64,8 @@ RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders,
 
 std::vector<float> NormalisationReference(const std::vector<float> &image, int width, int height, int radius) {
   if (radius <= 0 || width <= 0 || height <= 0 || image.size() != size_t(width) * size_t(height) * 3) return image;
-  // Separable box filter, clamped at the borders (each output the mean of
-  // the pixels inside the image).
-  std::vector<float> tmp(image.size()), out(image.size());
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        double s = 0;
-        int n = 0;
-        for (int dx = -radius; dx <= radius; ++dx) {
-          const int xx = x + dx;
-          if (xx < 0 || xx >= width) continue;
-          s += image[(size_t(y) * size_t(width) + size_t(xx)) * 3 + size_t(c)];
-          ++n;
-        }
-        tmp[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)] = float(s / n);
-      }
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        double s = 0;
-        int n = 0;
-        for (int dy = -radius; dy <= radius; ++dy) {
-          const int yy = y + dy;
-          if (yy < 0 || yy >= height) continue;
-          s += tmp[(size_t(yy) * size_t(width) + size_t(x)) * 3 + size_t(c)];
-          ++n;
-        }
-        out[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)] = float(s / n);
-      }
+  std::vector<float> out = image, tmp(image.size());
+  BoxMean(out.data(), tmp.data(), width, height, 3, radius);
   return out;
 }
 

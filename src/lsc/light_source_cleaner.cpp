@@ -173,6 +173,7 @@ class LscRun {
   std::vector<std::vector<float>> PickCandidates(const ScaleSolution &sol) const;
   void AddNestedRemovals(std::vector<std::vector<float>> *out) const;
   int MaxConfirmationPasses() const;
+  void SortMostLightsFirst(std::vector<std::vector<float>> *answers) const;
   std::vector<std::vector<float>> WithIncumbent(std::vector<std::vector<float>> answers,
                                                 const std::vector<LscCandidate> &confirmed) const;
   bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
@@ -401,7 +402,12 @@ void LscRun::AddNestedRemovals(std::vector<std::vector<float>> *out) const {
   }
   // Most lights first, the answer (fewest) last, as the frontier is ordered.
   out->insert(out->begin(), nested.begin(), nested.end());
-  std::stable_sort(out->begin(), out->end(), [&](const std::vector<float> &a, const std::vector<float> &b) {
+  SortMostLightsFirst(out);
+}
+
+// Answers most lights first (stable), as the frontier is ordered.
+void LscRun::SortMostLightsFirst(std::vector<std::vector<float>> *answers) const {
+  std::stable_sort(answers->begin(), answers->end(), [&](const std::vector<float> &a, const std::vector<float> &b) {
     return LightsOn(a, groupLights_) > LightsOn(b, groupLights_);
   });
 }
@@ -417,9 +423,7 @@ std::vector<std::vector<float>> LscRun::WithIncumbent(std::vector<std::vector<fl
     if (c.confirmed && (!incumbent || c.lights < incumbent->lights)) incumbent = &c;
   if (!incumbent || std::find(answers.begin(), answers.end(), incumbent->groupScales) != answers.end()) return answers;
   answers.push_back(incumbent->groupScales);
-  std::stable_sort(answers.begin(), answers.end(), [&](const std::vector<float> &a, const std::vector<float> &b) {
-    return LightsOn(a, groupLights_) > LightsOn(b, groupLights_);
-  });
+  SortMostLightsFirst(&answers);
   return answers;
 }
 
@@ -899,7 +903,6 @@ void LscRun::Verify() {
   // the search data's that the original's heavy-tailed noise (light through
   // a gap, seen by few samples) looked like a confident change in the p99's
   // lower bound (a false verification failure on the truth scene "hidden").
-
   const std::vector<float> ri = GroupImageView(rv.image, -1).Beauty(), oi = GroupImageView(ov.image, -1).Beauty();
   R_.verifyPlain = EvaluateImages(R_.width, R_.height, oi.data(), ri.data(), o_.exposure, mask_, o_.bounds.tileSize);
   const double z = NormalQuantile(1 - (1 - o_.confidence) / ActiveBounds());
