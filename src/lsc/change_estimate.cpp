@@ -55,7 +55,8 @@ enum SumChannel {
   kNoiseRGB = kDB + 3,                // (d_Ac - d_Bc)^2
   kAllChannels = kNoiseRGB + 3
 };
-// Per-pixel values kept unfiltered: the Lab product and |mean(u_A, u_B)|^2.
+// Per-pixel values kept unfiltered: the Lab product, |mean(u_A, u_B)|^2 and
+// the pixel's own noise |u_A - u_B|^2.
 enum PixelChannel { kPixQE, kPixU2, kPixNoise, kPixelChannels };
 
 // The bias correction of a root of a window mean: E sqrt(max(0, Q + c sd +
