@@ -285,7 +285,10 @@ std::string MixerViewerHtml(const MixerPageInput &in, const std::string &heading
     << "<input type=\"number\" id=\"exposure-num\" min=\"-10\" max=\"10\" step=\"0.1\" value=\"0\"> EV</label>"
     << "<label>preset <select id=\"preset\"><option value=\"\">original lighting</option></select></label>"
     << "<button id=\"reset\">reset</button><button id=\"save\" title=\"download the gains and tints as JSON "
-       "(lsc-pbrt --lsc-apply)\">Save</button></div>\n"
+       "(lsc-pbrt --lsc-apply)\">Save</button>"
+    << "<label title=\"auto: WebGL2 on a GPU, the CPU where WebGL2 is a software rasteriser (it is slower there)\">"
+       "renderer <select id=\"renderer-pick\"><option value=\"auto\">auto</option><option value=\"webgl2\">WebGL2"
+       "</option><option value=\"cpu\">CPU</option></select></label><span id=\"renderer-why\"></span></div>\n"
     << "<div class=\"canvas-wrap\"><canvas id=\"lsc-canvas\" width=\"" << 2 * in.width << "\" height=\"" << in.height
     << "\"></canvas></div>\n<div class=\"labels\"><span>image (A: the mix, B: the original)</span><span>&Delta;E76 "
        "against the original (black 0, white &ge; "

@@ -1,7 +1,8 @@
 // Drives light mixer viewers as a user would and writes what they showed:
 // the mixer's own pages and the LSC's report, which embeds the same viewer.
 //   node mixer_drive.mjs --runs RUNS.json
-// RUNS.json: [{"page": "P.html", "out": "DIR", "renderer": "cpu" (optional: WebGL2 otherwise),
+// RUNS.json: [{"page": "P.html", "out": "DIR", "renderer": "cpu" | "webgl2" (?renderer=;
+//              optional: the page's own choice otherwise, "auto"),
 //              "actions": [...], "save": true, "screenshot": "shot.png",
 //              "settle": false (keep the frames' incremental composite: no exact
 //              recomposite when the controls rest)}, ...]
@@ -15,8 +16,12 @@
 //   {"exposure": EV}                 the typed exposure
 //   {"search": TEXT}                 the search box (result.json: shownRows)
 //   {"ab": true}                     the A/B button (flips between the mix and the original)
+//   {"renderer": "webgl2"}           the renderer menu ("auto", "webgl2", "cpu")
+// "classify": [GL renderer names]: the page's software-rasteriser test on
+// each (result.json: classified, the software name or null).
 // Per run, DIR gets result.json (renderer, load time and phases, the page's
-// metrics; the page's title, its h1/h2 headings, the preset menu's value and
+// metrics; the renderer and its reason when the page was ready (atReady)
+// and at the end, the GL renderer's name, the text the page shows; the page's title, its h1/h2 headings, the preset menu's value and
 // the A/B button's text), canvas.rgba (the canvas's pixels, 2W x H RGBA: the image, then
 // the heat map), composite.f32 and original.f32 (the page's float
 // recomposite and original, W x H x 3), choice.json ("Save", with save) and
@@ -53,8 +58,16 @@ async function drive(run) {
   const url = 'file://' + path.resolve(run.page) + (q.toString() ? '?' + q : '');
   await page.goto(url);
   await page.evaluate(() => window.lscMixer.ready);
+  const rendererNow = () => page.evaluate(() => {
+    const m = window.lscMixer;
+    return { renderer: m.renderer, why: m.stats.rendererWhy, request: m.stats.rendererRequest,
+             glRenderer: m.stats.glRenderer || null, shown: document.getElementById('renderer-why').textContent,
+             menu: document.getElementById('renderer-pick').value };
+  });
+  const atReady = await rendererNow();
   const row = (name) => page.locator(`.row[data-name="${name}"]`);
   for (const x of run.actions || []) {
+    if (x.renderer !== undefined) await page.selectOption('#renderer-pick', x.renderer);
     if (x.preset !== undefined) await page.selectOption('#preset', x.preset);
     if (x.exposure !== undefined) { await page.fill('#exposure-num', String(x.exposure)); await page.press('#exposure-num', 'Enter'); }
     if (x.search !== undefined) await page.fill('#search', x.search);
@@ -89,6 +102,9 @@ async function drive(run) {
     ab: document.getElementById('ab').textContent,
     embedded: !!document.querySelector('.lsc-mixer.embedded'),
   })));
+  result.atReady = atReady;
+  result.rendererAtEnd = await rendererNow();
+  if (run.classify) result.classified = await page.evaluate((names) => names.map(window.lscMixer.softwareGlName), run.classify);
   result.logs = logs;
   result.shownRows = await page.locator('.row:not(.hidden)').count();
   if (run.probe) {

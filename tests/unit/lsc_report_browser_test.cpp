@@ -123,8 +123,9 @@ TEST_CASE("lsc report browser: the report embeds the light mixer viewer, opens o
   const std::string presetName = page.substr(at, page.find('"', at) - at);
   CHECK(presetName.rfind("LSC answer (", 0) == 0);
 
-  // WebGL2 and the CPU fallback, as the report opens; then A/B (the button)
-  // on both.
+  // WebGL2 and the CPU renderer (each asked for by the query: the page's
+  // own choice here would be the CPU for both), as the report opens; then
+  // A/B (the button) on both.
   // (Streamed: GCC 12 warns falsely on "literal" + std::string.)
   auto run = [&](const std::string &out, const std::string &renderer, bool ab) {
     std::ostringstream o;
@@ -134,7 +135,7 @@ TEST_CASE("lsc report browser: the report embeds the light mixer viewer, opens o
   };
   {
     std::ostringstream runs;
-    runs << "[" << run("gl", "", false) << ",\n" << run("cpu", "cpu", false) << ",\n" << run("gl-b", "", true) << ",\n"
+    runs << "[" << run("gl", "webgl2", false) << ",\n" << run("cpu", "cpu", false) << ",\n" << run("gl-b", "webgl2", true) << ",\n"
          << run("cpu-b", "cpu", true) << "]";
     WriteTextFile(dir.path / "runs.json", runs.str());
   }

@@ -61,24 +61,52 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   REQUIRE(fs::exists(dir / "page.html"));
   REQUIRE(fs::exists(dir / "scene.lsc.json"));
 
-  // Two users: WebGL2 and the CPU fallback, the same actions; a third one
-  // picks the LSC's answer.
-  const std::string actions =
-      R"([{"group": "fill", "off": true}, {"group": "key", "gain": 2.5}, {"group": "spot", "kelvin": 3200},
-          {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3})";
+  // Two users: WebGL2 and the CPU renderer (both asked for by the page's
+  // query), the same actions; a third one picks the LSC's answer. Two more
+  // do the same actions and switch renderers half-way through, with the
+  // page's renderer menu: from the page's own choice (the CPU on this
+  // machine's software GL) to WebGL2, and from WebGL2 back to "auto".
+  const std::string a1 = R"({"group": "fill", "off": true}, {"group": "key", "gain": 2.5})",
+                    a2 = R"({"group": "spot", "kelvin": 3200}, {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3})";
+  const std::string actions = "[" + a1 + ", " + a2;  // closed by the runs below
+  // GL renderer names and the software rasteriser the page should see in
+  // them (null: a GPU; it keeps WebGL2).
+  const std::vector<std::pair<std::string, std::string>> glNames = {
+      {"ANGLE (Google, Vulkan 1.3.0 (SwiftShader Device (Subzero) (0x0000C0DE)), SwiftShader driver)", "SwiftShader"},
+      {"llvmpipe (LLVM 15.0.6, 256 bits)", "llvmpipe"},
+      {"softpipe", "softpipe"},
+      {"ANGLE (Microsoft, Microsoft Basic Render Driver Direct3D11 vs_5_0 ps_5_0, D3D11)", "Microsoft Basic Render"},
+      {"Apple Software Renderer", "Software"},
+      {"ANGLE (NVIDIA, NVIDIA GeForce RTX 3060 (0x00002503) Direct3D11 vs_5_0 ps_5_0, D3D11)", ""},
+      {"Mesa Intel(R) UHD Graphics 620 (KBL GT2)", ""},
+      {"ANGLE (Apple, ANGLE Metal Renderer: Apple M1, Unspecified Version)", ""},
+      {"AMD Radeon RX 6700 XT (radeonsi, navi22, LLVM 15.0.7, DRM 3.49, 6.1.0)", ""}};
+  // (Streamed: GCC 12 warns falsely on "literal" + std::string.)
+  std::ostringstream classify;
+  classify << "[";
+  for (size_t k = 0; k < glNames.size(); ++k) classify << (k ? ", " : "") << "\"" << glNames[k].first << "\"";
+  classify << "]";
+  auto switching = [&](const std::string &out, const std::string &renderer, const std::string &to) {
+    std::ostringstream o;
+    o << "{\"page\": \"" << (dir / "page.html") << "\", \"out\": \"" << (dir / out) << "\", \"renderer\": \""
+      << renderer << "\", \"classify\": " << classify.str() << ", \"actions\": [" << a1 << ", {\"renderer\": \"" << to
+      << "\"}, " << a2 << "]}";
+    return o.str();
+  };
   auto incremental = [&](const std::string &out, const std::string &renderer) {
     return "{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / out + "\", \"renderer\": \"" + renderer +
            "\", \"settle\": false, \"actions\": [{\"group\": \"key\", \"gain\": 1.7}, {\"group\": \"key\", \"gain\": 2.5}, "
            "{\"group\": \"rim\", \"gain\": 0.3}, {\"group\": \"spot\", \"kelvin\": 3200}]}";
   };
   const std::string runs = "[{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "gl" +
-                           "\", \"actions\": " + actions + "], \"save\": true},\n {\"page\": \"" + dir / "page.html" +
+                           "\", \"renderer\": \"webgl2\", \"actions\": " + actions + "], \"save\": true},\n {\"page\": \"" + dir / "page.html" +
                            "\", \"out\": \"" + dir / "cpu" + "\", \"renderer\": \"cpu\", \"probe\": true, \"actions\": " +
                            actions + ", {\"search\": \"point\"}]},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "lsc" +
                            "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]},\n" +
                            // Frames as a drag makes them (one group moves over the sum of the others), no
                            // exact recomposite afterwards: what the page shows while the user moves a control.
-                           incremental("gl-drag", "") + ",\n" + incremental("cpu-drag", "cpu") + "]";
+                           incremental("gl-drag", "webgl2") + ",\n" + incremental("cpu-drag", "cpu") + ",\n" +
+                           switching("default", "", "webgl2") + ",\n" + switching("gl-to-auto", "webgl2", "auto") + "]";
   // The preset's name is the page's: look it up in the page's metadata.
   std::string page = ReadFileBytes(dir / "page.html");
   size_t at = page.find("\"presets\": [{\"name\": \"");
@@ -98,6 +126,60 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   CHECK(gl.Find("shownRows")->number == 6);
   CHECK(cpu.Find("shownRows")->number == 3);  // the search "point": key, rim, faint
 
+  // ---- the renderer choice ----
+  // What the page says it uses and why: {renderer, why, shown (the page's
+  // text), menu (the renderer menu's value)} of a run, when it was ready or
+  // at its end.
+  auto rendererOf = [&](const std::string &who, const std::string &when) {
+    const JsonValue result = ReadJson(dir.path / who / "result.json");
+    const JsonValue &r = *result.Find(when);
+    MESSAGE(who << " " << when << ": " << r.Find("renderer")->string << "; shown \"" << r.Find("shown")->string
+                << "\"; GL " << (r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : "-"));
+    return std::vector<std::string>{r.Find("renderer")->string, r.Find("why")->string, r.Find("shown")->string,
+                                    r.Find("menu")->string,
+                                    r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : ""};
+  };
+  {
+    // Asked for by the query: that renderer, whatever the GL.
+    const auto g = rendererOf("gl", "atReady"), c = rendererOf("cpu", "atReady");
+    CHECK(g[1].rfind("asked for: ?renderer=webgl2", 0) == 0);
+    CHECK(g[3] == "webgl2");
+    CHECK(c[1] == "asked for: ?renderer=cpu");
+    CHECK(c[2] == "CPU (asked for: ?renderer=cpu)");
+    CHECK(c[3] == "cpu");
+  }
+  {
+    // The page's own choice in this Chromium (tests/browser/chromium.mjs:
+    // no GPU, WebGL2 through SwiftShader): the CPU renderer, and it says why.
+    const auto d = rendererOf("default", "atReady");
+    REQUIRE(d[4].find("SwiftShader") != std::string::npos);
+    CHECK(d[0] == "CPU (canvas 2D)");
+    CHECK(d[1] == "WebGL2 is software: SwiftShader");
+    CHECK(d[2] == "CPU (WebGL2 is software: SwiftShader)");
+    CHECK(d[3] == "auto");
+    // The menu switches it to WebGL2 (the rest of the actions then draw with it) ...
+    const auto dEnd = rendererOf("default", "rendererAtEnd");
+    CHECK(dEnd[0].rfind("WebGL2", 0) == 0);
+    CHECK(dEnd[2] == "WebGL2 (asked for: the menu; software GL: SwiftShader)");
+    CHECK(dEnd[3] == "webgl2");
+    // ... and from WebGL2 back to "auto": the CPU again.
+    const auto w = rendererOf("gl-to-auto", "atReady"), wEnd = rendererOf("gl-to-auto", "rendererAtEnd");
+    CHECK(w[0].rfind("WebGL2", 0) == 0);
+    CHECK(wEnd[0] == "CPU (canvas 2D)");
+    CHECK(wEnd[2] == "CPU (WebGL2 is software: SwiftShader)");
+    CHECK(wEnd[3] == "auto");
+    // The page's software-rasteriser test on other machines' GL names.
+    const JsonValue result = ReadJson(dir.path / "default/result.json");
+    const JsonValue &cl = *result.Find("classified");
+    REQUIRE(cl.items.size() == glNames.size());
+    for (size_t k = 0; k < glNames.size(); ++k) {
+      CAPTURE(glNames[k].first);
+      const JsonValue &v = cl.items[k];
+      CHECK((v.kind == JsonValue::Kind::String ? v.string : "") == glNames[k].second);
+      CHECK((v.kind == JsonValue::Kind::Null) == glNames[k].second.empty());
+    }
+  }
+
   // ---- what the page should show: the C++ recomposite of the buffers ----
   LightGroupImage buffers;
   std::string err;
@@ -112,7 +194,7 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   const std::vector<float> expected = RecompositeRgb(buffers, s), original = RecompositeRgb(buffers, {});
   const std::vector<unsigned char> shown = ToDisplayBytes(expected, 1.f);
   const std::vector<unsigned char> heat = DeltaEHeatMap(original, expected, 1.f, 2 * 2.3f);
-  for (const std::string who : {"gl", "cpu"}) {
+  for (const std::string who : {"gl", "cpu", "default", "gl-to-auto"}) {
     CAPTURE(who);
     std::string rgba = ReadFileBytes(dir.path / who / "canvas.rgba");
     CanvasDiff img = CompareHalf(rgba, W, H, 0, shown, 1);
@@ -149,7 +231,7 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   }
 
   // ---- the page's metrics are the LSC's (src/lsc/metrics.h) ----
-  for (const std::string who : {"gl", "cpu", "lsc", "gl-drag", "cpu-drag"}) {
+  for (const std::string who : {"gl", "cpu", "lsc", "gl-drag", "cpu-drag", "default", "gl-to-auto"}) {
     CAPTURE(who);
     std::vector<float> comp = ReadFloats(dir.path / who / "composite.f32"), orig = ReadFloats(dir.path / who / "original.f32");
     REQUIRE(comp.size() == size_t(W) * H * 3);

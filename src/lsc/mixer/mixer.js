@@ -2,7 +2,8 @@
 // it writes: the mixer page, the LSC's report). Relights a render from its light-group buffers:
 //   image = sum_g scale_g * group_g,  scale_g = gain_g * tint_g (RGB)
 // recomposited with WebGL2 (half-float group textures, float accumulation)
-// or on the CPU (the fallback), tone mapped and compared with the original
+// or on the CPU (the default when the WebGL2 is a software rasteriser, and
+// the fallback without WebGL2; see "renderer choice"), tone mapped and compared with the original
 // exactly as the Light Source Cleaner does (src/lsc/metrics.cpp: exposure,
 // clamp, sRGB primaries to CIELAB, deltaE76, mean / p99 / relL1), with every
 // float32 operation of the C++ code reproduced (Math.fround), so that the
@@ -223,6 +224,7 @@
       return d === 'all' ? null : d.map((g) => data[g]);
     }
     markDirty(g) { if (this.dirty !== 'all' && !this.dirty.includes(g)) this.dirty.push(g); }
+    markAllDirty() { this.dirty = 'all'; }
     full(s) {
       const t = this.total;
       t.fill(0);
@@ -462,17 +464,19 @@
       o = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
     }`;
   class GlView {
-    static create(canvas) {
-      if (query.get('renderer') === 'cpu') { stats.glError = 'CPU renderer asked for (?renderer=cpu)'; return null; }
-      const gl = canvas.getContext('webgl2', { antialias: false, depth: false, preserveDrawingBuffer: true,
-                                              premultipliedAlpha: false });
-      if (!gl) { stats.glError = 'no WebGL2 context'; return null; }
-      try { return new GlView(gl); } catch (e) { stats.glError = e.message; console.warn('WebGL2 unavailable: ' + e.message); return null; }
+    static context(canvas) {
+      return canvas.getContext('webgl2', { antialias: false, depth: false, preserveDrawingBuffer: true,
+                                           premultipliedAlpha: false });
     }
-    constructor(gl) {
-      this.gl = gl;
+    // What draws the context's pixels (the driver's name when the browser
+    // tells it, e.g. "ANGLE (..., SwiftShader driver)").
+    static rendererName(gl) {
       const dbg = gl.getExtension('WEBGL_debug_renderer_info');
-      this.name = 'WebGL2 (' + gl.getParameter(dbg ? dbg.UNMASKED_RENDERER_WEBGL : gl.RENDERER) + ')';
+      return String(gl.getParameter(dbg ? dbg.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    }
+    constructor(gl, rendererName) {
+      this.gl = gl;
+      this.name = 'WebGL2 (' + rendererName + ')';
       const p = gl.createProgram();
       for (const [type, src] of [[gl.VERTEX_SHADER, VS], [gl.FRAGMENT_SHADER, FS]]) {
         const sh = gl.createShader(type);
@@ -562,6 +566,84 @@
       const px = new Uint8Array(4);
       this.gl.readPixels(0, 0, 1, 1, this.gl.RGBA, this.gl.UNSIGNED_BYTE, px);
     }
+    release() { GlView.lose(this.gl); }
+    // Gives a context's memory back at once, not when the collector runs.
+    static lose(gl) {
+      const ext = gl.getExtension('WEBGL_lose_context');
+      if (ext) ext.loseContext();
+    }
+  }
+
+  // ---------------------------------------------------------------- renderer choice
+  // WebGL2 on a software rasteriser runs the shader on the same CPU cores
+  // as the page's script, and costs more there than the CPU renderer's
+  // own pass (bench_mixer on SwiftShader: 28 fps against 50): the default
+  // ('auto') then is the CPU canvas. ?renderer=webgl2 / ?renderer=cpu and
+  // the renderer menu choose either one whatever the GL is.
+  const SOFTWARE_GL = /swiftshader|llvmpipe|softpipe|microsoft basic render|software/i;
+  // The software rasteriser a GL renderer name names (as it is spelt
+  // there), or null for a GPU.
+  function softwareGlName(renderer) {
+    const m = SOFTWARE_GL.exec(renderer || '');
+    return m ? m[0] : null;
+  }
+  const RENDERER_REQUESTS = ['auto', 'webgl2', 'cpu'];
+  // A canvas that had a WebGL context cannot give a 2D one (nor the
+  // reverse): every renderer but the first gets a new canvas.
+  let canvasUsed = false;
+  function unusedCanvas() {
+    if (canvasUsed) {
+      const fresh = canvas.cloneNode(false);
+      canvas.replaceWith(fresh);
+      canvas = fresh;
+    }
+    canvasUsed = true;
+    return canvas;
+  }
+  // The renderer for a request: { gl: a GlView, or null for the CPU
+  // canvas, why: the reason, as the page shows it }. by: who asked
+  // ('?renderer=...' or 'the menu').
+  function pickRenderer(want, by) {
+    if (want === 'cpu') return { gl: null, why: 'asked for: ' + by };
+    const ctx = GlView.context(unusedCanvas());
+    if (!ctx) return { gl: null, why: 'no WebGL2 in this browser' };
+    const name = GlView.rendererName(ctx);
+    const soft = softwareGlName(name);
+    stats.glRenderer = name;
+    if (want === 'auto' && soft) {
+      GlView.lose(ctx);
+      return { gl: null, why: 'WebGL2 is software: ' + soft };
+    }
+    let gl;
+    try {
+      gl = new GlView(ctx, name);
+    } catch (e) {
+      console.warn('WebGL2 unavailable: ' + e.message);
+      GlView.lose(ctx);
+      return { gl: null, why: 'WebGL2 failed: ' + e.message };
+    }
+    if (want === 'auto') return { gl, why: 'hardware GL' };
+    return { gl, why: 'asked for: ' + by + (soft ? '; software GL: ' + soft : '') };
+  }
+  // Switches to the renderer for a request and redraws everything with it
+  // (image, heat map: the new canvas starts blank).
+  function setRenderer(want, by) {
+    if (!RENDERER_REQUESTS.includes(want)) want = 'auto';
+    if (gpu) gpu.release();
+    const pick = pickRenderer(want, by);
+    gpu = pick.gl;
+    view = gpu ? null : new CpuView(unusedCanvas());
+    if (gpu) gpu.setOriginal(original);
+    stats.renderer = gpu ? gpu.name : 'CPU (canvas 2D)';
+    stats.rendererRequest = want;
+    stats.rendererWhy = pick.why;
+    stats.glError = gpu ? null : pick.why;
+    const shown = $('renderer-why');
+    shown.textContent = (gpu ? 'WebGL2' : 'CPU') + ' (' + pick.why + ')';
+    shown.title = stats.renderer + (stats.glRenderer ? '\nGL: ' + stats.glRenderer : '');
+    $('renderer-pick').value = want;
+    cpu.markAllDirty();
+    render('full');
   }
 
   // ---------------------------------------------------------------- engine
@@ -820,6 +902,7 @@
     // The LSC's report opens on its answer (A), the original a click away (B).
     if (meta.initialPreset) { ps.value = meta.initialPreset; applyPreset(meta.initialPreset); }
     $('reset').onclick = () => { ps.value = ''; applyPreset(''); };
+    $('renderer-pick').onchange = (e) => { if (cpu) setRenderer(e.target.value, 'the menu'); };
     $('save').onclick = save;
   }
   function drawOnly() {  // exposure or A/B: the same mix, shown again
@@ -850,22 +933,13 @@
     phase('cpuOriginal');
     metrics = new Metrics(original, meta.exposure);
     phase('metricsInit');
-    gpu = GlView.create(canvas);
-    if (!gpu) {  // a canvas that had a WebGL context cannot give a 2D one
-      const fresh = canvas.cloneNode(false);
-      canvas.replaceWith(fresh);
-      canvas = fresh;
-      view = new CpuView(canvas);
-    } else {
-      gpu.setOriginal(original);
-    }
-    phase('glInit');
-    stats.renderer = gpu ? gpu.name : 'CPU (canvas 2D)';
     const s = scales();
     if (s.some((v) => v !== 1)) cpu.full(s);
-    render('full');
+    const asked = query.get('renderer') || 'auto';
+    setRenderer(asked, '?renderer=' + asked);  // and the first frame
+    phase('rendererAndFirstFrame');
     if (gpu) gpu.sync();
-    phase('firstFrame');
+    phase('gpuSync');
     stats.loadMs = performance.now() - t0;
     stats.navigationMs = performance.now();
     status.textContent = `${G} groups, ${W}x${H}, ${stats.renderer}; ready in ${(stats.navigationMs / 1000).toFixed(2)} s`;
@@ -881,6 +955,8 @@
   window.lscMixer = {
     ready, meta, stats, groups,
     get renderer() { return stats.renderer; },
+    setRenderer: (want) => setRenderer(want, 'the menu'),
+    softwareGlName,
     metrics: () => lastMetrics,
     settled: () => new Promise((res) => {
       if (cpu && (cpu.exact || !AUTO_SETTLE) && !framePending) res(); else settledWaiters.push(res);
