@@ -5,12 +5,14 @@
 // own 100 lights: one group each) or reuses bench/results/mixer/<stem>_<w>x<h>_<spp>.exr,
 // writes the page, prints its size (the whole page, the deflated pixel
 // data, the same as raw half and float buffers, the share of group pixels
-// that hold light), then runs tests/browser/mixer_bench.mjs: per renderer
-// (WebGL2 through SwiftShader, the CPU canvas fallback) the load time from
-// navigation start to the first recomposited frame, the frame time of a
-// gain drag on the group with the largest share, a full recomposite
-// (solo), the main thread's busy time, and a screenshot
-// (bench/results/mixer/mixer_webgl2.png, mixer_cpu.png).
+// that hold light), then runs tests/browser/mixer_bench.mjs: per pass (the
+// page's own renderer choice, "default": the CPU where WebGL2 is software;
+// WebGL2 asked for, SwiftShader here; the CPU canvas asked for) the
+// renderer used and why, the load time from navigation start to the first
+// recomposited frame, the frame time of a gain drag on the group with the
+// largest share, a full recomposite (solo), the main thread's busy time,
+// and a screenshot (bench/results/mixer/mixer_default.png, mixer_webgl2.png,
+// mixer_cpu.png).
 // The machine is shared: wall times vary with its load (printed).
 #include <zlib.h>
 
@@ -106,16 +108,17 @@ int main(int argc, char **argv) {
     JsonValue res = ParseJson(ReadCommand("cat " + (out / "browser.json").string()), "browser.json");
     std::printf("\nWall times are what this shared machine gave; CPU times (user + system, /proc) are what the page\n"
                 "cost: the renderer's main thread (the page's script), the GPU process (SwiftShader), all of Chromium.\n\n"
-                "| renderer | load, wall (best of %s) | load CPU: main / GPU / all | drag frame wall median / p90 | fps "
-                "| frame CPU: main / GPU | full recomposite (wall) |\n|---|---|---|---|---|---|---|\n",
+                "| pass | renderer (why) | load, wall (best of %s) | load CPU: main / GPU / all | drag frame wall median / p90 "
+                "| fps | frame CPU: main / GPU | full recomposite (wall) |\n|---|---|---|---|---|---|---|---|\n",
                 flags.Str("loads").c_str());
     for (const JsonValue &r : res.items) {
       const JsonValue *best = nullptr;
       for (const JsonValue &l : r.Find("loads")->items)
         if (!best || l.Find("loadMs")->number < best->Find("loadMs")->number) best = &l;
       const JsonValue &c = *best->Find("cpuMs"), &fc = *r.Find("cpuMsPerFrame");
-      std::printf("| %s | %.2f s | %.2f / %.2f / %.2f s | %.1f / %.1f ms | %.0f | %.1f / %.1f ms | %.0f ms |\n",
-                  r.Find("renderer")->string.c_str(), best->Find("loadMs")->number / 1000, c.Find("main")->number / 1000,
+      std::printf("| %s | %s | %.2f s | %.2f / %.2f / %.2f s | %.1f / %.1f ms | %.0f | %.1f / %.1f ms | %.0f ms |\n",
+                  r.Find("renderer")->string.c_str(), r.Find("shown")->string.c_str(),
+                  best->Find("loadMs")->number / 1000, c.Find("main")->number / 1000,
                   c.Find("gpu")->number / 1000, c.Find("total")->number / 1000, r.Find("frameMs")->Find("median")->number,
                   r.Find("frameMs")->Find("p90")->number, r.Find("fps")->number, fc.Find("main")->number,
                   fc.Find("gpu")->number, r.Find("fullMs")->Find("median")->number);
@@ -125,9 +128,9 @@ int main(int argc, char **argv) {
       for (const JsonValue &r : res.items) names += (names.empty() ? "" : "; ") + r.Find("name")->string;
       return names;
     }().c_str());
-    std::printf("\nload %s after the run; screenshots %s, %s; details %s\n", LoadAverage().c_str(),
-                (out / "mixer_webgl2.png").string().c_str(), (out / "mixer_cpu.png").string().c_str(),
-                (out / "browser.json").string().c_str());
+    std::printf("\nload %s after the run; screenshots %s, %s, %s; details %s\n", LoadAverage().c_str(),
+                (out / "mixer_default.png").string().c_str(), (out / "mixer_webgl2.png").string().c_str(),
+                (out / "mixer_cpu.png").string().c_str(), (out / "browser.json").string().c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "bench_mixer: error: %s\n", e.what());
     return 1;

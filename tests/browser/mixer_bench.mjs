@@ -1,11 +1,13 @@
-// The light mixer's speed in headless Chromium (bench/mixer_bench.cpp runs
-// it): for each renderer (WebGL2, the CPU fallback), the page's load time
+// The light mixer's speed in headless Chromium (bench/mixer.cpp runs it):
+// for the page's own renderer choice ("default": no query; the CPU on
+// software GL) and for each renderer asked for by the query (WebGL2, the
+// CPU canvas), the renderer used and why, the page's load time
 // (navigation start to the first recomposited frame with its metrics, and
 // its phases), the frame time of a gain drag on one group (each frame
 // waited for, the GPU's work included), the time of a full recomposite (a
 // solo switch), the CPU time these took (the renderer's main thread, the GPU
 // process, all of Chromium: /proc, see chromiumCpu) and a screenshot of the
-// page after the drag.
+// page after the drag (mixer_<pass>.png).
 //   node mixer_bench.mjs --page P.html --out DIR --group NAME [--frames 120] [--loads 3]
 import fs from 'node:fs';
 import path from 'node:path';
@@ -20,21 +22,26 @@ const { context, close, profile } = await launch();
 const out = [];
 let code = 0;
 try {
-  for (const renderer of ['webgl2', 'cpu']) {
+  for (const renderer of ['default', 'webgl2', 'cpu']) {
     const r = { renderer, loads: [] };
     let page = null;
     for (let k = 0; k < loads; ++k) {  // the first load also pays for the cold disk cache
       if (page) await page.close();
       page = await context.newPage();
       const c0 = chromiumCpu(profile);
-      await page.goto('file://' + path.resolve(a.page) + (renderer === 'cpu' ? '?renderer=cpu' : ''));
+      await page.goto('file://' + path.resolve(a.page) + (renderer === 'default' ? '' : '?renderer=' + renderer));
       await page.evaluate(() => window.lscMixer.ready);
-      const st = await page.evaluate(() => ({ loadMs: window.lscMixer.stats.navigationMs, phases: window.lscMixer.stats.phases,
-                                              renderer: window.lscMixer.renderer, decodeMs: window.lscMixer.stats.decodeMs }));
+      const st = await page.evaluate(() => {
+        const m = window.lscMixer;
+        return { loadMs: m.stats.navigationMs, phases: m.stats.phases, renderer: m.renderer, why: m.stats.rendererWhy,
+                 shown: document.getElementById('renderer-why').textContent, decodeMs: m.stats.decodeMs };
+      });
       const c1 = chromiumCpu(profile);
       st.cpuMs = { main: c1.main - c0.main, gpu: c1.gpu - c0.gpu, total: c1.total - c0.total };
       r.loads.push(st);
       r.name = st.renderer;
+      r.why = st.why;
+      r.shown = st.shown;  // e.g. "CPU (WebGL2 is software: SwiftShader)"
     }
     const c0 = chromiumCpu(profile);
     const drag = await page.evaluate(([g, n]) => window.lscMixer.benchmark(g, n, true), [a.group, frames]);
