@@ -106,11 +106,12 @@ int main(int argc, char **argv) {
       return 1;
     }
     JsonValue res = ParseJson(ReadCommand("cat " + (out / "browser.json").string()), "browser.json");
-    std::printf("\nWall times are what this shared machine gave; CPU times (user + system, /proc) are what the page\n"
-                "cost: the renderer's main thread (the page's script), the GPU process (SwiftShader), all of Chromium.\n\n"
-                "| pass | renderer (why) | load, wall (best of %s) | load CPU: main / GPU / all | drag frame wall median / p90 "
-                "| fps | frame CPU: main / GPU | full recomposite (wall) |\n|---|---|---|---|---|---|---|---|\n",
-                flags.Str("loads").c_str());
+    std::printf(
+        "\nWall times are what this shared machine gave; CPU times (user + system, /proc) are what the page\n"
+        "cost: the renderer's main thread (the page's script), the GPU process (SwiftShader), all of Chromium.\n\n"
+        "| pass | renderer (why) | load, wall (best of %s) | load CPU: main / GPU / all | drag frame wall median / p90 "
+        "| fps | frame CPU: main / GPU | full recomposite (wall) |\n|---|---|---|---|---|---|---|---|\n",
+        flags.Str("loads").c_str());
     for (const JsonValue &r : res.items) {
       const JsonValue *best = nullptr;
       for (const JsonValue &l : r.Find("loads")->items)
@@ -118,8 +119,8 @@ int main(int argc, char **argv) {
       const JsonValue &c = *best->Find("cpuMs"), &fc = *r.Find("cpuMsPerFrame");
       std::printf("| %s | %s | %.2f s | %.2f / %.2f / %.2f s | %.1f / %.1f ms | %.0f | %.1f / %.1f ms | %.0f ms |\n",
                   r.Find("renderer")->string.c_str(), r.Find("shown")->string.c_str(),
-                  best->Find("loadMs")->number / 1000, c.Find("main")->number / 1000,
-                  c.Find("gpu")->number / 1000, c.Find("total")->number / 1000, r.Find("frameMs")->Find("median")->number,
+                  best->Find("loadMs")->number / 1000, c.Find("main")->number / 1000, c.Find("gpu")->number / 1000,
+                  c.Find("total")->number / 1000, r.Find("frameMs")->Find("median")->number,
                   r.Find("frameMs")->Find("p90")->number, r.Find("fps")->number, fc.Find("main")->number,
                   fc.Find("gpu")->number, r.Find("fullMs")->Find("median")->number);
     }

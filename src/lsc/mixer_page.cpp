@@ -308,7 +308,8 @@ std::string MixerViewerHtml(const MixerPageInput &in, const std::string &heading
        "close colours</button><button id=\"collapse\">collapse list</button><span id=\"shown\"></span></div>\n"
        "<div id=\"rows\"></div>\n</section>\n</main>\n"
     << "<script type=\"application/json\" id=\"lsc-mixer-meta\">" << m.str() << "</script>\n"
-    << data.str() << "<script>\n" << mixer_assets::kMixerJs << "</script>\n</div>\n";
+    << data.str() << "<script>\n"
+    << mixer_assets::kMixerJs << "</script>\n</div>\n";
   std::string html = h.str();
   st.htmlBytes = html.size();
   st.encodeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -135,7 +135,9 @@ TEST_CASE("lsc report browser: the report embeds the light mixer viewer, opens o
   };
   {
     std::ostringstream runs;
-    runs << "[" << run("gl", "webgl2", false) << ",\n" << run("cpu", "cpu", false) << ",\n" << run("gl-b", "webgl2", true) << ",\n"
+    runs << "[" << run("gl", "webgl2", false) << ",\n"
+         << run("cpu", "cpu", false) << ",\n"
+         << run("gl-b", "webgl2", true) << ",\n"
          << run("cpu-b", "cpu", true) << "]";
     WriteTextFile(dir.path / "runs.json", runs.str());
   }

@@ -66,9 +66,10 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
   // do the same actions and switch renderers half-way through, with the
   // page's renderer menu: from the page's own choice (the CPU on this
   // machine's software GL) to WebGL2, and from WebGL2 back to "auto".
-  const std::string a1 = R"({"group": "fill", "off": true}, {"group": "key", "gain": 2.5})",
-                    a2 = R"({"group": "spot", "kelvin": 3200}, {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3})";
-  const std::string actions = "[" + a1 + ", " + a2;  // closed by the runs below
+  const std::string
+      a1 = R"({"group": "fill", "off": true}, {"group": "key", "gain": 2.5})",
+      a2 = R"({"group": "spot", "kelvin": 3200}, {"group": "sky", "rgb": "#ffaa66"}, {"group": "rim", "gain": 0.3})";
+  const std::string actions = std::string("[").append(a1).append(", ").append(a2);  // closed by the runs below
   // GL renderer names and the software rasteriser the page should see in
   // them (null: a GPU; it keeps WebGL2).
   const std::vector<std::pair<std::string, std::string>> glNames = {
@@ -99,10 +100,11 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
            "{\"group\": \"rim\", \"gain\": 0.3}, {\"group\": \"spot\", \"kelvin\": 3200}]}";
   };
   const std::string runs = "[{\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "gl" +
-                           "\", \"renderer\": \"webgl2\", \"actions\": " + actions + "], \"save\": true},\n {\"page\": \"" + dir / "page.html" +
-                           "\", \"out\": \"" + dir / "cpu" + "\", \"renderer\": \"cpu\", \"probe\": true, \"actions\": " +
-                           actions + ", {\"search\": \"point\"}]},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "lsc" +
-                           "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]},\n" +
+                           "\", \"renderer\": \"webgl2\", \"actions\": " + actions +
+                           "], \"save\": true},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" + dir / "cpu" +
+                           "\", \"renderer\": \"cpu\", \"probe\": true, \"actions\": " + actions +
+                           ", {\"search\": \"point\"}]},\n {\"page\": \"" + dir / "page.html" + "\", \"out\": \"" +
+                           dir / "lsc" + "\", \"renderer\": \"cpu\", \"actions\": [{\"preset\": \"__LSC__\"}]},\n" +
                            // Frames as a drag makes them (one group moves over the sum of the others), no
                            // exact recomposite afterwards: what the page shows while the user moves a control.
                            incremental("gl-drag", "webgl2") + ",\n" + incremental("cpu-drag", "cpu") + ",\n" +
@@ -134,10 +136,11 @@ TEST_CASE("mixer browser: relight in Chromium, save, apply, render: the scene re
     const JsonValue result = ReadJson(dir.path / who / "result.json");
     const JsonValue &r = *result.Find(when);
     MESSAGE(who << " " << when << ": " << r.Find("renderer")->string << "; shown \"" << r.Find("shown")->string
-                << "\"; GL " << (r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : "-"));
-    return std::vector<std::string>{r.Find("renderer")->string, r.Find("why")->string, r.Find("shown")->string,
-                                    r.Find("menu")->string,
-                                    r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : ""};
+                << "\"; GL "
+                << (r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : "-"));
+    return std::vector<std::string>{
+        r.Find("renderer")->string, r.Find("why")->string, r.Find("shown")->string, r.Find("menu")->string,
+        r.Find("glRenderer")->kind == JsonValue::Kind::String ? r.Find("glRenderer")->string : ""};
   };
   {
     // Asked for by the query: that renderer, whatever the GL.
