@@ -61,14 +61,22 @@ struct TriangleMesh {
 
 class Triangle : public Shape {
  public:
-  Triangle(const TriangleMesh *mesh, int tri)
-      : Shape(mesh->reverseOrientation, mesh->transformSwapsHandedness), mesh(mesh), tri(tri) {}
+  Triangle(const TriangleMesh *mesh, int tri);
   Bounds3f WorldBound() const override;
-  float Area() const override;
+  float Area() const override { return area_; }
   Interaction Sample(Vec2f u, float *pdf) const override;
   using Shape::Sample;
   const TriangleMesh *mesh;
   int tri;
+
+ private:
+  // Triangles are made only for area lights, and next-event estimation
+  // samples them at every path vertex: their vertices, face normal and area
+  // are kept here (about 50 bytes) so that a sample reads one object instead
+  // of the mesh's index and vertex arrays, and takes no square root.
+  Vec3f p_[3];
+  Vec3f faceNormal_;  // Normalize(Cross(p1 - p0, p2 - p0)), not yet flipped
+  float area_ = 0;
 };
 
 class AnalyticShape : public Shape {

@@ -140,28 +140,31 @@ Bounds3f Triangle::WorldBound() const {
   return b;
 }
 
-float Triangle::Area() const {
+Triangle::Triangle(const TriangleMesh *mesh, int tri)
+    : Shape(mesh->reverseOrientation, mesh->transformSwapsHandedness), mesh(mesh), tri(tri) {
   const int *v = &mesh->indices[size_t(tri) * 3];
-  const Vec3f &p0 = mesh->p[size_t(v[0])], &p1 = mesh->p[size_t(v[1])], &p2 = mesh->p[size_t(v[2])];
-  return 0.5f * Length(Cross(p1 - p0, p2 - p0));
+  for (int i = 0; i < 3; ++i) p_[i] = mesh->p[size_t(v[i])];
+  const Vec3f c = Cross(p_[1] - p_[0], p_[2] - p_[0]);
+  area_ = 0.5f * Length(c);
+  faceNormal_ = Normalize(c);
 }
 
 Interaction Triangle::Sample(Vec2f u, float *pdf) const {
-  const int *v = &mesh->indices[size_t(tri) * 3];
-  const Vec3f &p0 = mesh->p[size_t(v[0])], &p1 = mesh->p[size_t(v[1])], &p2 = mesh->p[size_t(v[2])];
+  const Vec3f &p0 = p_[0], &p1 = p_[1], &p2 = p_[2];
   Vec2f b = UniformSampleTriangle(u);
   float b2 = 1 - b.x - b.y;
   Interaction it;
   it.p = b.x * p0 + b.y * p1 + b2 * p2;
-  it.n = Normalize(Cross(p1 - p0, p2 - p0));
+  it.n = faceNormal_;
   if (!mesh->n.empty()) {
+    const int *v = &mesh->indices[size_t(tri) * 3];
     Vec3f ns = b.x * mesh->n[size_t(v[0])] + b.y * mesh->n[size_t(v[1])] + b2 * mesh->n[size_t(v[2])];
     it.n = FaceForward(it.n, ns);
   } else if (reverseOrientation ^ transformSwapsHandedness) {
     it.n = -it.n;
   }
   it.pError = Gamma(6) * (Abs(b.x * p0) + Abs(b.y * p1) + Abs(b2 * p2));
-  *pdf = 1 / Area();
+  *pdf = 1 / area_;
   return it;
 }
 
