@@ -37,6 +37,9 @@ export async function launch() {
 // (where the page's script runs) and the GPU process (where
 // SwiftShader draws). On a loaded machine the wall time of a page is what
 // the scheduler gave; these are what the page cost.
+// Processes that exited between two samples (a closed page's renderer)
+// would take their time out of a difference of totals: cpuBetween counts
+// per process instead.
 export function chromiumCpu(profile) {
   const tick = 1000 / 100;  // USER_HZ
   const procs = new Map();
@@ -49,7 +52,7 @@ export function chromiumCpu(profile) {
     } catch { /* gone */ }
   }
   const root = [...procs.entries()].find(([, p]) => p.cmd.includes('--user-data-dir=' + profile) && !p.cmd.includes('--type='));
-  const out = { total: 0, main: 0, gpu: 0 };
+  const out = { total: 0, main: 0, gpu: 0, byPid: new Map() };
   if (!root) return out;
   const ours = new Set([root[0]]);
   for (let grew = true; grew;) {
@@ -57,15 +60,29 @@ export function chromiumCpu(profile) {
     for (const [pid, p] of procs) if (!ours.has(pid) && ours.has(p.ppid)) { ours.add(pid); grew = true; }
   }
   for (const pid of ours) {
-    const p = procs.get(pid);
-    out.total += p.ms;
-    if (p.cmd.includes('--type=gpu-process')) out.gpu += p.ms;
-    if (!p.cmd.includes('--type=renderer')) continue;
-    try {  // the main thread (CrRendererMain) is the process's first thread
-      const st = fs.readFileSync(`/proc/${pid}/task/${pid}/stat`, 'utf8'), close = st.lastIndexOf(')');
-      const f = st.slice(close + 2).split(' ');
-      out.main += (+f[11] + +f[12]) * tick;
-    } catch { /* gone */ }
+    const p = procs.get(pid), one = { total: p.ms, main: 0, gpu: 0 };
+    if (p.cmd.includes('--type=gpu-process')) one.gpu = p.ms;
+    if (p.cmd.includes('--type=renderer')) {
+      try {  // the main thread (CrRendererMain) is the process's first thread
+        const st = fs.readFileSync(`/proc/${pid}/task/${pid}/stat`, 'utf8'), close = st.lastIndexOf(')');
+        const f = st.slice(close + 2).split(' ');
+        one.main = (+f[11] + +f[12]) * tick;
+      } catch { /* gone */ }
+    }
+    out.byPid.set(pid, one);
+    for (const k of ['total', 'main', 'gpu']) out[k] += one[k];
+  }
+  return out;
+}
+
+// CPU time (ms) from sample a to sample b of chromiumCpu: per process alive
+// at b (from 0 when it started after a), so that processes that exited in
+// between do not count negative.
+export function cpuBetween(a, b) {
+  const out = { total: 0, main: 0, gpu: 0 };
+  for (const [pid, one] of b.byPid) {
+    const was = a.byPid.get(pid) || { total: 0, main: 0, gpu: 0 };
+    for (const k of ['total', 'main', 'gpu']) out[k] += Math.max(0, one[k] - was[k]);
   }
   return out;
 }

@@ -11,7 +11,7 @@
 //   node mixer_bench.mjs --page P.html --out DIR --group NAME [--frames 120] [--loads 3]
 import fs from 'node:fs';
 import path from 'node:path';
-import { launch, args, chromiumCpu } from './chromium.mjs';
+import { launch, args, chromiumCpu, cpuBetween } from './chromium.mjs';
 
 const a = args(process.argv.slice(2));
 const frames = +(a.frames || 120), loads = +(a.loads || 3);
@@ -37,7 +37,7 @@ try {
                  shown: document.getElementById('renderer-why').textContent, decodeMs: m.stats.decodeMs };
       });
       const c1 = chromiumCpu(profile);
-      st.cpuMs = { main: c1.main - c0.main, gpu: c1.gpu - c0.gpu, total: c1.total - c0.total };
+      st.cpuMs = cpuBetween(c0, c1);
       r.loads.push(st);
       r.name = st.renderer;
       r.why = st.why;
@@ -49,7 +49,8 @@ try {
     r.frameMs = { median: median(drag.frames), p90: pct(drag.frames, 0.9), max: Math.max(...drag.frames) };
     r.workMs = { median: median(drag.work), p90: pct(drag.work, 0.9) };
     r.fps = 1000 * frames / drag.wallMs;
-    r.cpuMsPerFrame = { main: (c1.main - c0.main) / frames, gpu: (c1.gpu - c0.gpu) / frames, total: (c1.total - c0.total) / frames };
+    const dc = cpuBetween(c0, c1);
+    r.cpuMsPerFrame = { main: dc.main / frames, gpu: dc.gpu / frames, total: dc.total / frames };
     r.metricsUpdates = drag.metricsUpdates;
     await page.evaluate(() => window.lscMixer.settled());
     await page.screenshot({ path: path.join(a.out, `mixer_${renderer}.png`) });
