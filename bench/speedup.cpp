@@ -31,6 +31,9 @@
 //
 //   bench_speedup [--scenes demo/demo,...] [--integrators scene,bdpt] [--gt-time 40] [--seeds 3]
 #include <cstdlib>
+#include <vector>
+
+#include <zlib.h>
 
 #include "bench_common.h"
 #include "lsc/equal_quality_time.h"
@@ -82,13 +85,57 @@ struct PbrtRun {
   std::vector<float> rgb;
   std::string error;
 };
+// pbrt-v3 reads .ply, not .ply.gz. Every quoted "<path>.ply.gz" of the
+// scene text (relative to `dir`, where the run's scene links resolve it) is
+// decompressed once into dir/pbrt_v3_ply/ under a flattened name and the
+// text names that copy instead: both programs render the same meshes, and
+// nothing is written into scenes/ (the links point there).
+bool WithPlainPly(std::string *text, const fs::path &dir, std::string *error) {
+  const std::string suffix = ".ply.gz\"";
+  for (size_t end = text->find(suffix); end != std::string::npos; end = text->find(suffix, end)) {
+    const size_t open = text->rfind('"', end);
+    if (open == std::string::npos) return false;
+    const std::string rel = text->substr(open + 1, end + 3 - open);  // up to ".ply"
+    std::string flat;
+    for (char c : rel) flat += (c == '/' || c == '\\' || c == '.') ? '_' : c;
+    const fs::path plain = dir / "pbrt_v3_ply" / (flat + ".ply");
+    if (!fs::exists(plain)) {
+      fs::create_directories(plain.parent_path());
+      const fs::path gz = dir / (rel + ".gz");
+      gzFile in = gzopen(gz.string().c_str(), "rb");
+      if (!in) {
+        *error = "cannot open " + gz.string();
+        return false;
+      }
+      const fs::path tmp = plain.string() + ".tmp";
+      std::ofstream out(tmp, std::ios::binary);
+      std::vector<char> buf(1 << 20);
+      int n;
+      while ((n = gzread(in, buf.data(), unsigned(buf.size()))) > 0) out.write(buf.data(), n);
+      gzclose(in);
+      out.close();
+      if (n < 0 || !out) {
+        *error = "cannot decompress " + gz.string();
+        return false;
+      }
+      fs::rename(tmp, plain);
+    }
+    const std::string replacement = fs::relative(plain, dir).string();
+    text->replace(open + 1, end + suffix.size() - 1 - (open + 1), replacement);
+    end = open + 1 + replacement.size();
+  }
+  return true;
+}
+
 PbrtRun RunPbrtV3(const std::string &pbrt, const SceneDescription &scene, const fs::path &dir, const std::string &name,
                   int threads) {
   PbrtRun r;
   const fs::path file = dir / (name + ".pbrt"), exr = dir / (name + ".exr");
   {
+    std::string text = FormatScene(scene);
+    if (!WithPlainPly(&text, dir, &r.error)) return r;
     std::ofstream os(file);
-    os << FormatScene(scene);
+    os << text;
   }
   const std::string cmd = "'" + pbrt + "' --quiet --nthreads " + std::to_string(threads) + " --outfile '" +
                           exr.string() + "' '" + file.string() + "' > '" + (dir / (name + ".log")).string() + "' 2>&1";
@@ -146,12 +193,6 @@ double RelMseAround(const std::vector<float> &x, const std::vector<float> &c, co
     sum += d * d / (double(gt[i]) * gt[i] + 0.01);
   }
   return gt.empty() ? 0 : sum / double(gt.size());
-}
-
-bool UsesCompressedPly(const SceneDescription &s) {
-  for (int i = 0; i < s.files.Count(); ++i)
-    if (s.files.Get(i).text.find(".ply.gz") != std::string::npos) return true;
-  return false;
 }
 
 }  // namespace
@@ -300,9 +341,7 @@ int main(int argc, char **argv) {
         row.truthHigh = st.high;
         // ---- pbrt-v3 ----
         if (!pbrt.empty() && pbrtRuns > 0) {
-          if (UsesCompressedPly(*scene)) {
-            row.note += "pbrt-v3 skipped (.ply.gz); ";
-          } else {
+          {
             std::vector<double> wO, wR;
             PbrtRun pO, pR;
             for (int k = 0; k < pbrtRuns; ++k) {  // alternating
