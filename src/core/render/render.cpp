@@ -482,13 +482,82 @@ std::string RenderFilm(const Scene &scene, Integrator &integrator, LightGroupFil
   return sinkError;
 }
 
+// What the render will do, decided before it starts: whether it can and
+// may render, and how the film is held.
+struct RenderPlan {
+  bool canRender = false;  // integrator, sampler and camera, and a valid part
+  bool fits = false;       // ... and the film fits in memory
+  bool render = false;     // ... and no errors (or --permissive)
+  FilmPlan film;
+};
+
+// Plans the film (whole or banded, and whether it fits) and sizes its
+// window: no rows when nothing will render.
+RenderPlan PlanRender(const SceneDescription &desc, const Scene &scene, const Integrator *integrator, bool rangeOk,
+                      const RenderOptions &opts, FilmRowSink *sink, LightGroupFilm &film) {
+  SceneBuildContext &ctx = *scene.ctx;
+  RenderPlan p;
+  p.canRender = integrator && scene.sampler && scene.camera && rangeOk;
+  if (p.canRender) {
+    p.film = PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx);
+    p.fits = FilmFits(film, p.film, opts, *integrator, desc, ctx);
+  }
+  p.render = p.fits && (opts.permissive || CountErrors(desc.diagnostics) + CountErrors(ctx.diagnostics) == 0);
+  film.SetWindowRows(!p.render ? 0 : p.film.banded ? p.film.windowRows : film.CroppedPixelBounds().Height());
+  return p;
+}
+
+// What the render phase measured.
+struct RenderRun {
+  std::chrono::steady_clock::time_point t0, t1, t2;  // start, render start, render end
+  double cpu1 = 0, cpu2 = 0;                         // process CPU seconds at t1, t2
+  std::atomic<int64_t> cameraSamples{0};
+  std::string sinkError;
+  size_t heldBytes = 0;  // the film's storage during the render
+};
+
+void FillStats(const SceneDescription &desc, const Scene &scene, const Integrator *integrator,
+               const RenderOptions &opts, const RenderPlan &plan, const LightGroupFilm &film, size_t fullBytes,
+               const LightGroupImage &img, const RenderRun &run, RenderStats *stats) {
+  const SceneBuildContext &ctx = *scene.ctx;
+  const int H = film.CroppedPixelBounds().Height();
+  stats->buildSeconds = std::chrono::duration<double>(run.t1 - run.t0).count();
+  stats->seconds = std::chrono::duration<double>(run.t2 - run.t0).count();
+  stats->renderCpuSeconds = run.cpu2 - run.cpu1;
+  const double rs = std::chrono::duration<double>(run.t2 - run.t1).count();
+  stats->cameraSamples = run.cameraSamples.load();
+  stats->samplesPerSecond = rs > 0 ? double(stats->cameraSamples) / rs : 0;
+  stats->rays = scene.RayCount();
+  stats->peakRSSBytes = PeakRSSBytes();
+  stats->filmWidth = img.Width();
+  stats->filmHeight = H;
+  stats->filmGroups = img.NumGroups();
+  stats->filmHalves = img.NumHalves();
+  stats->fullFilmBytes = fullBytes;
+  stats->filmBytes = run.heldBytes;
+  stats->filmBudgetBytes = opts.filmMemoryBytes;
+  stats->banded = plan.film.banded && plan.render;
+  stats->windowRows = plan.film.banded ? plan.film.windowRows : H;
+  stats->sinkError = run.sinkError;
+  stats->imageScaleRelativeError = integrator && plan.canRender ? integrator->ImageScaleRelativeError() : 0;
+  stats->warnings = stats->errors = 0;
+  for (auto &d : ctx.diagnostics) {
+    if (d.severity == Diagnostic::Severity::Warning) ++stats->warnings;
+    if (d.severity == Diagnostic::Severity::Error) ++stats->errors;
+  }
+  stats->errors += int(CountErrors(desc.diagnostics));
+  stats->rendered = plan.render;
+  stats->renderable = plan.fits;
+}
+
 }  // namespace
 
 // The steps of a render, as pbrt-v4's RenderCPU: build the scene, create
 // the integrator (with its fallback), plan the film, render, report.
 LightGroupImage Render(const SceneDescription &desc, const RenderOptions &options, RenderStats *stats,
                        FilmRowSink *sink) {
-  const auto t0 = std::chrono::steady_clock::now();
+  RenderRun run;
+  run.t0 = std::chrono::steady_clock::now();
   RenderOptions opts = options;  // a part's range is resolved into it below
   // A part keeps both halves: the merged file needs them for the LSC.
   if (opts.sampleRange.active) opts.halves = true;
@@ -496,82 +565,48 @@ LightGroupImage Render(const SceneDescription &desc, const RenderOptions &option
   if (opts.nThreads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(opts.nThreads));
 
+  // 1. The scene.
   std::unique_ptr<Scene> scene = BuildScene(desc, SceneBuildOptions(opts));
   SceneBuildContext &ctx = *scene->ctx;
+
+  // 2. The integrator (with its fallback), and the part of the render it splits into.
   std::unique_ptr<Integrator> integrator = CreateIntegrator(desc.integrator, *scene, ctx);
   RenderPart part;
   const bool rangeOk = !opts.sampleRange.active || !integrator ||
                        ResolveSampleRange(*integrator, *scene, &opts, &part, ctx);
 
-  // The film, without rows until the plan says how many it holds.
+  // 3. The film, without rows until the plan says how many it holds.
   LightGroupFilm film(scene->filmParams, *scene->filter,
                       integrator ? integrator->FilmGroups(*scene) : scene->lightGroups, opts.halves ? 2 : 1,
                       /*windowRows=*/0);
-  const int H = film.CroppedPixelBounds().Height();
   const size_t fullBytes = FullFilmBytes(film);
-  const bool canRender = integrator && scene->sampler && scene->camera && rangeOk;
-  const FilmPlan plan = canRender ? PlanFilm(film, *integrator, desc.integrator, opts, sink, ctx) : FilmPlan{};
-  const bool fits = canRender && FilmFits(film, plan, opts, *integrator, desc, ctx);
-  const bool render = fits &&
-                      (opts.permissive || CountErrors(desc.diagnostics) + CountErrors(ctx.diagnostics) == 0);
-  film.SetWindowRows(!render ? 0 : plan.banded ? plan.windowRows : H);
+  const RenderPlan plan = PlanRender(desc, *scene, integrator.get(), rangeOk, opts, sink, film);
   film.Image().part = part;  // a banded part's sink writes a part's file
 
-  const auto t1 = std::chrono::steady_clock::now();
-  const double cpu1 = ProcessCpuSeconds();
-  std::atomic<int64_t> cameraSamples{0};
-  std::string sinkError;
-  if (render) {
-    sinkError = RenderFilm(*scene, *integrator, film, opts, plan, &cameraSamples, stats);
-    if (!sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + sinkError);
-  } else if (!canRender && rangeOk) {
+  // 4. Render.
+  run.t1 = std::chrono::steady_clock::now();
+  run.cpu1 = ProcessCpuSeconds();
+  if (plan.render) {
+    run.sinkError = RenderFilm(*scene, *integrator, film, opts, plan.film, &run.cameraSamples, stats);
+    if (!run.sinkError.empty()) ctx.Error(SourceSpan{}, "writing the banded film failed: " + run.sinkError);
+  } else if (!plan.canRender && rangeOk) {
     ctx.Error(SourceSpan{}, "nothing rendered (missing integrator, sampler or camera)");
   }
-  const auto t2 = std::chrono::steady_clock::now();
-  const double cpu2 = ProcessCpuSeconds();
+  run.t2 = std::chrono::steady_clock::now();
+  run.cpu2 = ProcessCpuSeconds();
 
-  // Report.
-  const size_t heldBytes = film.Image().MemoryBytes();
-  if (plan.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
-
+  // 5. Report.
+  run.heldBytes = film.Image().MemoryBytes();
+  if (plan.film.banded) film.SetWindowRows(0);  // the rows went to the sink: return only the shape
   if (scene->invalidRays.load() > 0) WarnInvalidRays(*scene, desc, ctx);
   ctx.FlushRepeats();
-  LightGroupImage img = film.TakeImage();
+  LightGroupImage img = film.TakeImage();  // its part came with the film's (EmptyLike keeps it)
   // Integrators that count their own samples (sppm: iterations, mlt:
   // mutations per pixel) record them; the others take the sampler's.
   if (img.samplesPerPixel <= 0) img.samplesPerPixel = scene->sampler ? scene->sampler->samplesPerPixel : 0;
   img.seed = opts.seed;
-  img.part = part;
   if (!rangeOk) img = LightGroupImage();  // nothing to write: the error says why
-  if (stats) {
-    stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
-    stats->seconds = std::chrono::duration<double>(t2 - t0).count();
-    stats->renderCpuSeconds = cpu2 - cpu1;
-    const double rs = std::chrono::duration<double>(t2 - t1).count();
-    stats->cameraSamples = cameraSamples.load();
-    stats->samplesPerSecond = rs > 0 ? double(stats->cameraSamples) / rs : 0;
-    stats->rays = scene->RayCount();
-    stats->peakRSSBytes = PeakRSSBytes();
-    stats->filmWidth = img.Width();
-    stats->filmHeight = H;
-    stats->filmGroups = img.NumGroups();
-    stats->filmHalves = img.NumHalves();
-    stats->fullFilmBytes = fullBytes;
-    stats->filmBytes = heldBytes;
-    stats->filmBudgetBytes = opts.filmMemoryBytes;
-    stats->banded = plan.banded && render;
-    stats->windowRows = plan.banded ? plan.windowRows : H;
-    stats->sinkError = sinkError;
-    stats->imageScaleRelativeError = integrator && canRender ? integrator->ImageScaleRelativeError() : 0;
-    stats->warnings = stats->errors = 0;
-    for (auto &d : ctx.diagnostics) {
-      if (d.severity == Diagnostic::Severity::Warning) ++stats->warnings;
-      if (d.severity == Diagnostic::Severity::Error) ++stats->errors;
-    }
-    stats->errors += int(CountErrors(desc.diagnostics));
-    stats->rendered = render;
-    stats->renderable = fits;
-  }
+  if (stats) FillStats(desc, *scene, integrator.get(), opts, plan, film, fullBytes, img, run, stats);
   return img;
 }
 
