@@ -285,11 +285,10 @@ uint64_t SobolIntervalMapping::Index(uint64_t frame, int px, int py) const {
   if (m <= 0) return frame;  // one pixel: every point is in it
   uint64_t index = m < 32 ? frame << (2 * m) : 0;
   uint64_t delta = 0;
-  for (int c = 0; frame; frame >>= 1, ++c)
-    if (frame & 1) delta ^= frameColumns_[c];
+  // The set bits only (count trailing zeros, clear the lowest), as SobolSampleFloat.
+  for (; frame; frame &= frame - 1) delta ^= frameColumns_[__builtin_ctzll(frame)];
   uint64_t t = ((uint64_t(uint32_t(px)) << m) | uint32_t(py)) ^ delta;
-  for (int c = 0; t; t >>= 1, ++c)
-    if (t & 1) index ^= inverseColumns_[c];
+  for (; t; t &= t - 1) index ^= inverseColumns_[__builtin_ctzll(t)];
   return index;
 }
 
