@@ -284,6 +284,8 @@ def upgrade_for_v4(v4, path, log):
 def scene_list(args, shared, cache, have_v4):
     rows = []  # (id, set, variant path, settings)
     sets = args.sets.split(",")
+    for unknown in set(sets) - {"refs", "corpus", "bundled"}:
+        die("unknown set %r (refs, corpus, bundled)" % unknown)
     if "refs" in sets:
         refs = os.path.join(shared, "refs")
         if not os.path.isdir(os.path.join(refs, "scenes")):
@@ -321,6 +323,7 @@ def scene_list(args, shared, cache, have_v4):
         for b in BUNDLED:
             rows.append(("bundled/" + os.path.basename(b), "bundled", os.path.join(broot, b + ".pbrt"),
                          "own settings, PLY gunzipped"))
+    rows.sort(key=lambda r: sets.index(r[1]))  # the sets in the order given
     if args.scenes:
         want = args.scenes.split(",")
         rows = [r for r in rows if r[0] in want or r[0].split("/", 1)[1] in want]
@@ -389,6 +392,8 @@ def main():
     ap.add_argument("--cache", default=os.path.join(os.path.expanduser("~"), ".cache", "lsc-side-by-side"))
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "side_by_side"))
     ap.add_argument("--list", action="store_true", help="print the scenes and their settings, run nothing")
+    ap.add_argument("--summary", default="", help="CSV[,CSV...]: print the table of earlier runs (a scene from the "
+                    "last CSV that has it) into --out, run nothing")
     args = ap.parse_args()
 
     shared = os.environ.get("LSC_SHARED_DIR", os.path.join(ROOT, "..", "shared"))
@@ -419,6 +424,9 @@ def main():
     rows = scene_list(args, shared, args.cache, "v4" in progs)
     if not rows:
         die("no scenes (sets %s, scenes %r)" % (args.sets, args.scenes))
+    if args.summary:
+        print("\n".join(summary_from_csv(args.summary.split(","), {r[0]: r[3] for r in rows}, args.out)))
+        return
     if args.list:
         for sid, sset, path, settings in rows:
             print("%-28s %s  [%s]" % (sid, path, settings))
@@ -432,6 +440,8 @@ def main():
     csvpath = os.path.join(args.out, "side_by_side.csv")
     csv = open(csvpath, "w")
     csv.write("scene,set,program,run,wall_s,cpu_s,peak_rss_mb,rays,rays_per_s,load1,error\n")
+    header = ("Side by side, %s, commit %s, %d threads, median of %d alternating runs; load = 1-minute load "
+              "average before the runs (2 cores, shared machine)." % (stamp, commit, args.nthreads, args.runs))
     summary = []
     for sid, sset, path, settings in rows:
         scene = {p: path for p in progs}
@@ -457,14 +467,7 @@ def main():
                 if "error" in r:
                     skip[p] = r["error"]
                     break
-        med = {}
-        for p in progs:
-            ok = [r for r in res[p] if "error" not in r]
-            if p in skip or not ok:
-                continue
-            med[p] = {key: statistics.median([r[key] for r in ok]) if all(r[key] is not None for r in ok)
-                      else None for key in ("wall", "cpu", "rss", "rps")}
-            med[p]["load"] = (min(r["load"] for r in ok), max(r["load"] for r in ok))
+        med = medians(res, progs, skip)
         summary.append((sid, settings, med, skip))
         line = "%-28s" % sid
         for p in progs:
@@ -481,22 +484,39 @@ def main():
         for p, e in skip.items():
             line += "  [%s: %s]" % (LABEL[p], e)
         print(line, flush=True)
+        write_markdown(args.out, summary, progs, header)
     csv.close()
+    print("\n".join(write_markdown(args.out, summary, progs, header)))
+    print("CSV: %s\nMarkdown: %s" % (csvpath, os.path.join(args.out, "side_by_side.md")))
 
-    md = ["Side by side, %s, commit %s, %d threads, median of %d alternating runs; load = 1-minute load "
-          "average before the runs (2 cores, shared machine)." % (stamp, commit, args.nthreads, args.runs), "",
+
+def medians(res, progs, skip):
+    """Per program, the median wall, CPU, RSS and rays/s of its runs and the range of loads."""
+    med = {}
+    for p in progs:
+        ok = [r for r in res.get(p, []) if "error" not in r]
+        if p in skip or not ok:
+            continue
+        med[p] = {key: statistics.median([r[key] for r in ok]) if all(r[key] is not None for r in ok)
+                  else None for key in ("wall", "cpu", "rss", "rps")}
+        med[p]["load"] = (min(r["load"] for r in ok), max(r["load"] for r in ok))
+        med[p]["runs"] = len(ok)
+    return med
+
+
+def write_markdown(outdir, summary, progs, header):
+    others = [p for p in progs if p != "lsc" and "lsc" in progs]
+    md = [header, "",
           "| scene | settings | " + " | ".join("%s wall / CPU s" % LABEL[p] for p in progs) +
-          " | " + " | ".join("%s/lsc wall / CPU" % p for p in progs if p != "lsc" and "lsc" in progs) +
+          "".join(" | %s/lsc wall / CPU" % p for p in others) +
           " | Mrays/s " + " / ".join(p for p in progs) + " | RSS MB " + " / ".join(p for p in progs) + " | load |",
-          "|" + "---|" * (4 + len(progs) + len([p for p in progs if p != "lsc" and "lsc" in progs]))]
+          "|" + "---|" * (5 + len(progs) + len(others))]
     for sid, settings, med, skip in summary:
         cells = [sid, settings.replace("|", "/")]
         for p in progs:
             cells.append("%.2f / %.2f" % (med[p]["wall"], med[p]["cpu"]) if p in med else
                          ("skipped: " + skip[p].split(" (")[0] if p in skip else "-"))
-        for p in progs:
-            if p == "lsc" or "lsc" not in progs:
-                continue
+        for p in others:
             if p in med and "lsc" in med:
                 cells.append("%.2fx / %.2fx" % (med[p]["wall"] / med["lsc"]["wall"], med[p]["cpu"] / med["lsc"]["cpu"]))
             else:
@@ -507,11 +527,110 @@ def main():
         loads = [l for p in med for l in med[p]["load"]]
         cells.append("%.1f-%.1f" % (min(loads), max(loads)) if loads else "-")
         md.append("| " + " | ".join(cells) + " |")
-    mdpath = os.path.join(args.out, "side_by_side.md")
-    with open(mdpath, "w") as f:
+    with open(os.path.join(outdir, "side_by_side.md"), "w") as f:
         f.write("\n".join(md) + "\n")
-    print("\n".join(md))
-    print("CSV: %s\nMarkdown: %s" % (csvpath, mdpath))
+    return md
+
+
+def summary_from_csv(paths, settings_of, outdir):
+    """The table again from earlier runs' CSVs; a scene is taken from the last CSV that has it."""
+    by_scene, order = {}, []
+    for path in paths:
+        recs = {}
+        with open(path) as f:
+            next(f)
+            for line in f:
+                c = line.rstrip("\n").split(",", 10)
+                sid, prog = c[0], {v: k for k, v in LABEL.items()}[c[2]]
+                num = lambda x: float(x) if x not in ("", "-") else None
+                r = dict(wall=num(c[4]), cpu=num(c[5]), rss=num(c[6]), rps=num(c[8]), load=float(c[9]))
+                if c[10]:
+                    r["error"] = c[10]
+                recs.setdefault(sid, {}).setdefault(prog, []).append(r)
+        for sid, res in recs.items():
+            if sid not in by_scene:
+                order.append(sid)
+            by_scene[sid] = res
+    progs = [p for p in PROGRAMS if any(p in res for res in by_scene.values())]
+    summary = []
+    for sid in order:
+        res = by_scene[sid]
+        skip = {p: r[-1]["error"] for p, r in res.items() if r and "error" in r[-1]}
+        summary.append((sid, settings_of.get(sid, ""), medians(res, progs, skip), skip))
+    header = ("Side by side from %s; median of the alternating runs; load = 1-minute load average before "
+              "the runs (2 cores, shared machine)." % ", ".join(os.path.relpath(p, ROOT) for p in paths))
+    return write_markdown(outdir, summary, progs, header)
+
+def medians(res, progs, skip):
+    """Per program, the median wall, CPU, RSS and rays/s of its runs and the range of loads."""
+    med = {}
+    for p in progs:
+        ok = [r for r in res.get(p, []) if "error" not in r]
+        if p in skip or not ok:
+            continue
+        med[p] = {key: statistics.median([r[key] for r in ok]) if all(r[key] is not None for r in ok)
+                  else None for key in ("wall", "cpu", "rss", "rps")}
+        med[p]["load"] = (min(r["load"] for r in ok), max(r["load"] for r in ok))
+        med[p]["runs"] = len(ok)
+    return med
+
+
+def write_markdown(outdir, summary, progs, header):
+    others = [p for p in progs if p != "lsc" and "lsc" in progs]
+    md = [header, "",
+          "| scene | settings | " + " | ".join("%s wall / CPU s" % LABEL[p] for p in progs) +
+          "".join(" | %s/lsc wall / CPU" % p for p in others) +
+          " | Mrays/s " + " / ".join(p for p in progs) + " | RSS MB " + " / ".join(p for p in progs) + " | load |",
+          "|" + "---|" * (5 + len(progs) + len(others))]
+    for sid, settings, med, skip in summary:
+        cells = [sid, settings.replace("|", "/")]
+        for p in progs:
+            cells.append("%.2f / %.2f" % (med[p]["wall"], med[p]["cpu"]) if p in med else
+                         ("skipped: " + skip[p].split(" (")[0] if p in skip else "-"))
+        for p in others:
+            if p in med and "lsc" in med:
+                cells.append("%.2fx / %.2fx" % (med[p]["wall"] / med["lsc"]["wall"], med[p]["cpu"] / med["lsc"]["cpu"]))
+            else:
+                cells.append("-")
+        cells.append(" / ".join(fmt(med[p]["rps"] / 1e6 if p in med and med[p]["rps"] else None, ".2f")
+                                for p in progs))
+        cells.append(" / ".join(fmt(med[p]["rss"] if p in med else None, ".0f") for p in progs))
+        loads = [l for p in med for l in med[p]["load"]]
+        cells.append("%.1f-%.1f" % (min(loads), max(loads)) if loads else "-")
+        md.append("| " + " | ".join(cells) + " |")
+    with open(os.path.join(outdir, "side_by_side.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    return md
+
+
+def summary_from_csv(paths, settings_of, outdir):
+    """The table again from earlier runs' CSVs; a scene is taken from the last CSV that has it."""
+    by_scene, order = {}, []
+    for path in paths:
+        recs = {}
+        with open(path) as f:
+            next(f)
+            for line in f:
+                c = line.rstrip("\n").split(",", 10)
+                sid, prog = c[0], {v: k for k, v in LABEL.items()}[c[2]]
+                num = lambda x: float(x) if x not in ("", "-") else None
+                r = dict(wall=num(c[4]), cpu=num(c[5]), rss=num(c[6]), rps=num(c[8]), load=float(c[9]))
+                if c[10]:
+                    r["error"] = c[10]
+                recs.setdefault(sid, {}).setdefault(prog, []).append(r)
+        for sid, res in recs.items():
+            if sid not in by_scene:
+                order.append(sid)
+            by_scene[sid] = res
+    progs = [p for p in PROGRAMS if any(p in res for res in by_scene.values())]
+    summary = []
+    for sid in order:
+        res = by_scene[sid]
+        skip = {p: r[-1]["error"] for p, r in res.items() if r and "error" in r[-1]}
+        summary.append((sid, settings_of.get(sid, ""), medians(res, progs, skip), skip))
+    header = ("Side by side from %s; median of the alternating runs; load = 1-minute load average before "
+              "the runs (2 cores, shared machine)." % ", ".join(os.path.relpath(p, ROOT) for p in paths))
+    return write_markdown(outdir, summary, progs, header)
 
 
 if __name__ == "__main__":
