@@ -75,7 +75,8 @@ double Parallel(size_t n, int threads, F fn, double *cpu) {
   const double c0 = ProcessCpuSeconds();
   auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back([&, t] { fn(n * size_t(t) / size_t(threads), n * size_t(t + 1) / size_t(threads)); });
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] { fn(n * size_t(t) / size_t(threads), n * size_t(t + 1) / size_t(threads)); });
   for (auto &th : pool) th.join();
   *cpu = ProcessCpuSeconds() - c0;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -85,18 +86,21 @@ Rate IntersectRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads,
   double best = 1e30, bestCpu = 1e30, cpu = 0;
   std::vector<char> hit(rays.size());
   for (int k = 0; k < repeat; ++k) {
-    double s = Parallel(rays.size(), threads, [&](size_t b, size_t e) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      for (size_t i = b; i < e; ++i) {
-        RTCRayHit rh;
-        rh.ray = rays[i];
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &ctx, &rh);
-        hit[i] = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-      }
-    }, &cpu);
+    double s = Parallel(
+        rays.size(), threads,
+        [&](size_t b, size_t e) {
+          RTCIntersectContext ctx;
+          rtcInitIntersectContext(&ctx);
+          for (size_t i = b; i < e; ++i) {
+            RTCRayHit rh;
+            rh.ray = rays[i];
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(scene, &ctx, &rh);
+            hit[i] = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+          }
+        },
+        &cpu);
     best = std::min(best, s);
     bestCpu = std::min(bestCpu, cpu);
   }
@@ -110,15 +114,18 @@ Rate OccludedRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads, 
   double best = 1e30, bestCpu = 1e30, cpu = 0;
   std::vector<char> hit(rays.size());
   for (int k = 0; k < repeat; ++k) {
-    double s = Parallel(rays.size(), threads, [&](size_t b, size_t e) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      for (size_t i = b; i < e; ++i) {
-        RTCRay r = rays[i];
-        rtcOccluded1(scene, &ctx, &r);
-        hit[i] = r.tfar < 0;
-      }
-    }, &cpu);
+    double s = Parallel(
+        rays.size(), threads,
+        [&](size_t b, size_t e) {
+          RTCIntersectContext ctx;
+          rtcInitIntersectContext(&ctx);
+          for (size_t i = b; i < e; ++i) {
+            RTCRay r = rays[i];
+            rtcOccluded1(scene, &ctx, &r);
+            hit[i] = r.tfar < 0;
+          }
+        },
+        &cpu);
     best = std::min(best, s);
     bestCpu = std::min(bestCpu, cpu);
   }
@@ -234,7 +241,10 @@ int main(int argc, char **argv) {
     const std::string shared = LSC_SHARED_DIR;
     const std::string cb = shared + "/refs/scenes/cornell-box/scene.pbrt";
     if (!shared.empty() && std::filesystem::exists(cb)) scenes.push_back(cb);
-    else std::printf("bench_embree_raw: %s absent (configure with -DLSC_SHARED_DIR=...): the refs cornell box is skipped\n", cb.c_str());
+    else
+      std::printf(
+          "bench_embree_raw: %s absent (configure with -DLSC_SHARED_DIR=...): the refs cornell box is skipped\n",
+          cb.c_str());
     scenes.push_back(std::string(LSC_SOURCE_DIR) + "/scenes/luxballs33/luxballs33.pbrt");
   }
   std::printf("%s\n", bench::MachineLine().c_str());
