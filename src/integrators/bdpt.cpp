@@ -264,14 +264,31 @@ std::unique_ptr<Integrator> CreateBDPT(const TextureParams &tp, const Scene &) {
     tp.Error("Expected four values for \"pixelbounds\" parameter. Got " + std::to_string(pb.size()) + ".");
     pb.clear();
   }
+  // bdpt's MIS weights need the light choice's probability for light
+  // subpaths that are traced before any camera vertex exists (and for the
+  // s = 1 connections and t = 0 hits they are weighed against), so the
+  // choice is position-independent here, as in pbrt-v4's BDPT: "spatial"
+  // and "bvh" are served by "power".
   std::string strategy = tp.GetString("lightsamplestrategy", "power");
-  bool power = true;
-  if (strategy == "uniform") power = false;
-  else if (strategy == "spatial")
-    tp.ctx.Note(tp.where, "lightsamplestrategy \"spatial\" is served by \"power\" in lsc's bdpt (pbrt-v3 looks it "
-                          "up at the camera position, which is one fixed distribution too)");
-  else if (strategy != "power")
+  LightSampleStrategy kind = LightSampleStrategy::Power;
+  if (!FindLightSampleStrategy(strategy, &kind)) {
     tp.Error("light sample distribution type \"" + strategy + "\" unknown. Using \"power\".");
+    kind = LightSampleStrategy::Power;
+  }
+  bool power = kind != LightSampleStrategy::Uniform;
+  switch (kind) {
+    case LightSampleStrategy::Uniform:
+    case LightSampleStrategy::Power:
+      break;
+    case LightSampleStrategy::Spatial:
+      tp.ctx.Note(tp.where, "lightsamplestrategy \"spatial\" is served by \"power\" in lsc's bdpt (pbrt-v3 looks it "
+                            "up at the camera position, which is one fixed distribution too)");
+      break;
+    case LightSampleStrategy::BVH:
+      tp.ctx.Note(tp.where, "lightsamplestrategy \"bvh\" is served by \"power\" in lsc's bdpt (its MIS weighs "
+                            "light subpaths by one position-independent light choice; path and volpath use the BVH)");
+      break;
+  }
   // lsc extension: "string misheuristic" "balance" (pbrt-v3's code) | "power".
   std::string heuristic = tp.GetString("misheuristic", "balance");
   if (heuristic != "balance" && heuristic != "power") {

@@ -22,18 +22,14 @@ class PathIntegrator : public Integrator {
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
-      // The hit's light distribution is looked up (and its record fetched
-      // into the cache) before the BSDF is built: the spatial voxel grid is
-      // a cache miss per vertex, which the BSDF work now hides.
-      const Distribution1D *lightDistrib = nullptr;
-      if (found && bounces < maxDepth) {
-        lightDistrib = &lightDistribution.Lookup(isect.p);
-        __builtin_prefetch(lightDistrib);
-      }
+      // The hit's light distribution is fetched into the cache before the
+      // BSDF is built: the spatial voxel grid is a cache miss per vertex,
+      // which the BSDF work now hides.
+      if (found && bounces < maxDepth) lightDistribution.Prefetch(isect.p);
       SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
                                        [&](const SurfaceInteraction &it) {
                                          // `it` is isect, whose point the BSDF setup leaves as it was
-                                         UniformSampleOneLight(it, scene, sampler, lightDistrib, path.beta, L);
+                                         SampleOneLight(it, scene, sampler, lightDistribution, path.beta, L);
                                        });
       if (step == SurfaceStep::Terminated) break;
       if (step == SurfaceStep::Crossed) {
@@ -43,7 +39,7 @@ class PathIntegrator : public Integrator {
       if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
         const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
         if (!pi) break;
-        UniformSampleOneLight(*pi, scene, sampler, &lightDistribution.Lookup(pi->p), path.beta, L);
+        SampleOneLight(*pi, scene, sampler, lightDistribution, path.beta, L);
         if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce)) break;
       }
       if (!SurvivesRussianRoulette(&path, bounces, rrThreshold, sampler)) break;

@@ -100,16 +100,17 @@ Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Li
   return Ld + f * Le * Tr * (weight / scatteringPdf);
 }
 
+// One light chosen by `lights` at the scattering point (with the surface's
+// shading normal; none in a medium, where the phase function has no side).
 void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
-                         const Distribution1D &distrib, const Spectrum &beta, GroupRadiance *L) {
+                         const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
-  float lightPdf;
-  const Light *light = ChooseLight(scene, sampler.Get1D(), &distrib, &lightPdf);
-  if (!light) return;
+  SampledLight s = lights.Sample(sp.it->p, sp.si ? sp.si->shading.n : Vec3f(0, 0, 0), sampler.Get1D());
+  if (!s.light || !(s.pmf > 0)) return;
   Vec2f uLight = sampler.Get2D();
   Vec2f uScattering = sampler.Get2D();
-  Spectrum Ld = EstimateDirectMedia(sp, uScattering, *light, uLight, scene, sampler);
-  L->Add(light->group, beta * Ld / lightPdf);
+  Spectrum Ld = EstimateDirectMedia(sp, uScattering, *s.light, uLight, scene, sampler);
+  L->Add(s.light->group, beta * Ld / s.pmf);
 }
 
 class VolPathIntegrator : public Integrator {
@@ -135,7 +136,7 @@ class VolPathIntegrator : public Integrator {
       if (mi.IsValid()) {
         if (bounces >= maxDepth) break;
         ScatterPoint sp{&mi, nullptr, &mi};
-        SampleOneLightMedia(sp, scene, sampler, lightDistribution.Lookup(mi.p), path.beta, L);
+        SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
         Vec3f wi;
         mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
         path.ray = RayDifferential(mi.SpawnRay(wi));
@@ -146,7 +147,7 @@ class VolPathIntegrator : public Integrator {
         SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
                                          [&](const SurfaceInteraction &it) {
                                            SampleOneLightMedia(ScatterPoint{&it, &it, nullptr}, scene, sampler,
-                                                               lightDistribution.Lookup(it.p), path.beta, L);
+                                                               lightDistribution, path.beta, L);
                                          });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
@@ -156,8 +157,7 @@ class VolPathIntegrator : public Integrator {
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution.Lookup(pi->p), path.beta,
-                              L);
+          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L);
           if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce)) break;
         }
       }

@@ -23,28 +23,76 @@ void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &r
   if (si->material) si->material->ComputeScatteringFunctions(si, arena, mode, allowMultipleLobes);
 }
 
+bool FindLightSampleStrategy(const std::string &name, LightSampleStrategy *out) {
+  static const struct {
+    const char *name;
+    LightSampleStrategy strategy;
+  } kStrategies[] = {{"uniform", LightSampleStrategy::Uniform},
+                     {"power", LightSampleStrategy::Power},
+                     {"spatial", LightSampleStrategy::Spatial},
+                     {"bvh", LightSampleStrategy::BVH}};
+  for (const auto &s : kStrategies)
+    if (name == s.name) {
+      *out = s.strategy;
+      return true;
+    }
+  return false;
+}
+
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                                      const SourceSpan &where)
     : scene_(scene) {
-  std::vector<float> w(scene.lights.size(), 1.f);
-  std::string s = strategy;
-  if (s != "uniform" && s != "power" && s != "spatial") {
-    ctx.Error(where, "light sample distribution type \"" + s + "\" unknown. Using \"spatial\".");
-    s = "spatial";
+  if (!FindLightSampleStrategy(strategy, &strategy_)) {
+    ctx.Error(where, "light sample distribution type \"" + strategy + "\" unknown. Using \"spatial\".");
+    strategy_ = LightSampleStrategy::Spatial;
   }
-  if (s == "power" || s == "spatial")
+  std::vector<float> w(scene.lights.size(), 1.f);
+  if (strategy_ != LightSampleStrategy::Uniform)
     for (size_t i = 0; i < scene.lights.size(); ++i) w[i] = scene.lights[i]->Power().Luminance();
   if (!w.empty()) distrib_ = Distribution1D(w.data(), int(w.size()));
-  if (s == "spatial" && scene.lights.size() > 1 && !scene.bounds.Empty()) {
-    spatial_ = true;
-    bounds_ = scene.bounds;
-    Vec3f diag = bounds_.Diagonal();
-    float bmax = std::max(diag.x, std::max(diag.y, diag.z));
-    const int maxVoxels = 64;
-    for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
-    voxels_ = std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
-    for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+  switch (strategy_) {
+    case LightSampleStrategy::Uniform:
+    case LightSampleStrategy::Power:
+      break;
+    case LightSampleStrategy::Spatial:
+      if (scene.lights.size() > 1 && !scene.bounds.Empty()) {
+        spatial_ = true;
+        bounds_ = scene.bounds;
+        Vec3f diag = bounds_.Diagonal();
+        float bmax = std::max(diag.x, std::max(diag.y, diag.z));
+        const int maxVoxels = 64;
+        for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
+        voxels_ =
+            std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
+        for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+      }
+      break;
+    case LightSampleStrategy::BVH:
+      bvh_ = std::make_unique<LightBVH>(scene.lights);
+      break;
   }
+}
+
+SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u) const {
+  if (bvh_) return bvh_->Sample(p, n, u);
+  SampledLight s;
+  s.light = ChooseLight(scene_, u, &Lookup(p), &s.pmf);
+  if (!s.light) s.pmf = 0;
+  return s;
+}
+
+float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const {
+  if (bvh_) return bvh_->Pmf(p, n, light);
+  const Distribution1D &d = Lookup(p);
+  const size_t count = scene_.lights.size();
+  for (size_t i = 0; i < count; ++i)
+    if (scene_.lights[i].get() == &light)
+      return d.Count() == int(count) ? d.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
+  return 0;
+}
+
+void LightDistribution::Prefetch(const Vec3f &p) const {
+  if (spatial_) __builtin_prefetch(&Lookup(p));
 }
 
 LightDistribution::~LightDistribution() {
@@ -166,14 +214,13 @@ const Light *ChooseLight(const Scene &scene, float u, const Distribution1D *dist
   return scene.lights[size_t(lightNum)].get();
 }
 
-void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
-                           const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L) {
-  if (scene.lights.empty()) return;
-  float lightPdf;
-  const Light *light = ChooseLight(scene, sampler.Get1D(), distrib, &lightPdf);
-  if (!light) return;
+namespace {
+// Next-event estimation with a chosen light: the sampler dimensions as
+// pbrt-v3's UniformSampleOneLight consumes them after its light choice.
+void EstimateChosenLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const Light &light,
+                         float lightPdf, const Spectrum &beta, GroupRadiance *L) {
   Vec2f uLight(0, 0), uScattering(0, 0);
-  if (IsDeltaLight(light->flags)) {
+  if (IsDeltaLight(light.flags)) {
     // A delta light's Sample_Li ignores u and EstimateDirect samples no
     // BSDF for it: the dimensions are consumed, not computed.
     sampler.Skip2D();
@@ -182,8 +229,26 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
     uLight = sampler.Get2D();
     uScattering = sampler.Get2D();
   }
-  Spectrum Ld = EstimateDirect(it, uScattering, *light, uLight, scene);
-  L->Add(light->group, beta * Ld / lightPdf);
+  Spectrum Ld = EstimateDirect(it, uScattering, light, uLight, scene);
+  L->Add(light.group, beta * Ld / lightPdf);
+}
+}  // namespace
+
+void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                           const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L) {
+  if (scene.lights.empty()) return;
+  float lightPdf;
+  const Light *light = ChooseLight(scene, sampler.Get1D(), distrib, &lightPdf);
+  if (!light) return;
+  EstimateChosenLight(it, scene, sampler, *light, lightPdf, beta, L);
+}
+
+void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                    const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+  if (scene.lights.empty()) return;
+  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D());
+  if (!s.light || !(s.pmf > 0)) return;
+  EstimateChosenLight(it, scene, sampler, *s.light, s.pmf, beta, L);
 }
 
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,

@@ -25,6 +25,7 @@
 
 #include "film/group_radiance.h"
 #include "film/light_group_film.h"
+#include "integrator/light_bvh.h"
 #include "math/warp.h"
 #include "scene/scene.h"
 #include "util/memory_arena.h"
@@ -72,27 +73,47 @@ Spectrum SurfaceLe(const SurfaceInteraction &si, const Vec3f &w);
 void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &ray, MemoryArena &arena,
                                 bool allowMultipleLobes, TransportMode mode = TransportMode::Radiance);
 
-// Light selection distribution (pbrt-v3's lightsamplestrategy): "uniform",
-// "power" (by emitted power) or "spatial" (default): a voxel grid over the
-// scene (64 voxels along the longest axis), each voxel's distribution
-// estimated lazily from 128 low-discrepancy points and every light's
-// Sample_Li there, with a floor of 0.1% of the average. Voxel results do not
-// depend on which thread computes them, so renders stay deterministic.
+// Light selection for next-event estimation ("string lightsamplestrategy"):
+// pbrt-v3's "uniform", "power" (by emitted power) and "spatial" (default): a
+// voxel grid over the scene (64 voxels along the longest axis), each voxel's
+// distribution estimated lazily from 128 low-discrepancy points and every
+// light's Sample_Li there, with a floor of 0.1% of the average (voxel results
+// do not depend on which thread computes them, so renders stay
+// deterministic); and lsc's "bvh", the light BVH of integrator/light_bvh.h,
+// which weighs lights by power, distance and orientation at the shading
+// point and its normal.
+enum class LightSampleStrategy { Uniform, Power, Spatial, BVH };
+// The strategy named `name`; false when there is none of that name.
+bool FindLightSampleStrategy(const std::string &name, LightSampleStrategy *out);
+
 class LightDistribution {
  public:
   LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                     const SourceSpan &where);
   ~LightDistribution();
+  // One light for a point p with (shading) normal n (zero in a medium);
+  // pmf is the probability of that choice. pbrt-v3's path tracers weight
+  // their MIS per light (EstimateDirect), so only this pmf divides.
+  SampledLight Sample(const Vec3f &p, const Vec3f &n, float u) const;
+  // The probability that Sample(p, n, .) returns `light`.
+  float Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const;
+  // Starts fetching what Sample(p, ...) will read (the spatial voxel: a cache
+  // miss per vertex, hidden behind the BSDF setup that follows).
+  void Prefetch(const Vec3f &p) const;
+  // The table-based strategies' distribution at p (the power one for "bvh").
   const Distribution1D &Lookup(const Vec3f &p) const;
+  LightSampleStrategy Strategy() const { return strategy_; }
 
  private:
   const Distribution1D *ComputeVoxel(int x, int y, int z) const;
   const Scene &scene_;
+  LightSampleStrategy strategy_ = LightSampleStrategy::Spatial;
   bool spatial_ = false;
   Distribution1D distrib_;
   Bounds3f bounds_;
   int nVoxels_[3] = {1, 1, 1};
   mutable std::vector<std::atomic<const Distribution1D *>> voxels_;
+  std::unique_ptr<LightBVH> bvh_;
 };
 
 // pbrt-v3's EstimateDirect: MIS of light sampling and BSDF sampling for one
@@ -103,6 +124,10 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
 // the chosen light's group.
 void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                            const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L);
+// The same with the light chosen by `lights` at the vertex's point and
+// shading normal.
+void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                    const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L);
 // Every light with nLightSamples[j] samples each (arrays requested in
 // Preprocess); adds beta * Ld to each light's group.
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,

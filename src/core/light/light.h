@@ -40,6 +40,23 @@ struct VisibilityTester {
   Spectrum Tr(const Scene &scene, Sampler &sampler) const;
 };
 
+// What a many-light sampler (integrator/light_bvh.h) knows of a bounded
+// light: where it is, how bright it can be and which directions it can emit
+// into. The orientation part must be conservative: the light sends nothing
+// to a point p unless some emitter point q in `bounds` and some normal n
+// within thetaO of `w` (or of -w when twoSided) have the angle between n and
+// p - q at most thetaE. The light BVH gives a light zero probability only
+// where that test fails, which keeps its estimates unbiased.
+struct LightBounds {
+  Bounds3f bounds;         // where the emitter is (a point for point lights)
+  float intensity = 0;     // luminance of its largest radiant intensity (W/sr), the
+                           // importance's scale: I / d^2 is irradiance-like for every kind
+  Vec3f w{0, 0, 1};        // axis of the normal cone
+  float cosThetaO = -1;    // normals within thetaO of w; -1: any direction
+  float cosThetaE = 0;     // emission within thetaE of a normal; 0: a hemisphere (diffuse)
+  bool twoSided = false;   // emits about -n too
+};
+
 class Light {
  public:
   Light(int flags, const Transform &lightToWorld, int nSamples = 1)
@@ -75,6 +92,9 @@ class Light {
   // Radiance arriving along an escaped ray (infinite lights).
   virtual Spectrum Le(const RayDifferential &) const { return Spectrum(0.f); }
   virtual void Preprocess(const Scene &) {}
+  // The light's LightBounds; false for lights without a finite position
+  // (distant, infinite), which light samplers handle apart.
+  virtual bool Bounds(LightBounds *) const { return false; }
 
   const int flags;
   const int nSamples;

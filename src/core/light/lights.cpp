@@ -45,6 +45,14 @@ class PointLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
   Spectrum Power() const override { return 4 * Pi * I; }
+  bool Bounds(LightBounds *b) const override {
+    b->bounds = Bounds3f();
+    b->bounds.Expand(pLight);
+    b->intensity = I.Luminance();
+    b->cosThetaO = -1;  // every direction
+    b->cosThetaE = 0;
+    return true;
+  }
   Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
                      float *pdfDir) const override {
     *ray = Ray(pLight, UniformSampleSphere(u1), INFINITY, time);
@@ -96,6 +104,18 @@ class SpotLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
   Spectrum Power() const override { return I * 2 * Pi * (1 - .5f * (cosFalloffStart + cosTotalWidth)); }
+  // Full intensity inside the falloff start, some out to the total width:
+  // the cone is the former, the spread the rest (thetaO + thetaE = width).
+  bool Bounds(LightBounds *b) const override {
+    b->bounds = Bounds3f();
+    b->bounds.Expand(pLight);
+    b->intensity = I.Luminance();
+    b->w = Normalize(lightToWorld.ApplyVector(Vec3f(0, 0, 1)));
+    b->cosThetaO = cosFalloffStart;
+    b->cosThetaE = std::cos(std::max(0.f, std::acos(Clamp(cosTotalWidth, -1.f, 1.f)) -
+                                              std::acos(Clamp(cosFalloffStart, -1.f, 1.f))));
+    return true;
+  }
   Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
                      float *pdfDir) const override {
     Vec3f w = UniformSampleCone(u1, cosTotalWidth);
@@ -306,6 +326,33 @@ std::shared_ptr<Light> CreateInfinite(const LightEntity &e, const TextureParams 
 
 // ---------------------------------------------------------------- diffuse area
 
+// The normal of the side a triangle emits from, when it is the same over the
+// whole triangle: with vertex normals the emitting side follows the
+// interpolated normal, which keeps one side of the face only when all three
+// vertex normals do (then their convex combinations do too).
+bool TriangleEmitNormal(const Triangle &t, Vec3f *out) {
+  const TriangleMesh &m = *t.mesh;
+  const int *v = &m.indices[size_t(t.tri) * 3];
+  const Vec3f &p0 = m.p[size_t(v[0])], &p1 = m.p[size_t(v[1])], &p2 = m.p[size_t(v[2])];
+  Vec3f c = Cross(p1 - p0, p2 - p0);
+  if (!(LengthSquared(c) > 0) || !std::isfinite(LengthSquared(c))) return false;
+  Vec3f ng = Normalize(c);
+  if (!m.n.empty()) {
+    int pos = 0, neg = 0;
+    for (int i = 0; i < 3; ++i) {
+      float d = Dot(ng, m.n[size_t(v[i])]);
+      pos += d > 0;
+      neg += d < 0;
+    }
+    if (pos == 3) *out = ng;
+    else if (neg == 3) *out = -ng;
+    else return false;
+  } else {
+    *out = (m.reverseOrientation ^ m.transformSwapsHandedness) ? -ng : ng;
+  }
+  return true;
+}
+
 class DiffuseAreaLight : public AreaLight {
  public:
   DiffuseAreaLight(const Transform &l2w, const Spectrum &Lemit, int nSamples, std::shared_ptr<Shape> shape,
@@ -332,6 +379,24 @@ class DiffuseAreaLight : public AreaLight {
     return shape->Pdf(ref, wi, *hit);
   }
   Spectrum Power() const override { return (twoSided ? 2.f : 1.f) * Lemit * area * Pi; }
+  // A triangle has one normal (the side L() emits from: the geometric
+  // normal, or its flip, as Triangle::Sample and the hit point orient it);
+  // other shapes get every direction and their mean intensity (a convex
+  // body's mean projected area is a quarter of its area).
+  bool Bounds(LightBounds *b) const override {
+    b->bounds = shape->WorldBound();
+    b->twoSided = twoSided;
+    b->cosThetaE = 0;
+    b->cosThetaO = -1;
+    b->intensity = Power().Luminance() / (4 * Pi);
+    Vec3f n;
+    if (const auto *tri = dynamic_cast<const Triangle *>(shape.get()); tri && TriangleEmitNormal(*tri, &n)) {
+      b->w = n;
+      b->cosThetaO = 1;
+      b->intensity = Lemit.Luminance() * area;  // along the normal
+    }
+    return true;
+  }
   // Uniform point on the shape, cosine-weighted direction about its normal
   // (either side, half the density each, when two-sided).
   Spectrum Sample_Le(Vec2f u1, Vec2f u2, float time, Ray *ray, Vec3f *nLight, float *pdfPos,

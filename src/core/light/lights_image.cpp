@@ -51,6 +51,15 @@ class PointLikeLight : public Light {
     return I * Scale(-*wi) / DistanceSquared(pLight, ref.p);
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
+  // Anywhere around the light, with its mean intensity (subclasses narrow it).
+  bool Bounds(LightBounds *b) const override {
+    b->bounds = Bounds3f();
+    b->bounds.Expand(pLight);
+    b->intensity = Power().Luminance() / (4 * Pi);
+    b->cosThetaO = -1;
+    b->cosThetaE = 0;
+    return true;
+  }
   Vec3f pLight;
   Spectrum I;
 };
@@ -102,6 +111,16 @@ class ProjectionLight : public PointLikeLight {
   Spectrum Power() const override {
     return (projectionMap ? projectionMap->Lookup(Vec2f(.5f, .5f), .5f) : Spectrum(1.f)) * I * 2 * Pi *
            (1 - cosTotalWidth);
+  }
+  // Nothing leaves outside the cone around +z through the slide's corners
+  // (kept a hair wider: a direction at a corner must not round outside).
+  bool Bounds(LightBounds *b) const override {
+    PointLikeLight::Bounds(b);
+    b->intensity = ((projectionMap ? projectionMap->Lookup(Vec2f(.5f, .5f), .5f) : Spectrum(1.f)) * I).Luminance();
+    b->w = Normalize(lightToWorld.ApplyVector(Vec3f(0, 0, 1)));
+    b->cosThetaO = std::max(-1.f, cosTotalWidth - 1e-4f);
+    b->cosThetaE = 1;
+    return true;
   }
   std::unique_ptr<MIPMap<Spectrum>> projectionMap;
   Transform lightProjection;

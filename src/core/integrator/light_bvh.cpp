@@ -1,0 +1,322 @@
+#include "integrator/light_bvh.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+namespace lsc {
+namespace {
+
+float SafeAcos(float c) { return std::acos(Clamp(c, -1.f, 1.f)); }
+float SinFromCos(float c) { return std::sqrt(std::max(0.f, 1 - c * c)); }
+
+// cos and sin of max(0, a - b) from the cosines and sines of angles a, b in [0, pi].
+inline void CosSinOfDifference(float cosA, float sinA, float cosB, float sinB, float *cosD, float *sinD) {
+  if (cosA >= cosB) {  // a <= b
+    *cosD = 1;
+    *sinD = 0;
+  } else {
+    *cosD = cosA * cosB + sinA * sinB;
+    *sinD = sinA * cosB - cosA * sinB;
+  }
+}
+
+// The smallest cone (axis, half-angle) holding the normal cones of a and b,
+// with the larger emission spread. Rounding in the rotation could leave a
+// normal a hair outside, so a merged cone is widened by 1e-4 rad: a bound
+// that is too tight would give a contributing light probability zero.
+void UnionCone(const LightBounds &a, const LightBounds &b, LightBounds *out) {
+  out->cosThetaE = std::min(a.cosThetaE, b.cosThetaE);
+  out->twoSided = a.twoSided || b.twoSided;
+  float thetaA = SafeAcos(a.cosThetaO), thetaB = SafeAcos(b.cosThetaO);
+  auto full = [&] {
+    out->w = a.w;
+    out->cosThetaO = -1;
+  };
+  if (a.cosThetaO <= -1 || b.cosThetaO <= -1) return full();
+  float thetaD = SafeAcos(Dot(a.w, b.w));
+  if (std::min(thetaD + thetaB, Pi) <= thetaA) {  // b inside a
+    out->w = a.w;
+    out->cosThetaO = a.cosThetaO;
+    return;
+  }
+  if (std::min(thetaD + thetaA, Pi) <= thetaB) {  // a inside b
+    out->w = b.w;
+    out->cosThetaO = b.cosThetaO;
+    return;
+  }
+  float thetaO = (thetaA + thetaD + thetaB) / 2 + 1e-4f;
+  if (thetaO >= Pi) return full();
+  Vec3f k = Cross(a.w, b.w);
+  if (!(LengthSquared(k) > 1e-12f)) return full();  // opposite axes: no unique rotation
+  k = Normalize(k);
+  float rot = thetaO - 1e-4f - thetaA;  // rotate a's axis towards b's
+  Vec3f w = a.w * std::cos(rot) + Cross(k, a.w) * std::sin(rot);
+  out->w = Normalize(w);
+  out->cosThetaO = std::cos(thetaO);
+}
+
+LightBounds Union(const LightBounds &a, const LightBounds &b) {
+  LightBounds r;
+  r.bounds = a.bounds;
+  r.bounds.Expand(b.bounds);
+  r.intensity = a.intensity + b.intensity;
+  UnionCone(a, b, &r);
+  return r;
+}
+
+// Conty & Kulla's orientation measure of a cone with spread: the solid
+// angle it emits into, weighted by the cosine falloff past thetaO.
+float OrientationMeasure(const LightBounds &b) {
+  float thetaO = SafeAcos(b.cosThetaO), thetaE = SafeAcos(b.cosThetaE);
+  float thetaW = std::min(thetaO + thetaE, Pi);
+  float sinO = std::sin(thetaO);
+  return 2 * Pi * (1 - b.cosThetaO) +
+         Pi / 2 * (2 * thetaW * sinO - std::cos(thetaO - 2 * thetaW) - 2 * thetaO * sinO + b.cosThetaO);
+}
+
+// Box size for the split cost; the squared diagonal keeps flat and line-shaped
+// boxes (coplanar or collinear lights) from costing nothing.
+float SizeMeasure(const Bounds3f &b) {
+  if (b.Empty()) return 0;
+  Vec3f d = b.Diagonal();
+  return 2 * (d.x * d.y + d.y * d.z + d.z * d.x) + LengthSquared(d);
+}
+
+float SplitCost(const LightBounds &b) { return b.intensity * OrientationMeasure(b) * SizeMeasure(b.bounds); }
+
+LightBVH::Node MakeNode(const LightBounds &b) {
+  LightBVH::Node n;
+  n.center = b.bounds.Center();
+  n.radius = 0.5f * Length(b.bounds.Diagonal());
+  n.w = b.w;
+  n.cosThetaO = b.cosThetaO;
+  n.cosThetaE = b.cosThetaE;
+  n.intensity = b.intensity;
+  n.index = -1;
+  n.flags = b.twoSided ? LightBVH::kTwoSided : 0;
+  return n;
+}
+
+}  // namespace
+
+float LightBVH::Importance(const Node &node, const Vec3f &p, const Vec3f &n) {
+  if (!(node.intensity > 0)) return 0;
+  Vec3f toP = p - node.center;
+  float dist2 = LengthSquared(toP), r2 = node.radius * node.radius;
+  if (dist2 <= r2) {
+    // p inside the bounding sphere: every direction is possible, no
+    // orientation bound, and the distance is at most the sphere's size.
+    return std::min(node.intensity / std::max(r2, 1e-20f), FLT_MAX);
+  }
+  float dist = std::sqrt(dist2);
+  Vec3f wi = toP / dist;  // from the lights to p
+  // Angular radius of the bounding sphere seen from p.
+  float sinB2 = r2 / dist2, sinB = std::sqrt(sinB2), cosB = std::sqrt(std::max(0.f, 1 - sinB2));
+  // Emitter: angle from the cone axis to wi, less the cone and the sphere.
+  float cosW = Dot(node.w, wi);
+  if (node.flags & kTwoSided) cosW = std::abs(cosW);
+  float sinW = SinFromCos(cosW);
+  float cosX, sinX, cosP, sinP;
+  CosSinOfDifference(cosW, sinW, node.cosThetaO, SinFromCos(node.cosThetaO), &cosX, &sinX);
+  CosSinOfDifference(cosX, sinX, cosB, sinB, &cosP, &sinP);
+  if (cosP < node.cosThetaE) return 0;  // beyond the spread: nothing reaches p
+  float imp = node.intensity * std::max(cosP, 0.f) / dist2;
+  if (n.x != 0 || n.y != 0 || n.z != 0) {
+    // Receiver: |cos| between n and the direction to the lights, widened by
+    // the sphere's angular radius.
+    float cosI = std::min(std::abs(Dot(n, wi)), 1.f);
+    float cosIp, sinIp;
+    CosSinOfDifference(cosI, SinFromCos(cosI), cosB, sinB, &cosIp, &sinIp);
+    imp *= cosIp;
+  }
+  return std::min(imp, FLT_MAX);
+}
+
+LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
+  std::vector<Prim> prims;
+  double intensitySum = 0;
+  int positive = 0;
+  for (size_t i = 0; i < lights.size(); ++i) {
+    const Light *l = lights[i].get();
+    if (l->Power().IsBlack()) continue;  // emits nothing anywhere: never chosen
+    LightBounds b;
+    if (!l->Bounds(&b)) {
+      where_[l] = -1;
+      unbounded_.push_back(l);
+      continue;
+    }
+    if (b.bounds.Empty() || !std::isfinite(b.bounds.pMin.x + b.bounds.pMin.y + b.bounds.pMin.z + b.bounds.pMax.x +
+                                           b.bounds.pMax.y + b.bounds.pMax.z)) {
+      where_[l] = -1;  // no usable position: sampled as the unbounded ones are
+      unbounded_.push_back(l);
+      continue;
+    }
+    if (b.intensity > 0 && std::isfinite(b.intensity)) {
+      intensitySum += b.intensity;
+      ++positive;
+    }
+    prims.push_back({b, l});
+  }
+  // A light whose luminance is not positive (a spectrum with negative parts)
+  // may still light something: it keeps a small share instead of none.
+  float floor = positive > 0 ? float(1e-3 * intensitySum / positive) : 1.f;
+  for (Prim &pr : prims)
+    if (!(pr.b.intensity > 0) || !std::isfinite(pr.b.intensity)) pr.b.intensity = floor;
+  if (prims.empty()) return;
+  nodes_.reserve(2 * prims.size() - 1);
+  parent_.reserve(2 * prims.size() - 1);
+  leafLights_.reserve(prims.size());
+  nodes_.emplace_back();
+  parent_.push_back(-1);
+  Build(prims, 0, int(prims.size()), 0);
+}
+
+void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex) {
+  LightBounds all = prims[size_t(begin)].b;
+  for (int i = begin + 1; i < end; ++i) all = Union(all, prims[size_t(i)].b);
+  Node node = MakeNode(all);
+  if (end - begin == 1) {
+    const Light *l = prims[size_t(begin)].light;
+    node.index = int32_t(leafLights_.size());
+    node.flags |= kLeaf;
+    leafLights_.push_back(l);
+    where_[l] = nodeIndex;
+    nodes_[size_t(nodeIndex)] = node;
+    return;
+  }
+  // Binned split over the centroids minimising the summed cost of the two
+  // sides (intensity x orientation measure x size, Conty & Kulla's SAOH).
+  Bounds3f cb;
+  for (int i = begin; i < end; ++i) cb.Expand(prims[size_t(i)].b.bounds.Center());
+  constexpr int kBuckets = 12;
+  float bestCost = INFINITY;
+  int bestAxis = -1, bestBucket = -1;
+  Vec3f ext = cb.Diagonal();
+  auto bucketOf = [&](const Prim &pr, int axis) {
+    float o = (pr.b.bounds.Center()[axis] - cb.pMin[axis]) / ext[axis];
+    return Clamp(int(o * kBuckets), 0, kBuckets - 1);
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(ext[axis] > 0)) continue;
+    LightBounds bucket[kBuckets];
+    bool used[kBuckets] = {};
+    for (int i = begin; i < end; ++i) {
+      const Prim &pr = prims[size_t(i)];
+      int k = bucketOf(pr, axis);
+      bucket[k] = used[k] ? Union(bucket[k], pr.b) : pr.b;
+      used[k] = true;
+    }
+    // Suffix unions so every split is scored in O(buckets).
+    LightBounds above[kBuckets];
+    bool aboveUsed[kBuckets] = {};
+    for (int k = kBuckets - 1; k >= 0; --k) {
+      bool next = k + 1 < kBuckets && aboveUsed[k + 1];
+      if (used[k] && next) above[k] = Union(bucket[k], above[k + 1]);
+      else if (used[k]) above[k] = bucket[k];
+      else if (next) above[k] = above[k + 1];
+      aboveUsed[k] = used[k] || next;
+    }
+    LightBounds below;
+    bool belowUsed = false;
+    for (int k = 0; k + 1 < kBuckets; ++k) {
+      if (used[k]) {
+        below = belowUsed ? Union(below, bucket[k]) : bucket[k];
+        belowUsed = true;
+      }
+      if (!belowUsed || !aboveUsed[k + 1]) continue;
+      float cost = SplitCost(below) + SplitCost(above[k + 1]);
+      if (cost < bestCost) {
+        bestCost = cost;
+        bestAxis = axis;
+        bestBucket = k;
+      }
+    }
+  }
+  int mid;
+  if (bestAxis >= 0) {
+    auto it = std::stable_partition(prims.begin() + begin, prims.begin() + end,
+                                    [&](const Prim &pr) { return bucketOf(pr, bestAxis) <= bestBucket; });
+    mid = int(it - prims.begin());
+  } else {
+    mid = (begin + end) / 2;  // all centroids coincide (stacked lights): halves
+  }
+  if (mid == begin || mid == end) mid = (begin + end) / 2;
+  int first = int(nodes_.size());
+  node.index = first;
+  nodes_[size_t(nodeIndex)] = node;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  parent_.push_back(nodeIndex);
+  parent_.push_back(nodeIndex);
+  Build(prims, begin, mid, first);
+  Build(prims, mid, end, first + 1);
+}
+
+float LightBVH::UnboundedProbability() const {
+  if (unbounded_.empty()) return 0;
+  if (nodes_.empty()) return 1;
+  return float(unbounded_.size()) / float(unbounded_.size() + 1);
+}
+
+// The receiver factor wants a unit normal (or none).
+static Vec3f UnitOrZero(const Vec3f &n) {
+  float l2 = LengthSquared(n);
+  return l2 > 0 && std::isfinite(l2) ? n / std::sqrt(l2) : Vec3f(0, 0, 0);
+}
+
+SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &nIn, float u) const {
+  const Vec3f n = UnitOrZero(nIn);
+  float pInf = UnboundedProbability();
+  if (u < pInf) {
+    // The same u picks among the unbounded lights (uniformly).
+    int k = std::min(int(u / pInf * float(unbounded_.size())), int(unbounded_.size()) - 1);
+    return {unbounded_[size_t(k)], pInf / float(unbounded_.size())};
+  }
+  if (nodes_.empty()) return {};
+  // Rescale in double: each level uses up about one bit of u.
+  double uu = pInf > 0 ? std::min((double(u) - pInf) / (1.0 - pInf), 0x1.fffffffffffffp-1) : double(u);
+  if (!(Importance(nodes_[0], p, n) > 0)) return {};
+  double pmf = 1 - double(pInf);
+  int32_t at = 0;
+  for (;;) {
+    const Node &node = nodes_[size_t(at)];
+    if (node.flags & kLeaf) return {leafLights_[size_t(node.index)], float(pmf)};
+    const Node *c = &nodes_[size_t(node.index)];
+    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    if (!(i0 + i1 > 0)) return {};  // cannot happen below a root with importance (bounds nest); kept safe
+    double p0 = i0 / (i0 + i1);
+    if (uu < p0) {
+      at = node.index;
+      pmf *= p0;
+      uu = std::min(uu / p0, 0x1.fffffffffffffp-1);
+    } else {
+      at = node.index + 1;
+      pmf *= 1 - p0;
+      uu = std::min((uu - p0) / (1 - p0), 0x1.fffffffffffffp-1);
+    }
+  }
+}
+
+float LightBVH::Pmf(const Vec3f &p, const Vec3f &nIn, const Light &light) const {
+  const Vec3f n = UnitOrZero(nIn);
+  auto it = where_.find(&light);
+  if (it == where_.end()) return 0;
+  float pInf = UnboundedProbability();
+  if (it->second < 0) return pInf / float(unbounded_.size());
+  if (!(Importance(nodes_[0], p, n) > 0)) return 0;
+  // Up from the leaf, each step the probability Sample gave that branch
+  // (the same expressions, so the two agree to rounding of the product).
+  double pmf = 1 - double(pInf);
+  for (int32_t at = it->second; parent_[size_t(at)] >= 0; at = parent_[size_t(at)]) {
+    const Node &par = nodes_[size_t(parent_[size_t(at)])];
+    const Node *c = &nodes_[size_t(par.index)];
+    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    if (!(i0 + i1 > 0)) return 0;
+    double p0 = i0 / (i0 + i1);
+    pmf *= at == par.index ? p0 : 1 - p0;
+  }
+  return float(pmf);
+}
+
+}  // namespace lsc

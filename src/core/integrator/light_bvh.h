@@ -1,0 +1,85 @@
+// A many-light sampler: a bounding volume hierarchy over the scene's lights
+// ("string lightsamplestrategy" "bvh"), after the light trees of Conty &
+// Kulla 2018 (Cycles) and pbrt-v4's BVHLightSampler.
+//
+// Every node bounds its lights' positions (a box), their normals (a cone
+// about an axis), how far their emission spreads from a normal, and their
+// summed intensity. At a shading point p with normal n a node's importance
+// is intensity / d^2 times two orientation factors, each the largest cosine
+// any light in the node could have:
+//   - emitter: the smallest angle between a normal in the cone and the
+//     direction from a point in the box to p, minus the spread; zero past
+//     the spread (the node can send nothing to p),
+//   - receiver: |cos| between n and the direction to the box, widened by
+//     the box's angular radius (|cos| because BSDFs also transmit).
+// Sampling walks down from the root, picking a child with probability
+// proportional to its importance and rescaling the one random number for
+// the next level; the probability of a light is the product along its path,
+// which Pmf() recomputes from the leaf up. Lights without bounds (distant,
+// infinite) are chosen uniformly with probability n / (n + 1) of n of them
+// (pbrt-v4's rule): their irradiance is not comparable with I / d^2.
+//
+// Unbiasedness: a light gets probability zero at p only when its own bounds
+// (or a node's bounds, which contain them) say it emits nothing towards p,
+// or its power is zero; every other light has pmf > 0.
+//
+// The hot loop reads a flat array of 48-byte nodes in which siblings are
+// adjacent, and allocates nothing.
+#pragma once
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "light/light.h"
+
+namespace lsc {
+
+struct SampledLight {
+  const Light *light = nullptr;  // null: no light can contribute here (or there are none)
+  float pmf = 0;                 // probability of having chosen it
+};
+
+class LightBVH {
+ public:
+  explicit LightBVH(const std::vector<std::shared_ptr<Light>> &lights);
+
+  // n: the surface's (shading) normal, or zero in a medium; u in [0, 1).
+  SampledLight Sample(const Vec3f &p, const Vec3f &n, float u) const;
+  // The probability that Sample(p, n, .) returns `light`.
+  float Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const;
+
+  int NumBounded() const { return int(leafLights_.size()); }
+  int NumUnbounded() const { return int(unbounded_.size()); }
+  int NumNodes() const { return int(nodes_.size()); }
+
+  struct Node {
+    Vec3f center;             // of the bounding box
+    float radius;             // half its diagonal (bounding sphere)
+    Vec3f w;                  // normal cone axis
+    float cosThetaO;          // normal cone half-angle
+    float cosThetaE;          // emission spread beyond a normal
+    float intensity;          // summed LightBounds::intensity
+    int32_t index;            // interior: first child (second = index + 1); leaf: light
+    uint32_t flags;           // kLeaf | kTwoSided
+  };
+  static constexpr uint32_t kLeaf = 1, kTwoSided = 2;
+  // A node's importance at (p, n), n unit or zero (see the top of this file).
+  static float Importance(const Node &node, const Vec3f &p, const Vec3f &n);
+
+ private:
+  struct Prim {
+    LightBounds b;
+    const Light *light;
+  };
+  void Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex);
+  float UnboundedProbability() const;
+
+  std::vector<Node> nodes_;             // nodes_[0] is the root (when any light is bounded)
+  std::vector<int32_t> parent_;         // parent node of each node (-1 at the root)
+  std::vector<const Light *> leafLights_;  // by leaf light index
+  std::vector<const Light *> unbounded_;
+  // Light -> leaf node (>= 0) or -1 for an unbounded light; absent: never sampled.
+  std::unordered_map<const Light *, int> where_;
+};
+
+}  // namespace lsc
