@@ -88,13 +88,12 @@ float SplitCost(const LightBounds &b) { return b.intensity * OrientationMeasure(
 LightBVH::Node MakeNode(const LightBounds &b) {
   LightBVH::Node n;
   n.center = b.bounds.Center();
-  n.radius = 0.5f * Length(b.bounds.Diagonal());
+  n.half = b.bounds.Diagonal() * 0.5f;
   n.w = b.w;
   n.cosThetaO = b.cosThetaO;
   n.cosThetaE = b.cosThetaE;
   n.intensity = b.intensity;
-  n.index = -1;
-  n.flags = b.twoSided ? LightBVH::kTwoSided : 0;
+  n.bits = b.twoSided ? LightBVH::kTwoSided : 0;
   return n;
 }
 
@@ -103,7 +102,22 @@ LightBVH::Node MakeNode(const LightBounds &b) {
 float LightBVH::Importance(const Node &node, const Vec3f &p, const Vec3f &n) {
   if (!(node.intensity > 0)) return 0;
   Vec3f toP = p - node.center;
-  float dist2 = LengthSquared(toP), r2 = node.radius * node.radius;
+  if (node.cosThetaO >= 1 && node.cosThetaE >= 0 && !node.TwoSided()) {
+    // One normal for every light in the node (a triangle, parallel
+    // one-sided lights) and at most a hemisphere of emission: nothing
+    // reaches p when it is behind (or level with: grazing) every point q of
+    // the box, Dot(w, p - q) <= 0, i.e. behind the corner least far along w.
+    // Sharper than the bounding-sphere angle below, which keeps points just
+    // behind a nearby light. The tolerance (relative to the coordinates)
+    // keeps a point that rounding put level with the plane but is a hair in
+    // front: its light is tiny, not zero.
+    const Vec3f &w = node.w;
+    float reach = std::abs(w.x) * node.half.x + std::abs(w.y) * node.half.y + std::abs(w.z) * node.half.z;
+    Vec3f ap = Abs(p), ac = Abs(node.center);
+    float tol = 1e-5f * (std::max(ap.x, std::max(ap.y, ap.z)) + std::max(ac.x, std::max(ac.y, ac.z)) + reach);
+    if (Dot(w, toP) < -reach - tol) return 0;
+  }
+  float dist2 = LengthSquared(toP), r2 = LengthSquared(node.half);
   if (dist2 <= r2) {
     // p inside the bounding sphere: every direction is possible, no
     // orientation bound, and the distance is at most the sphere's size.
@@ -115,7 +129,7 @@ float LightBVH::Importance(const Node &node, const Vec3f &p, const Vec3f &n) {
   float sinB2 = r2 / dist2, sinB = std::sqrt(sinB2), cosB = std::sqrt(std::max(0.f, 1 - sinB2));
   // Emitter: angle from the cone axis to wi, less the cone and the sphere.
   float cosW = Dot(node.w, wi);
-  if (node.flags & kTwoSided) cosW = std::abs(cosW);
+  if (node.TwoSided()) cosW = std::abs(cosW);
   float sinW = SinFromCos(cosW);
   float cosX, sinX, cosP, sinP;
   CosSinOfDifference(cosW, sinW, node.cosThetaO, SinFromCos(node.cosThetaO), &cosX, &sinX);
@@ -178,8 +192,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   Node node = MakeNode(all);
   if (end - begin == 1) {
     const Light *l = prims[size_t(begin)].light;
-    node.index = int32_t(leafLights_.size());
-    node.flags |= kLeaf;
+    node.bits |= uint32_t(leafLights_.size()) << 2 | kLeaf;
     leafLights_.push_back(l);
     where_[l] = nodeIndex;
     nodes_[size_t(nodeIndex)] = node;
@@ -243,7 +256,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   }
   if (mid == begin || mid == end) mid = (begin + end) / 2;
   int first = int(nodes_.size());
-  node.index = first;
+  node.bits |= uint32_t(first) << 2;
   nodes_[size_t(nodeIndex)] = node;
   nodes_.emplace_back();
   nodes_.emplace_back();
@@ -281,17 +294,17 @@ SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &nIn, float u) const {
   int32_t at = 0;
   for (;;) {
     const Node &node = nodes_[size_t(at)];
-    if (node.flags & kLeaf) return {leafLights_[size_t(node.index)], float(pmf)};
-    const Node *c = &nodes_[size_t(node.index)];
+    if (node.Leaf()) return {leafLights_[size_t(node.Index())], float(pmf)};
+    const Node *c = &nodes_[size_t(node.Index())];
     double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
-    if (!(i0 + i1 > 0)) return {};  // cannot happen below a root with importance (bounds nest); kept safe
+    if (!(i0 + i1 > 0)) return {};  // a looser parent bound let the walk in; nothing here can light p
     double p0 = i0 / (i0 + i1);
     if (uu < p0) {
-      at = node.index;
+      at = node.Index();
       pmf *= p0;
       uu = std::min(uu / p0, 0x1.fffffffffffffp-1);
     } else {
-      at = node.index + 1;
+      at = node.Index() + 1;
       pmf *= 1 - p0;
       uu = std::min((uu - p0) / (1 - p0), 0x1.fffffffffffffp-1);
     }
@@ -310,13 +323,39 @@ float LightBVH::Pmf(const Vec3f &p, const Vec3f &nIn, const Light &light) const 
   double pmf = 1 - double(pInf);
   for (int32_t at = it->second; parent_[size_t(at)] >= 0; at = parent_[size_t(at)]) {
     const Node &par = nodes_[size_t(parent_[size_t(at)])];
-    const Node *c = &nodes_[size_t(par.index)];
+    const Node *c = &nodes_[size_t(par.Index())];
     double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
     if (!(i0 + i1 > 0)) return 0;
     double p0 = i0 / (i0 + i1);
-    pmf *= at == par.index ? p0 : 1 - p0;
+    pmf *= at == par.Index() ? p0 : 1 - p0;
   }
   return float(pmf);
+}
+
+float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &nIn) const {
+  const Vec3f n = UnitOrZero(nIn);
+  float pInf = UnboundedProbability();
+  if (nodes_.empty()) return unbounded_.empty() ? 1.f : 0.f;
+  double pBounded = 1 - double(pInf);
+  if (!(Importance(nodes_[0], p, n) > 0)) return float(pBounded);
+  double none = 0;
+  std::vector<std::pair<int32_t, double>> stack{{0, pBounded}};
+  while (!stack.empty()) {
+    auto [at, prob] = stack.back();
+    stack.pop_back();
+    const Node &node = nodes_[size_t(at)];
+    if (node.Leaf()) continue;
+    const Node *c = &nodes_[size_t(node.Index())];
+    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    if (!(i0 + i1 > 0)) {
+      none += prob;
+      continue;
+    }
+    double p0 = i0 / (i0 + i1);
+    if (p0 > 0) stack.push_back({node.Index(), prob * p0});
+    if (p0 < 1) stack.push_back({node.Index() + 1, prob * (1 - p0)});
+  }
+  return float(none);
 }
 
 }  // namespace lsc

@@ -47,6 +47,11 @@ class LightBVH {
   SampledLight Sample(const Vec3f &p, const Vec3f &n, float u) const;
   // The probability that Sample(p, n, .) returns `light`.
   float Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const;
+  // The probability that Sample(p, n, .) returns no light: 1 - the sum of
+  // Pmf over the lights. The walk stops without a light where both
+  // children of a node have zero importance at p although the node (whose
+  // bounds are looser) had some; visits every node, for tests and reports.
+  float NoLightProbability(const Vec3f &p, const Vec3f &n) const;
 
   int NumBounded() const { return int(leafLights_.size()); }
   int NumUnbounded() const { return int(unbounded_.size()); }
@@ -54,13 +59,15 @@ class LightBVH {
 
   struct Node {
     Vec3f center;             // of the bounding box
-    float radius;             // half its diagonal (bounding sphere)
+    Vec3f half;               // its half extent
     Vec3f w;                  // normal cone axis
     float cosThetaO;          // normal cone half-angle
     float cosThetaE;          // emission spread beyond a normal
     float intensity;          // summed LightBounds::intensity
-    int32_t index;            // interior: first child (second = index + 1); leaf: light
-    uint32_t flags;           // kLeaf | kTwoSided
+    uint32_t bits;            // index << 2 | flags; interior: first child (second = index + 1), leaf: light
+    int Index() const { return int(bits >> 2); }
+    bool Leaf() const { return bits & kLeaf; }
+    bool TwoSided() const { return bits & kTwoSided; }
   };
   static constexpr uint32_t kLeaf = 1, kTwoSided = 2;
   // A node's importance at (p, n), n unit or zero (see the top of this file).
