@@ -4,6 +4,8 @@
 #include <cfloat>
 #include <cmath>
 
+#include "math/warp.h"
+
 namespace lsc {
 namespace {
 
@@ -155,14 +157,12 @@ LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
     const Light *l = lights[i].get();
     if (l->Power().IsBlack()) continue;  // emits nothing anywhere: never chosen
     LightBounds b;
-    if (!l->Bounds(&b)) {
-      where_[l] = -1;
-      unbounded_.push_back(l);
-      continue;
-    }
-    if (b.bounds.Empty() || !std::isfinite(b.bounds.pMin.x + b.bounds.pMin.y + b.bounds.pMin.z + b.bounds.pMax.x +
-                                           b.bounds.pMax.y + b.bounds.pMax.z)) {
-      where_[l] = -1;  // no usable position: sampled as the unbounded ones are
+    bool bounded = l->Bounds(&b);
+    // A light without a usable position is sampled as the unbounded ones are.
+    if (!bounded || b.bounds.Empty() ||
+        !std::isfinite(b.bounds.pMin.x + b.bounds.pMin.y + b.bounds.pMin.z + b.bounds.pMax.x + b.bounds.pMax.y +
+                       b.bounds.pMax.z)) {
+      where_[l] = -1 - int(unbounded_.size());
       unbounded_.push_back(l);
       continue;
     }
@@ -177,6 +177,34 @@ LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
   float floor = positive > 0 ? float(1e-3 * intensitySum / positive) : 1.f;
   for (Prim &pr : prims)
     if (!(pr.b.intensity > 0) || !std::isfinite(pr.b.intensity)) pr.b.intensity = floor;
+  // The unbounded lights' share and their choice among themselves: by
+  // power, as the "power" strategy weighs every light (their I / d^2 has no
+  // meaning). pbrt-v4 gives them n / (n + 1) by count, which hands half the
+  // samples to a dim sky in a room full of lamps.
+  double unboundedPower = 0, boundedPower = 0;
+  std::vector<double> up;
+  for (const Light *l : unbounded_) {
+    up.push_back(std::max(0.0, double(l->Power().Luminance())));
+    unboundedPower += up.back();
+  }
+  for (const Prim &pr : prims) boundedPower += std::max(0.0, double(pr.light->Power().Luminance()));
+  for (double &w : up)  // a non-positive luminance (not black) keeps a small share
+    if (!(w > 0)) w = unboundedPower > 0 ? 1e-3 * unboundedPower / double(up.size()) : 1.0;
+  unboundedPower = 0;
+  for (double w : up) unboundedPower += w;
+  if (!unbounded_.empty()) {
+    double acc = 0;
+    for (size_t k = 0; k < up.size(); ++k) {
+      acc += up[k] / unboundedPower;
+      unboundedCdf_.push_back(float(acc));
+    }
+    unboundedCdf_.back() = 1;
+    if (prims.empty()) pUnbounded_ = 1;
+    else if (unboundedPower > 0 && boundedPower > 0) pUnbounded_ = float(unboundedPower / (unboundedPower + boundedPower));
+    else pUnbounded_ = float(unbounded_.size()) / float(unbounded_.size() + prims.size());
+    // Both sides keep a share (a light that can contribute must have pmf > 0).
+    if (!prims.empty()) pUnbounded_ = Clamp(pUnbounded_, 1e-3f, 1 - 1e-3f);
+  }
   if (prims.empty()) return;
   nodes_.reserve(2 * prims.size() - 1);
   parent_.reserve(2 * prims.size() - 1);
@@ -266,10 +294,18 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   Build(prims, mid, end, first + 1);
 }
 
-float LightBVH::UnboundedProbability() const {
-  if (unbounded_.empty()) return 0;
-  if (nodes_.empty()) return 1;
-  return float(unbounded_.size()) / float(unbounded_.size() + 1);
+float LightBVH::UnboundedProbability() const { return pUnbounded_; }
+
+int LightBVH::PickUnbounded(float u, float *share) const {
+  // Few lights: a linear scan of the cumulative shares.
+  size_t k = 0;
+  while (k + 1 < unboundedCdf_.size() && u >= unboundedCdf_[k]) ++k;
+  *share = UnboundedShare(k);
+  return int(k);
+}
+
+float LightBVH::UnboundedShare(size_t k) const {
+  return unboundedCdf_[k] - (k > 0 ? unboundedCdf_[k - 1] : 0.f);
 }
 
 // The receiver factor wants a unit normal (or none).
@@ -282,9 +318,10 @@ SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &nIn, float u) const {
   const Vec3f n = UnitOrZero(nIn);
   float pInf = UnboundedProbability();
   if (u < pInf) {
-    // The same u picks among the unbounded lights (uniformly).
-    int k = std::min(int(u / pInf * float(unbounded_.size())), int(unbounded_.size()) - 1);
-    return {unbounded_[size_t(k)], pInf / float(unbounded_.size())};
+    // The same u, rescaled, picks among the unbounded lights by power.
+    float share;
+    int k = PickUnbounded(std::min(u / pInf, OneMinusEpsilon), &share);
+    return {unbounded_[size_t(k)], pInf * share};
   }
   if (nodes_.empty()) return {};
   // Rescale in double: each level uses up about one bit of u.
@@ -316,7 +353,7 @@ float LightBVH::Pmf(const Vec3f &p, const Vec3f &nIn, const Light &light) const 
   auto it = where_.find(&light);
   if (it == where_.end()) return 0;
   float pInf = UnboundedProbability();
-  if (it->second < 0) return pInf / float(unbounded_.size());
+  if (it->second < 0) return pInf * UnboundedShare(size_t(-it->second - 1));
   if (!(Importance(nodes_[0], p, n) > 0)) return 0;
   // Up from the leaf, each step the probability Sample gave that branch
   // (the same expressions, so the two agree to rounding of the product).

@@ -16,14 +16,15 @@
 // proportional to its importance and rescaling the one random number for
 // the next level; the probability of a light is the product along its path,
 // which Pmf() recomputes from the leaf up. Lights without bounds (distant,
-// infinite) are chosen uniformly with probability n / (n + 1) of n of them
-// (pbrt-v4's rule): their irradiance is not comparable with I / d^2.
+// infinite) get their share of the emitted power (Light::Power(), what the
+// "power" strategy uses) and are chosen among themselves by power: their
+// irradiance is not comparable with I / d^2.
 //
 // Unbiasedness: a light gets probability zero at p only when its own bounds
 // (or a node's bounds, which contain them) say it emits nothing towards p,
 // or its power is zero; every other light has pmf > 0.
 //
-// The hot loop reads a flat array of 48-byte nodes in which siblings are
+// The hot loop reads a flat array of 52-byte nodes in which siblings are
 // adjacent, and allocates nothing.
 #pragma once
 #include <cstdint>
@@ -80,12 +81,16 @@ class LightBVH {
   };
   void Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex);
   float UnboundedProbability() const;
+  int PickUnbounded(float u, float *share) const;
+  float UnboundedShare(size_t k) const;
 
   std::vector<Node> nodes_;             // nodes_[0] is the root (when any light is bounded)
   std::vector<int32_t> parent_;         // parent node of each node (-1 at the root)
   std::vector<const Light *> leafLights_;  // by leaf light index
   std::vector<const Light *> unbounded_;
-  // Light -> leaf node (>= 0) or -1 for an unbounded light; absent: never sampled.
+  std::vector<float> unboundedCdf_;     // cumulative power shares of unbounded_
+  float pUnbounded_ = 0;                // probability of choosing among unbounded_
+  // Light -> leaf node (>= 0) or -1 - k for unbounded_[k]; absent: never sampled.
   std::unordered_map<const Light *, int> where_;
 };
 
