@@ -105,7 +105,8 @@ Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Li
 void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
                          const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
-  SampledLight s = lights.Sample(sp.it->p, sp.si ? sp.si->shading.n : Vec3f(0, 0, 0), sampler.Get1D());
+  SampledLight s = sp.si ? lights.Sample(sp.it->p, sp.si->shading.n, sampler.Get1D(), LightHorizon(*sp.si))
+                         : lights.Sample(sp.it->p, Vec3f(0, 0, 0), sampler.Get1D());
   if (!s.light || !(s.pmf > 0)) return;
   Vec2f uLight = sampler.Get2D();
   Vec2f uScattering = sampler.Get2D();

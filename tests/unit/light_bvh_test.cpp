@@ -111,9 +111,10 @@ Vec3f RandomDirection(RNG &rng) {
 }
 
 // Query points: inside the room and around it (some beyond every light's
-// bounds), with a random unit normal, or none (a medium point) for a quarter.
+// bounds), with a random unit normal, or none (a medium point) for a
+// quarter; half of them also with a random horizon (a reflecting surface).
 struct Query {
-  Vec3f p, n;
+  Vec3f p, n, h;
 };
 std::vector<Query> Queries(int count, uint64_t seed) {
   RNG rng(seed);
@@ -121,7 +122,8 @@ std::vector<Query> Queries(int count, uint64_t seed) {
   for (int i = 0; i < count; ++i) {
     Vec3f p(-4 + 8 * rng.UniformFloat(), -0.5f + 4 * rng.UniformFloat(), -3 + 7 * rng.UniformFloat());
     Vec3f n = (i % 4 == 3) ? Vec3f(0, 0, 0) : RandomDirection(rng);
-    q.push_back({p, n});
+    Vec3f h = (i % 4 == 1 || i % 4 == 2) ? RandomDirection(rng) : Vec3f(0, 0, 0);
+    q.push_back({p, n, h});
   }
   return q;
 }
@@ -154,7 +156,7 @@ TEST_CASE("light bvh: the pmf sums to 1 over the lights (less the no-light share
   for (const Query &q : Queries(300, 3)) {
     double sum = 0;
     for (const auto &l : scene.lights) {
-      float pmf = bvh.Pmf(q.p, q.n, *l);
+      float pmf = bvh.Pmf(q.p, q.n, *l, q.h);
       CHECK(pmf >= 0);
       culledPairs += pmf == 0;
       sum += pmf;
@@ -163,15 +165,16 @@ TEST_CASE("light bvh: the pmf sums to 1 over the lights (less the no-light share
     // on two zero-importance children and choose no light (the lights
     // there cannot contribute, so the estimate stays unbiased); NoLightProbability
     // is that share, and Sample returns null that often (next test).
-    CHECK(sum + bvh.NoLightProbability(q.p, q.n) == doctest::Approx(1).epsilon(1e-5));
+    CHECK(sum + bvh.NoLightProbability(q.p, q.n, q.h) == doctest::Approx(1).epsilon(1e-5));
     deficit += 1 - sum;
     for (int k = 0; k < 20; ++k, ++draws) {
-      SampledLight s = bvh.Sample(q.p, q.n, rng.UniformFloat());
+      SampledLight s = bvh.Sample(q.p, q.n, rng.UniformFloat(), q.h);
       if (!s.light) {
         ++nulls;
         continue;
       }
-      CHECK(s.pmf == doctest::Approx(bvh.Pmf(q.p, q.n, *s.light)).epsilon(1e-5));
+      CHECK(s.pmf == doctest::Approx(bvh.Pmf(q.p, q.n, *s.light, q.h)).epsilon(1e-5));
+      CHECK(scene.lights[size_t(s.index)].get() == s.light);
     }
   }
   MESSAGE("mean no-light share " << deficit / 300 << ", draws without a light " << nulls << " of " << draws);
@@ -181,47 +184,68 @@ TEST_CASE("light bvh: the pmf sums to 1 over the lights (less the no-light share
   CHECK(culledPairs > 300);
 }
 
-TEST_CASE("light bvh: sampled frequencies match Pmf (chi-square, 0.999 quantile)") {
+// Pearson's chi-square of `count` against `expected` (bins expected fewer
+// than 5 times pooled; bins expected never must stay empty), the statistic
+// and its number of bins.
+std::pair<double, int> ChiSquare(const std::vector<double> &expected, const std::vector<double> &count) {
+  double chi2 = 0, pooledE = 0, pooledC = 0;
+  int bins = 0;
+  for (size_t i = 0; i < expected.size(); ++i) {
+    if (expected[i] == 0) {
+      CHECK(count[i] == 0);  // probability 0: never drawn
+      continue;
+    }
+    if (expected[i] < 5) {
+      pooledE += expected[i];
+      pooledC += count[i];
+      continue;
+    }
+    chi2 += (count[i] - expected[i]) * (count[i] - expected[i]) / expected[i];
+    ++bins;
+  }
+  if (pooledE > 0) {
+    chi2 += (pooledC - pooledE) * (pooledC - pooledE) / pooledE;
+    ++bins;
+  }
+  return {chi2, bins};
+}
+
+TEST_CASE("light bvh: sampled frequencies match Pmf (chi-square, 0.999 quantile), the BVH and the strategy") {
   Built b = Build(ManyLightScene(R"(Integrator "path")"));
   const Scene &scene = *b.scene;
   LightBVH bvh(scene.lights);
+  // The strategy adds the power share (LightDistribution::Sample).
+  LightDistribution strategy(scene, "bvh", *scene.ctx, SourceSpan{});
   std::map<const Light *, int> index;
   for (size_t i = 0; i < scene.lights.size(); ++i) index[scene.lights[i].get()] = int(i);
   const int N = 200000;
   RNG rng(5);
-  for (const Query &q : Queries(6, 21)) {
-    // One bin per light and a last one for "no light".
-    const size_t nl = scene.lights.size();
-    std::vector<double> expected(nl + 1), count(nl + 1, 0);
-    for (size_t i = 0; i < nl; ++i) expected[i] = N * double(bvh.Pmf(q.p, q.n, *scene.lights[i]));
-    expected[nl] = N * double(bvh.NoLightProbability(q.p, q.n));
-    for (int k = 0; k < N; ++k) {
-      SampledLight s = bvh.Sample(q.p, q.n, rng.UniformFloat());
-      count[s.light ? size_t(index[s.light]) : nl] += 1;
-    }
-    double chi2 = 0, pooledE = 0, pooledC = 0;
-    int bins = 0;
-    for (size_t i = 0; i < expected.size(); ++i) {
-      if (expected[i] == 0) {
-        CHECK(count[i] == 0);  // a light with pmf 0 is never drawn (nor "no light" when its share is 0)
-        continue;
+  for (int which = 0; which < 2; ++which)
+    for (const Query &q : Queries(8, 21)) {
+      // One bin per light and a last one for "no light".
+      const size_t nl = scene.lights.size();
+      std::vector<double> expected(nl + 1), count(nl + 1, 0);
+      double sum = 0;
+      for (size_t i = 0; i < nl; ++i) {
+        const Light &l = *scene.lights[i];
+        expected[i] = N * double(which ? strategy.Pmf(q.p, q.n, l, q.h) : bvh.Pmf(q.p, q.n, l, q.h));
+        sum += expected[i];
       }
-      if (expected[i] < 5) {
-        pooledE += expected[i];
-        pooledC += count[i];
-        continue;
+      expected[nl] = std::max(0.0, N - sum);
+      if (which == 0) CHECK(std::abs(expected[nl] - N * double(bvh.NoLightProbability(q.p, q.n, q.h))) < 1);
+      for (int k = 0; k < N; ++k) {
+        SampledLight s = which ? strategy.Sample(q.p, q.n, rng.UniformFloat(), q.h)
+                               : bvh.Sample(q.p, q.n, rng.UniformFloat(), q.h);
+        count[s.light ? size_t(index[s.light]) : nl] += 1;
       }
-      chi2 += (count[i] - expected[i]) * (count[i] - expected[i]) / expected[i];
-      ++bins;
+      if (expected[nl] < 1e-3 * N && count[nl] == 0) expected[nl] = 0;  // rounding of the sum, not a share
+      auto [chi2, bins] = ChiSquare(expected, count);
+      const std::string what = which ? "strategy" : "bvh";
+      INFO(what << " at " << q.p.x << " " << q.p.y << " " << q.p.z << ": chi2 " << chi2
+                                        << " over " << bins << " bins");
+      REQUIRE(bins >= 2);
+      CHECK(chi2 < ChiSquare999(bins - 1));
     }
-    if (pooledE > 0) {
-      chi2 += (pooledC - pooledE) * (pooledC - pooledE) / pooledE;
-      ++bins;
-    }
-    INFO("point " << q.p.x << " " << q.p.y << " " << q.p.z << ": chi2 " << chi2 << " over " << bins << " bins");
-    REQUIRE(bins >= 5);
-    CHECK(chi2 < ChiSquare999(bins - 1));
-  }
 }
 
 TEST_CASE("light bvh: a light that can light a point has pmf > 0 there (behind a one-sided light: 0)") {
@@ -242,9 +266,10 @@ TEST_CASE("light bvh: a light that can light a point has pmf > 0 there (behind a
         VisibilityTester vis;
         Spectrum Li = l->Sample_Li(ref, Vec2f(rng.UniformFloat(), rng.UniformFloat()), &wi, &pdf, &vis);
         bool faces = q.n.x == 0 && q.n.y == 0 && q.n.z == 0 ? true : AbsDot(wi, q.n) > 0;
-        canLight = pdf > 0 && !Li.IsBlack() && faces;
+        bool above = q.h.x == 0 && q.h.y == 0 && q.h.z == 0 ? true : Dot(wi, q.h) > 0;  // a reflecting BSDF
+        canLight = pdf > 0 && !Li.IsBlack() && faces && above;
       }
-      float pmf = bvh.Pmf(q.p, q.n, *l);
+      float pmf = bvh.Pmf(q.p, q.n, *l, q.h);
       if (canLight) {
         ++contributing;
         CHECK_MESSAGE(pmf > 0, "a light that reaches (" << q.p.x << ", " << q.p.y << ", " << q.p.z << ") has pmf 0");
@@ -273,13 +298,24 @@ WorldEnd
 )");
   REQUIRE(one.scene->lights.size() == 3);
   LightBVH small(one.scene->lights);
-  const Light &tri = *one.scene->lights[1];
+  const Light *pointLight = nullptr, *triLight = nullptr;
+  for (const auto &l : one.scene->lights) (IsDeltaLight(l->flags) ? pointLight : triLight) = l.get();
+  const Light &tri = *triLight;  // one of the quad's two triangles
   for (float x : {-3.f, 0.f, 0.3f, 4.f})
     for (Vec3f n : {Vec3f(0, 1, 0), Vec3f(0, 0, 0), Normalize(Vec3f(1, 1, 0))}) {
       CHECK(small.Pmf(Vec3f(x, 1.5f, 0), n, tri) > 0);  // below: lit
       CHECK(small.Pmf(Vec3f(x, 2.5f, 0), n, tri) == 0);  // above: behind the light
       for (int k = 0; k < 200; ++k) CHECK(small.Sample(Vec3f(x, 2.5f, 0), n, rng.UniformFloat()).light != &tri);
     }
+  // A reflecting surface at y = 1.5 facing up (horizon +y) sees the quad
+  // above it, not the point light at y = 1; facing down, the reverse.
+  const Light &point = *pointLight;
+  const Vec3f p(0.1f, 1.5f, 0), up(0, 1, 0), down(0, -1, 0);
+  CHECK(small.Pmf(p, up, tri, up) > 0);
+  CHECK(small.Pmf(p, up, point, up) == 0);
+  CHECK(small.Pmf(p, down, tri, down) == 0);
+  CHECK(small.Pmf(p, down, point, down) > 0);
+  for (int k = 0; k < 200; ++k) CHECK(small.Sample(p, up, rng.UniformFloat(), up).light != &point);
 }
 
 TEST_CASE("light bvh: a spot light gets probability inside its cone only") {
@@ -375,17 +411,32 @@ TEST_CASE("light bvh: same seed, same image for any thread count; the sampler is
     }
 }
 
-TEST_CASE("light bvh: the strategy names, and bdpt serving bvh by power with a note") {
+TEST_CASE("light bvh: the strategy names; bdpt serves bvh by power; the strategy's pmf is the power-mixed BVH's") {
   LightSampleStrategy s;
   CHECK(FindLightSampleStrategy("bvh", &s));
   CHECK(s == LightSampleStrategy::BVH);
   CHECK(FindLightSampleStrategy("spatial", &s));
   CHECK(s == LightSampleStrategy::Spatial);
   CHECK_FALSE(FindLightSampleStrategy("BVH", &s));
-  // Through LightDistribution: the same probabilities as the BVH itself.
+  // bdpt's MIS needs a position-independent light choice: "bvh" renders
+  // bdpt's "power" image bit for bit (it notes so; "uniform" differs).
+  auto bdpt = [](const std::string &strategy) {
+    return ThreeLightScene(R"(Integrator "bdpt" "integer maxdepth" [3] "string lightsamplestrategy" ")" + strategy +
+                               "\"",
+                           4, 16);
+  };
+  CHECK(SameBits(RenderSeeded(bdpt("bvh"), 3), RenderSeeded(bdpt("power"), 3)));
+  CHECK_FALSE(SameBits(RenderSeeded(bdpt("uniform"), 3), RenderSeeded(bdpt("power"), 3)));
+  // Through LightDistribution: the BVH mixed with the power distribution.
   Built b = Build(ManyLightScene(R"(Integrator "path")"));
   LightDistribution d(*b.scene, "bvh", *b.scene->ctx, SourceSpan{});
+  LightDistribution power(*b.scene, "power", *b.scene->ctx, SourceSpan{});
   LightBVH bvh(b.scene->lights);
+  const float a = LightDistribution::BvhPowerShare();
+  CHECK(a > 0);
+  CHECK(a < 0.5f);
   for (const Query &q : Queries(20, 8))
-    for (const auto &l : b.scene->lights) CHECK(d.Pmf(q.p, q.n, *l) == bvh.Pmf(q.p, q.n, *l));
+    for (const auto &l : b.scene->lights)
+      CHECK(d.Pmf(q.p, q.n, *l, q.h) ==
+            doctest::Approx(a * power.Pmf(q.p, q.n, *l) + (1 - a) * bvh.Pmf(q.p, q.n, *l, q.h)).epsilon(1e-6));
 }

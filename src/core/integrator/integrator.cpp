@@ -73,22 +73,43 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
   }
 }
 
-SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u) const {
-  if (bvh_) return bvh_->Sample(p, n, u);
+// Measured with bench_light_sampler (80x60, 16 spp, 2 seeds) against no
+// share: relMSE balls_extra -33 %, fish100 +23 %, corridor_extra +0 %; 0.05
+// fell in between. Fireflies cost more than a few percent of the samples.
+float LightDistribution::BvhPowerShare() { return 0.1f; }
+
+SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon) const {
   SampledLight s;
+  if (bvh_) {
+    const float a = BvhPowerShare();
+    if (u < a) {
+      int i = distrib_.SampleDiscrete(std::min(u / a, OneMinusEpsilon), &s.pmf);
+      s.light = scene_.lights[size_t(i)].get();
+      s.index = i;
+      s.pmf = a * s.pmf + (1 - a) * bvh_->Pmf(p, n, *s.light, horizon);
+    } else {
+      s = bvh_->Sample(p, n, std::min((u - a) / (1 - a), OneMinusEpsilon), horizon);
+      if (s.light) s.pmf = (1 - a) * s.pmf + a * distrib_.DiscretePDF(s.index);
+    }
+    if (!(s.pmf > 0)) s.light = nullptr;
+    return s;
+  }
   s.light = ChooseLight(scene_, u, &Lookup(p), &s.pmf);
   if (!s.light) s.pmf = 0;
   return s;
 }
 
-float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const {
-  if (bvh_) return bvh_->Pmf(p, n, light);
-  const Distribution1D &d = Lookup(p);
+float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon) const {
   const size_t count = scene_.lights.size();
-  for (size_t i = 0; i < count; ++i)
-    if (scene_.lights[i].get() == &light)
-      return d.Count() == int(count) ? d.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
-  return 0;
+  size_t i = 0;
+  while (i < count && scene_.lights[i].get() != &light) ++i;
+  if (i == count) return 0;
+  if (bvh_) {
+    const float a = BvhPowerShare();
+    return a * distrib_.DiscretePDF(int(i)) + (1 - a) * bvh_->Pmf(p, n, light, horizon);
+  }
+  const Distribution1D &d = Lookup(p);
+  return d.Count() == int(count) ? d.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
 }
 
 void LightDistribution::Prefetch(const Vec3f &p) const {
@@ -243,10 +264,20 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
   EstimateChosenLight(it, scene, sampler, *light, lightPdf, beta, L);
 }
 
+Vec3f LightHorizon(const SurfaceInteraction &it) {
+  if (!it.bsdf) return Vec3f(0, 0, 0);
+  for (int i = 0; i < it.bsdf->nBxDFs; ++i) {
+    uint8_t t = it.bsdf->bxdfs[i]->type;
+    if ((t & BSDF_TRANSMISSION) && !(t & BSDF_SPECULAR)) return Vec3f(0, 0, 0);  // light from below counts
+  }
+  // BSDF::f's reflect test is on the geometric normal, on wo's side.
+  return FaceForward(it.bsdf->ng, it.wo);
+}
+
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                     const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
-  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D());
+  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
   if (!s.light || !(s.pmf > 0)) return;
   EstimateChosenLight(it, scene, sampler, *s.light, s.pmf, beta, L);
 }

@@ -91,12 +91,21 @@ class LightDistribution {
   LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                     const SourceSpan &where);
   ~LightDistribution();
-  // One light for a point p with (shading) normal n (zero in a medium);
-  // pmf is the probability of that choice. pbrt-v3's path tracers weight
-  // their MIS per light (EstimateDirect), so only this pmf divides.
-  SampledLight Sample(const Vec3f &p, const Vec3f &n, float u) const;
-  // The probability that Sample(p, n, .) returns `light`.
-  float Pmf(const Vec3f &p, const Vec3f &n, const Light &light) const;
+  // One light for a point p with (shading) normal n (zero in a medium) and
+  // horizon (LightBVH::Sample; zero: none); pmf is the probability of that
+  // choice. pbrt-v3's path tracers weight their MIS per light
+  // (EstimateDirect), so only this pmf divides, the BSDF-sampled half of
+  // the estimate included.
+  //
+  // "bvh" mixes the BVH with the power distribution, a share kBvhPowerShare
+  // chosen by power: a light the BVH undervalues at p (its importance knows
+  // distance and orientation, not the BSDF, nor what a glossy lobe reflects)
+  // keeps pmf >= share x its power pmf, which bounds the BSDF-sampled
+  // half's 1 / pmf (fireflies otherwise).
+  SampledLight Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
+  // The probability that Sample(p, n, ., horizon) returns `light`.
+  float Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
+  static float BvhPowerShare();
   // Starts fetching what Sample(p, ...) will read (the spatial voxel: a cache
   // miss per vertex, hidden behind the BSDF setup that follows).
   void Prefetch(const Vec3f &p) const;
@@ -124,8 +133,13 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
 // the chosen light's group.
 void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                            const Distribution1D *distrib, const Spectrum &beta, GroupRadiance *L);
-// The same with the light chosen by `lights` at the vertex's point and
-// shading normal.
+// The direction next-event estimation at `it` gets nothing from below of
+// (LightBVH's horizon): the geometric normal on wo's side when the BSDF has
+// no non-specular transmission (EstimateDirect skips specular lobes), else
+// zero.
+Vec3f LightHorizon(const SurfaceInteraction &it);
+// The same with the light chosen by `lights` at the vertex's point, shading
+// normal and horizon.
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                     const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L);
 // Every light with nLightSamples[j] samples each (arrays requested in

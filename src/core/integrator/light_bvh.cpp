@@ -91,8 +91,11 @@ LightBVH::Node MakeNode(const LightBounds &b) {
   LightBVH::Node n;
   n.center = b.bounds.Center();
   n.half = b.bounds.Diagonal() * 0.5f;
+  n.radius = Length(n.half);
   n.w = b.w;
   n.cosThetaO = b.cosThetaO;
+  n.sinThetaO = SinFromCos(b.cosThetaO);
+  n.unused = 0;
   n.cosThetaE = b.cosThetaE;
   n.intensity = b.intensity;
   n.bits = b.twoSided ? LightBVH::kTwoSided : 0;
@@ -101,47 +104,58 @@ LightBVH::Node MakeNode(const LightBounds &b) {
 
 }  // namespace
 
-float LightBVH::Importance(const Node &node, const Vec3f &p, const Vec3f &n) {
+float LightBVH::Importance(const Node &node, const Query &q) {
   if (!(node.intensity > 0)) return 0;
-  Vec3f toP = p - node.center;
+  Vec3f toP = q.p - node.center;
+  // Exact plane tests below keep a tolerance relative to the coordinates:
+  // a point that rounding put level with a plane may be a hair on the lit
+  // side, where its light is tiny but not zero.
+  float tol = 0;
+  if (q.hasHorizon || (node.cosThetaO >= 1 && node.cosThetaE >= 0 && !node.TwoSided())) {
+    Vec3f ac = Abs(node.center);
+    tol = 1e-5f * (q.scale + std::max(ac.x, std::max(ac.y, ac.z)) + node.radius);
+  }
+  if (q.hasHorizon) {
+    // Receiver: the box entirely below the tangent plane (every q with
+    // Dot(h, q - p) <= 0) sends nothing that a reflecting BSDF returns.
+    const Vec3f &h = q.horizon;
+    float reach = std::abs(h.x) * node.half.x + std::abs(h.y) * node.half.y + std::abs(h.z) * node.half.z;
+    if (-Dot(h, toP) + reach < -tol) return 0;
+  }
   if (node.cosThetaO >= 1 && node.cosThetaE >= 0 && !node.TwoSided()) {
-    // One normal for every light in the node (a triangle, parallel
+    // Emitter: one normal for every light in the node (a triangle, parallel
     // one-sided lights) and at most a hemisphere of emission: nothing
     // reaches p when it is behind (or level with: grazing) every point q of
     // the box, Dot(w, p - q) <= 0, i.e. behind the corner least far along w.
     // Sharper than the bounding-sphere angle below, which keeps points just
-    // behind a nearby light. The tolerance (relative to the coordinates)
-    // keeps a point that rounding put level with the plane but is a hair in
-    // front: its light is tiny, not zero.
+    // behind a nearby light.
     const Vec3f &w = node.w;
     float reach = std::abs(w.x) * node.half.x + std::abs(w.y) * node.half.y + std::abs(w.z) * node.half.z;
-    Vec3f ap = Abs(p), ac = Abs(node.center);
-    float tol = 1e-5f * (std::max(ap.x, std::max(ap.y, ap.z)) + std::max(ac.x, std::max(ac.y, ac.z)) + reach);
     if (Dot(w, toP) < -reach - tol) return 0;
   }
-  float dist2 = LengthSquared(toP), r2 = LengthSquared(node.half);
+  float dist2 = LengthSquared(toP), r2 = node.radius * node.radius;
   if (dist2 <= r2) {
     // p inside the bounding sphere: every direction is possible, no
     // orientation bound, and the distance is at most the sphere's size.
     return std::min(node.intensity / std::max(r2, 1e-20f), FLT_MAX);
   }
-  float dist = std::sqrt(dist2);
-  Vec3f wi = toP / dist;  // from the lights to p
+  float invDist = 1 / std::sqrt(dist2);
+  Vec3f wi = toP * invDist;  // from the lights to p
   // Angular radius of the bounding sphere seen from p.
-  float sinB2 = r2 / dist2, sinB = std::sqrt(sinB2), cosB = std::sqrt(std::max(0.f, 1 - sinB2));
+  float sinB = node.radius * invDist, cosB = std::sqrt(std::max(0.f, 1 - sinB * sinB));
   // Emitter: angle from the cone axis to wi, less the cone and the sphere.
   float cosW = Dot(node.w, wi);
   if (node.TwoSided()) cosW = std::abs(cosW);
   float sinW = SinFromCos(cosW);
   float cosX, sinX, cosP, sinP;
-  CosSinOfDifference(cosW, sinW, node.cosThetaO, SinFromCos(node.cosThetaO), &cosX, &sinX);
+  CosSinOfDifference(cosW, sinW, node.cosThetaO, node.sinThetaO, &cosX, &sinX);
   CosSinOfDifference(cosX, sinX, cosB, sinB, &cosP, &sinP);
   if (cosP < node.cosThetaE) return 0;  // beyond the spread: nothing reaches p
   float imp = node.intensity * std::max(cosP, 0.f) / dist2;
-  if (n.x != 0 || n.y != 0 || n.z != 0) {
+  if (q.hasN) {
     // Receiver: |cos| between n and the direction to the lights, widened by
     // the sphere's angular radius.
-    float cosI = std::min(std::abs(Dot(n, wi)), 1.f);
+    float cosI = std::min(std::abs(Dot(q.n, wi)), 1.f);
     float cosIp, sinIp;
     CosSinOfDifference(cosI, SinFromCos(cosI), cosB, sinB, &cosIp, &sinIp);
     imp *= cosIp;
@@ -164,13 +178,14 @@ LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
                        b.bounds.pMax.z)) {
       where_[l] = -1 - int(unbounded_.size());
       unbounded_.push_back(l);
+      unboundedIndex_.push_back(int(i));
       continue;
     }
     if (b.intensity > 0 && std::isfinite(b.intensity)) {
       intensitySum += b.intensity;
       ++positive;
     }
-    prims.push_back({b, l});
+    prims.push_back({b, l, int(i)});
   }
   // A light whose luminance is not positive (a spectrum with negative parts)
   // may still light something: it keeps a small share instead of none.
@@ -222,6 +237,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
     const Light *l = prims[size_t(begin)].light;
     node.bits |= uint32_t(leafLights_.size()) << 2 | kLeaf;
     leafLights_.push_back(l);
+    leafIndex_.push_back(prims[size_t(begin)].index);
     where_[l] = nodeIndex;
     nodes_[size_t(nodeIndex)] = node;
     return;
@@ -308,32 +324,44 @@ float LightBVH::UnboundedShare(size_t k) const {
   return unboundedCdf_[k] - (k > 0 ? unboundedCdf_[k - 1] : 0.f);
 }
 
-// The receiver factor wants a unit normal (or none).
-static Vec3f UnitOrZero(const Vec3f &n) {
+// Normals are used as unit vectors, or not at all.
+static bool UnitOrNone(const Vec3f &n, Vec3f *out) {
   float l2 = LengthSquared(n);
-  return l2 > 0 && std::isfinite(l2) ? n / std::sqrt(l2) : Vec3f(0, 0, 0);
+  if (!(l2 > 0) || !std::isfinite(l2)) return false;
+  *out = n / std::sqrt(l2);
+  return true;
 }
 
-SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &nIn, float u) const {
-  const Vec3f n = UnitOrZero(nIn);
+LightBVH::Query LightBVH::MakeQuery(const Vec3f &p, const Vec3f &n, const Vec3f &horizon) {
+  Query q;
+  q.p = p;
+  q.hasN = UnitOrNone(n, &q.n);
+  q.hasHorizon = UnitOrNone(horizon, &q.horizon);
+  Vec3f ap = Abs(p);
+  q.scale = std::max(ap.x, std::max(ap.y, ap.z));
+  return q;
+}
+
+SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon) const {
+  const Query q = MakeQuery(p, n, horizon);
   float pInf = UnboundedProbability();
   if (u < pInf) {
     // The same u, rescaled, picks among the unbounded lights by power.
     float share;
     int k = PickUnbounded(std::min(u / pInf, OneMinusEpsilon), &share);
-    return {unbounded_[size_t(k)], pInf * share};
+    return {unbounded_[size_t(k)], pInf * share, unboundedIndex_[size_t(k)]};
   }
   if (nodes_.empty()) return {};
   // Rescale in double: each level uses up about one bit of u.
   double uu = pInf > 0 ? std::min((double(u) - pInf) / (1.0 - pInf), 0x1.fffffffffffffp-1) : double(u);
-  if (!(Importance(nodes_[0], p, n) > 0)) return {};
+  if (!(Importance(nodes_[0], q) > 0)) return {};
   double pmf = 1 - double(pInf);
   int32_t at = 0;
   for (;;) {
     const Node &node = nodes_[size_t(at)];
-    if (node.Leaf()) return {leafLights_[size_t(node.Index())], float(pmf)};
+    if (node.Leaf()) return {leafLights_[size_t(node.Index())], float(pmf), leafIndex_[size_t(node.Index())]};
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
     if (!(i0 + i1 > 0)) return {};  // a looser parent bound let the walk in; nothing here can light p
     double p0 = i0 / (i0 + i1);
     if (uu < p0) {
@@ -348,20 +376,20 @@ SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &nIn, float u) const {
   }
 }
 
-float LightBVH::Pmf(const Vec3f &p, const Vec3f &nIn, const Light &light) const {
-  const Vec3f n = UnitOrZero(nIn);
+float LightBVH::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon) const {
+  const Query q = MakeQuery(p, n, horizon);
   auto it = where_.find(&light);
   if (it == where_.end()) return 0;
   float pInf = UnboundedProbability();
   if (it->second < 0) return pInf * UnboundedShare(size_t(-it->second - 1));
-  if (!(Importance(nodes_[0], p, n) > 0)) return 0;
+  if (!(Importance(nodes_[0], q) > 0)) return 0;
   // Up from the leaf, each step the probability Sample gave that branch
   // (the same expressions, so the two agree to rounding of the product).
   double pmf = 1 - double(pInf);
   for (int32_t at = it->second; parent_[size_t(at)] >= 0; at = parent_[size_t(at)]) {
     const Node &par = nodes_[size_t(parent_[size_t(at)])];
     const Node *c = &nodes_[size_t(par.Index())];
-    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
     if (!(i0 + i1 > 0)) return 0;
     double p0 = i0 / (i0 + i1);
     pmf *= at == par.Index() ? p0 : 1 - p0;
@@ -369,12 +397,12 @@ float LightBVH::Pmf(const Vec3f &p, const Vec3f &nIn, const Light &light) const 
   return float(pmf);
 }
 
-float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &nIn) const {
-  const Vec3f n = UnitOrZero(nIn);
+float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &n, const Vec3f &horizon) const {
+  const Query q = MakeQuery(p, n, horizon);
   float pInf = UnboundedProbability();
   if (nodes_.empty()) return unbounded_.empty() ? 1.f : 0.f;
   double pBounded = 1 - double(pInf);
-  if (!(Importance(nodes_[0], p, n) > 0)) return float(pBounded);
+  if (!(Importance(nodes_[0], q) > 0)) return float(pBounded);
   double none = 0;
   std::vector<std::pair<int32_t, double>> stack{{0, pBounded}};
   while (!stack.empty()) {
@@ -383,7 +411,7 @@ float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &nIn) const {
     const Node &node = nodes_[size_t(at)];
     if (node.Leaf()) continue;
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = Importance(c[0], p, n), i1 = Importance(c[1], p, n);
+    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
     if (!(i0 + i1 > 0)) {
       none += prob;
       continue;
