@@ -24,7 +24,15 @@
 // column is each strategy's relMSE scaled to the CPU time of the spatial row.
 // Every configuration renders --seeds times; the table gives the mean
 // relMSE and time and, in brackets, the efficiency range over the seeds.
+//
+// Dead ends: the BVH walk ends without a light where both children of a
+// node have zero importance although the node had some (its bounds are
+// looser). The "bvh dead ends" line gives LightBVH::NoLightProbability
+// averaged over the first surface hits of a 64 x 48 grid of camera rays
+// (with each hit's normal and horizon, as next-event estimation uses them).
 #include "bench_common.h"
+#include "integrator/light_bvh.h"
+#include "scene/scene_builder.h"
 
 using namespace lsc;
 using namespace lsc::bench;
@@ -55,6 +63,39 @@ double RelMseCorrected(const std::vector<float> &x, const std::vector<float> &r,
   }
   *refNoise = noise / double(x.size());
   return (s - noise) / double(x.size());
+}
+
+// Mean probability that the BVH walk chooses no light at the camera rays'
+// first hits, and the share of hits where it is over 10 %.
+void DeadEnds(const SceneDescription &desc, double *mean, double *over10) {
+  BuildOptions bo;
+  bo.quiet = true;
+  std::unique_ptr<Scene> scene = BuildScene(desc, bo);
+  LightBVH bvh(scene->lights);
+  MemoryArena arena;
+  const int nx = 64, ny = 48;
+  const float w = float(scene->filmParams.xResolution), h = float(scene->filmParams.yResolution);
+  double sum = 0, big = 0;
+  int hits = 0;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      CameraSample cs;
+      cs.pFilm = Vec2f((float(x) + 0.5f) * w / nx, (float(y) + 0.5f) * h / ny);
+      cs.pLens = Vec2f(0.5f, 0.5f);
+      RayDifferential ray;
+      if (scene->camera->GenerateRayDifferential(cs, &ray) == 0) continue;
+      SurfaceInteraction isect;
+      if (!scene->Intersect(ray, &isect)) continue;
+      ComputeScatteringFunctions(&isect, ray, arena, true);
+      if (!isect.bsdf) continue;
+      double p = bvh.NoLightProbability(isect.p, isect.shading.n, LightHorizon(isect));
+      sum += p;
+      big += p > 0.1;
+      ++hits;
+      arena.Reset();
+    }
+  *mean = hits ? sum / hits : 0;
+  *over10 = hits ? big / hits : 0;
 }
 
 struct Row {
@@ -142,6 +183,10 @@ int main(int argc, char **argv) {
     }
     std::printf("|  | reference | power | | %s | noise %.3g | | | | | |\n",
                 cached ? "cached" : Fmt("%.0f", gtCpu).c_str(), refNoise);
+    double deadMean = 0, deadOver = 0;
+    DeadEnds(*desc, &deadMean, &deadOver);
+    std::printf("|  | bvh dead ends | mean %.1f %% of the choices | | over 10 %% at %.1f %% of the hits | | | | | | |\n",
+                100 * deadMean, 100 * deadOver);
     std::fflush(stdout);
   }
   std::printf("\nload at the end: %s\n", LoadAverage().c_str());

@@ -151,7 +151,7 @@ float LightBVH::Importance(const Node &node, const Query &q) {
   CosSinOfDifference(cosW, sinW, node.cosThetaO, node.sinThetaO, &cosX, &sinX);
   CosSinOfDifference(cosX, sinX, cosB, sinB, &cosP, &sinP);
   if (cosP < node.cosThetaE) return 0;  // beyond the spread: nothing reaches p
-  float imp = node.intensity * std::max(cosP, 0.f) / dist2;
+  float imp = node.intensity * std::max(cosP, 0.f) * (invDist * invDist);
   if (q.hasN) {
     // Receiver: |cos| between n and the direction to the lights, widened by
     // the sphere's angular radius.
