@@ -44,10 +44,10 @@ struct SceneRef {
 };
 
 const std::vector<SceneRef> kScenes = {
-    {"luxballs33", "scenes/luxballs33/luxballs33.pbrt"},   {"dragon50", "scenes/dragon50/dragon50.pbrt"},
-    {"fish100", "scenes/fish100/fish100.pbrt"},            {"balls_extra", "scenes/balls/balls_extra.pbrt"},
-    {"dragon_extra", "scenes/dragon/dragon_extra.pbrt"},   {"corridor_extra", "scenes/corridor/corridor_extra.pbrt"},
-    {"cherry_extra", "scenes/cherry/cherry_extra.pbrt"},   {"watch_extra", "scenes/watch/watch_extra.pbrt"},
+    {"luxballs33", "scenes/luxballs33/luxballs33.pbrt"}, {"dragon50", "scenes/dragon50/dragon50.pbrt"},
+    {"fish100", "scenes/fish100/fish100.pbrt"},          {"balls_extra", "scenes/balls/balls_extra.pbrt"},
+    {"dragon_extra", "scenes/dragon/dragon_extra.pbrt"}, {"corridor_extra", "scenes/corridor/corridor_extra.pbrt"},
+    {"cherry_extra", "scenes/cherry/cherry_extra.pbrt"}, {"watch_extra", "scenes/watch/watch_extra.pbrt"},
 };
 
 // relMSE of x against the reference's mean r, less the reference's own
@@ -128,8 +128,9 @@ int main(int argc, char **argv) {
   const int threads = flags.Int("nthreads"), spp = flags.Int("spp"), seeds = std::max(1, flags.Int("seeds"));
   const double scale = flags.Num("res-scale"), gtBudget = flags.Num("gt-time") * threads;
   std::printf("%s\n", MachineLine().c_str());
-  std::printf("path tracing, scene maxdepth, res-scale %g, %d spp, %d seed(s), %d threads; reference: power, %g CPU s\n\n",
-              scale, spp, seeds, threads, gtBudget);
+  std::printf(
+      "path tracing, scene maxdepth, res-scale %g, %d spp, %d seed(s), %d threads; reference: power, %g CPU s\n\n",
+      scale, spp, seeds, threads, gtBudget);
   std::printf("| scene | px | strategy | spp | render CPU s (fixed) | relMSE | efficiency (range) | vs spatial | "
               "equal-time relMSE | per-sample efficiency | vs spatial |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -173,20 +174,21 @@ int main(int argc, char **argv) {
       if (row.strategy == "spatial") spatial = &row;
     for (const Row &row : rows) {
       double ratio = spatial && spatial->Efficiency() > 0 ? row.Efficiency() / spatial->Efficiency() : 0;
-      double ratioS =
-          spatial && spatial->SampleEfficiency() > 0 ? row.SampleEfficiency() / spatial->SampleEfficiency() : 0;
+      double ratioS = spatial && spatial->SampleEfficiency() > 0 ? row.SampleEfficiency() / spatial->SampleEfficiency()
+                                                                 : 0;
       double eqTime = spatial ? row.relMse * row.cpu / spatial->cpu : row.relMse;
       std::printf("| %s | %dx%d | %s | %d | %.2f (%.2f) | %.4g | %.3g (%.3g-%.3g) | %s | %.4g | %.3g | %s |\n",
-                  name.c_str(), gt.Width(), gt.Height(), row.strategy.c_str(), row.spp, row.cpu, row.fixed,
-                  row.relMse, row.Efficiency(), row.effMin, row.effMax, spatial ? Fmt("%.2fx", ratio).c_str() : "-",
-                  eqTime, row.SampleEfficiency(), spatial ? Fmt("%.2fx", ratioS).c_str() : "-");
+                  name.c_str(), gt.Width(), gt.Height(), row.strategy.c_str(), row.spp, row.cpu, row.fixed, row.relMse,
+                  row.Efficiency(), row.effMin, row.effMax, spatial ? Fmt("%.2fx", ratio).c_str() : "-", eqTime,
+                  row.SampleEfficiency(), spatial ? Fmt("%.2fx", ratioS).c_str() : "-");
     }
     std::printf("|  | reference | power | | %s | noise %.3g | | | | | |\n",
                 cached ? "cached" : Fmt("%.0f", gtCpu).c_str(), refNoise);
     double deadMean = 0, deadOver = 0;
     DeadEnds(*desc, &deadMean, &deadOver);
-    std::printf("|  | bvh dead ends | mean %.1f %% of the choices | | over 10 %% at %.1f %% of the hits | | | | | | |\n",
-                100 * deadMean, 100 * deadOver);
+    std::printf(
+        "|  | bvh dead ends | mean %.1f %% of the choices | | over 10 %% at %.1f %% of the hits | | | | | | |\n",
+        100 * deadMean, 100 * deadOver);
     std::fflush(stdout);
   }
   std::printf("\nload at the end: %s\n", LoadAverage().c_str());

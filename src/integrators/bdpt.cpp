@@ -278,8 +278,7 @@ std::unique_ptr<Integrator> CreateBDPT(const TextureParams &tp, const Scene &) {
   bool power = kind != LightSampleStrategy::Uniform;
   switch (kind) {
     case LightSampleStrategy::Uniform:
-    case LightSampleStrategy::Power:
-      break;
+    case LightSampleStrategy::Power: break;
     case LightSampleStrategy::Spatial:
       tp.ctx.Note(tp.where, "lightsamplestrategy \"spatial\" is served by \"power\" in lsc's bdpt (pbrt-v3 looks it "
                             "up at the camera position, which is one fixed distribution too)");

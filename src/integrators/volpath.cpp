@@ -102,8 +102,8 @@ Spectrum EstimateDirectMedia(const ScatterPoint &sp, Vec2f uScattering, const Li
 
 // One light chosen by `lights` at the scattering point (with the surface's
 // shading normal; none in a medium, where the phase function has no side).
-void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
-                         const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
+                         const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
   SampledLight s = sp.si ? lights.Sample(sp.it->p, sp.si->shading.n, sampler.Get1D(), LightHorizon(*sp.si))
                          : lights.Sample(sp.it->p, Vec3f(0, 0, 0), sampler.Get1D());
@@ -145,11 +145,10 @@ class VolPathIntegrator : public Integrator {
       } else {
         // A surface: the path tracer's vertex, with transmittance on the
         // shadow rays; interfaces let the ray on into the medium behind them.
-        SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
-                                         [&](const SurfaceInteraction &it) {
-                                           SampleOneLightMedia(ScatterPoint{&it, &it, nullptr}, scene, sampler,
-                                                               lightDistribution, path.beta, L);
-                                         });
+        SurfaceStep step = SurfaceVertex(
+            scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
+              SampleOneLightMedia(ScatterPoint{&it, &it, nullptr}, scene, sampler, lightDistribution, path.beta, L);
+            });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
           bounces--;

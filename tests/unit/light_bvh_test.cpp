@@ -88,7 +88,7 @@ WorldEnd
   return s.str();
 }
 
-constexpr int kManyDirectives = 2 + 8 + 6 + 12 + 3 + 3;       // light directives = groups
+constexpr int kManyDirectives = 2 + 8 + 6 + 12 + 3 + 3;      // light directives = groups
 constexpr int kManyLights = 2 + 8 + 6 + 2 * 12 + 2 * 3 + 3;  // Light objects (a quad is two)
 
 struct Built {
@@ -241,8 +241,7 @@ TEST_CASE("light bvh: sampled frequencies match Pmf (chi-square, 0.999 quantile)
       if (expected[nl] < 1e-3 * N && count[nl] == 0) expected[nl] = 0;  // rounding of the sum, not a share
       auto [chi2, bins] = ChiSquare(expected, count);
       const std::string what = which ? "strategy" : "bvh";
-      INFO(what << " at " << q.p.x << " " << q.p.y << " " << q.p.z << ": chi2 " << chi2
-                                        << " over " << bins << " bins");
+      INFO(what << " at " << q.p.x << " " << q.p.y << " " << q.p.z << ": chi2 " << chi2 << " over " << bins << " bins");
       REQUIRE(bins >= 2);
       CHECK(chi2 < ChiSquare999(bins - 1));
     }
@@ -303,7 +302,7 @@ WorldEnd
   const Light &tri = *triLight;  // one of the quad's two triangles
   for (float x : {-3.f, 0.f, 0.3f, 4.f})
     for (Vec3f n : {Vec3f(0, 1, 0), Vec3f(0, 0, 0), Normalize(Vec3f(1, 1, 0))}) {
-      CHECK(small.Pmf(Vec3f(x, 1.5f, 0), n, tri) > 0);  // below: lit
+      CHECK(small.Pmf(Vec3f(x, 1.5f, 0), n, tri) > 0);   // below: lit
       CHECK(small.Pmf(Vec3f(x, 2.5f, 0), n, tri) == 0);  // above: behind the light
       for (int k = 0; k < 200; ++k) CHECK(small.Sample(Vec3f(x, 2.5f, 0), n, rng.UniformFloat()).light != &tri);
     }
@@ -342,8 +341,8 @@ WorldEnd
 TEST_CASE("light bvh: path and volpath renders equal power's and spatial's per light group in expectation") {
   const int K = 6;
   auto scene = [](const std::string &integrator, const std::string &strategy) {
-    return ManyLightScene("Integrator \"" + integrator + "\" \"integer maxdepth\" [3] \"string lightsamplestrategy\" \"" +
-                          strategy + "\"");
+    return ManyLightScene("Integrator \"" + integrator +
+                          "\" \"integer maxdepth\" [3] \"string lightsamplestrategy\" \"" + strategy + "\"");
   };
   std::vector<LightGroupImage> bvh = Renders(scene("path", "bvh"), K, 100);
   std::vector<LightGroupImage> power = Renders(scene("path", "power"), K, 200);
@@ -421,9 +420,8 @@ TEST_CASE("light bvh: the strategy names; bdpt serves bvh by power; the strategy
   // bdpt's MIS needs a position-independent light choice: "bvh" renders
   // bdpt's "power" image bit for bit (it notes so; "uniform" differs).
   auto bdpt = [](const std::string &strategy) {
-    return ThreeLightScene(R"(Integrator "bdpt" "integer maxdepth" [3] "string lightsamplestrategy" ")" + strategy +
-                               "\"",
-                           4, 16);
+    return ThreeLightScene(
+        R"(Integrator "bdpt" "integer maxdepth" [3] "string lightsamplestrategy" ")" + strategy + "\"", 4, 16);
   };
   CHECK(SameBits(RenderSeeded(bdpt("bvh"), 3), RenderSeeded(bdpt("power"), 3)));
   CHECK_FALSE(SameBits(RenderSeeded(bdpt("uniform"), 3), RenderSeeded(bdpt("power"), 3)));

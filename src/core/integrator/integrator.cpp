@@ -52,8 +52,7 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
   if (!w.empty()) distrib_ = Distribution1D(w.data(), int(w.size()));
   switch (strategy_) {
     case LightSampleStrategy::Uniform:
-    case LightSampleStrategy::Power:
-      break;
+    case LightSampleStrategy::Power: break;
     case LightSampleStrategy::Spatial:
       if (scene.lights.size() > 1 && !scene.bounds.Empty()) {
         spatial_ = true;
@@ -62,14 +61,11 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
         float bmax = std::max(diag.x, std::max(diag.y, diag.z));
         const int maxVoxels = 64;
         for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
-        voxels_ =
-            std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
+        voxels_ = std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
         for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
       }
       break;
-    case LightSampleStrategy::BVH:
-      bvh_ = std::make_unique<LightBVH>(scene.lights);
-      break;
+    case LightSampleStrategy::BVH: bvh_ = std::make_unique<LightBVH>(scene.lights); break;
   }
 }
 
@@ -274,8 +270,8 @@ Vec3f LightHorizon(const SurfaceInteraction &it) {
   return FaceForward(it.bsdf->ng, it.wo);
 }
 
-void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
-                    const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
+                    const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
   SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
   if (!s.light || !(s.pmf > 0)) return;

@@ -140,8 +140,8 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
 Vec3f LightHorizon(const SurfaceInteraction &it);
 // The same with the light chosen by `lights` at the vertex's point, shading
 // normal and horizon.
-void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
-                    const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L);
+void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
+                    const Spectrum &beta, GroupRadiance *L);
 // Every light with nLightSamples[j] samples each (arrays requested in
 // Preprocess); adds beta * Ld to each light's group.
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,

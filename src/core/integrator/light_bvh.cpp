@@ -215,7 +215,8 @@ LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
     }
     unboundedCdf_.back() = 1;
     if (prims.empty()) pUnbounded_ = 1;
-    else if (unboundedPower > 0 && boundedPower > 0) pUnbounded_ = float(unboundedPower / (unboundedPower + boundedPower));
+    else if (unboundedPower > 0 && boundedPower > 0)
+      pUnbounded_ = float(unboundedPower / (unboundedPower + boundedPower));
     else pUnbounded_ = float(unbounded_.size()) / float(unbounded_.size() + prims.size());
     // Both sides keep a share (a light that can contribute must have pmf > 0).
     if (!prims.empty()) pUnbounded_ = Clamp(pUnbounded_, 1e-3f, 1 - 1e-3f);
@@ -320,9 +321,7 @@ int LightBVH::PickUnbounded(float u, float *share) const {
   return int(k);
 }
 
-float LightBVH::UnboundedShare(size_t k) const {
-  return unboundedCdf_[k] - (k > 0 ? unboundedCdf_[k - 1] : 0.f);
-}
+float LightBVH::UnboundedShare(size_t k) const { return unboundedCdf_[k] - (k > 0 ? unboundedCdf_[k - 1] : 0.f); }
 
 // Normals are used as unit vectors, or not at all.
 static bool UnitOrNone(const Vec3f &n, Vec3f *out) {

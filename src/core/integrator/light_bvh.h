@@ -65,15 +65,15 @@ class LightBVH {
 
   // 64 bytes: a sibling pair is two cache lines.
   struct alignas(64) Node {
-    Vec3f center;             // of the bounding box
-    float radius;             // half its diagonal (bounding sphere)
-    Vec3f half;               // its half extent
+    Vec3f center;  // of the bounding box
+    float radius;  // half its diagonal (bounding sphere)
+    Vec3f half;    // its half extent
     float sinThetaO;
-    Vec3f w;                  // normal cone axis
-    float cosThetaO;          // normal cone half-angle
-    float cosThetaE;          // emission spread beyond a normal
-    float intensity;          // summed LightBounds::intensity
-    uint32_t bits;            // index << 2 | flags; interior: first child (second = index + 1), leaf: light
+    Vec3f w;          // normal cone axis
+    float cosThetaO;  // normal cone half-angle
+    float cosThetaE;  // emission spread beyond a normal
+    float intensity;  // summed LightBounds::intensity
+    uint32_t bits;    // index << 2 | flags; interior: first child (second = index + 1), leaf: light
     uint32_t unused;
     int Index() const { return int(bits >> 2); }
     bool Leaf() const { return bits & kLeaf; }
@@ -101,14 +101,14 @@ class LightBVH {
   int PickUnbounded(float u, float *share) const;
   float UnboundedShare(size_t k) const;
 
-  std::vector<Node> nodes_;             // nodes_[0] is the root (when any light is bounded)
-  std::vector<int32_t> parent_;         // parent node of each node (-1 at the root)
+  std::vector<Node> nodes_;                // nodes_[0] is the root (when any light is bounded)
+  std::vector<int32_t> parent_;            // parent node of each node (-1 at the root)
   std::vector<const Light *> leafLights_;  // by leaf light index
   std::vector<int> leafIndex_;             // their indices in the constructor's list
   std::vector<const Light *> unbounded_;
   std::vector<int> unboundedIndex_;
-  std::vector<float> unboundedCdf_;     // cumulative power shares of unbounded_
-  float pUnbounded_ = 0;                // probability of choosing among unbounded_
+  std::vector<float> unboundedCdf_;  // cumulative power shares of unbounded_
+  float pUnbounded_ = 0;             // probability of choosing among unbounded_
   // Light -> leaf node (>= 0) or -1 - k for unbounded_[k]; absent: never sampled.
   std::unordered_map<const Light *, int> where_;
 };

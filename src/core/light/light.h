@@ -48,13 +48,13 @@ struct VisibilityTester {
 // p - q at most thetaE. The light BVH gives a light zero probability only
 // where that test fails, which keeps its estimates unbiased.
 struct LightBounds {
-  Bounds3f bounds;         // where the emitter is (a point for point lights)
-  float intensity = 0;     // luminance of its largest radiant intensity (W/sr), the
-                           // importance's scale: I / d^2 is irradiance-like for every kind
-  Vec3f w{0, 0, 1};        // axis of the normal cone
-  float cosThetaO = -1;    // normals within thetaO of w; -1: any direction
-  float cosThetaE = 0;     // emission within thetaE of a normal; 0: a hemisphere (diffuse)
-  bool twoSided = false;   // emits about -n too
+  Bounds3f bounds;        // where the emitter is (a point for point lights)
+  float intensity = 0;    // luminance of its largest radiant intensity (W/sr), the
+                          // importance's scale: I / d^2 is irradiance-like for every kind
+  Vec3f w{0, 0, 1};       // axis of the normal cone
+  float cosThetaO = -1;   // normals within thetaO of w; -1: any direction
+  float cosThetaE = 0;    // emission within thetaE of a normal; 0: a hemisphere (diffuse)
+  bool twoSided = false;  // emits about -n too
 };
 
 class Light {

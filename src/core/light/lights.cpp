@@ -112,8 +112,8 @@ class SpotLight : public Light {
     b->intensity = I.Luminance();
     b->w = Normalize(lightToWorld.ApplyVector(Vec3f(0, 0, 1)));
     b->cosThetaO = cosFalloffStart;
-    b->cosThetaE = std::cos(std::max(0.f, std::acos(Clamp(cosTotalWidth, -1.f, 1.f)) -
-                                              std::acos(Clamp(cosFalloffStart, -1.f, 1.f))));
+    b->cosThetaE = std::cos(
+        std::max(0.f, std::acos(Clamp(cosTotalWidth, -1.f, 1.f)) - std::acos(Clamp(cosFalloffStart, -1.f, 1.f))));
     return true;
   }
   Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
