@@ -29,7 +29,8 @@
 // node have zero importance although the node had some (its bounds are
 // looser). The "bvh dead ends" line gives LightBVH::NoLightProbability
 // averaged over the first surface hits of a 64 x 48 grid of camera rays
-// (with each hit's normal and horizon, as next-event estimation uses them).
+// (with each hit's normal and horizon, as next-event estimation uses them;
+// and without the horizon, to tell which test leaves them).
 #include "bench_common.h"
 #include "integrator/light_bvh.h"
 #include "scene/scene_builder.h"
@@ -67,7 +68,7 @@ double RelMseCorrected(const std::vector<float> &x, const std::vector<float> &r,
 
 // Mean probability that the BVH walk chooses no light at the camera rays'
 // first hits, and the share of hits where it is over 10 %.
-void DeadEnds(const SceneDescription &desc, double *mean, double *over10) {
+void DeadEnds(const SceneDescription &desc, double *mean, double *over10, double *meanNoHorizon) {
   BuildOptions bo;
   bo.quiet = true;
   std::unique_ptr<Scene> scene = BuildScene(desc, bo);
@@ -75,7 +76,7 @@ void DeadEnds(const SceneDescription &desc, double *mean, double *over10) {
   MemoryArena arena;
   const int nx = 64, ny = 48;
   const float w = float(scene->filmParams.xResolution), h = float(scene->filmParams.yResolution);
-  double sum = 0, big = 0;
+  double sum = 0, big = 0, sumNoHorizon = 0;
   int hits = 0;
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
@@ -91,11 +92,13 @@ void DeadEnds(const SceneDescription &desc, double *mean, double *over10) {
       double p = bvh.NoLightProbability(isect.p, isect.shading.n, LightHorizon(isect));
       sum += p;
       big += p > 0.1;
+      sumNoHorizon += bvh.NoLightProbability(isect.p, isect.shading.n);
       ++hits;
       arena.Reset();
     }
   *mean = hits ? sum / hits : 0;
   *over10 = hits ? big / hits : 0;
+  *meanNoHorizon = hits ? sumNoHorizon / hits : 0;
 }
 
 struct Row {
@@ -184,11 +187,11 @@ int main(int argc, char **argv) {
     }
     std::printf("|  | reference | power | | %s | noise %.3g | | | | | |\n",
                 cached ? "cached" : Fmt("%.0f", gtCpu).c_str(), refNoise);
-    double deadMean = 0, deadOver = 0;
-    DeadEnds(*desc, &deadMean, &deadOver);
-    std::printf(
-        "|  | bvh dead ends | mean %.1f %% of the choices | | over 10 %% at %.1f %% of the hits | | | | | | |\n",
-        100 * deadMean, 100 * deadOver);
+    double deadMean = 0, deadOver = 0, deadNoHorizon = 0;
+    DeadEnds(*desc, &deadMean, &deadOver, &deadNoHorizon);
+    std::printf("|  | bvh dead ends | mean %.1f %% of the choices (%.1f %% without the horizon test) | | over 10 %% "
+                "at %.1f %% of the hits | | | | | | |\n",
+                100 * deadMean, 100 * deadNoHorizon, 100 * deadOver);
     std::fflush(stdout);
   }
   std::printf("\nload at the end: %s\n", LoadAverage().c_str());

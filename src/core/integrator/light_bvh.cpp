@@ -95,7 +95,8 @@ LightBVH::Node MakeNode(const LightBounds &b) {
   n.w = b.w;
   n.cosThetaO = b.cosThetaO;
   n.sinThetaO = SinFromCos(b.cosThetaO);
-  n.unused = 0;
+  float thetaOE = SafeAcos(b.cosThetaO) + SafeAcos(b.cosThetaE);
+  n.cosThetaOE = thetaOE >= Pi ? -1.f : std::cos(thetaOE);
   n.cosThetaE = b.cosThetaE;
   n.intensity = b.intensity;
   n.bits = b.twoSided ? LightBVH::kTwoSided : 0;
@@ -107,14 +108,12 @@ LightBVH::Node MakeNode(const LightBounds &b) {
 float LightBVH::Importance(const Node &node, const Query &q) {
   if (!(node.intensity > 0)) return 0;
   Vec3f toP = q.p - node.center;
+  float dist2 = LengthSquared(toP), r2 = node.radius * node.radius, dist = std::sqrt(dist2);
   // Exact plane tests below keep a tolerance relative to the coordinates:
   // a point that rounding put level with a plane may be a hair on the lit
   // side, where its light is tiny but not zero.
-  float tol = 0;
-  if (q.hasHorizon || (node.cosThetaO >= 1 && node.cosThetaE >= 0 && !node.TwoSided())) {
-    Vec3f ac = Abs(node.center);
-    tol = 1e-5f * (q.scale + std::max(ac.x, std::max(ac.y, ac.z)) + node.radius);
-  }
+  Vec3f ac = Abs(node.center);
+  const float tol = 1e-5f * (q.scale + std::max(ac.x, std::max(ac.y, ac.z)) + node.radius);
   if (q.hasHorizon) {
     // Receiver: the box entirely below the tangent plane (every q with
     // Dot(h, q - p) <= 0) sends nothing that a reflecting BSDF returns.
@@ -122,24 +121,28 @@ float LightBVH::Importance(const Node &node, const Query &q) {
     float reach = std::abs(h.x) * node.half.x + std::abs(h.y) * node.half.y + std::abs(h.z) * node.half.z;
     if (-Dot(h, toP) + reach < -tol) return 0;
   }
-  if (node.cosThetaO >= 1 && node.cosThetaE >= 0 && !node.TwoSided()) {
-    // Emitter: one normal for every light in the node (a triangle, parallel
-    // one-sided lights) and at most a hemisphere of emission: nothing
-    // reaches p when it is behind (or level with: grazing) every point q of
-    // the box, Dot(w, p - q) <= 0, i.e. behind the corner least far along w.
-    // Sharper than the bounding-sphere angle below, which keeps points just
-    // behind a nearby light.
+  if (!node.TwoSided()) {
+    // Emitter, with the box instead of its bounding sphere: nothing reaches
+    // p when every v = p - q (q in the box) is at least thetaO + thetaE from
+    // w (then at least thetaE from every normal in the cone), i.e.
+    // Dot(w, v) <= C |v| with C = cos(thetaO + thetaE). That holds when
+    // Dot(w, p - c) + (the box's reach along w) + max(0, -C) (|p - c| + r)
+    // <= 0 (for C >= 0 the stronger Dot(w, v) <= 0). For one normal (a
+    // triangle, parallel one-sided lights: thetaO = 0, thetaE = pi/2) it is
+    // "p behind every point of the box"; a point light (C = -1) never
+    // passes it. Sharper than the sphere's angle below near the lights,
+    // where that keeps everything.
     const Vec3f &w = node.w;
     float reach = std::abs(w.x) * node.half.x + std::abs(w.y) * node.half.y + std::abs(w.z) * node.half.z;
-    if (Dot(w, toP) < -reach - tol) return 0;
+    float spread = std::max(0.f, -node.cosThetaOE) * (dist + node.radius);
+    if (Dot(w, toP) + reach + spread < -tol) return 0;
   }
-  float dist2 = LengthSquared(toP), r2 = node.radius * node.radius;
   if (dist2 <= r2) {
     // p inside the bounding sphere: every direction is possible, no
     // orientation bound, and the distance is at most the sphere's size.
     return std::min(node.intensity / std::max(r2, 1e-20f), FLT_MAX);
   }
-  float invDist = 1 / std::sqrt(dist2);
+  float invDist = 1 / dist;
   Vec3f wi = toP * invDist;  // from the lights to p
   // Angular radius of the bounding sphere seen from p.
   float sinB = node.radius * invDist, cosB = std::sqrt(std::max(0.f, 1 - sinB * sinB));
@@ -236,7 +239,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   Node node = MakeNode(all);
   if (end - begin == 1) {
     const Light *l = prims[size_t(begin)].light;
-    node.bits |= uint32_t(leafLights_.size()) << 2 | kLeaf;
+    node.bits |= uint32_t(leafLights_.size()) << 3 | kLeaf;
     leafLights_.push_back(l);
     leafIndex_.push_back(prims[size_t(begin)].index);
     where_[l] = nodeIndex;
@@ -301,7 +304,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   }
   if (mid == begin || mid == end) mid = (begin + end) / 2;
   int first = int(nodes_.size());
-  node.bits |= uint32_t(first) << 2;
+  node.bits |= uint32_t(first) << 3;
   nodes_[size_t(nodeIndex)] = node;
   nodes_.emplace_back();
   nodes_.emplace_back();
@@ -309,6 +312,16 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   parent_.push_back(nodeIndex);
   Build(prims, begin, mid, first);
   Build(prims, mid, end, first + 1);
+  if (nodes_[size_t(first)].Leaf() && nodes_[size_t(first) + 1].Leaf()) nodes_[size_t(nodeIndex)].bits |= kLeafPair;
+}
+
+float LightBVH::WalkImportance(const Node &node, const Query &q) const {
+  float i = Importance(node, q);
+  if (i > 0 && (node.bits & kLeafPair)) {
+    const Node *c = &nodes_[size_t(node.Index())];
+    if (!(Importance(c[0], q) > 0) && !(Importance(c[1], q) > 0)) return 0;
+  }
+  return i;
 }
 
 float LightBVH::UnboundedProbability() const { return pUnbounded_; }
@@ -353,14 +366,14 @@ SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &n, float u, const Vec
   if (nodes_.empty()) return {};
   // Rescale in double: each level uses up about one bit of u.
   double uu = pInf > 0 ? std::min((double(u) - pInf) / (1.0 - pInf), 0x1.fffffffffffffp-1) : double(u);
-  if (!(Importance(nodes_[0], q) > 0)) return {};
+  if (!(WalkImportance(nodes_[0], q) > 0)) return {};
   double pmf = 1 - double(pInf);
   int32_t at = 0;
   for (;;) {
     const Node &node = nodes_[size_t(at)];
     if (node.Leaf()) return {leafLights_[size_t(node.Index())], float(pmf), leafIndex_[size_t(node.Index())]};
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
+    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
     if (!(i0 + i1 > 0)) return {};  // a looser parent bound let the walk in; nothing here can light p
     double p0 = i0 / (i0 + i1);
     if (uu < p0) {
@@ -381,14 +394,14 @@ float LightBVH::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Ve
   if (it == where_.end()) return 0;
   float pInf = UnboundedProbability();
   if (it->second < 0) return pInf * UnboundedShare(size_t(-it->second - 1));
-  if (!(Importance(nodes_[0], q) > 0)) return 0;
+  if (!(WalkImportance(nodes_[0], q) > 0)) return 0;
   // Up from the leaf, each step the probability Sample gave that branch
   // (the same expressions, so the two agree to rounding of the product).
   double pmf = 1 - double(pInf);
   for (int32_t at = it->second; parent_[size_t(at)] >= 0; at = parent_[size_t(at)]) {
     const Node &par = nodes_[size_t(parent_[size_t(at)])];
     const Node *c = &nodes_[size_t(par.Index())];
-    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
+    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
     if (!(i0 + i1 > 0)) return 0;
     double p0 = i0 / (i0 + i1);
     pmf *= at == par.Index() ? p0 : 1 - p0;
@@ -401,7 +414,7 @@ float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &n, const Vec3f &
   float pInf = UnboundedProbability();
   if (nodes_.empty()) return unbounded_.empty() ? 1.f : 0.f;
   double pBounded = 1 - double(pInf);
-  if (!(Importance(nodes_[0], q) > 0)) return float(pBounded);
+  if (!(WalkImportance(nodes_[0], q) > 0)) return float(pBounded);
   double none = 0;
   std::vector<std::pair<int32_t, double>> stack{{0, pBounded}};
   while (!stack.empty()) {
@@ -410,7 +423,7 @@ float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &n, const Vec3f &
     const Node &node = nodes_[size_t(at)];
     if (node.Leaf()) continue;
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = Importance(c[0], q), i1 = Importance(c[1], q);
+    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
     if (!(i0 + i1 > 0)) {
       none += prob;
       continue;

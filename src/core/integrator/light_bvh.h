@@ -12,6 +12,9 @@
 //     the spread (the node can send nothing to p),
 //   - receiver: |cos| between n and the direction to the box, widened by
 //     the box's angular radius (|cos| because BSDFs also transmit).
+// Exact zero tests on the box sharpen those near the lights: p behind every
+// point of the box for every normal of the cone (emitter), and, for a
+// reflecting surface, the box wholly below its tangent plane (receiver).
 // Sampling walks down from the root, picking a child with probability
 // proportional to its importance and rescaling the one random number for
 // the next level; the probability of a light is the product along its path,
@@ -74,12 +77,13 @@ class LightBVH {
     float cosThetaE;  // emission spread beyond a normal
     float intensity;  // summed LightBounds::intensity
     uint32_t bits;    // index << 2 | flags; interior: first child (second = index + 1), leaf: light
-    uint32_t unused;
-    int Index() const { return int(bits >> 2); }
+    float cosThetaOE;  // cos(thetaO + thetaE), -1 when the sum is pi or more
+    int Index() const { return int(bits >> 3); }
     bool Leaf() const { return bits & kLeaf; }
     bool TwoSided() const { return bits & kTwoSided; }
   };
-  static constexpr uint32_t kLeaf = 1, kTwoSided = 2;
+  // kLeafPair: an interior node whose two children are leaves.
+  static constexpr uint32_t kLeaf = 1, kTwoSided = 2, kLeafPair = 4;
 
  private:
   struct Prim {
@@ -96,6 +100,11 @@ class LightBVH {
   static Query MakeQuery(const Vec3f &p, const Vec3f &n, const Vec3f &horizon);
   // A node's importance at the query point (see the top of this file).
   static float Importance(const Node &node, const Query &q);
+  // What the walk weighs a node by: its importance, but zero for a node
+  // above two leaves when both leaves have none (the node's union cone and
+  // box reach p where neither light does: two spots aimed apart). Without
+  // this a walk could end there with no light (a "dead end").
+  float WalkImportance(const Node &node, const Query &q) const;
   void Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex);
   float UnboundedProbability() const;
   int PickUnbounded(float u, float *share) const;
