@@ -1,5 +1,8 @@
 #include "integrator/integrator.h"
 
+#include <algorithm>
+#include <new>
+
 #include "math/warp.h"
 #include "sampler/lowdiscrepancy.h"
 
@@ -39,6 +42,45 @@ bool FindLightSampleStrategy(const std::string &name, LightSampleStrategy *out) 
   return false;
 }
 
+// Header, then cdf[0..n] and func[0..n-1] (n = count) in the same block.
+struct LightDistribution::VoxelDistribution {
+  float funcInt;
+  int count;
+  const float *Cdf() const { return reinterpret_cast<const float *>(this + 1); }
+  const float *Func() const { return Cdf() + count + 1; }
+  static VoxelDistribution *Create(const Distribution1D &d) {
+    const int n = d.Count();
+    void *mem = ::operator new(sizeof(VoxelDistribution) + sizeof(float) * size_t(2 * n + 1));
+    auto *v = new (mem) VoxelDistribution{d.funcInt, n};
+    float *cdf = reinterpret_cast<float *>(v + 1);
+    std::copy(d.cdf.begin(), d.cdf.end(), cdf);
+    std::copy(d.func.begin(), d.func.end(), cdf + n + 1);
+    return v;
+  }
+  // Distribution1D::SampleDiscrete's choice and pmf, to the bit.
+  int SampleDiscrete(float u, float *pmf) const {
+    const float *cdf = Cdf();
+    int first = 0, len = count + 1;
+    while (len > 0) {
+      const int half = len >> 1, middle = first + half;
+      if (cdf[middle] <= u) {
+        first = middle + 1;
+        len -= half + 1;
+      } else {
+        len = half;
+      }
+    }
+    const int offset = Clamp(first - 1, 0, count - 1);
+    *pmf = DiscretePmf(offset);
+    return offset;
+  }
+  float DiscretePmf(int i) const { return funcInt > 0 ? Func()[i] / (funcInt * float(count)) : 0; }
+};
+
+void LightDistribution::VoxelDistributionDelete::operator()(const VoxelDistribution *d) const {
+  ::operator delete(const_cast<VoxelDistribution *>(d));
+}
+
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                                      const SourceSpan &where)
     : scene_(scene) {
@@ -61,7 +103,7 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
         float bmax = std::max(diag.x, std::max(diag.y, diag.z));
         const int maxVoxels = 64;
         for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
-        voxels_ = std::vector<std::atomic<const Distribution1D *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
+        voxels_ = std::vector<std::atomic<const VoxelDistribution *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
         for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
       }
       break;
@@ -90,7 +132,15 @@ SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u, 
     if (!(s.pmf > 0)) s.light = nullptr;
     return s;
   }
-  s.light = ChooseLight(scene_, u, &Lookup(p), &s.pmf);
+  if (spatial_) {
+    const int i = Voxel(p).SampleDiscrete(u, &s.pmf);
+    if (s.pmf > 0) {
+      s.light = scene_.lights[size_t(i)].get();
+      s.index = i;
+    }
+  } else {
+    s.light = ChooseLight(scene_, u, &distrib_, &s.pmf);
+  }
   if (!s.light) s.pmf = 0;
   return s;
 }
@@ -104,36 +154,42 @@ float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light,
     const float a = BvhPowerShare();
     return a * distrib_.DiscretePDF(int(i)) + (1 - a) * bvh_->Pmf(p, n, light, horizon);
   }
-  const Distribution1D &d = Lookup(p);
-  return d.Count() == int(count) ? d.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
+  if (spatial_) return Voxel(p).DiscretePmf(int(i));
+  return distrib_.Count() == int(count) ? distrib_.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
 }
 
 void LightDistribution::Prefetch(const Vec3f &p) const {
-  if (spatial_) __builtin_prefetch(&Lookup(p));
+  if (spatial_) __builtin_prefetch(&voxels_[VoxelIndex(p)]);
 }
 
 LightDistribution::~LightDistribution() {
-  for (auto &v : voxels_) delete v.load();
+  for (auto &v : voxels_) VoxelDistributionDelete()(v.load());
 }
 
-const Distribution1D &LightDistribution::Lookup(const Vec3f &p) const {
-  if (!spatial_) return distrib_;
+size_t LightDistribution::VoxelIndex(const Vec3f &p) const {
   int pi[3];
   for (int i = 0; i < 3; ++i) {
     float ext = bounds_.pMax[i] - bounds_.pMin[i];
     float o = ext > 0 ? (p[i] - bounds_.pMin[i]) / ext : 0;
     pi[i] = Clamp(int(o * float(nVoxels_[i])), 0, nVoxels_[i] - 1);
   }
-  auto &slot = voxels_[(size_t(pi[2]) * nVoxels_[1] + size_t(pi[1])) * nVoxels_[0] + size_t(pi[0])];
-  const Distribution1D *d = slot.load(std::memory_order_acquire);
+  return (size_t(pi[2]) * size_t(nVoxels_[1]) + size_t(pi[1])) * size_t(nVoxels_[0]) + size_t(pi[0]);
+}
+
+const LightDistribution::VoxelDistribution &LightDistribution::Voxel(const Vec3f &p) const {
+  const size_t index = VoxelIndex(p);
+  auto &slot = voxels_[index];
+  const VoxelDistribution *d = slot.load(std::memory_order_acquire);
   if (d) return *d;
-  const Distribution1D *mine = ComputeVoxel(pi[0], pi[1], pi[2]);
+  const VoxelDistribution *mine = ComputeVoxel(index);
   if (slot.compare_exchange_strong(d, mine, std::memory_order_acq_rel)) return *mine;
-  delete mine;  // another thread won; its result is identical
+  VoxelDistributionDelete()(mine);  // another thread won; its result is identical
   return *d;
 }
 
-const Distribution1D *LightDistribution::ComputeVoxel(int x, int y, int z) const {
+const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size_t index) const {
+  const int x = int(index % size_t(nVoxels_[0])), y = int(index / size_t(nVoxels_[0]) % size_t(nVoxels_[1])),
+            z = int(index / (size_t(nVoxels_[0]) * size_t(nVoxels_[1])));
   Vec3f p0(float(x) / float(nVoxels_[0]), float(y) / float(nVoxels_[1]), float(z) / float(nVoxels_[2]));
   Vec3f p1(float(x + 1) / float(nVoxels_[0]), float(y + 1) / float(nVoxels_[1]), float(z + 1) / float(nVoxels_[2]));
   auto lerp = [&](const Vec3f &t) {
@@ -162,7 +218,7 @@ const Distribution1D *LightDistribution::ComputeVoxel(int x, int y, int z) const
   float avg = float(sum / (double(nSamples) * double(contrib.size())));
   float minContrib = avg > 0 ? .001f * avg : 1.f;
   for (float &c : contrib) c = std::max(c, minContrib);
-  return new Distribution1D(contrib.data(), int(contrib.size()));
+  return VoxelDistribution::Create(Distribution1D(contrib.data(), int(contrib.size())));
 }
 
 Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const Light &light, Vec2f uLight,

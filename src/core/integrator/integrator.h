@@ -106,22 +106,32 @@ class LightDistribution {
   // The probability that Sample(p, n, ., horizon) returns `light`.
   float Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
   static float BvhPowerShare();
-  // Starts fetching what Sample(p, ...) will read (the spatial voxel: a cache
-  // miss per vertex, hidden behind the BSDF setup that follows).
+  // Starts fetching what Sample(p, ...) will read first (the spatial
+  // voxel's slot: a cache miss per vertex, hidden behind the BSDF setup
+  // that follows). Reads nothing itself.
   void Prefetch(const Vec3f &p) const;
-  // The table-based strategies' distribution at p (the power one for "bvh").
-  const Distribution1D &Lookup(const Vec3f &p) const;
   LightSampleStrategy Strategy() const { return strategy_; }
 
  private:
-  const Distribution1D *ComputeVoxel(int x, int y, int z) const;
+  // One voxel's distribution over the lights in a single allocation: the
+  // CDF and the function values follow the header. Next-event estimation
+  // reads it at every path vertex; a Distribution1D there cost two more
+  // dependent cache misses (its two vectors), and light selection was 17 %
+  // of the refs cornell box's profile. Samples exactly as Distribution1D.
+  struct VoxelDistribution;
+  struct VoxelDistributionDelete {
+    void operator()(const VoxelDistribution *d) const;
+  };
+  size_t VoxelIndex(const Vec3f &p) const;
+  const VoxelDistribution &Voxel(const Vec3f &p) const;
+  const VoxelDistribution *ComputeVoxel(size_t index) const;
   const Scene &scene_;
   LightSampleStrategy strategy_ = LightSampleStrategy::Spatial;
   bool spatial_ = false;
   Distribution1D distrib_;
   Bounds3f bounds_;
   int nVoxels_[3] = {1, 1, 1};
-  mutable std::vector<std::atomic<const Distribution1D *>> voxels_;
+  mutable std::vector<std::atomic<const VoxelDistribution *>> voxels_;
   std::unique_ptr<LightBVH> bvh_;
 };
 
