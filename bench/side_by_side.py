@@ -8,7 +8,8 @@ For every scene the three programs run one after the other, `--runs` rounds
 (alternating: lsc, v3, v4, lsc, v3, v4, ...), at equal samples per pixel and
 `--nthreads`; the table gives the median of the rounds. Per run: wall seconds
 (from the parent), CPU seconds (user + system of the child, from wait4's
-rusage), peak RSS (ru_maxrss), rays traced where the program reports them
+rusage), peak RSS (from /usr/bin/time -f %M: wait4's ru_maxrss would include this
+script's own high-water mark, which a child inherits across fork + exec), rays traced where the program reports them
 (lsc-pbrt's stats line; pbrt-v3's and pbrt-v4's "Regular" + "Shadow ray
 intersection tests" counters) divided by the wall time, and the 1-minute load
 average just before the run (the machine is shared: read the figures with it).
@@ -351,6 +352,12 @@ def run_one(prog, exe, scene, outdir, sid, threads, timeout):
     if prog == "v4":
         cmd.append("--stats")
     cmd.append(scene)
+    # Peak RSS through /usr/bin/time: a child of this process inherits the
+    # parent's RSS high-water mark across fork + exec (Linux keeps it in the
+    # signal struct), so wait4's ru_maxrss would be at least Python's own.
+    rssfile = os.path.join(outdir, sid.replace("/", "_") + "." + prog + ".rss")
+    if os.access("/usr/bin/time", os.X_OK):
+        cmd = ["/usr/bin/time", "-f", "%M", "-o", rssfile] + cmd
     load = os.getloadavg()[0]
     logpath = os.path.join(outdir, sid.replace("/", "_") + "." + prog + ".log")
     with open(logpath, "w") as log:
@@ -373,7 +380,14 @@ def run_one(prog, exe, scene, outdir, sid, threads, timeout):
     if p.returncode != 0:
         return dict(error="exit %d (%s)" % (p.returncode, logpath), load=load)
     rays = parse_rays(prog, out)
-    return dict(wall=wall, cpu=ru.ru_utime + ru.ru_stime, rss=ru.ru_maxrss / 1024.0, rays=rays,
+    rss = None
+    if cmd[0] == "/usr/bin/time":
+        try:
+            with open(rssfile) as f:
+                rss = int(f.read().split()[-1]) / 1024.0
+        except (OSError, ValueError, IndexError):
+            rss = None
+    return dict(wall=wall, cpu=ru.ru_utime + ru.ru_stime, rss=rss, rays=rays,
                 rps=rays / wall if rays else None, load=load)
 
 
