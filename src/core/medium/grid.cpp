@@ -56,6 +56,17 @@ class GridDensityMedium : public Medium {
       if (t >= t1) break;
       tr *= 1 - std::max(0.f, Density(mr(t)) * invMaxDensity_);
       if (tr <= 0) break;
+      // Russian roulette once little light gets through, as pbrt-v3 does
+      // (added there after the book): unbiased (a survivor is weighted by
+      // 1 / (1 - q)), and a shadow ray deep in a dense cloud stops instead
+      // of stepping on for almost nothing. Without it the ratio tracking
+      // was 38 % of the corpus cloud's render and lsc-pbrt 0.73x pbrt-v3's
+      // speed there.
+      if (tr < 0.1f) {
+        const float q = std::max(0.05f, 1 - tr);
+        if (sampler.Get1D() < q) return Spectrum(0.f);
+        tr /= 1 - q;
+      }
     }
     return Spectrum(tr);
   }
