@@ -82,7 +82,10 @@ double Parallel(size_t n, int threads, F fn, double *cpu) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Rate IntersectRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads, int repeat, double *hitFraction) {
+// Best of `repeat` passes of `trace` (true: the ray hit) over every ray,
+// wall and CPU time, and the share of rays that hit.
+template <typename TraceOne>
+Rate RayRate(const std::vector<RTCRay> &rays, int threads, int repeat, double *hitFraction, TraceOne trace) {
   double best = 1e30, bestCpu = 1e30, cpu = 0;
   std::vector<char> hit(rays.size());
   for (int k = 0; k < repeat; ++k) {
@@ -91,14 +94,7 @@ Rate IntersectRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads,
         [&](size_t b, size_t e) {
           RTCIntersectContext ctx;
           rtcInitIntersectContext(&ctx);
-          for (size_t i = b; i < e; ++i) {
-            RTCRayHit rh;
-            rh.ray = rays[i];
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            rtcIntersect1(scene, &ctx, &rh);
-            hit[i] = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-          }
+          for (size_t i = b; i < e; ++i) hit[i] = trace(&ctx, rays[i]);
         },
         &cpu);
     best = std::min(best, s);
@@ -110,29 +106,23 @@ Rate IntersectRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads,
   return Rate{double(rays.size()) / best, double(rays.size()) / std::max(1e-9, bestCpu)};
 }
 
+Rate IntersectRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads, int repeat, double *hitFraction) {
+  return RayRate(rays, threads, repeat, hitFraction, [scene](RTCIntersectContext *ctx, const RTCRay &ray) {
+    RTCRayHit rh;
+    rh.ray = ray;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, ctx, &rh);
+    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  });
+}
+
 Rate OccludedRate(RTCScene scene, const std::vector<RTCRay> &rays, int threads, int repeat, double *hitFraction) {
-  double best = 1e30, bestCpu = 1e30, cpu = 0;
-  std::vector<char> hit(rays.size());
-  for (int k = 0; k < repeat; ++k) {
-    double s = Parallel(
-        rays.size(), threads,
-        [&](size_t b, size_t e) {
-          RTCIntersectContext ctx;
-          rtcInitIntersectContext(&ctx);
-          for (size_t i = b; i < e; ++i) {
-            RTCRay r = rays[i];
-            rtcOccluded1(scene, &ctx, &r);
-            hit[i] = r.tfar < 0;
-          }
-        },
-        &cpu);
-    best = std::min(best, s);
-    bestCpu = std::min(bestCpu, cpu);
-  }
-  size_t h = 0;
-  for (char c : hit) h += size_t(c);
-  *hitFraction = rays.empty() ? 0 : double(h) / double(rays.size());
-  return Rate{double(rays.size()) / best, double(rays.size()) / std::max(1e-9, bestCpu)};
+  return RayRate(rays, threads, repeat, hitFraction, [scene](RTCIntersectContext *ctx, const RTCRay &ray) {
+    RTCRay r = ray;
+    rtcOccluded1(scene, ctx, &r);
+    return r.tfar < 0;
+  });
 }
 
 int RunScene(const std::string &file, size_t nRays, int threads, int spp, int repeat) {
