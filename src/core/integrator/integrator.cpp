@@ -59,18 +59,7 @@ struct LightDistribution::VoxelDistribution {
   }
   // Distribution1D::SampleDiscrete's choice and pmf, to the bit.
   int SampleDiscrete(float u, float *pmf) const {
-    const float *cdf = Cdf();
-    int first = 0, len = count + 1;
-    while (len > 0) {
-      const int half = len >> 1, middle = first + half;
-      if (cdf[middle] <= u) {
-        first = middle + 1;
-        len -= half + 1;
-      } else {
-        len = half;
-      }
-    }
-    const int offset = Clamp(first - 1, 0, count - 1);
+    const int offset = FindCdfInterval(Cdf(), count + 1, u);
     *pmf = DiscretePmf(offset);
     return offset;
   }

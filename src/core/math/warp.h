@@ -74,6 +74,23 @@ inline float PowerHeuristic(int nf, float fPdf, int ng, float gPdf) {
   return (f * f) / (f * f + g * g);
 }
 
+// Index of the last of the n + 1 = `size` cdf entries that is <= u, clamped
+// to [0, n - 1] (binary search): Distribution1D's, and that of tables that
+// keep their CDF elsewhere (the spatial light strategy's voxels).
+inline int FindCdfInterval(const float *cdf, int size, float u) {
+  int first = 0, len = size;
+  while (len > 0) {
+    int half = len >> 1, middle = first + half;
+    if (cdf[middle] <= u) {
+      first = middle + 1;
+      len -= half + 1;
+    } else {
+      len = half;
+    }
+  }
+  return Clamp(first - 1, 0, size - 2);
+}
+
 // Piecewise-constant 1D distribution (pbrt-v3's Distribution1D).
 struct Distribution1D {
   std::vector<float> func, cdf;
@@ -91,21 +108,7 @@ struct Distribution1D {
   }
   int Count() const { return int(func.size()); }
   // Index of the last cdf entry <= u, clamped to [0, n-1].
-  int FindInterval(float u) const {
-    int lo = 0, hi = int(cdf.size()) - 2;
-    // Binary search for the largest index with cdf[i] <= u.
-    int first = 0, len = int(cdf.size());
-    while (len > 0) {
-      int half = len >> 1, middle = first + half;
-      if (cdf[size_t(middle)] <= u) {
-        first = middle + 1;
-        len -= half + 1;
-      } else {
-        len = half;
-      }
-    }
-    return Clamp(first - 1, lo, hi);
-  }
+  int FindInterval(float u) const { return FindCdfInterval(cdf.data(), int(cdf.size()), u); }
   float SampleContinuous(float u, float *pdf, int *off = nullptr) const {
     int offset = FindInterval(u);
     if (off) *off = offset;
