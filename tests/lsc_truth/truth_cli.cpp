@@ -48,7 +48,11 @@ struct Args {
   std::vector<std::string> scenes;
   fs::path scenesDir = LSC_TRUTH_SCENES, work = "lsc_truth", exe = LSC_PBRT_EXE;
   std::vector<uint64_t> seeds;
-  std::vector<std::pair<std::string, std::string>> configs;  // name, flags
+  struct Config {
+    std::string name, flags;
+    std::vector<uint64_t> seeds;  // the configuration's own (name@seeds=flags) or --seeds
+  };
+  std::vector<Config> configs;
   std::map<std::string, int> gtSpp;
   int gtSppAll = 0;
   uint64_t gtSeed = 7;
@@ -97,6 +101,7 @@ const char *kUsage = R"(usage: lsc_truth [options]
   --lsc-pbrt PATH       the lsc-pbrt to test (default: the build's)
   --seeds LIST          LSC seeds, e.g. 1-10 or 1,4,9
   --configs LIST        run configurations "name=flags|name=flags" (e.g. "default=|lights=--lsc-objective lights");
+                        "name@1-5=flags" runs that configuration on its own seeds instead of --seeds
                         a configuration whose flags lsc-pbrt does not know is skipped with a message
   --gt-spp N|a=N,...    ground-truth spp for all scenes or per scene (default: the scene table)
   --gt-seed S           ground-truth seed (default 7)
@@ -171,8 +176,13 @@ bool ParseArgs(int argc, char **argv, const TruthCliDefaults &d, Args *a) {
     for (const SceneInfo &s : kScenes) a->scenes.push_back(s.name);
   a->seeds = ParseSeeds(seeds);
   for (const std::string &c : Split(configs, '|')) {
-    size_t eq = c.find('=');
-    a->configs.push_back({c.substr(0, eq), eq == std::string::npos ? "" : c.substr(eq + 1)});
+    const size_t eq = c.find('=');
+    Args::Config config{c.substr(0, eq), eq == std::string::npos ? "" : c.substr(eq + 1), a->seeds};
+    if (const size_t at = config.name.find('@'); at != std::string::npos) {
+      config.seeds = ParseSeeds(config.name.substr(at + 1));
+      config.name.resize(at);
+    }
+    a->configs.push_back(config);
   }
   return true;
 }
@@ -489,7 +499,7 @@ int RunScene(const Args &a, const std::string &name) {
   bool anyKnownFailing = false;
   std::vector<Row> rows;
   std::map<std::string, Optimum> optima;  // per bounds: computed (and printed) once per scene
-  for (const auto &[config, flags] : a.configs) {
+  for (const auto &[config, flags, seeds] : a.configs) {
     TruthBounds bounds = BoundsOf(flags);
     auto runOne = [&](uint64_t seed) {
       LscRunOptions ro;
@@ -501,8 +511,8 @@ int RunScene(const Args &a, const std::string &name) {
     };
     // The first run tells whether lsc-pbrt knows the configuration's flags.
     std::vector<LscRun> first;
-    if (!a.seeds.empty()) {
-      first.push_back(runOne(a.seeds[0]));
+    if (!seeds.empty()) {
+      first.push_back(runOne(seeds[0]));
       const LscRun &r = first[0];
       if (r.kind == LscRun::Kind::Error &&
           (r.message.find("unknown lsc setting") != std::string::npos || r.message.find("unknown option") != std::string::npos)) {
@@ -546,8 +556,8 @@ int RunScene(const Args &a, const std::string &name) {
     int runs = 0, held = 0, rejected = 0, rejectedWouldHold = 0, errors = 0, overMargin = 0, uncertain = 0;
     std::vector<int> kept;
     double seconds = 0, worstNoiseRatio = 0;
-    for (size_t si = 0; si < a.seeds.size(); ++si) {
-      uint64_t seed = a.seeds[si];
+    for (size_t si = 0; si < seeds.size(); ++si) {
+      uint64_t seed = seeds[si];
       LscRun r = si == 0 ? first[0] : runOne(seed);
       ++runs;
       seconds += r.seconds;

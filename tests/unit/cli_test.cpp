@@ -35,8 +35,23 @@ void WriteFile(const fs::path &p, const std::string &text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
-
 const fs::path kScenes = fs::path(LSC_SOURCE_DIR) / "scenes";
+
+// scenes/demo at half its resolution (160x120), written into dir: the LSC
+// tests below run a whole --lsc (buffers, pilots, verification) on it, a
+// quarter of the pixels keeps them to a few CPU seconds. The demo reads no
+// other file and the edit keeps every line where it is (the tests check
+// lights by line).
+fs::path HalfResolutionDemo(const fs::path &dir) {
+  std::string text = ReadFileBytes(kScenes / "demo/demo.pbrt");
+  const std::string film = "\"integer xresolution\" [ 320 ] \"integer yresolution\" [ 240 ]";
+  const size_t at = text.find(film);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, film.size(), "\"integer xresolution\" [ 160 ] \"integer yresolution\" [ 120 ]");
+  const fs::path p = dir / "demo.pbrt";
+  WriteFile(p, text);
+  return p;
+}
 
 }  // namespace
 
@@ -162,8 +177,9 @@ TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses an
   // floor, into the void, far away, facing up) change nothing and go at any
   // spp; merging the 2 coincident twin pairs (the optimum, 6 lights) needs
   // their per-pixel noise below the p99 bound, about 1024 spp.
+  const fs::path scene = HalfResolutionDemo(d);
   RunResult r = Run("--quiet --spp 64 --lsc --lsc-objective lights --lsc-max-spp 256 --lsc-out " + out.string() + " " +
-                    (kScenes / "demo/demo.pbrt").string());
+                    scene.string());
   REQUIRE_MESSAGE(r.exitCode == 0, r.output);
   REQUIRE(fs::exists(out));
   auto original = ParseFiles({(kScenes / "demo/demo.pbrt").string()});
@@ -183,7 +199,7 @@ TEST_CASE("cli: --lsc on the demo scene writes a reduced scene that re-parses an
 TEST_CASE("cli: --lsc with the time objective measures the speed-up, and Integrator lsc runs the same") {
   fs::path d = TempDir("lsctime");
   fs::path out = d / "demo.lsc.pbrt";
-  RunResult r = Run("--spp 32 --lsc --lsc-spp 32 --lsc-out " + out.string() + " " + (kScenes / "demo/demo.pbrt").string());
+  RunResult r = Run("--spp 32 --lsc --lsc-spp 32 --lsc-out " + out.string() + " " + HalfResolutionDemo(d).string());
   REQUIRE_MESSAGE(r.exitCode == 0, r.output);
   CHECK(r.output.find("predicted") != std::string::npos);
   const std::string json = ReadFileBytes(d / "demo.lsc.json");
@@ -197,7 +213,7 @@ TEST_CASE("cli: --lsc with the time objective measures the speed-up, and Integra
   }
   // The same from the scene file: Integrator "lsc" wrapping path (the demo
   // reads no other file, so a copy of it renders anywhere).
-  std::string text = ReadFileBytes(kScenes / "demo/demo.pbrt");
+  std::string text = ReadFileBytes(d / "demo.pbrt");
   const std::string line = "Integrator \"path\" \"integer maxdepth\" [ 5 ]";
   const size_t at = text.find(line);
   REQUIRE(at != std::string::npos);
