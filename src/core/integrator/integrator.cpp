@@ -70,6 +70,37 @@ void LightDistribution::VoxelDistributionDelete::operator()(const VoxelDistribut
   ::operator delete(const_cast<VoxelDistribution *>(d));
 }
 
+namespace {
+// The points pbrt-v3's spatial strategy samples in every voxel: Halton
+// point i in the voxel (bases 2, 3, 5) and u for Sample_Li (bases 7, 11).
+// The same for every voxel, so computed once.
+struct VoxelSamplePoints {
+  static constexpr int kCount = 128;
+  Vec3f t[kCount];
+  Vec2f u[kCount];
+  VoxelSamplePoints() {
+    for (int i = 0; i < kCount; ++i) {
+      t[i] = Vec3f(RadicalInverse(0, uint64_t(i)), RadicalInverse(1, uint64_t(i)), RadicalInverse(2, uint64_t(i)));
+      u[i] = Vec2f(RadicalInverse(3, uint64_t(i)), RadicalInverse(4, uint64_t(i)));
+    }
+  }
+  static const VoxelSamplePoints &Get() {
+    static const VoxelSamplePoints points;
+    return points;
+  }
+};
+
+// Sample i's term of light j's sum in a voxel: Li's luminance / pdf at
+// the voxel point with u[i] (0 when Sample_Li gives no density).
+float VoxelSampleTerm(const Light &light, const Interaction &intr, Vec2f u) {
+  float pdf = 0;
+  Vec3f wi;
+  VisibilityTester vis;
+  Spectrum Li = light.Sample_Li(intr, u, &wi, &pdf, &vis);
+  return pdf > 0 ? Li.Luminance() / pdf : 0.f;
+}
+}  // namespace
+
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                                      const SourceSpan &where)
     : scene_(scene) {
@@ -94,6 +125,20 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
         for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
         voxels_ = std::vector<std::atomic<const VoxelDistribution *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
         for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+        // A light that ignores the reference point (distant, infinite) has
+        // the same terms in every voxel: computed here, once. In a medium the
+        // vertices reach most voxels, and these lights' sin/cos and map
+        // lookups were a third of the voxel work (refs int-volpath-homog).
+        refFreeTerms_.assign(scene.lights.size() * VoxelSamplePoints::kCount, 0.f);
+        for (size_t j = 0; j < scene.lights.size(); ++j)
+          if (scene.lights[j]->Sample_LiIgnoresRef())
+            for (int i = 0; i < VoxelSamplePoints::kCount; ++i) {
+              Interaction intr;
+              intr.p = bounds_.pMin;
+              intr.wo = Vec3f(1, 0, 0);
+              refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)] =
+                  VoxelSampleTerm(*scene.lights[j], intr, VoxelSamplePoints::Get().u[i]);
+            }
       }
       break;
     case LightSampleStrategy::BVH: bvh_ = std::make_unique<LightBVH>(scene.lights); break;
@@ -186,25 +231,23 @@ const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size
                  Lerp(t.z, bounds_.pMin.z, bounds_.pMax.z));
   };
   Vec3f v0 = lerp(p0), v1 = lerp(p1);
-  const int nSamples = 128;
-  std::vector<float> contrib(scene_.lights.size(), 0.f);
-  for (int i = 0; i < nSamples; ++i) {
-    Vec3f t(RadicalInverse(0, uint64_t(i)), RadicalInverse(1, uint64_t(i)), RadicalInverse(2, uint64_t(i)));
+  const VoxelSamplePoints &pts = VoxelSamplePoints::Get();
+  const size_t nLights = scene_.lights.size();
+  std::vector<float> contrib(nLights, 0.f);
+  for (int i = 0; i < VoxelSamplePoints::kCount; ++i) {
+    const Vec3f &t = pts.t[i];
     Interaction intr;
     intr.p = Vec3f(Lerp(t.x, v0.x, v1.x), Lerp(t.y, v0.y, v1.y), Lerp(t.z, v0.z, v1.z));
     intr.wo = Vec3f(1, 0, 0);
-    Vec2f u(RadicalInverse(3, uint64_t(i)), RadicalInverse(4, uint64_t(i)));
-    for (size_t j = 0; j < scene_.lights.size(); ++j) {
-      float pdf;
-      Vec3f wi;
-      VisibilityTester vis;
-      Spectrum Li = scene_.lights[j]->Sample_Li(intr, u, &wi, &pdf, &vis);
-      if (pdf > 0) contrib[j] += Li.Luminance() / pdf;
+    for (size_t j = 0; j < nLights; ++j) {
+      const Light &light = *scene_.lights[j];
+      contrib[j] += light.Sample_LiIgnoresRef() ? refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)]
+                                                : VoxelSampleTerm(light, intr, pts.u[i]);
     }
   }
   double sum = 0;
   for (float c : contrib) sum += c;
-  float avg = float(sum / (double(nSamples) * double(contrib.size())));
+  float avg = float(sum / (double(VoxelSamplePoints::kCount) * double(contrib.size())));
   float minContrib = avg > 0 ? .001f * avg : 1.f;
   for (float &c : contrib) c = std::max(c, minContrib);
   return VoxelDistribution::Create(Distribution1D(contrib.data(), int(contrib.size())));

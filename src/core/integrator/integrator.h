@@ -132,6 +132,9 @@ class LightDistribution {
   Bounds3f bounds_;
   int nVoxels_[3] = {1, 1, 1};
   mutable std::vector<std::atomic<const VoxelDistribution *>> voxels_;
+  // Per light and voxel sample point: the sample's term when the light
+  // ignores the reference point (the same in every voxel), else unused.
+  std::vector<float> refFreeTerms_;
   std::unique_ptr<LightBVH> bvh_;
 };
 

@@ -95,6 +95,11 @@ class Light {
   // The light's LightBounds; false for lights without a finite position
   // (distant, infinite), which light samplers handle apart.
   virtual bool Bounds(LightBounds *) const { return false; }
+  // True when Sample_Li's radiance, direction and pdf do not depend on the
+  // reference point (distant and infinite lights: only the visibility
+  // tester does). The spatial light distribution then evaluates such a
+  // light once for all its voxels instead of 128 times per voxel.
+  virtual bool Sample_LiIgnoresRef() const { return false; }
 
   const int flags;
   const int nSamples;

@@ -170,6 +170,7 @@ class DistantLight : public Light {
     return L;
   }
   float Pdf_Li(const Interaction &, const Vec3f &, const Interaction *) const override { return 0; }
+  bool Sample_LiIgnoresRef() const override { return true; }
   Spectrum Power() const override { return L * Pi * worldRadius * worldRadius; }
   // Rays start on a disk of the world's radius facing the light direction.
   Spectrum Sample_Le(Vec2f u1, Vec2f, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
@@ -252,6 +253,7 @@ class InfiniteAreaLight : public Light {
     if (sinTheta == 0) return 0;
     return distribution.Pdf(Vec2f(phi * Inv2Pi, theta * InvPi)) / (2 * Pi * Pi * sinTheta);
   }
+  bool Sample_LiIgnoresRef() const override { return true; }
   Spectrum Le(const RayDifferential &ray) const override {
     if (constantL) return L0;  // no direction needed (most scenes' "infinite" has no map)
     Vec3f w = Normalize(worldToLight.ApplyVector(ray.d));
