@@ -33,6 +33,15 @@ class GridDensityMedium : public Medium {
     Vec3f s(p.x * float(nx_) - .5f, p.y * float(ny_) - .5f, p.z * float(nz_) - .5f);
     int ix = int(std::floor(s.x)), iy = int(std::floor(s.y)), iz = int(std::floor(s.z));
     float fx = s.x - float(ix), fy = s.y - float(iy), fz = s.z - float(iz);
+    // Inside, the eight samples are read without bounds tests (the tests
+    // and their branches were most of the lookup); the same values either way.
+    if (unsigned(ix) < unsigned(nx_ - 1) && unsigned(iy) < unsigned(ny_ - 1) && unsigned(iz) < unsigned(nz_ - 1)) {
+      const size_t sy = size_t(nx_), sz = size_t(nx_) * size_t(ny_);
+      const float *d = &density_[size_t(iz) * sz + size_t(iy) * sy + size_t(ix)];
+      float d00 = Lerp(fx, d[0], d[1]), d10 = Lerp(fx, d[sy], d[sy + 1]);
+      float d01 = Lerp(fx, d[sz], d[sz + 1]), d11 = Lerp(fx, d[sz + sy], d[sz + sy + 1]);
+      return Lerp(fz, Lerp(fy, d00, d10), Lerp(fy, d01, d11));
+    }
     auto D = [&](int x, int y, int z) {
       if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return 0.f;
       return density_[(size_t(z) * size_t(ny_) + size_t(y)) * size_t(nx_) + size_t(x)];
