@@ -110,7 +110,10 @@ struct Distribution1D {
   // Index of the last cdf entry <= u, clamped to [0, n-1].
   int FindInterval(float u) const { return FindCdfInterval(cdf.data(), int(cdf.size()), u); }
   float SampleContinuous(float u, float *pdf, int *off = nullptr) const {
-    int offset = FindInterval(u);
+    return SampleInInterval(FindInterval(u), u, pdf, off);
+  }
+  // SampleContinuous once u's interval (FindInterval(u)) is known.
+  float SampleInInterval(int offset, float u, float *pdf, int *off = nullptr) const {
     if (off) *off = offset;
     float du = u - cdf[size_t(offset)];
     if (cdf[size_t(offset) + 1] - cdf[size_t(offset)] > 0) du /= cdf[size_t(offset) + 1] - cdf[size_t(offset)];
@@ -130,6 +133,15 @@ struct Distribution1D {
 };
 
 // Piecewise-constant 2D distribution over [0,1]^2 (rows = v).
+//
+// Environment maps make large ones (pbrt-v3 builds the distribution at twice
+// the map's resolution: a 2048x1024 map gives 2048 rows of 4097 CDF values,
+// 64 MB with the function values), and there a row's binary search is a
+// chain of a dozen dependent cache misses. So every row also keeps each
+// kStride-th CDF value in a small table: the search runs there first, then
+// within one block of kStride values, both prefetched line by line. As the
+// CDF never decreases, that finds the interval the plain search finds; a
+// row that does decrease (negative texels) or has NaNs disables the table.
 struct Distribution2D {
   std::vector<Distribution1D> conditional;
   Distribution1D marginal;
@@ -140,12 +152,14 @@ struct Distribution2D {
     std::vector<float> m(static_cast<size_t>(nv), 0.f);
     for (int v = 0; v < nv; ++v) m[size_t(v)] = conditional[size_t(v)].funcInt;
     marginal = Distribution1D(m.data(), nv);
+    BuildCoarse(nu, nv);
   }
   Vec2f SampleContinuous(Vec2f u, float *pdf) const {
     float pdfs[2];
     int v;
     float d1 = marginal.SampleContinuous(u.y, &pdfs[1], &v);
-    float d0 = conditional[size_t(v)].SampleContinuous(u.x, &pdfs[0]);
+    const Distribution1D &row = conditional[size_t(v)];
+    float d0 = row.SampleInInterval(coarseCount_ ? RowInterval(v, u.x) : row.FindInterval(u.x), u.x, &pdfs[0]);
     *pdf = pdfs[0] * pdfs[1];
     return {d0, d1};
   }
@@ -154,6 +168,61 @@ struct Distribution2D {
     int iu = Clamp(int(p.x * float(nu)), 0, nu - 1), iv = Clamp(int(p.y * float(nv)), 0, nv - 1);
     if (marginal.funcInt == 0) return 0;
     return conditional[size_t(iv)].func[size_t(iu)] / marginal.funcInt;
+  }
+
+ private:
+  static constexpr int kStride = 32;     // CDF values per block (128 bytes)
+  static constexpr int kMinCount = 512;  // rows with fewer CDF values search directly
+  std::vector<float> coarse_;            // row v: cdf[0], cdf[kStride], ... (coarseCount_ each)
+  int coarseCount_ = 0;                  // 0: no table
+
+  void BuildCoarse(int nu, int nv) {
+    const int size = nu + 1;
+    if (size < kMinCount) return;
+    for (const Distribution1D &row : conditional)
+      for (int i = 1; i < size; ++i)
+        if (!(row.cdf[size_t(i)] >= row.cdf[size_t(i) - 1])) return;
+    const int count = (size + kStride - 1) / kStride;
+    coarse_.resize(size_t(nv) * size_t(count));
+    for (int v = 0; v < nv; ++v)
+      for (int k = 0; k < count; ++k)
+        coarse_[size_t(v) * size_t(count) + size_t(k)] = conditional[size_t(v)].cdf[size_t(k) * kStride];
+    coarseCount_ = count;
+  }
+  static void PrefetchLines(const float *p, int n) {
+    for (int i = 0; i < n; i += 16) __builtin_prefetch(p + i);
+    __builtin_prefetch(p + n - 1);
+  }
+  // The first index in [first, first + len) whose value exceeds u (first + len
+  // when none does), for values that never decrease.
+  static int FirstAbove(const float *c, int first, int len, float u) {
+    while (len > 0) {
+      int half = len >> 1, middle = first + half;
+      if (c[middle] <= u) {
+        first = middle + 1;
+        len -= half + 1;
+      } else {
+        len = half;
+      }
+    }
+    return first;
+  }
+  // Row v's FindInterval(u) through the table.
+  int RowInterval(int v, float u) const {
+    const float *coarse = &coarse_[size_t(v) * size_t(coarseCount_)];
+    const float *cdf = conditional[size_t(v)].cdf.data();
+    const int size = int(conditional[size_t(v)].cdf.size());
+    PrefetchLines(coarse, coarseCount_);
+    // k table values are <= u: cdf[(k - 1) kStride] <= u < cdf[k kStride],
+    // so the first CDF value above u is in ((k - 1) kStride, k kStride].
+    const int k = FirstAbove(coarse, 0, coarseCount_, u);
+    int above = 0;
+    if (k > 0) {
+      const int lo = (k - 1) * kStride + 1, hi = std::min(k * kStride, size);
+      PrefetchLines(cdf + lo, hi - lo);
+      above = FirstAbove(cdf, lo, hi - lo, u);
+    }
+    return Clamp(above - 1, 0, size - 2);
   }
 };
 

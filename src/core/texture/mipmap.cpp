@@ -207,6 +207,12 @@ T MIPMap<T>::Bilerp(int level, Vec2f st) const {
   float t = SaneCoordinate(st.y) * float(l.height) - 0.5f;
   int s0 = int(std::floor(s)), t0 = int(std::floor(t));
   float ds = s - float(s0), dt = t - float(t0);
+  // Away from the border the four texels need no wrap mode (Texel's Mod is
+  // two integer divisions each): read them directly, the same values.
+  if (s0 >= 0 && t0 >= 0 && s0 + 1 < l.width && t0 + 1 < l.height) {
+    const T *row0 = &l.texels[size_t(t0) * size_t(l.width) + size_t(s0)], *row1 = row0 + l.width;
+    return (1 - ds) * (1 - dt) * row0[0] + (1 - ds) * dt * row1[0] + ds * (1 - dt) * row0[1] + ds * dt * row1[1];
+  }
   return (1 - ds) * (1 - dt) * Texel(level, s0, t0) + (1 - ds) * dt * Texel(level, s0, t0 + 1) +
          ds * (1 - dt) * Texel(level, s0 + 1, t0) + ds * dt * Texel(level, s0 + 1, t0 + 1);
 }
