@@ -144,13 +144,98 @@ WorldEnd
   double s = 0, s2 = 0;
   const int n = 20000;
   for (int i = 0; i < n; ++i) {
-    sampler->StartPixel(Point2i{i % 16, i / 16 % 16});
+    // A pixel (a stream of the random sampler) per estimate: repeating 256
+    // pixels gave 256 distinct estimates, far fewer than se assumes.
+    sampler->StartPixel(Point2i{i % 256, i / 256});
     float t = Transmittance(*scene, a, b, *sampler).g;
     s += t;
     s2 += double(t) * t;
   }
   double mean = s / n, se = std::sqrt(std::max(0.0, s2 / n - mean * mean) / n);
   CHECK(std::abs(mean - std::exp(-1.0)) < 5 * se + 1e-3);
+}
+
+TEST_CASE("medium: grid medium tracking is unbiased for a varying, mostly empty density") {
+  // A 24x20x12 grid over [-1,1]^3 with two blobs and empty space around
+  // them: the majorant cells (up to 16 per axis, pbrt-v4-style; pbrt-v3 has
+  // one majorant) range from 0 to the maximum. Along a few rays, ratio
+  // tracking's mean Tr and delta tracking's escape frequency must both be
+  // exp(-sigma_t * the integral of the trilinear density along the ray).
+  const int nx = 24, ny = 20, nz = 12;
+  std::vector<float> d(size_t(nx) * ny * nz);
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        Vec3f c((x + .5f) / nx, (y + .5f) / ny, (z + .5f) / nz);
+        float a = 1 - 40 * LengthSquared(c - Vec3f(.3f, .4f, .5f)), b = 2 - 25 * LengthSquared(c - Vec3f(.7f, .6f, .4f));
+        d[(size_t(z) * ny + y) * nx + x] = std::max(0.f, a) + std::max(0.f, b);
+      }
+  // The trilinear reconstruction, as the medium's (zero outside the samples).
+  auto density = [&](Vec3f p) {
+    float s[3] = {p.x * nx - .5f, p.y * ny - .5f, p.z * nz - .5f};
+    int i0[3];
+    float f[3];
+    for (int k = 0; k < 3; ++k) i0[k] = int(std::floor(s[k])), f[k] = s[k] - float(i0[k]);
+    double v = 0;
+    for (int k = 0; k < 8; ++k) {
+      int x = i0[0] + (k & 1), y = i0[1] + (k >> 1 & 1), z = i0[2] + (k >> 2 & 1);
+      if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
+      double w = ((k & 1) ? f[0] : 1 - f[0]) * ((k >> 1 & 1) ? f[1] : 1 - f[1]) * ((k >> 2 & 1) ? f[2] : 1 - f[2]);
+      v += w * d[(size_t(z) * ny + y) * nx + x];
+    }
+    return v;
+  };
+  std::string values;
+  for (float v : d) values += std::to_string(v) + " ";
+  std::unique_ptr<SceneDescription> desc;
+  auto scene = Build(R"(
+MakeNamedMedium "blobs" "string type" "heterogeneous" "rgb sigma_a" [ 1 1 1 ] "rgb sigma_s" [ 2 2 2 ]
+  "point p0" [ -1 -1 -1 ] "point p1" [ 1 1 1 ] "integer nx" 24 "integer ny" 20 "integer nz" 12
+  "float density" [ )" + values + R"( ]
+)" + kHeader + R"(
+WorldBegin
+WorldEnd
+)", &desc);
+  REQUIRE(scene);
+  REQUIRE(scene->media.size() == 1);
+  REQUIRE(scene->media[0]);
+  const Medium &medium = *scene->media[0];
+  auto sampler = scene->sampler->Clone(9);
+  const Vec3f from[] = {Vec3f(-2, -.2f, 0), Vec3f(-1.5f, -1.5f, -1.2f), Vec3f(.1f, 2, .05f), Vec3f(2, .3f, -.1f)};
+  const Vec3f to[] = {Vec3f(2, .2f, 0), Vec3f(1.3f, 1.4f, 1.1f), Vec3f(.2f, -2, -.1f), Vec3f(-.5f, .1f, .2f)};
+  for (int r = 0; r < 4; ++r) {
+    CAPTURE(r);
+    // Optical depth by the midpoint rule in the grid's unit cube.
+    const int steps = 200000;
+    double tau = 0;
+    const Vec3f o = (from[r] + Vec3f(1, 1, 1)) * .5f, e = (to[r] + Vec3f(1, 1, 1)) * .5f;
+    for (int i = 0; i < steps; ++i) tau += density(o + (e - o) * ((float(i) + .5f) / float(steps)));
+    tau *= 3.0 * double(Length(to[r] - from[r])) / steps;
+    const double expected = std::exp(-tau);
+    Ray ray(from[r], to[r] - from[r], 1.f);
+    double s = 0, s2 = 0, escaped = 0;
+    const int n = 40000;
+    for (int i = 0; i < n; ++i) {
+      sampler->StartPixel(Point2i{i % 256, i / 256});  // a stream of its own per ray
+      float t = medium.Tr(ray, *sampler).g;
+      s += t;
+      s2 += double(t) * t;
+      MediumInteraction mi;
+      Spectrum w = medium.Sample(ray, *sampler, &mi);
+      if (!mi.IsValid()) {
+        escaped += 1;
+        CHECK(w.g == 1.f);
+      } else {
+        CHECK(w.g == doctest::Approx(2.f / 3.f));
+      }
+    }
+    const double mean = s / n, se = std::sqrt(std::max(0.0, s2 / n - mean * mean) / n);
+    const double pEsc = escaped / n, seEsc = std::sqrt(expected * (1 - expected) / n);
+    MESSAGE("ray " << r << ": exp(-tau) " << expected << ", ratio tracking " << mean << " +- " << se
+                   << ", delta tracking escapes " << pEsc << " +- " << seEsc);
+    CHECK(std::abs(mean - expected) < 5 * se + 1e-3);
+    CHECK(std::abs(pEsc - expected) < 5 * seEsc + 1e-3);
+  }
 }
 
 TEST_CASE("medium: bad heterogeneous media are reported, not built") {

@@ -1,9 +1,13 @@
 // GridDensityMedium ("heterogeneous"): sigma_a and sigma_s scaled by a
 // density d(p) trilinearly interpolated from an nx*ny*nz grid (x fastest)
 // spanning [p0, p1] in medium space (the CTM at MakeNamedMedium). As in
-// pbrt-v3, sigma_t must be grey (the majorant is one number), and
-// distances are sampled by delta tracking and transmittance estimated by
-// ratio tracking against the majorant sigma_t * max(d).
+// pbrt-v3, sigma_t must be grey, distances are sampled by delta tracking and
+// transmittance is estimated by ratio tracking. Unlike pbrt-v3, whose
+// majorant is sigma_t * max(d) over the whole grid, the majorant is
+// piecewise constant: the grid's cube is cut into up to 16^3 cells, each
+// with the largest density it can see, and the trackers walk those cells
+// (a 3D DDA). Empty space costs nothing and thin parts few steps; the
+// estimators stay unbiased (only the tentative collisions change).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -25,7 +29,7 @@ class GridDensityMedium : public Medium {
     float maxD = 0;
     for (float d : density_) maxD = std::max(maxD, d);
     invMajorant_ = (maxD > 0 && sigma_t_ > 0) ? 1 / (maxD * sigma_t_) : 0;
-    invMaxDensity_ = maxD > 0 ? 1 / maxD : 0;
+    BuildMajorants();
   }
 
   // Density at a point of the unit cube (grid coordinates in [0,1]^3).
@@ -59,24 +63,24 @@ class GridDensityMedium : public Medium {
     if (!Clip(ray, &mr, &t0, &t1)) return Spectrum(1.f);
     // Ratio tracking: each tentative collision multiplies Tr by the
     // probability that it is a null collision.
-    float tr = 1, t = t0;
-    for (;;) {
-      t -= std::log(1 - sampler.Get1D()) * invMajorant_;
-      if (t >= t1) break;
-      tr *= 1 - std::max(0.f, Density(mr(t)) * invMaxDensity_);
-      if (tr <= 0) break;
+    float tr = 1;
+    Track(mr, t0, t1, sampler, [&](float t, float invCellMax) {
+      tr *= std::max(0.f, 1 - Density(mr(t)) * invCellMax);
+      if (tr <= 0) return false;
       // Russian roulette once little light gets through, as pbrt-v3 does
       // (added there after the book): unbiased (a survivor is weighted by
       // 1 / (1 - q)), and a shadow ray deep in a dense cloud stops instead
-      // of stepping on for almost nothing. Without it the ratio tracking
-      // was 38 % of the corpus cloud's render and lsc-pbrt 0.73x pbrt-v3's
-      // speed there.
+      // of stepping on for almost nothing.
       if (tr < 0.1f) {
         const float q = std::max(0.05f, 1 - tr);
-        if (sampler.Get1D() < q) return Spectrum(0.f);
+        if (sampler.Get1D() < q) {
+          tr = 0;
+          return false;
+        }
         tr /= 1 - q;
       }
-    }
+      return true;
+    });
     return Spectrum(tr);
   }
 
@@ -84,23 +88,100 @@ class GridDensityMedium : public Medium {
     float t0, t1;
     Ray mr;
     if (!Clip(ray, &mr, &t0, &t1)) return Spectrum(1.f);
-    // Delta tracking: tentative collisions at the majorant rate; a real
-    // one with probability d(p) / max(d). The estimator's weight is then
+    // Delta tracking: a tentative collision is a real one with probability
+    // d(p) / (the cell's max d). The estimator's weight is then
     // sigma_s / sigma_t at a real collision and 1 when the ray gets through.
-    float t = t0;
-    for (;;) {
-      t -= std::log(1 - sampler.Get1D()) * invMajorant_;
-      if (t >= t1) break;
-      if (Density(mr(t)) * invMaxDensity_ > sampler.Get1D()) {
-        Vec3f d = Normalize(ray.d);
-        mi->Set(ray.o + d * t, -ray.d, ray.time, this, &phase_);
-        return sigma_s_ / sigma_t_;
-      }
-    }
-    return Spectrum(1.f);
+    bool scattered = false;
+    Track(mr, t0, t1, sampler, [&](float t, float invCellMax) {
+      if (!(Density(mr(t)) * invCellMax > sampler.Get1D())) return true;
+      Vec3f d = Normalize(ray.d);
+      mi->Set(ray.o + d * t, -ray.d, ray.time, this, &phase_);
+      scattered = true;
+      return false;
+    });
+    return scattered ? sigma_s_ / sigma_t_ : Spectrum(1.f);
   }
 
  private:
+  static constexpr int kMajorantCells = 16;  // per axis, at most (pbrt-v4's grid is 16^3 too)
+
+  // Each majorant cell's largest density sample among those the trilinear
+  // lookup reads anywhere in the cell, and one more on every side, so that a
+  // point that rounds across a cell face is still bounded by its cell.
+  void BuildMajorants() {
+    const int n[3] = {nx_, ny_, nz_};
+    int lo[3][kMajorantCells], hi[3][kMajorantCells];
+    for (int a = 0; a < 3; ++a) {
+      cells_[a] = std::min(kMajorantCells, n[a]);
+      for (int c = 0; c < cells_[a]; ++c) {
+        // Samples i and i + 1 serve the points with i <= x n - 1/2 < i + 1.
+        float x0 = float(c) / float(cells_[a]), x1 = float(c + 1) / float(cells_[a]);
+        lo[a][c] = std::max(0, int(std::floor(x0 * float(n[a]) - .5f)) - 1);
+        hi[a][c] = std::min(n[a] - 1, int(std::floor(x1 * float(n[a]) - .5f)) + 2);
+      }
+    }
+    majorant_.assign(size_t(cells_[0]) * size_t(cells_[1]) * size_t(cells_[2]), 0.f);
+    for (int cz = 0; cz < cells_[2]; ++cz)
+      for (int cy = 0; cy < cells_[1]; ++cy)
+        for (int cx = 0; cx < cells_[0]; ++cx) {
+          float m = 0;
+          for (int z = lo[2][cz]; z <= hi[2][cz]; ++z)
+            for (int y = lo[1][cy]; y <= hi[1][cy]; ++y) {
+              const float *row = &density_[(size_t(z) * size_t(ny_) + size_t(y)) * size_t(nx_)];
+              for (int x = lo[0][cx]; x <= hi[0][cx]; ++x) m = std::max(m, row[x]);
+            }
+          majorant_[(size_t(cz) * size_t(cells_[1]) + size_t(cy)) * size_t(cells_[0]) + size_t(cx)] = m;
+        }
+  }
+
+  // Tentative collisions along mr over [t0, t1]: the cells the ray crosses
+  // in order (3D DDA), in each exponential steps at the cell's rate
+  // sigma_t * max d; a step past the cell's exit restarts there (the
+  // exponential is memoryless) and cells without density are crossed
+  // without a sample. collide(t, 1 / cell's max d) returns false to stop.
+  template <typename Collide>
+  void Track(const Ray &mr, float t0, float t1, Sampler &sampler, Collide collide) const {
+    const Vec3f p = mr(t0);
+    int c[3], step[3];
+    float tNext[3], tDelta[3];
+    for (int a = 0; a < 3; ++a) {
+      const float res = float(cells_[a]);
+      c[a] = Clamp(int(p[a] * res), 0, cells_[a] - 1);
+      const float d = mr.d[a];
+      if (d > 0) {
+        step[a] = 1;
+        tNext[a] = t0 + (float(c[a] + 1) / res - p[a]) / d;
+        tDelta[a] = 1 / (res * d);
+      } else if (d < 0) {
+        step[a] = -1;
+        tNext[a] = t0 + (float(c[a]) / res - p[a]) / d;
+        tDelta[a] = -1 / (res * d);
+      } else {
+        step[a] = 0;
+        tNext[a] = tDelta[a] = INFINITY;
+      }
+    }
+    float t = t0;
+    for (;;) {
+      const int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+      const float tExit = std::min(tNext[a], t1);
+      const float m = majorant_[(size_t(c[2]) * size_t(cells_[1]) + size_t(c[1])) * size_t(cells_[0]) + size_t(c[0])];
+      if (m > 0) {
+        const float invRate = 1 / (sigma_t_ * m), invM = 1 / m;
+        for (;;) {
+          t -= std::log(1 - sampler.Get1D()) * invRate;
+          if (t >= tExit) break;
+          if (!collide(t, invM)) return;
+        }
+      }
+      if (tExit >= t1) return;
+      t = tExit;
+      c[a] += step[a];
+      if (c[a] < 0 || c[a] >= cells_[a]) return;
+      tNext[a] += tDelta[a];
+    }
+  }
+
   // The ray with unit world direction mapped to medium space (so its t is
   // world distance) and clipped to the grid's unit cube: [*t0, *t1].
   bool Clip(const Ray &ray, Ray *mr, float *t0, float *t1) const {
@@ -128,7 +209,9 @@ class GridDensityMedium : public Medium {
   }
 
   Spectrum sigma_a_, sigma_s_;
-  float sigma_t_ = 0, invMajorant_ = 0, invMaxDensity_ = 0;
+  float sigma_t_ = 0, invMajorant_ = 0;  // invMajorant_ = 0: no density or no attenuation
+  int cells_[3] = {1, 1, 1};
+  std::vector<float> majorant_;  // max density per cell, x fastest
   HenyeyGreenstein phase_;
   int nx_, ny_, nz_;
   Transform worldToMedium_;
