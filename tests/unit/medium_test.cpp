@@ -167,7 +167,8 @@ TEST_CASE("medium: grid medium tracking is unbiased for a varying, mostly empty 
     for (int y = 0; y < ny; ++y)
       for (int x = 0; x < nx; ++x) {
         Vec3f c((x + .5f) / nx, (y + .5f) / ny, (z + .5f) / nz);
-        float a = 1 - 40 * LengthSquared(c - Vec3f(.3f, .4f, .5f)), b = 2 - 25 * LengthSquared(c - Vec3f(.7f, .6f, .4f));
+        float a = 1 - 40 * LengthSquared(c - Vec3f(.3f, .4f, .5f));
+        float b = 2 - 25 * LengthSquared(c - Vec3f(.7f, .6f, .4f));
         d[(size_t(z) * ny + y) * nx + x] = std::max(0.f, a) + std::max(0.f, b);
       }
   // The trilinear reconstruction, as the medium's (zero outside the samples).
@@ -185,17 +186,16 @@ TEST_CASE("medium: grid medium tracking is unbiased for a varying, mostly empty 
     }
     return v;
   };
-  std::string values;
-  for (float v : d) values += std::to_string(v) + " ";
-  std::unique_ptr<SceneDescription> desc;
-  auto scene = Build(R"(
+  std::string text = R"(
 MakeNamedMedium "blobs" "string type" "heterogeneous" "rgb sigma_a" [ 1 1 1 ] "rgb sigma_s" [ 2 2 2 ]
   "point p0" [ -1 -1 -1 ] "point p1" [ 1 1 1 ] "integer nx" 24 "integer ny" 20 "integer nz" 12
-  "float density" [ )" + values + R"( ]
-)" + kHeader + R"(
-WorldBegin
-WorldEnd
-)", &desc);
+  "float density" [ )";
+  for (float v : d) text += std::to_string(v) + " ";
+  text += "]\n";
+  text += kHeader;
+  text += "WorldBegin\nWorldEnd\n";
+  std::unique_ptr<SceneDescription> desc;
+  auto scene = Build(text, &desc);
   REQUIRE(scene);
   REQUIRE(scene->media.size() == 1);
   REQUIRE(scene->media[0]);

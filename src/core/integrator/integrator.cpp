@@ -136,8 +136,8 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
               Interaction intr;
               intr.p = bounds_.pMin;
               intr.wo = Vec3f(1, 0, 0);
-              refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)] =
-                  VoxelSampleTerm(*scene.lights[j], intr, VoxelSamplePoints::Get().u[i]);
+              refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)] = VoxelSampleTerm(*scene.lights[j], intr,
+                                                                                         VoxelSamplePoints::Get().u[i]);
             }
       }
       break;
