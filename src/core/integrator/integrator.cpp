@@ -1,6 +1,8 @@
 #include "integrator/integrator.h"
 
 #include <algorithm>
+#include <array>
+#include <memory>
 #include <new>
 
 #include "math/warp.h"
@@ -42,28 +44,24 @@ bool FindLightSampleStrategy(const std::string &name, LightSampleStrategy *out) 
   return false;
 }
 
-// Header, then cdf[0..n] and func[0..n-1] (n = count) in the same block.
+// Header, then cdf[0..n] and pmf[0..n-1] (n = count) in the same block.
+// The pmfs are Distribution1D::DiscretePDF's, computed once.
 struct LightDistribution::VoxelDistribution {
-  float funcInt;
   int count;
   const float *Cdf() const { return reinterpret_cast<const float *>(this + 1); }
-  const float *Func() const { return Cdf() + count + 1; }
+  const float *Pmf() const { return Cdf() + count + 1; }
+  static void Fill(const Distribution1D &d, float *cdf, float *pmf) {
+    std::copy(d.cdf.begin(), d.cdf.end(), cdf);
+    for (int i = 0; i < d.Count(); ++i) pmf[i] = d.DiscretePDF(i);
+  }
   static VoxelDistribution *Create(const Distribution1D &d) {
     const int n = d.Count();
     void *mem = ::operator new(sizeof(VoxelDistribution) + sizeof(float) * size_t(2 * n + 1));
-    auto *v = new (mem) VoxelDistribution{d.funcInt, n};
+    auto *v = new (mem) VoxelDistribution{n};
     float *cdf = reinterpret_cast<float *>(v + 1);
-    std::copy(d.cdf.begin(), d.cdf.end(), cdf);
-    std::copy(d.func.begin(), d.func.end(), cdf + n + 1);
+    Fill(d, cdf, cdf + n + 1);
     return v;
   }
-  // Distribution1D::SampleDiscrete's choice and pmf, to the bit.
-  int SampleDiscrete(float u, float *pmf) const {
-    const int offset = FindCdfInterval(Cdf(), count + 1, u);
-    *pmf = DiscretePmf(offset);
-    return offset;
-  }
-  float DiscretePmf(int i) const { return funcInt > 0 ? Func()[i] / (funcInt * float(count)) : 0; }
 };
 
 void LightDistribution::VoxelDistributionDelete::operator()(const VoxelDistribution *d) const {
@@ -101,6 +99,38 @@ float VoxelSampleTerm(const Light &light, const Interaction &intr, Vec2f u) {
 }
 }  // namespace
 
+// A voxel's cdf[0..n] and pmf[0..n-1] for n <= MaxLights lights, published
+// by `state` (kEmpty -> kWriting by the one thread that stores it ->
+// kReady); a thread that finds it not ready computes its own copy, which is
+// identical.
+template <int MaxLights>
+struct alignas(4 * (2 * MaxLights + 2)) LightDistribution::FlatVoxel {
+  static constexpr uint32_t kEmpty = 0, kWriting = 1, kReady = 2;
+  std::atomic<uint32_t> state{kEmpty};
+  float values[2 * MaxLights + 1];
+};
+static_assert(sizeof(std::atomic<uint32_t>) == 4 && alignof(std::atomic<uint32_t>) <= 4);
+
+template <int MaxLights>
+const LightDistribution::FlatVoxel<MaxLights> &LightDistribution::FlatEntry(FlatVoxel<MaxLights> *table,
+                                                                            size_t index) const {
+  using Entry = FlatVoxel<MaxLights>;
+  Entry &e = table[index];
+  if (e.state.load(std::memory_order_acquire) == Entry::kReady) return e;
+  std::unique_ptr<const VoxelDistribution, VoxelDistributionDelete> d(ComputeVoxel(index));
+  uint32_t expected = Entry::kEmpty;
+  if (e.state.compare_exchange_strong(expected, Entry::kWriting, std::memory_order_acquire)) {
+    std::copy(d->Cdf(), d->Cdf() + 2 * d->count + 1, e.values);
+    e.state.store(Entry::kReady, std::memory_order_release);
+    return e;
+  }
+  // Another thread is storing (or has stored) the same values: this call
+  // uses its own, from a per-thread entry.
+  thread_local Entry mine;
+  std::copy(d->Cdf(), d->Cdf() + 2 * d->count + 1, mine.values);
+  return mine;
+}
+
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                                      const SourceSpan &where)
     : scene_(scene) {
@@ -123,8 +153,15 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
         float bmax = std::max(diag.x, std::max(diag.y, diag.z));
         const int maxVoxels = 64;
         for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
-        voxels_ = std::vector<std::atomic<const VoxelDistribution *>>(size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2]);
-        for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+        const size_t count = size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2];
+        if (scene.lights.size() <= 3) {
+          smallFlat_.reset(new FlatVoxel<3>[count]);
+        } else if (scene.lights.size() <= 7) {
+          largeFlat_.reset(new FlatVoxel<7>[count]);
+        } else {
+          voxels_ = std::vector<std::atomic<const VoxelDistribution *>>(count);
+          for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
+        }
         // A light that ignores the reference point (distant, infinite) has
         // the same terms in every voxel: computed here, once. In a medium the
         // vertices reach most voxels, and these lights' sin/cos and map
@@ -167,7 +204,11 @@ SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u, 
     return s;
   }
   if (spatial_) {
-    const int i = Voxel(p).SampleDiscrete(u, &s.pmf);
+    const float *cdf, *pmf;
+    VoxelTables(p, &cdf, &pmf);
+    // Distribution1D::SampleDiscrete's choice and pmf, to the bit.
+    const int i = FindCdfInterval(cdf, int(scene_.lights.size()) + 1, u);
+    s.pmf = pmf[i];
     if (s.pmf > 0) {
       s.light = scene_.lights[size_t(i)].get();
       s.index = i;
@@ -188,12 +229,33 @@ float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light,
     const float a = BvhPowerShare();
     return a * distrib_.DiscretePDF(int(i)) + (1 - a) * bvh_->Pmf(p, n, light, horizon);
   }
-  if (spatial_) return Voxel(p).DiscretePmf(int(i));
+  if (spatial_) {
+    const float *cdf, *pmf;
+    VoxelTables(p, &cdf, &pmf);
+    return pmf[i];
+  }
   return distrib_.Count() == int(count) ? distrib_.DiscretePDF(int(i)) : 1.f / float(count);  // as ChooseLight
 }
 
 void LightDistribution::Prefetch(const Vec3f &p) const {
-  if (spatial_) __builtin_prefetch(&voxels_[VoxelIndex(p)]);
+  if (!spatial_) return;
+  const size_t index = VoxelIndex(p);
+  if (smallFlat_) __builtin_prefetch(&smallFlat_[index]);
+  else if (largeFlat_) __builtin_prefetch(&largeFlat_[index]);
+  else __builtin_prefetch(&voxels_[index]);
+}
+
+void LightDistribution::VoxelTables(const Vec3f &p, const float **cdf, const float **pmf) const {
+  const size_t n = scene_.lights.size();
+  if (smallFlat_) {
+    *cdf = FlatEntry(smallFlat_.get(), VoxelIndex(p)).values;
+  } else if (largeFlat_) {
+    *cdf = FlatEntry(largeFlat_.get(), VoxelIndex(p)).values;
+  } else {
+    const VoxelDistribution &d = Voxel(p);
+    *cdf = d.Cdf();
+  }
+  *pmf = *cdf + n + 1;
 }
 
 LightDistribution::~LightDistribution() {

@@ -114,7 +114,7 @@ class LightDistribution {
 
  private:
   // One voxel's distribution over the lights in a single allocation: the
-  // CDF and the function values follow the header. Next-event estimation
+  // CDF and each light's pmf follow the header. Next-event estimation
   // reads it at every path vertex; a Distribution1D there cost two more
   // dependent cache misses (its two vectors), and light selection was 17 %
   // of the refs cornell box's profile. Samples exactly as Distribution1D.
@@ -122,6 +122,20 @@ class LightDistribution {
   struct VoxelDistributionDelete {
     void operator()(const VoxelDistribution *d) const;
   };
+  // With few lights (a quad light is two) a voxel's distribution fits in a
+  // cache line: it is kept in the voxel's own entry of a flat table, so
+  // that a vertex costs one cache miss, which Prefetch starts early,
+  // instead of the slot's and then the distribution's (56 % of light
+  // selection's time on the refs cornell box was that second, dependent
+  // miss). The table is allocated whole: 64^3 voxels take 8 MB (32-byte
+  // entries), where pbrt-v3's voxel hash table takes 16 MB.
+  template <int MaxLights>
+  struct FlatVoxel;
+  template <int MaxLights>
+  const FlatVoxel<MaxLights> &FlatEntry(FlatVoxel<MaxLights> *table, size_t index) const;
+  // The CDF (count + 1 values) and the pmfs (count) of the voxel holding p,
+  // wherever they are kept.
+  void VoxelTables(const Vec3f &p, const float **cdf, const float **pmf) const;
   size_t VoxelIndex(const Vec3f &p) const;
   const VoxelDistribution &Voxel(const Vec3f &p) const;
   const VoxelDistribution *ComputeVoxel(size_t index) const;
@@ -131,6 +145,10 @@ class LightDistribution {
   Distribution1D distrib_;
   Bounds3f bounds_;
   int nVoxels_[3] = {1, 1, 1};
+  // One of the three holds the spatial voxels: a flat table when the
+  // lights fit in its entries, else lazily allocated distributions.
+  std::unique_ptr<FlatVoxel<3>[]> smallFlat_;  // up to 3 lights: 32-byte entries
+  std::unique_ptr<FlatVoxel<7>[]> largeFlat_;  // up to 7: 64-byte entries
   mutable std::vector<std::atomic<const VoxelDistribution *>> voxels_;
   // Per light and voxel sample point: the sample's term when the light
   // ignores the reference point (the same in every voxel), else unused.
