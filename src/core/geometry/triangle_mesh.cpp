@@ -91,23 +91,35 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
   Vec3f pError = Gamma(7) * pAbsSum;
   Vec3f pHit = b0 * p0 + b1 * p1 + b2 * p2;
   Vec2f uvHit = uv[0] * b0 + uv[1] * b1 + uv[2] * b2;
-  si->Set(pHit, pError, uvHit, wo, dpdu, dpdv, Vec3f(), Vec3f(), time, false);
-  si->n = si->shading.n = Normalize(Cross(dp02, dp12));
+  si->p = pHit;
+  si->pError = pError;
+  si->uv = uvHit;
+  si->wo = wo;
+  si->time = time;
+  si->dpdu = dpdu;
+  si->dpdv = dpdv;
+  si->dndu = si->dndv = Vec3f();
   si->faceIndex = faceIndices.empty() ? 0 : faceIndices[size_t(tri)];
+  // The frame is built in locals and stored once. pbrt-v3's
+  // SurfaceInteraction constructor would first set n = normalize(dpdu x
+  // dpdv), which the face normal replaces at once: that square root and
+  // division are skipped, everything else is computed as pbrt-v3 does.
+  Vec3f ng = Normalize(Cross(dp02, dp12));
+  ShadingFrame shading{ng, dpdu, dpdv, Vec3f(), Vec3f()};
   if (!n.empty() || !s.empty()) {
     Vec3f ns;
     if (!n.empty()) {
       ns = b0 * n[size_t(v[0])] + b1 * n[size_t(v[1])] + b2 * n[size_t(v[2])];
-      ns = LengthSquared(ns) > 0 ? Normalize(ns) : si->n;
+      ns = LengthSquared(ns) > 0 ? Normalize(ns) : ng;
     } else {
-      ns = si->n;
+      ns = ng;
     }
     Vec3f ss;
     if (!s.empty()) {
       ss = b0 * s[size_t(v[0])] + b1 * s[size_t(v[1])] + b2 * s[size_t(v[2])];
-      if (LengthSquared(ss) == 0) ss = si->dpdu;
+      if (LengthSquared(ss) == 0) ss = dpdu;
     } else {
-      ss = si->dpdu;
+      ss = dpdu;
     }
     Vec3f ts = Cross(ss, ns);
     if (LengthSquared(ts) > 0) {
@@ -128,10 +140,14 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
         dndv = (-duv12.x * dn1 + duv02.x * dn2) * invDet;
       }
     }
-    si->SetShadingGeometry(ss, ts, dndu, dndv, true);
+    // SurfaceInteraction::SetShadingGeometry(ss, ts, dndu, dndv, true)
+    shading = {Normalize(Cross(ss, ts)), ss, ts, dndu, dndv};
+    ng = FaceForward(ng, shading.n);
   }
-  if (!n.empty()) si->n = FaceForward(si->n, si->shading.n);
-  else if (reverseOrientation ^ transformSwapsHandedness) si->n = si->shading.n = -si->n;
+  if (!n.empty()) ng = FaceForward(ng, shading.n);
+  else if (reverseOrientation ^ transformSwapsHandedness) shading.n = ng = -ng;
+  si->n = ng;
+  si->shading = shading;
 }
 
 Bounds3f Triangle::WorldBound() const {
