@@ -166,20 +166,40 @@ class Curve : public AnalyticShape {
   }
   using Shape::Sample;
 
-  bool Intersect(const Ray &wr, float *tHit) const override {
+  bool Intersect(const Ray &wr, float *tHit) const override { return IntersectPieces(0, NumPrimitives(), wr, tHit); }
+  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
+    ComputePiecesInteraction(0, NumPrimitives(), wr, tHit, si);
+  }
+  // Each piece is an Embree primitive.
+  int NumPrimitives() const override { return int(pieces.size()); }
+  Bounds3f PrimitiveWorldBound(int piece) const override {
+    return objectToWorld.ApplyBounds(pieces[size_t(piece)].bound);
+  }
+  bool IntersectPrimitive(int piece, const Ray &wr, float *tHit) const override {
+    return IntersectPieces(piece, piece + 1, wr, tHit);
+  }
+  void ComputePrimitiveInteraction(int piece, const Ray &wr, float tHit, SurfaceInteraction *si) const override {
+    ComputePiecesInteraction(piece, piece + 1, wr, tHit, si);
+  }
+
+  const CurveType type;
+
+ private:
+  bool IntersectPieces(int first, int last, const Ray &wr, float *tHit) const {
     CurveHit h;
-    if (!Closest(wr, &h)) return false;
+    if (!Closest(wr, first, last, &h)) return false;
     *tHit = h.t;
     return true;
   }
 
-  void ComputeInteraction(const Ray &wr, float tHit, SurfaceInteraction *si) const override {
-    // Re-find the hit (Intersect only reports t): restrict the ray to just past tHit.
+  // The hit at tHit among pieces [first, last), found again (intersection
+  // only reports t) on the ray cut just past tHit, and its frame.
+  void ComputePiecesInteraction(int first, int last, const Ray &wr, float tHit, SurfaceInteraction *si) const {
     Ray r = wr;
     r.tMax = tHit * (1 + 1e-4f) + 1e-6f;
     CurveHit h;
     Ray ro = worldToObject.ApplyRay(wr);
-    if (!Closest(r, &h)) {  // should not happen; produce a sane frame anyway
+    if (!Closest(r, first, last, &h)) {  // should not happen; produce a sane frame anyway
       h = {tHit, 0.5f, 0.5f, 0, segments[0].Width(0.5f), segments[0].n[0], {}};
     }
     const BezierSegment &s = segments[size_t(h.segment)];
@@ -207,9 +227,6 @@ class Curve : public AnalyticShape {
     TransformInteraction(objectToWorld, si);
   }
 
-  const CurveType type;
-
- private:
   void PieceControlPoints(const Piece &p, Vec3f cp[4]) const {
     const Vec3f *c = segments[size_t(p.segment)].cp;
     cp[0] = Blossom(c, p.uMin, p.uMin, p.uMin);
@@ -244,7 +261,8 @@ class Curve : public AnalyticShape {
     return f;
   }
 
-  bool Closest(const Ray &wr, CurveHit *best) const {
+  // The nearest hit among pieces [first, last) (the first of them on a tie).
+  bool Closest(const Ray &wr, int first, int last, CurveHit *best) const {
     Ray r = worldToObject.ApplyRay(wr);
     float rayLength = Length(r.d);
     if (rayLength == 0) return false;
@@ -252,7 +270,8 @@ class Curve : public AnalyticShape {
     float tMax = r.tMax;
     // Ray-space box per piece is exact enough; test object-space boxes first.
     Vec3f invD(1 / r.d.x, 1 / r.d.y, 1 / r.d.z);
-    for (const Piece &p : pieces) {
+    for (int i = first; i < last; ++i) {
+      const Piece &p = pieces[size_t(i)];
       if (!RayHitsBox(r.o, invD, p.bound, tMax)) continue;
       const BezierSegment &s = segments[size_t(p.segment)];
       RayFrame frame = MakeFrame(r, s);

@@ -90,6 +90,16 @@ class AnalyticShape : public Shape {
   // holding the shape ("world" here).
   virtual bool Intersect(const Ray &r, float *tHit) const = 0;
   virtual void ComputeInteraction(const Ray &r, float tHit, SurfaceInteraction *si) const = 0;
+  // The Embree primitives the shape is made of: one by default; a curve
+  // gives each of its pieces, so that Embree's BVH culls them (pbrt-v3
+  // makes each piece its own shape) instead of a loop over all of them per
+  // ray. The calls taking a primitive see only that one.
+  virtual int NumPrimitives() const { return 1; }
+  virtual Bounds3f PrimitiveWorldBound(int) const { return WorldBound(); }
+  virtual bool IntersectPrimitive(int, const Ray &r, float *tHit) const { return Intersect(r, tHit); }
+  virtual void ComputePrimitiveInteraction(int, const Ray &r, float tHit, SurfaceInteraction *si) const {
+    ComputeInteraction(r, tHit, si);
+  }
 
   Transform objectToWorld, worldToObject;
 };

@@ -207,7 +207,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
     float u = rh.hit.u, v = rh.hit.v;
     g->mesh->ComputeInteraction(int(rh.hit.primID), 1 - u - v, u, v, -local.d, r.time, si);
   } else {
-    g->analytic->ComputeInteraction(local, tHit, si);
+    g->analytic->ComputePrimitiveInteraction(int(rh.hit.primID), local, tHit, si);
   }
   if (inst) TransformInteraction(instanceToWorld, si);
   si->wo = -r.d;  // pbrt-v3 keeps wo unnormalised
@@ -255,7 +255,8 @@ void SetPaddedBounds(const Bounds3f &b, const RTCBoundsFunctionArguments *args) 
 }
 
 void AnalyticBounds(const RTCBoundsFunctionArguments *args) {
-  SetPaddedBounds(static_cast<const AnalyticShape *>(args->geometryUserPtr)->WorldBound(), args);
+  SetPaddedBounds(static_cast<const AnalyticShape *>(args->geometryUserPtr)->PrimitiveWorldBound(int(args->primID)),
+                  args);
 }
 
 void AnalyticIntersect(const RTCIntersectFunctionNArguments *args) {
@@ -265,7 +266,7 @@ void AnalyticIntersect(const RTCIntersectFunctionNArguments *args) {
   Ray r(Vec3f(rh->ray.org_x, rh->ray.org_y, rh->ray.org_z), Vec3f(rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z),
         rh->ray.tfar);
   float t;
-  if (!shape->Intersect(r, &t) || t <= rh->ray.tnear) return;
+  if (!shape->IntersectPrimitive(int(args->primID), r, &t) || t <= rh->ray.tnear) return;
   rh->ray.tfar = t;
   rh->hit.u = 0;
   rh->hit.v = 0;
@@ -281,7 +282,7 @@ void AnalyticOccluded(const RTCOccludedFunctionNArguments *args) {
   RTCRay *ray = reinterpret_cast<RTCRay *>(args->ray);
   Ray r(Vec3f(ray->org_x, ray->org_y, ray->org_z), Vec3f(ray->dir_x, ray->dir_y, ray->dir_z), ray->tfar);
   float t;
-  if (shape->Intersect(r, &t) && t > ray->tnear) ray->tfar = -INFINITY;
+  if (shape->IntersectPrimitive(int(args->primID), r, &t) && t > ray->tnear) ray->tfar = -INFINITY;
 }
 
 // Alpha cut-outs (pbrt-v3: a hit where the alpha texture is 0 is ignored).
@@ -688,7 +689,7 @@ class Builder {
       }
     } else {
       geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
-      rtcSetGeometryUserPrimitiveCount(geom, 1);
+      rtcSetGeometryUserPrimitiveCount(geom, unsigned(r.analytic->NumPrimitives()));
       rtcSetGeometryUserData(geom, r.analytic.get());
       rtcSetGeometryBoundsFunction(geom, AnalyticBounds, nullptr);
       rtcSetGeometryIntersectFunction(geom, AnalyticIntersect);
