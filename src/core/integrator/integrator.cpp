@@ -347,7 +347,7 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
       }
       Ray ray = it.SpawnRay(wi);
       SurfaceInteraction lightIsect;
-      bool found = scene.Intersect(ray, &lightIsect);
+      bool found = scene.IntersectEmitter(ray, light, &lightIsect);  // lightIsect only if on `light`
       Spectrum Le(0.f);
       if (found) {
         if (lightIsect.areaLight == &light) {

@@ -69,6 +69,12 @@ class Scene {
 
   // Closest hit; fills si (with material and area light). Counts a ray.
   bool Intersect(const Ray &ray, SurfaceInteraction *si) const;
+  // The same when the caller only wants the hit if it is on `light`
+  // (next-event estimation's BSDF-sampled ray): si is filled, exactly as
+  // Intersect fills it, only then; elsewhere si->areaLight is null and the
+  // rest of si is left as it was. Most such rays miss the light, and the
+  // hit point's frame is what a hit costs most.
+  bool IntersectEmitter(const Ray &ray, const Light &light, SurfaceInteraction *si) const;
   // Any hit (shadow rays). Counts a ray.
   bool IntersectP(const Ray &ray) const;
   void WorldBound(Vec3f *center, float *radius) const;

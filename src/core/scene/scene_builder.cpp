@@ -174,40 +174,57 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->flags = 0;
 }
 
-bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
-  CountRay();
-  if (!EmbreeAcceptsRay(r)) {
-    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
-    return false;
-  }
+namespace {
+// An Embree hit and the geometry it is on.
+struct EmbreeHit {
+  RTCRayHit rh;
+  const GeometryRecord *g = nullptr;
+  const GeometryRecord *inst = nullptr;
+};
+}  // namespace
+
+// Closest hit of r in `root` (counted, blamed); false when there is none.
+static bool TraceClosest(const Scene &scene, RTCScene root, const Ray &r, float time01, EmbreeHit *h) {
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
-  RTCRayHit rh;
-  FillRay(r, EmbreeTime(r.time, motionTime0, motionTime1), &rh.ray);
+  RTCRayHit &rh = h->rh;
+  FillRay(r, time01, &rh.ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(root, &ictx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  const GeometryRecord *g;
-  const GeometryRecord *inst = nullptr;
   if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
-    inst = &rootGeoms[rh.hit.instID[0]];
-    g = &objects[size_t(inst->object)].geoms[rh.hit.geomID];
+    h->inst = &scene.rootGeoms[rh.hit.instID[0]];
+    h->g = &scene.objects[size_t(h->inst->object)].geoms[rh.hit.geomID];
   } else {
-    g = &rootGeoms[rh.hit.geomID];
+    h->g = &scene.rootGeoms[rh.hit.geomID];
   }
-  BlameHitShape(g->shape);
+  BlameHitShape(h->g->shape);
+  return true;
+}
+
+// The area light at a hit, if any.
+static const AreaLight *HitAreaLight(const Scene &scene, const EmbreeHit &h) {
+  const GeometryRecord *g = h.g;
+  if (g->firstLight < 0) return nullptr;
+  size_t li = size_t(g->firstLight) + (g->kind == GeometryRecord::Kind::Mesh ? h.rh.hit.primID : 0);
+  return li < scene.areaLightTable.size() ? scene.areaLightTable[li] : nullptr;
+}
+
+// Fills si for the hit h of r.
+static void FillInteraction(const Ray &r, const EmbreeHit &h, const AreaLight *areaLight, SurfaceInteraction *si) {
+  const GeometryRecord *g = h.g, *inst = h.inst;
   // A moving instance's frame at the ray's time (Embree found the hit in it).
   Transform instanceToWorld;
   if (inst) instanceToWorld = inst->motion ? inst->motion->Interpolate(r.time) : inst->instanceToWorld;
   Ray local = inst ? Inverse(instanceToWorld).ApplyRay(r) : r;
-  float tHit = rh.ray.tfar;
+  float tHit = h.rh.ray.tfar;
   *si = SurfaceInteraction();
   if (g->kind == GeometryRecord::Kind::Mesh) {
-    float u = rh.hit.u, v = rh.hit.v;
-    g->mesh->ComputeInteraction(int(rh.hit.primID), 1 - u - v, u, v, -local.d, r.time, si);
+    float u = h.rh.hit.u, v = h.rh.hit.v;
+    g->mesh->ComputeInteraction(int(h.rh.hit.primID), 1 - u - v, u, v, -local.d, r.time, si);
   } else {
-    g->analytic->ComputePrimitiveInteraction(int(rh.hit.primID), local, tHit, si);
+    g->analytic->ComputePrimitiveInteraction(int(h.rh.hit.primID), local, tHit, si);
   }
   if (inst) TransformInteraction(instanceToWorld, si);
   si->wo = -r.d;  // pbrt-v3 keeps wo unnormalised
@@ -218,11 +235,32 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   } else {
     si->mediumInside = si->mediumOutside = r.medium;
   }
-  si->areaLight = nullptr;
-  if (g->firstLight >= 0) {
-    size_t li = size_t(g->firstLight) + (g->kind == GeometryRecord::Kind::Mesh ? rh.hit.primID : 0);
-    if (li < areaLightTable.size()) si->areaLight = areaLightTable[li];
+  si->areaLight = areaLight;
+}
+
+bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
+  CountRay();
+  if (!EmbreeAcceptsRay(r)) {
+    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
+    return false;
   }
+  EmbreeHit h;
+  if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
+  FillInteraction(r, h, HitAreaLight(*this, h), si);
+  return true;
+}
+
+bool Scene::IntersectEmitter(const Ray &r, const Light &light, SurfaceInteraction *si) const {
+  CountRay();
+  if (!EmbreeAcceptsRay(r)) {
+    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
+    return false;
+  }
+  EmbreeHit h;
+  if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
+  const AreaLight *areaLight = HitAreaLight(*this, h);
+  if (areaLight && areaLight == &light) FillInteraction(r, h, areaLight, si);
+  else si->areaLight = nullptr;
   return true;
 }
 
