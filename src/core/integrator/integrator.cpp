@@ -1,7 +1,6 @@
 #include "integrator/integrator.h"
 
 #include <algorithm>
-#include <array>
 #include <memory>
 #include <new>
 
