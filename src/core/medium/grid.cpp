@@ -135,10 +135,11 @@ class GridDensityMedium : public Medium {
   }
 
   // Tentative collisions along mr over [t0, t1]: the cells the ray crosses
-  // in order (3D DDA), in each exponential steps at the cell's rate
-  // sigma_t * max d; a step past the cell's exit restarts there (the
-  // exponential is memoryless) and cells without density are crossed
-  // without a sample. collide(t, 1 / cell's max d) returns false to stop.
+  // in order (3D DDA), each with the rate sigma_t * (its max d). One
+  // exponential optical depth per collision, spent across cells (regular
+  // tracking): a cell crossed without a collision costs no random number,
+  // and cells without density consume none of it. collide(t, 1 / cell's
+  // max d) returns false to stop.
   template <typename Collide>
   void Track(const Ray &mr, float t0, float t1, Sampler &sampler, Collide collide) const {
     const Vec3f p = mr(t0);
@@ -162,16 +163,22 @@ class GridDensityMedium : public Medium {
       }
     }
     float t = t0;
+    float tau = -std::log(1 - sampler.Get1D());  // optical depth to the next collision
     for (;;) {
       const int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
       const float tExit = std::min(tNext[a], t1);
       const float m = majorant_[(size_t(c[2]) * size_t(cells_[1]) + size_t(c[1])) * size_t(cells_[0]) + size_t(c[0])];
       if (m > 0) {
-        const float invRate = 1 / (sigma_t_ * m), invM = 1 / m;
+        const float rate = sigma_t_ * m, invRate = 1 / rate, invM = 1 / m;
         for (;;) {
-          t -= std::log(1 - sampler.Get1D()) * invRate;
-          if (t >= tExit) break;
+          const float tc = t + tau * invRate;
+          if (tc >= tExit) {
+            tau = std::max(0.f, tau - (tExit - t) * rate);
+            break;
+          }
+          t = tc;
           if (!collide(t, invM)) return;
+          tau = -std::log(1 - sampler.Get1D());
         }
       }
       if (tExit >= t1) return;
