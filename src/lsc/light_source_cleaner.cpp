@@ -676,37 +676,43 @@ void LscRun::ChooseByObjective() {
     keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
     piloted = keep;
   }
-  auto pilot = [&](LscCandidate &c, uint64_t seed) {
+  // Each light set's pilot renders: one image per seed. Their spread is the
+  // variance of one render at these samples, QMC or not
+  // (equal_quality_time.h); more seeds narrow it.
+  struct PilotRenders {
+    std::vector<std::vector<float>> images;
+    double cpu = 0, spp = 0;
+  };
+  std::vector<PilotRenders> pilots(R_.candidates.size());
+  auto addSeeds = [&](size_t ci, int count) {
+    LscCandidate &c = R_.candidates[ci];
+    PilotRenders &p = pilots[ci];
     LscRenderRequest req;
     req.scene = &scene_;
-    req.seed = seed;
     req.spp = pilotSpp;
     req.title = "LSC pilot (" + std::to_string(c.lights) + " lights)";
-    if (&c != &R_.candidates[0]) {
+    if (ci != 0) {
       req.lightScales.assign(scene_.lights.size(), 1.f);
       for (size_t g = 0; g < groupLights_.size(); ++g)
         for (int l : groupLights_[g]) req.lightScales[size_t(l)] = c.groupScales[g];
     }
-    // Two renders with different seeds: their spread is the variance of one
-    // render at these samples, QMC or not (equal_quality_time.h).
-    std::vector<std::vector<float>> images;
-    double cpu = 0, spp = 0;
-    for (uint64_t k = 0; k < 2; ++k) {
-      req.seed = seed + k * 0x10000;
+    for (int k = 0; k < count; ++k) {
+      req.seed = o_.verifySeed + 100 + ci + uint64_t(p.images.size()) * 0x10000;
       LscRender r = render_(req);
       R_.renderCpuSeconds += r.cpuSeconds;
-      cpu += r.cpuSeconds;
-      spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
-      images.push_back(GroupImageView(r.image, -1).Beauty());
+      p.cpu += r.cpuSeconds;
+      p.spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
+      p.images.push_back(GroupImageView(r.image, -1).Beauty());
     }
-    const RenderVariance v = VarianceOverSeeds(images, reference, spp / 2);
+    const double n = double(p.images.size());
     c.piloted = true;
-    c.pilotVariance = v.perSample;
-    c.pilotCpuPerSpp = cpu / spp;
-    return v;
+    c.pilotSeeds = int(p.images.size());
+    c.pilotCpuPerSpp = p.cpu / p.spp;
+    return VarianceOverSeeds(p.images, reference, p.spp / n);
   };
   LscCandidate &orig = R_.candidates[0];
-  const RenderVariance vO = pilot(orig, o_.verifySeed + 100);
+  RenderVariance vO = addSeeds(0, 2);
+  orig.pilotVariance = vO.perSample;
   // Timing noise: the spread of the original's cost per spp over its passes.
   double timingSd = 0.05;
   if (costPerSpp_.size() >= 2) {
@@ -715,30 +721,76 @@ void LscRun::ChooseByObjective() {
   }
   orig.predictedSpeedup = orig.predictedSpeedupLow = orig.predictedSpeedupHigh = 1;
   const double zCI = 1.96;
-  size_t bestIdx = 0;
-  double bestLow = 1;
-  for (size_t i : piloted) {
+  std::vector<RenderVariance> variance(R_.candidates.size());
+  variance[0] = vO;
+  auto predict = [&](size_t i) {
     LscCandidate &c = R_.candidates[i];
-    const RenderVariance v = pilot(c, o_.verifySeed + 100 + i);
     const double b2 = c.change.estimate.relMSE;
     const double b2se = std::max(0.0, (c.change.upper.relMSE - c.change.estimate.relMSE) / std::max(1e-9, R_.decisionZ));
-    const Speedup s =
-        EqualQualitySpeedup(vO, orig.pilotCpuPerSpp, v, c.pilotCpuPerSpp, b2, b2se, double(o_.sceneSpp), timingSd, zCI);
+    const Speedup s = EqualQualitySpeedup(variance[0], orig.pilotCpuPerSpp, variance[i], c.pilotCpuPerSpp, b2, b2se,
+                                          double(o_.sceneSpp), timingSd, zCI);
+    c.pilotVariance = variance[i].perSample;
     c.predictedSpeedup = s.value;
     c.predictedSpeedupLow = s.low;
     c.predictedSpeedupHigh = s.high;
     std::ostringstream line;
     line.precision(3);
     line << "LSC pilot: " << c.lights << " lights, predicted equal-quality speed-up " << s.value << "x [" << s.low
-         << ", " << s.high << "]";
+         << ", " << s.high << "] (" << c.pilotSeeds << " seeds, the original " << orig.pilotSeeds << ")";
     Log(line.str());
-    if (s.low > bestLow || (bestIdx != 0 && s.low == bestLow && s.value > R_.candidates[bestIdx].predictedSpeedup)) {
-      bestLow = s.low;
-      bestIdx = i;
-    }
-  }
+  };
   // The answer with the best lower bound of its predicted speed-up, when
   // that bound is above 1 (faster beyond its uncertainty).
+  auto best = [&]() {
+    size_t bestIdx = 0;
+    double bestLow = 1;
+    for (size_t i : piloted) {
+      const LscCandidate &c = R_.candidates[i];
+      if (c.predictedSpeedupLow > bestLow ||
+          (bestIdx != 0 && c.predictedSpeedupLow == bestLow && c.predictedSpeedup > R_.candidates[bestIdx].predictedSpeedup)) {
+        bestLow = c.predictedSpeedupLow;
+        bestIdx = i;
+      }
+    }
+    return bestIdx;
+  };
+  for (size_t i : piloted) {
+    variance[i] = addSeeds(i, 2);
+    predict(i);
+  }
+  // Two seeds pin the variance of a scene whose error is spread over many
+  // pixels; where a few fireflies carry it, its estimate (and the interval)
+  // is wide (bench_speedup: watch_extra predicted 6.8x [1.9, 24.9], 2.0x
+  // measured on its ground truth). So: more seeds of the original and of
+  // the leading answer, two at a time, until that answer's interval is
+  // within +-pilotPrecision of its prediction, or maxPilotSeeds. Both sides
+  // get seeds, as their variances enter as a ratio. The leading answer is
+  // the chosen one, or, while none is confidently faster, the one predicted
+  // fastest if that is by more than the precision (a smaller gain is not
+  // worth the renders that would resolve it). Seeds cannot narrow the
+  // timing noise's share of the interval: where it alone is wider than the
+  // precision, no seeds are added.
+  const double logTol = std::log1p(o_.pilotPrecision);
+  const bool timingLimited = zCI * std::sqrt(2.0) * timingSd >= logTol;
+  auto imprecise = [&](const LscCandidate &c) {
+    return !(c.predictedSpeedupLow > 0) || std::log(c.predictedSpeedupHigh / c.predictedSpeedup) > logTol ||
+           std::log(c.predictedSpeedup / c.predictedSpeedupLow) > logTol;
+  };
+  for (size_t lead = best(); !piloted.empty() && !timingLimited; lead = best()) {
+    if (lead == 0) {
+      lead = piloted[0];
+      for (size_t i : piloted)
+        if (R_.candidates[i].predictedSpeedup > R_.candidates[lead].predictedSpeedup) lead = i;
+      if (!(R_.candidates[lead].predictedSpeedup > 1 + o_.pilotPrecision)) break;
+    }
+    const LscCandidate &c = R_.candidates[lead];
+    if (!imprecise(c) || c.pilotSeeds + 2 > o_.maxPilotSeeds || orig.pilotSeeds + 2 > o_.maxPilotSeeds) break;
+    variance[0] = addSeeds(0, 2);
+    orig.pilotVariance = variance[0].perSample;
+    variance[lead] = addSeeds(lead, 2);
+    for (size_t i : piloted) predict(i);
+  }
+  const size_t bestIdx = best();
   if (bestIdx == 0) {
     R_.choiceReason = "no confirmed answer is predicted faster than the original beyond its uncertainty";
     return;
@@ -748,7 +800,7 @@ void LscRun::ChooseByObjective() {
   why.precision(3);
   why << "the fastest confirmed answer: predicted equal-quality speed-up " << R_.candidates[bestIdx].predictedSpeedup
       << "x [" << R_.candidates[bestIdx].predictedSpeedupLow << ", " << R_.candidates[bestIdx].predictedSpeedupHigh
-      << "] (pilots of " << pilotSpp << " spp)";
+      << "] (pilots of " << pilotSpp << " spp, " << R_.candidates[bestIdx].pilotSeeds << " seeds)";
   R_.choiceReason = why.str();
 }
 

@@ -94,6 +94,11 @@ struct LscOptions {
   // regime the user renders in, and precise enough to rank candidates).
   int pilotSpp = 0;
   int maxPilots = 3;
+  // More pilot seeds (two at a time, for the original and the leading
+  // answer) until the leading answer's 95 % interval is within
+  // +-pilotPrecision of its prediction, up to maxPilotSeeds per light set.
+  double pilotPrecision = 0.25;
+  int maxPilotSeeds = 8;
   // ---- outputs ----
   std::string outputPath;               // "" = <first scene file's stem>.lsc.pbrt beside it
   bool inPlace = false;
@@ -159,6 +164,7 @@ struct LscCandidate {
   // Time objective: pilot measurements and the predicted equal-quality speed-up.
   bool piloted = false;
   double pilotCpuPerSpp = 0, pilotVariance = 0;  // relMSE-normalised variance per sample
+  int pilotSeeds = 0;                             // pilot renders (one per seed) behind them
   double predictedSpeedup = 0, predictedSpeedupLow = 0, predictedSpeedupHigh = 0;
 };
 

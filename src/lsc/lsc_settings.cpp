@@ -82,8 +82,14 @@ std::vector<Setting> MakeSettings() {
          if (!(c > 0.5 && c < 1)) throw LscError("lsc setting '" + n + "' expects a number in (0.5, 1), got '" + v + "'");
          o->confidence = c;
        }},
-      {"pilot-spp", "time objective: samples per pixel of each pilot render (default a quarter of the scene's, >= 8)",
+      {"pilot-spp", "time objective: samples per pixel of each pilot render (default the scene's, >= 8)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotSpp = int(ToInt(n, v, 2, 1 << 20)); }},
+      {"pilot-precision",
+       "time objective: pilot seeds are added until the chosen answer's 95 % interval is within this fraction of its "
+       "prediction (default 0.25)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotPrecision = ToPositive(n, v, false); }},
+      {"pilot-max-seeds", "time objective: the most pilot renders per light set (default 8)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->maxPilotSeeds = int(ToInt(n, v, 2, 1024)); }},
       {"pilots", "time objective: confirmed answers measured by pilot renders (default 3)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->maxPilots = int(ToInt(n, v, 1, 64)); }},
       {"tile-factor", "sets the tile bound (max-tile-deltae) to factor x the mean deltaE bound and turns it on",

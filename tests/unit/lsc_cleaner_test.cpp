@@ -105,6 +105,9 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   for (const LscCandidate &c : r.candidates)
     if (c.confirmed && c.piloted) CHECK(c.predictedSpeedupLow <= r.Chosen().predictedSpeedupLow);
   CHECK(r.Chosen().predictedSpeedupLow > 1);
+  // Smooth noise: two pilot seeds pin the prediction within +-25 %.
+  CHECK(r.Chosen().pilotSeeds == 2);
+  CHECK(r.Chosen().predictedSpeedupHigh <= 1.25 * r.Chosen().predictedSpeedup);
   CHECK(r.measuredSpeedup > 1);
   CHECK(r.verified);
   CHECK(r.verifyPassed);
@@ -169,6 +172,53 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   const std::string off = ReadText(dir / "off.html");
   CHECK(off.find("class=\"lsc-mixer") == std::string::npos);
   CHECK(off.find("left out") == std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leave the prediction imprecise") {
+  fs::path dir = TempDir("fireflies");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LscRender first = FakeRender(*scene, {}, 1);
+  // The pilot renders (and only they) get fireflies: one pixel in 300 per
+  // seed is 40 times brighter than the image, which makes a two-seed
+  // variance a handful of outliers (the watch_extra case).
+  LscRenderer cb = [](const LscRenderRequest &req) {
+    LscRender r = FakeRender(req);
+    if (req.title.rfind("LSC pilot", 0) != 0) return r;
+    LightGroupImage &img = r.image;
+    uint64_t state = req.seed * 0x9E3779B97F4A7C15ull + 12345;
+    for (int h = 0; h < img.NumHalves(); ++h)
+      for (int p = 0; p < img.NumPixels(); ++p) {
+        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+        if (state % 300 == 0)
+          for (int c = 0; c < 3; ++c) img.Sum(h, 0)[3 * size_t(p) + size_t(c)] += 40.f * img.Weight(h)[p];
+      }
+    return r;
+  };
+  LscOptions o;
+  o.outputPath = (dir / "out.pbrt").string();
+  o.writeReport = false;
+  LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("fireflies: " << r.choiceReason);
+  REQUIRE(r.reduced);
+  const LscCandidate &c = r.Chosen(), &orig = r.candidates[0];
+  CHECK(c.pilotSeeds > 2);
+  CHECK(c.pilotSeeds <= o.maxPilotSeeds);
+  CHECK(orig.pilotSeeds == c.pilotSeeds);  // both sides of the ratio
+  const bool precise = c.predictedSpeedupHigh <= (1 + o.pilotPrecision) * c.predictedSpeedup &&
+                       c.predictedSpeedup <= (1 + o.pilotPrecision) * c.predictedSpeedupLow;
+  CHECK((precise || c.pilotSeeds + 2 > o.maxPilotSeeds));
+  // Without the refinement the same renders leave it imprecise.
+  o.maxPilotSeeds = 2;
+  LscResult two = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("fireflies, two seeds: " << two.choiceReason);
+  CHECK(two.candidates[0].pilotSeeds == 2);
+  REQUIRE(two.candidates.size() == r.candidates.size());
+  const LscCandidate &c2 = two.candidates[size_t(r.chosen)];  // the same light set, piloted with two seeds
+  REQUIRE(c2.lights == c.lights);
+  CHECK(c2.pilotSeeds == 2);
+  CHECK(c2.predictedSpeedupHigh / c2.predictedSpeedupLow > c.predictedSpeedupHigh / c.predictedSpeedupLow);
   fs::remove_all(dir);
 }
 
