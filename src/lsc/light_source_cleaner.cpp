@@ -746,8 +746,8 @@ void LscRun::ChooseByObjective() {
     double bestLow = 1;
     for (size_t i : piloted) {
       const LscCandidate &c = R_.candidates[i];
-      if (c.predictedSpeedupLow > bestLow ||
-          (bestIdx != 0 && c.predictedSpeedupLow == bestLow && c.predictedSpeedup > R_.candidates[bestIdx].predictedSpeedup)) {
+      if (c.predictedSpeedupLow > bestLow || (bestIdx != 0 && c.predictedSpeedupLow == bestLow &&
+                                              c.predictedSpeedup > R_.candidates[bestIdx].predictedSpeedup)) {
         bestLow = c.predictedSpeedupLow;
         bestIdx = i;
       }

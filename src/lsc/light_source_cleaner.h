@@ -164,7 +164,7 @@ struct LscCandidate {
   // Time objective: pilot measurements and the predicted equal-quality speed-up.
   bool piloted = false;
   double pilotCpuPerSpp = 0, pilotVariance = 0;  // relMSE-normalised variance per sample
-  int pilotSeeds = 0;                             // pilot renders (one per seed) behind them
+  int pilotSeeds = 0;                            // pilot renders (one per seed) behind them
   double predictedSpeedup = 0, predictedSpeedupLow = 0, predictedSpeedupHigh = 0;
 };
 

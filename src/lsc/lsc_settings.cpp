@@ -59,15 +59,17 @@ std::vector<Setting> MakeSettings() {
            throw LscError("lsc setting '" + n + "' expects " + ScaleOptimizerNames() + ", got '" + v + "'");
          o->optimizer = v;
        }},
-      {"objective", "time | lights: the answer with the shortest predicted equal-quality render time (default), "
-                    "or with the fewest lights",
+      {"objective",
+       "time | lights: the answer with the shortest predicted equal-quality render time (default), "
+       "or with the fewest lights",
        [](LscOptions *o, const std::string &n, const std::string &v) {
          if (v == "time") o->objective = LscObjective::Time;
          else if (v == "lights") o->objective = LscObjective::Lights;
          else throw LscError("lsc setting '" + n + "' expects time or lights, got '" + v + "'");
        }},
-      {"spp", "auto | N: samples per pixel of the buffers; auto (default) renders passes until the decision is "
-              "confident; N: one search pass of N and one confirmation pass of N",
+      {"spp",
+       "auto | N: samples per pixel of the buffers; auto (default) renders passes until the decision is "
+       "confident; N: one search pass of N and one confirmation pass of N",
        [](LscOptions *o, const std::string &n, const std::string &v) {
          if (v == "auto") o->spp = 0;
          else o->spp = int(ToInt(n, v, 2, 1 << 24));
@@ -79,7 +81,8 @@ std::vector<Setting> MakeSettings() {
       {"confidence", "confidence that the true change is within every bound (default 0.95)",
        [](LscOptions *o, const std::string &n, const std::string &v) {
          const double c = ToFloat(n, v);
-         if (!(c > 0.5 && c < 1)) throw LscError("lsc setting '" + n + "' expects a number in (0.5, 1), got '" + v + "'");
+         if (!(c > 0.5 && c < 1))
+           throw LscError("lsc setting '" + n + "' expects a number in (0.5, 1), got '" + v + "'");
          o->confidence = c;
        }},
       {"pilot-spp", "time objective: samples per pixel of each pilot render (default the scene's, >= 8)",
@@ -107,8 +110,9 @@ std::vector<Setting> MakeSettings() {
        [](LscOptions *o, const std::string &n, const std::string &v) { o->inPlace = ToBool(n, v); }},
       {"report", "write the HTML/JSON report (default on)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->writeReport = ToBool(n, v); }},
-      {"report-viewer", "MiB | off: the HTML report embeds the light mixer's viewer (original vs reduced, A/B) "
-                        "when its pixel data take at most this many MiB of the file (default 32)",
+      {"report-viewer",
+       "MiB | off: the HTML report embeds the light mixer's viewer (original vs reduced, A/B) "
+       "when its pixel data take at most this many MiB of the file (default 32)",
        [](LscOptions *o, const std::string &n, const std::string &v) {
          o->reportViewerMiB = v == "off" ? 0.0 : ToPositive(n, v, true);
        }},

@@ -237,8 +237,9 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
     o << "      {\"lights\": " << k.lights << ", \"confirmed\": " << (k.confirmed ? "true" : "false")
       << ", \"change\": " << ChangeJson(k.change);
     if (k.piloted)
-      o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotVariance\": " << N(k.pilotVariance) << ", \"pilotSeeds\": " << k.pilotSeeds
-        << ", \"predictedSpeedup\": " << N(k.predictedSpeedup) << ", \"predictedSpeedupLow\": " << N(k.predictedSpeedupLow)
+      o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotVariance\": " << N(k.pilotVariance)
+        << ", \"pilotSeeds\": " << k.pilotSeeds << ", \"predictedSpeedup\": " << N(k.predictedSpeedup)
+        << ", \"predictedSpeedupLow\": " << N(k.predictedSpeedupLow)
         << ", \"predictedSpeedupHigh\": " << N(k.predictedSpeedupHigh);
     o << ", \"groupScales\": [";
     for (size_t g = 0; g < k.groupScales.size(); ++g) o << (g ? ", " : "") << N(k.groupScales[g]);
