@@ -60,6 +60,7 @@ struct Args {
   bool gtPerGroup = true, noiseReport = false;
   std::string gtSampler = "sobol";
   std::string compare;  // an image of the scene to compare with its ground truth
+  std::string answer;   // group scales ("2,0,0,..." or "repeat:2,0,0") to judge on the ground truth
   double minRate = 0.95, sceneMinRate = 0.9;
   std::vector<std::string> knownFailing;
   int optimumMargin = -1;
@@ -119,6 +120,8 @@ const char *kUsage = R"(usage: lsc_truth [options]
   --summary 0|1         only read <work>/results/*.tsv and assert the overall coverage
   --quiet 0|1           no per-run lines
   --compare IMAGE       (one scene) compare an image of it, e.g. stock pbrt-v3's render, with its ground truth
+  --answer SCALES       (one scene) judge light-group scales on its ground truth: "2,0,0,1" (one per group),
+                        or "repeat:2,0,0" (the pattern repeated over the groups), e.g. a scene's known answer
   --table 0|1           after the runs (or with --summary), the full table from the result files
 )";
 
@@ -167,6 +170,7 @@ bool ParseArgs(int argc, char **argv, const TruthCliDefaults &d, Args *a) {
     else if (f == "--quiet") a->quiet = v == "1";
     else if (f == "--table") a->table = v == "1";
     else if (f == "--compare") a->compare = v;
+    else if (f == "--answer") a->answer = v;
     else {
       std::fprintf(stderr, "lsc_truth: unknown option %s\n%s", f.c_str(), kUsage);
       return false;
@@ -461,6 +465,26 @@ int RunScene(const Args &a, const std::string &name) {
               (unsigned long long)a.gtSeed, gt.width, gt.height, gt.numLights, gt.NumGroups(),
               gt.fromCache ? "from the cache" : ("rendered in " + std::to_string(gt.renderSeconds) + " s, CPU " + std::to_string(gt.renderCpuSeconds) + " s").c_str(),
               gt.exrPath.string().c_str());
+
+  if (!a.answer.empty()) {
+    // A given answer (a scene's known one, or another tool's) judged as the
+    // LSC's are: its true change and the ground truth's noise in it.
+    const bool repeat = a.answer.rfind("repeat:", 0) == 0;
+    std::vector<double> pattern;
+    for (const std::string &x : Split(repeat ? a.answer.substr(7) : a.answer, ',')) pattern.push_back(std::stod(x));
+    if (pattern.empty() || (!repeat && int(pattern.size()) != gt.NumGroups()))
+      throw std::runtime_error("--answer: " + std::to_string(pattern.size()) + " scales for " +
+                               std::to_string(gt.NumGroups()) + " light groups");
+    std::vector<double> scales(size_t(gt.NumGroups()));
+    for (size_t g = 0; g < scales.size(); ++g) scales[g] = pattern[g % pattern.size()];
+    int kept = 0;
+    for (double x : scales) kept += x != 0;
+    TruthBounds bounds = BoundsOf("");
+    TrueEvaluation e = EvaluateAnswer(gt, scales, bounds.exposure);
+    std::printf("answer %s: %d of %d lights; true %s (%.2fx the bounds), gt noise %s\n", ScaleList(scales).c_str(), kept,
+                gt.numLights, M3(e.truth).c_str(), bounds.Ratio(e.truth), M3(e.noise).c_str());
+    return 0;
+  }
 
   if (!a.compare.empty()) {
     // Another renderer's image of the scene against the ground truth: the
