@@ -481,8 +481,8 @@ int RunScene(const Args &a, const std::string &name) {
     for (double x : scales) kept += x != 0;
     TruthBounds bounds = BoundsOf("");
     TrueEvaluation e = EvaluateAnswer(gt, scales, bounds.exposure);
-    std::printf("answer %s: %d of %d lights; true %s (%.2fx the bounds), gt noise %s\n", ScaleList(scales).c_str(), kept,
-                gt.numLights, M3(e.truth).c_str(), bounds.Ratio(e.truth), M3(e.noise).c_str());
+    std::printf("answer %s: %d of %d lights; true %s (%.2fx the bounds), gt noise %s\n", ScaleList(scales).c_str(),
+                kept, gt.numLights, M3(e.truth).c_str(), bounds.Ratio(e.truth), M3(e.noise).c_str());
     return 0;
   }
 
