@@ -710,8 +710,16 @@ void LscRun::ChooseByObjective() {
     c.pilotCpuPerSpp = p.cpu / p.spp;
     return VarianceOverSeeds(p.images, reference, p.spp / n);
   };
+  // The first two seeds in rounds (the original, then each answer, then
+  // again), so that a change in the machine's load between renders falls on
+  // every light set alike instead of on the cost ratio of two of them.
   LscCandidate &orig = R_.candidates[0];
-  RenderVariance vO = addSeeds(0, 2);
+  std::vector<RenderVariance> variance(R_.candidates.size());
+  for (int round = 0; round < 2; ++round) {
+    variance[0] = addSeeds(0, 1);
+    for (size_t i : piloted) variance[i] = addSeeds(i, 1);
+  }
+  const RenderVariance vO = variance[0];
   orig.pilotVariance = vO.perSample;
   // Timing noise: the spread of the original's cost per spp over its passes.
   double timingSd = 0.05;
@@ -721,8 +729,6 @@ void LscRun::ChooseByObjective() {
   }
   orig.predictedSpeedup = orig.predictedSpeedupLow = orig.predictedSpeedupHigh = 1;
   const double zCI = 1.96;
-  std::vector<RenderVariance> variance(R_.candidates.size());
-  variance[0] = vO;
   auto predict = [&](size_t i) {
     LscCandidate &c = R_.candidates[i];
     const double b2 = c.change.estimate.relMSE;
@@ -754,10 +760,7 @@ void LscRun::ChooseByObjective() {
     }
     return bestIdx;
   };
-  for (size_t i : piloted) {
-    variance[i] = addSeeds(i, 2);
-    predict(i);
-  }
+  for (size_t i : piloted) predict(i);
   // Two seeds pin the variance of a scene whose error is spread over many
   // pixels; where a few fireflies carry it, its estimate (and the interval)
   // is wide (bench_speedup: watch_extra predicted 6.8x [1.9, 24.9], 2.0x
@@ -785,9 +788,11 @@ void LscRun::ChooseByObjective() {
     }
     const LscCandidate &c = R_.candidates[lead];
     if (!imprecise(c) || c.pilotSeeds + 2 > o_.maxPilotSeeds || orig.pilotSeeds + 2 > o_.maxPilotSeeds) break;
-    variance[0] = addSeeds(0, 2);
+    for (int round = 0; round < 2; ++round) {
+      variance[0] = addSeeds(0, 1);
+      variance[lead] = addSeeds(lead, 1);
+    }
     orig.pilotVariance = variance[0].perSample;
-    variance[lead] = addSeeds(lead, 2);
     for (size_t i : piloted) predict(i);
   }
   const size_t bestIdx = best();
