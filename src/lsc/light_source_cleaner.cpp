@@ -713,6 +713,7 @@ void LscRun::ChooseByObjective() {
   // The first two seeds in rounds (the original, then each answer, then
   // again), so that a change in the machine's load between renders falls on
   // every light set alike instead of on the cost ratio of two of them.
+  const double buffersCpu = R_.renderCpuSeconds;  // before any pilot
   LscCandidate &orig = R_.candidates[0];
   std::vector<RenderVariance> variance(R_.candidates.size());
   for (int round = 0; round < 2; ++round) {
@@ -773,6 +774,10 @@ void LscRun::ChooseByObjective() {
   // worth the renders that would resolve it). Seeds cannot narrow the
   // timing noise's share of the interval: where it alone is wider than the
   // precision, no seeds are added.
+  // The added seeds cost at most what the buffers cost (the LSC's price
+  // stays within about twice its search).
+  const double addedBudget = buffersCpu;
+  double added = 0;
   const double logTol = std::log1p(o_.pilotPrecision);
   const bool timingLimited = zCI * std::sqrt(2.0) * timingSd >= logTol;
   auto imprecise = [&](const LscCandidate &c) {
@@ -788,10 +793,15 @@ void LscRun::ChooseByObjective() {
     }
     const LscCandidate &c = R_.candidates[lead];
     if (!imprecise(c) || c.pilotSeeds + 2 > o_.maxPilotSeeds || orig.pilotSeeds + 2 > o_.maxPilotSeeds) break;
+    // Two more seeds of each cost about what its last two did.
+    const double pairCost = 2 * (c.pilotCpuPerSpp + orig.pilotCpuPerSpp) * pilotSpp;
+    if (added + pairCost > addedBudget) break;
+    const double before = R_.renderCpuSeconds;
     for (int round = 0; round < 2; ++round) {
       variance[0] = addSeeds(0, 1);
       variance[lead] = addSeeds(lead, 1);
     }
+    added += R_.renderCpuSeconds - before;
     orig.pilotVariance = variance[0].perSample;
     for (size_t i : piloted) predict(i);
   }

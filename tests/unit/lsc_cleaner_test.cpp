@@ -183,9 +183,14 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   // The pilot renders (and only they) get fireflies: one pixel in 300 per
   // seed is 40 times brighter than the image, which makes a two-seed
   // variance a handful of outliers (the watch_extra case).
-  LscRenderer cb = [](const LscRenderRequest &req) {
+  // Pilots cost pilotCost of the toy's cost: the added seeds may cost at
+  // most what the buffers did.
+  double pilotCost = 0.1;
+  LscRenderer cb = [&pilotCost](const LscRenderRequest &req) {
     LscRender r = FakeRender(req);
     if (req.title.rfind("LSC pilot", 0) != 0) return r;
+    r.cpuSeconds *= pilotCost;
+    r.wallSeconds *= pilotCost;
     LightGroupImage &img = r.image;
     uint64_t state = req.seed * 0x9E3779B97F4A7C15ull + 12345;
     for (int h = 0; h < img.NumHalves(); ++h)
@@ -219,6 +224,12 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   REQUIRE(c2.lights == c.lights);
   CHECK(c2.pilotSeeds == 2);
   CHECK(c2.predictedSpeedupHigh / c2.predictedSpeedupLow > c.predictedSpeedupHigh / c.predictedSpeedupLow);
+  // Dear pilots: seeds that would cost more than the buffers are not added.
+  o.maxPilotSeeds = 8;
+  pilotCost = 10;
+  LscResult dear = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("fireflies, dear pilots: " << dear.choiceReason);
+  CHECK(dear.candidates[0].pilotSeeds == 2);
   fs::remove_all(dir);
 }
 
