@@ -37,6 +37,12 @@ class Shape {
   virtual Interaction Sample(Vec2f u, float *pdf) const = 0;
   // A point as seen from ref; *pdf w.r.t. solid angle at ref.p.
   virtual Interaction Sample(const Interaction &ref, Vec2f u, float *pdf) const;
+  // True when Sample(ref, u, pdf) is this class's: Sample(u, pdf), whose
+  // point does not depend on ref, then ToSolidAngle.
+  virtual bool SamplesByArea() const { return false; }
+  // The second half of Sample(ref, u, pdf): *pdf, the area density of
+  // intr, becomes its solid-angle density at ref (0 when intr is at ref).
+  static void ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf);
   // Solid-angle density of Sample(ref, ...) producing the point `onShape`
   // reached from ref along direction wi (onShape comes from the ray hit, so
   // no second intersection is needed).
@@ -66,6 +72,7 @@ class Triangle : public Shape {
   float Area() const override { return area_; }
   Interaction Sample(Vec2f u, float *pdf) const override;
   using Shape::Sample;
+  bool SamplesByArea() const override { return true; }
   const TriangleMesh *mesh;
   int tri;
 

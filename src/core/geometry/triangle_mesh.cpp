@@ -41,15 +41,19 @@ void TransformInteraction(const Transform &t, SurfaceInteraction *si) {
 
 Interaction Shape::Sample(const Interaction &ref, Vec2f u, float *pdf) const {
   Interaction intr = Sample(u, pdf);
+  ToSolidAngle(ref, intr, pdf);
+  return intr;
+}
+
+void Shape::ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf) {
   Vec3f wi = intr.p - ref.p;
   if (LengthSquared(wi) == 0) {
     *pdf = 0;
-    return intr;
+    return;
   }
   wi = Normalize(wi);
   *pdf *= DistanceSquared(ref.p, intr.p) / AbsDot(intr.n, -wi);
   if (std::isinf(*pdf)) *pdf = 0;
-  return intr;
 }
 
 float Shape::Pdf(const Interaction &ref, const Vec3f &wi, const Interaction &onShape) const {

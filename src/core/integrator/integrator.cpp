@@ -175,6 +175,24 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
               refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)] = VoxelSampleTerm(*scene.lights[j], intr,
                                                                                          VoxelSamplePoints::Get().u[i]);
             }
+        // Scenes of up to 4096 lights (3.5 KB per area light).
+        areaSampled_.assign(scene.lights.size(), nullptr);
+        if (scene.lights.size() <= 4096) {
+          for (size_t j = 0; j < scene.lights.size(); ++j) {
+            const Light &light = *scene.lights[j];
+            const auto *area = (light.flags & LIGHT_AREA) ? dynamic_cast<const AreaLight *>(&light) : nullptr;
+            const Shape *shape = area ? area->SampledShape() : nullptr;
+            if (!shape || !shape->SamplesByArea() || light.Sample_LiIgnoresRef()) continue;
+            areaSampled_[j] = area;
+            if (areaSamples_.empty()) areaSamples_.resize(scene.lights.size() * VoxelSamplePoints::kCount);
+            for (int i = 0; i < VoxelSamplePoints::kCount; ++i) {
+              AreaSample &a = areaSamples_[j * VoxelSamplePoints::kCount + size_t(i)];
+              Interaction it = shape->Sample(VoxelSamplePoints::Get().u[i], &a.pdfArea);
+              a.p = it.p;
+              a.n = it.n;
+            }
+          }
+        }
       }
       break;
     case LightSampleStrategy::BVH: bvh_ = std::make_unique<LightBVH>(scene.lights); break;
@@ -303,6 +321,7 @@ const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size
     for (size_t j = 0; j < nLights; ++j) {
       const Light &light = *scene_.lights[j];
       contrib[j] += light.Sample_LiIgnoresRef() ? refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)]
+                    : areaSampled_[j]           ? AreaSampleTerm(j, i, intr)
                                                 : VoxelSampleTerm(light, intr, pts.u[i]);
     }
   }
@@ -312,6 +331,22 @@ const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size
   float minContrib = avg > 0 ? .001f * avg : 1.f;
   for (float &c : contrib) c = std::max(c, minContrib);
   return VoxelDistribution::Create(Distribution1D(contrib.data(), int(contrib.size())));
+}
+
+// VoxelSampleTerm for an area light with drawn points: the rest of
+// Shape::Sample(ref, u) and of the light's Sample_Li (AreaLight::SampledShape
+// says what that is), the same operations on the same values.
+float LightDistribution::AreaSampleTerm(size_t light, int sample, const Interaction &ref) const {
+  const AreaSample &a = areaSamples_[light * VoxelSamplePoints::kCount + size_t(sample)];
+  Interaction pShape;
+  pShape.p = a.p;
+  pShape.n = a.n;
+  float pdf = a.pdfArea;
+  Shape::ToSolidAngle(ref, pShape, &pdf);
+  if (pdf == 0 || LengthSquared(pShape.p - ref.p) == 0) return 0;
+  Vec3f wi = Normalize(pShape.p - ref.p);
+  Spectrum Li = areaSampled_[light]->L(pShape, -wi);
+  return pdf > 0 ? Li.Luminance() / pdf : 0.f;
 }
 
 Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const Light &light, Vec2f uLight,

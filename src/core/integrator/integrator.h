@@ -153,6 +153,18 @@ class LightDistribution {
   // Per light and voxel sample point: the sample's term when the light
   // ignores the reference point (the same in every voxel), else unused.
   std::vector<float> refFreeTerms_;
+  // Per light and voxel sample point, for area lights whose shape samples
+  // by area (AreaLight::SampledShape, Shape::SamplesByArea: triangles): the
+  // point Sample(u) gives, the same in every voxel, drawn once. A voxel
+  // then only converts it to its own point of view; drawing it (a square
+  // root, the vertex normals) was most of a voxel's work.
+  struct AreaSample {
+    Vec3f p, n;
+    float pdfArea;
+  };
+  std::vector<const AreaLight *> areaSampled_;  // null: no drawn points
+  std::vector<AreaSample> areaSamples_;
+  float AreaSampleTerm(size_t light, int sample, const Interaction &ref) const;
   std::unique_ptr<LightBVH> bvh_;
 };
 

@@ -114,6 +114,11 @@ class AreaLight : public Light {
   using Light::Light;
   // Emitted radiance at a point on the light towards w.
   virtual Spectrum L(const Interaction &it, const Vec3f &w) const = 0;
+  // Non-null when Sample_Li(ref, u) is: pShape = shape->Sample(ref, u,
+  // pdf); nothing when pdf is 0 or pShape is at ref; else wi =
+  // Normalize(pShape.p - ref.p) and L(pShape, -wi) (DiffuseAreaLight). The
+  // spatial light distribution then evaluates it from points it drew once.
+  virtual const Shape *SampledShape() const { return nullptr; }
 };
 
 using LightFactory = std::shared_ptr<Light> (*)(const LightEntity &light, const TextureParams &tp,
