@@ -41,8 +41,9 @@ class Shape {
   // point does not depend on ref, then ToSolidAngle.
   virtual bool SamplesByArea() const { return false; }
   // The second half of Sample(ref, u, pdf): *pdf, the area density of
-  // intr, becomes its solid-angle density at ref (0 when intr is at ref).
-  static void ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf);
+  // intr, becomes its solid-angle density at ref (0 when intr is at ref);
+  // *wi (when given and *pdf is not 0) Normalize(intr.p - ref.p).
+  static void ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf, Vec3f *wi = nullptr);
   // Solid-angle density of Sample(ref, ...) producing the point `onShape`
   // reached from ref along direction wi (onShape comes from the ray hit, so
   // no second intersection is needed).

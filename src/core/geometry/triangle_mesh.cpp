@@ -45,7 +45,7 @@ Interaction Shape::Sample(const Interaction &ref, Vec2f u, float *pdf) const {
   return intr;
 }
 
-void Shape::ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf) {
+void Shape::ToSolidAngle(const Interaction &ref, const Interaction &intr, float *pdf, Vec3f *wiOut) {
   Vec3f wi = intr.p - ref.p;
   if (LengthSquared(wi) == 0) {
     *pdf = 0;
@@ -54,6 +54,7 @@ void Shape::ToSolidAngle(const Interaction &ref, const Interaction &intr, float 
   wi = Normalize(wi);
   *pdf *= DistanceSquared(ref.p, intr.p) / AbsDot(intr.n, -wi);
   if (std::isinf(*pdf)) *pdf = 0;
+  if (wiOut) *wiOut = wi;
 }
 
 float Shape::Pdf(const Interaction &ref, const Vec3f &wi, const Interaction &onShape) const {

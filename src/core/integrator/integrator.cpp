@@ -342,9 +342,11 @@ float LightDistribution::AreaSampleTerm(size_t light, int sample, const Interact
   pShape.p = a.p;
   pShape.n = a.n;
   float pdf = a.pdfArea;
-  Shape::ToSolidAngle(ref, pShape, &pdf);
-  if (pdf == 0 || LengthSquared(pShape.p - ref.p) == 0) return 0;
-  Vec3f wi = Normalize(pShape.p - ref.p);
+  Vec3f wi;
+  // Sample_Li's own Normalize(pShape.p - ref.p) is the one computed here;
+  // its test for pShape at ref, ToSolidAngle's (which then gives pdf 0).
+  Shape::ToSolidAngle(ref, pShape, &pdf, &wi);
+  if (pdf == 0) return 0;
   Spectrum Li = areaSampled_[light]->L(pShape, -wi);
   return pdf > 0 ? Li.Luminance() / pdf : 0.f;
 }
