@@ -74,21 +74,26 @@ inline float PowerHeuristic(int nf, float fPdf, int ng, float gPdf) {
   return (f * f) / (f * f + g * g);
 }
 
-// Index of the last of the n + 1 = `size` cdf entries that is <= u, clamped
-// to [0, n - 1] (binary search): Distribution1D's, and that of tables that
-// keep their CDF elsewhere (the spatial light strategy's voxels).
-inline int FindCdfInterval(const float *cdf, int size, float u) {
-  int first = 0, len = size;
+// The first index in [first, first + len) whose value exceeds u (first + len
+// when none does), for values that never decrease (binary search).
+inline int FirstCdfAbove(const float *c, int first, int len, float u) {
   while (len > 0) {
     int half = len >> 1, middle = first + half;
-    if (cdf[middle] <= u) {
+    if (c[middle] <= u) {
       first = middle + 1;
       len -= half + 1;
     } else {
       len = half;
     }
   }
-  return Clamp(first - 1, 0, size - 2);
+  return first;
+}
+
+// Index of the last of the n + 1 = `size` cdf entries that is <= u, clamped
+// to [0, n - 1]: Distribution1D's, and that of tables that keep their CDF
+// elsewhere (the spatial light strategy's voxels).
+inline int FindCdfInterval(const float *cdf, int size, float u) {
+  return Clamp(FirstCdfAbove(cdf, 0, size, u) - 1, 0, size - 2);
 }
 
 // Piecewise-constant 1D distribution (pbrt-v3's Distribution1D).
@@ -193,20 +198,6 @@ struct Distribution2D {
     for (int i = 0; i < n; i += 16) __builtin_prefetch(p + i);
     __builtin_prefetch(p + n - 1);
   }
-  // The first index in [first, first + len) whose value exceeds u (first + len
-  // when none does), for values that never decrease.
-  static int FirstAbove(const float *c, int first, int len, float u) {
-    while (len > 0) {
-      int half = len >> 1, middle = first + half;
-      if (c[middle] <= u) {
-        first = middle + 1;
-        len -= half + 1;
-      } else {
-        len = half;
-      }
-    }
-    return first;
-  }
   // Row v's FindInterval(u) through the table.
   int RowInterval(int v, float u) const {
     const float *coarse = &coarse_[size_t(v) * size_t(coarseCount_)];
@@ -215,12 +206,12 @@ struct Distribution2D {
     PrefetchLines(coarse, coarseCount_);
     // k table values are <= u: cdf[(k - 1) kStride] <= u < cdf[k kStride],
     // so the first CDF value above u is in ((k - 1) kStride, k kStride].
-    const int k = FirstAbove(coarse, 0, coarseCount_, u);
+    const int k = FirstCdfAbove(coarse, 0, coarseCount_, u);
     int above = 0;
     if (k > 0) {
       const int lo = (k - 1) * kStride + 1, hi = std::min(k * kStride, size);
       PrefetchLines(cdf + lo, hi - lo);
-      above = FirstAbove(cdf, lo, hi - lo, u);
+      above = FirstCdfAbove(cdf, lo, hi - lo, u);
     }
     return Clamp(above - 1, 0, size - 2);
   }

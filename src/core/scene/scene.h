@@ -125,6 +125,9 @@ class Scene {
   // ++ of this thread's rayCounter slot; the slot is cached per thread
   // (keyed by uid_, never reused) so the hot path skips TBB's hash lookup.
   void CountRay() const;
+  // Every query's first step: counts r, and false (counted as a skipped ray)
+  // when Embree cannot take it.
+  bool CountTraceable(const Ray &r, bool shadowRay) const;
   const uint64_t uid_ = NextUid();
   static uint64_t NextUid();
 };

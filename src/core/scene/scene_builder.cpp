@@ -238,12 +238,15 @@ static void FillInteraction(const Ray &r, const EmbreeHit &h, const AreaLight *a
   si->areaLight = areaLight;
 }
 
-bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
+bool Scene::CountTraceable(const Ray &r, bool shadowRay) const {
   CountRay();
-  if (!EmbreeAcceptsRay(r)) {
-    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
-    return false;
-  }
+  if (EmbreeAcceptsRay(r)) return true;
+  CountInvalidRay(shadowRay, EmbreeAcceptsOrigin(r));
+  return false;
+}
+
+bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
+  if (!CountTraceable(r, false)) return false;
   EmbreeHit h;
   if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
   FillInteraction(r, h, HitAreaLight(*this, h), si);
@@ -251,11 +254,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
 }
 
 bool Scene::IntersectEmitter(const Ray &r, const Light &light, SurfaceInteraction *si) const {
-  CountRay();
-  if (!EmbreeAcceptsRay(r)) {
-    CountInvalidRay(false, EmbreeAcceptsOrigin(r));
-    return false;
-  }
+  if (!CountTraceable(r, false)) return false;
   EmbreeHit h;
   if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
   const AreaLight *areaLight = HitAreaLight(*this, h);
@@ -265,11 +264,7 @@ bool Scene::IntersectEmitter(const Ray &r, const Light &light, SurfaceInteractio
 }
 
 bool Scene::IntersectP(const Ray &r) const {
-  CountRay();
-  if (!EmbreeAcceptsRay(r)) {
-    CountInvalidRay(true, EmbreeAcceptsOrigin(r));
-    return false;
-  }
+  if (!CountTraceable(r, true)) return false;
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRay ray;
