@@ -713,7 +713,6 @@ void LscRun::ChooseByObjective() {
   // The first two seeds in rounds (the original, then each answer, then
   // again), so that a change in the machine's load between renders falls on
   // every light set alike instead of on the cost ratio of two of them.
-  const double buffersCpu = R_.renderCpuSeconds;  // before any pilot
   LscCandidate &orig = R_.candidates[0];
   std::vector<RenderVariance> variance(R_.candidates.size());
   for (int round = 0; round < 2; ++round) {
@@ -774,9 +773,9 @@ void LscRun::ChooseByObjective() {
   // worth the renders that would resolve it). Seeds cannot narrow the
   // timing noise's share of the interval: where it alone is wider than the
   // precision, no seeds are added.
-  // The added seeds cost at most what the buffers cost (the LSC's price
-  // stays within about twice its search).
-  const double addedBudget = buffersCpu;
+  // The added seeds cost at most what the LSC's renders cost up to here
+  // (buffers and the first pilots): its price at most doubles.
+  const double addedBudget = R_.renderCpuSeconds;
   double added = 0;
   const double logTol = std::log1p(o_.pilotPrecision);
   const bool timingLimited = zCI * std::sqrt(2.0) * timingSd >= logTol;

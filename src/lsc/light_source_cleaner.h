@@ -97,7 +97,7 @@ struct LscOptions {
   // More pilot seeds (two at a time, for the original and the leading
   // answer) until the leading answer's 95 % interval is within
   // +-pilotPrecision of its prediction, up to maxPilotSeeds per light set
-  // and as long as the added renders cost no more than the buffers did.
+  // and as long as the added renders cost no more than the buffers and first pilots did.
   double pilotPrecision = 0.25;
   int maxPilotSeeds = 8;
   // ---- outputs ----

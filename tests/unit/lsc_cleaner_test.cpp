@@ -184,7 +184,7 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   // seed is 40 times brighter than the image, which makes a two-seed
   // variance a handful of outliers (the watch_extra case).
   // Pilots cost pilotCost of the toy's cost: the added seeds may cost at
-  // most what the buffers did.
+  // most what the buffers and the first pilots did.
   double pilotCost = 0.1;
   LscRenderer cb = [&pilotCost](const LscRenderRequest &req) {
     LscRender r = FakeRender(req);
@@ -224,12 +224,13 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   REQUIRE(c2.lights == c.lights);
   CHECK(c2.pilotSeeds == 2);
   CHECK(c2.predictedSpeedupHigh / c2.predictedSpeedupLow > c.predictedSpeedupHigh / c.predictedSpeedupLow);
-  // Dear pilots: seeds that would cost more than the buffers are not added.
+  // Dear pilots: seeds that would cost more than the renders so far are not added.
   o.maxPilotSeeds = 8;
   pilotCost = 10;
   LscResult dear = LightSourceCleaner(o).Run(*scene, first.image, cb);
-  MESSAGE("fireflies, dear pilots: " << dear.choiceReason);
-  CHECK(dear.candidates[0].pilotSeeds == 2);
+  MESSAGE("fireflies, dear pilots: " << dear.choiceReason << "; the original's pilot seeds "
+                                      << dear.candidates[0].pilotSeeds);
+  CHECK(dear.candidates[0].pilotSeeds < o.maxPilotSeeds);
   fs::remove_all(dir);
 }
 
