@@ -89,7 +89,8 @@ std::vector<Setting> MakeSettings() {
        [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotSpp = int(ToInt(n, v, 2, 1 << 20)); }},
       {"pilot-precision",
        "time objective: pilot seeds are added until the chosen answer's 95 % interval is within this fraction of its "
-       "prediction (default 0.25; at most pilot-max-seeds, and added renders cost at most what the buffers and first pilots did)",
+       "prediction (default 0.25; at most pilot-max-seeds, and added renders cost at most what the buffers and first "
+       "pilots did)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotPrecision = ToPositive(n, v, false); }},
       {"pilot-max-seeds", "time objective: the most pilot renders per light set (default 8)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->maxPilotSeeds = int(ToInt(n, v, 2, 1024)); }},

@@ -229,7 +229,7 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   pilotCost = 10;
   LscResult dear = LightSourceCleaner(o).Run(*scene, first.image, cb);
   MESSAGE("fireflies, dear pilots: " << dear.choiceReason << "; the original's pilot seeds "
-                                      << dear.candidates[0].pilotSeeds);
+                                     << dear.candidates[0].pilotSeeds);
   CHECK(dear.candidates[0].pilotSeeds < o.maxPilotSeeds);
   fs::remove_all(dir);
 }
