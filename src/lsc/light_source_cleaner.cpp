@@ -216,6 +216,14 @@ class LscRun {
   bool hasMask_ = false;
   int passIndex_ = 0;
   std::vector<double> costPerSpp_, wallPerSpp_;  // CPU / wall s per spp of the passes of the original
+  // The relative sd of a render's cost per spp: the spread of the original's
+  // first two passes, at least 5 % (equal_quality_time.h's timingSd).
+  double TimingSd() const {
+    double sd = 0.05;
+    if (costPerSpp_.size() >= 2 && costPerSpp_[0] > 0 && costPerSpp_[1] > 0)
+      sd = std::max(sd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
+    return sd;
+  }
   RewriteResult rewrite_;
   bool haveRewrite_ = false;
   std::unique_ptr<SceneDescription> reducedScene_;
@@ -705,10 +713,12 @@ void LscRun::ChooseByObjective() {
       p.images.push_back(GroupImageView(r.image, -1).Beauty());
     }
     const double n = double(p.images.size());
+    const RenderVariance v = VarianceOverSeeds(p.images, reference, p.spp / n);
     c.piloted = true;
     c.pilotSeeds = int(p.images.size());
     c.pilotCpuPerSpp = p.cpu / p.spp;
-    return VarianceOverSeeds(p.images, reference, p.spp / n);
+    c.pilotVariance = v.perSample;
+    return v;
   };
   // The first two seeds in rounds (the original, then each answer, then
   // again), so that a change in the machine's load between renders falls on
@@ -719,14 +729,7 @@ void LscRun::ChooseByObjective() {
     variance[0] = addSeeds(0, 1);
     for (size_t i : piloted) variance[i] = addSeeds(i, 1);
   }
-  const RenderVariance vO = variance[0];
-  orig.pilotVariance = vO.perSample;
-  // Timing noise: the spread of the original's cost per spp over its passes.
-  double timingSd = 0.05;
-  if (costPerSpp_.size() >= 2) {
-    const double a = costPerSpp_[0], b = costPerSpp_[1];
-    if (a > 0 && b > 0) timingSd = std::max(timingSd, std::fabs(std::log(a / b)) / std::sqrt(2.0));
-  }
+  const double timingSd = TimingSd();
   orig.predictedSpeedup = orig.predictedSpeedupLow = orig.predictedSpeedupHigh = 1;
   const double zCI = 1.96;
   auto predict = [&](size_t i) {
@@ -735,7 +738,6 @@ void LscRun::ChooseByObjective() {
     const double b2se = std::max(0.0, (c.change.upper.relMSE - c.change.estimate.relMSE) / std::max(1e-9, R_.decisionZ));
     const Speedup s = EqualQualitySpeedup(variance[0], orig.pilotCpuPerSpp, variance[i], c.pilotCpuPerSpp, b2, b2se,
                                           double(o_.sceneSpp), timingSd, zCI);
-    c.pilotVariance = variance[i].perSample;
     c.predictedSpeedup = s.value;
     c.predictedSpeedupLow = s.low;
     c.predictedSpeedupHigh = s.high;
@@ -801,7 +803,6 @@ void LscRun::ChooseByObjective() {
       variance[lead] = addSeeds(lead, 1);
     }
     added += R_.renderCpuSeconds - before;
-    orig.pilotVariance = variance[0].perSample;
     for (size_t i : piloted) predict(i);
   }
   const size_t bestIdx = best();
@@ -997,9 +998,7 @@ void LscRun::Verify() {
   R_.originalVariance = vO.perSample;
   R_.reducedVariance = vR.perSample;
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
-  double timingSd = 0.05;
-  if (costPerSpp_.size() >= 2 && costPerSpp_[0] > 0 && costPerSpp_[1] > 0)
-    timingSd = std::max(timingSd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
+  const double timingSd = TimingSd();
   const double b2se = std::max(0.0, (R_.verifyChange.upper.relMSE - R_.verifyChange.estimate.relMSE) / std::max(1e-9, z));
   const Speedup s = EqualQualitySpeedup(vO, cpuO / spO, vR, cpuR / spR, R_.reducedBias2, b2se, spO, timingSd, 1.96);
   R_.measuredSpeedup = s.value;
