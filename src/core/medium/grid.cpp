@@ -28,7 +28,7 @@ class GridDensityMedium : public Medium {
     sigma_t_ = (sigma_a + sigma_s)[0];
     float maxD = 0;
     for (float d : density_) maxD = std::max(maxD, d);
-    invMajorant_ = (maxD > 0 && sigma_t_ > 0) ? 1 / (maxD * sigma_t_) : 0;
+    attenuates_ = maxD > 0 && sigma_t_ > 0;
     BuildMajorants();
   }
 
@@ -192,7 +192,7 @@ class GridDensityMedium : public Medium {
   // The ray with unit world direction mapped to medium space (so its t is
   // world distance) and clipped to the grid's unit cube: [*t0, *t1].
   bool Clip(const Ray &ray, Ray *mr, float *t0, float *t1) const {
-    if (invMajorant_ == 0) return false;  // no density or no attenuation
+    if (!attenuates_) return false;  // no density or no attenuation: nothing to track
     float len = Length(ray.d);
     if (len == 0) return false;
     Ray unit(ray.o, ray.d / len, ray.tMax * len, ray.time);
@@ -216,7 +216,8 @@ class GridDensityMedium : public Medium {
   }
 
   Spectrum sigma_a_, sigma_s_;
-  float sigma_t_ = 0, invMajorant_ = 0;  // invMajorant_ = 0: no density or no attenuation
+  float sigma_t_ = 0;
+  bool attenuates_ = false;  // some density and sigma_t > 0
   int cells_[3] = {1, 1, 1};
   std::vector<float> majorant_;  // max density per cell, x fastest
   HenyeyGreenstein phase_;

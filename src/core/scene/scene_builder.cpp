@@ -183,15 +183,16 @@ struct EmbreeHit {
 };
 }  // namespace
 
-// Closest hit of r in `root` (counted, blamed); false when there is none.
-static bool TraceClosest(const Scene &scene, RTCScene root, const Ray &r, float time01, EmbreeHit *h) {
+// Closest hit of r in the scene (blamed on its shape); false when there is
+// none. The ray is counted and checked before (Scene::CountTraceable).
+static bool TraceClosest(const Scene &scene, const Ray &r, EmbreeHit *h) {
   RTCIntersectContext ictx;
   rtcInitIntersectContext(&ictx);
   RTCRayHit &rh = h->rh;
-  FillRay(r, time01, &rh.ray);
+  FillRay(r, EmbreeTime(r.time, scene.motionTime0, scene.motionTime1), &rh.ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(root, &ictx, &rh);
+  rtcIntersect1(scene.root, &ictx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
     h->inst = &scene.rootGeoms[rh.hit.instID[0]];
@@ -248,7 +249,7 @@ bool Scene::CountTraceable(const Ray &r, bool shadowRay) const {
 bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
   if (!CountTraceable(r, false)) return false;
   EmbreeHit h;
-  if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
+  if (!TraceClosest(*this, r, &h)) return false;
   FillInteraction(r, h, HitAreaLight(*this, h), si);
   return true;
 }
@@ -256,7 +257,7 @@ bool Scene::Intersect(const Ray &r, SurfaceInteraction *si) const {
 bool Scene::IntersectEmitter(const Ray &r, const Light &light, SurfaceInteraction *si) const {
   if (!CountTraceable(r, false)) return false;
   EmbreeHit h;
-  if (!TraceClosest(*this, root, r, EmbreeTime(r.time, motionTime0, motionTime1), &h)) return false;
+  if (!TraceClosest(*this, r, &h)) return false;
   const AreaLight *areaLight = HitAreaLight(*this, h);
   if (areaLight && areaLight == &light) FillInteraction(r, h, areaLight, si);
   else si->areaLight = nullptr;
