@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "image/image_io.h"
+#include "lsc/duplicate_lights.h"
 #include "lsc/equal_quality_time.h"
 #include "lsc/report.h"
 #include "lsc/scene_rewriter.h"
@@ -178,6 +179,7 @@ class LscRun {
                                                 const std::vector<LscCandidate> &confirmed) const;
   bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                std::vector<LscCandidate> *judged);
+  void MergeDuplicates();
   void ChooseByObjective();
   void FillLights();
   // The bounds the decision is on.
@@ -212,6 +214,7 @@ class LscRun {
   LightGroupImage search_;                   // all search data so far
   std::vector<std::vector<int>> groupLights_;
   std::vector<bool> fixed_;
+  DuplicateLights duplicates_;               // of the editable lights alone in their groups
   std::vector<float> mask_;
   bool hasMask_ = false;
   int passIndex_ = 0;
@@ -267,6 +270,19 @@ void LscRun::Problem(const LightGroupImage *given) {
     for (int l : groupLights_[size_t(g)])
       if (!ed[size_t(l)].removable || !ed[size_t(l)].scalable) fixed_[size_t(g)] = true;
     if (fixed_[size_t(g)]) R_.fixedGroups.push_back(g);
+  }
+  if (o_.mergeDuplicates) {
+    // Merging moves a light's scale onto another light: both must be
+    // editable and alone in their groups, whose scale is then the light's.
+    std::vector<bool> mergeable(scene_.lights.size(), false);
+    for (int g = 0; g < G; ++g)
+      if (!fixed_[size_t(g)] && groupLights_[size_t(g)].size() == 1)
+        mergeable[size_t(groupLights_[size_t(g)][0])] = true;
+    duplicates_ = FindDuplicateLights(scene_, mergeable);
+    R_.duplicateLights = duplicates_.duplicates;
+    if (duplicates_.duplicates > 0)
+      Log("LSC: " + std::to_string(duplicates_.duplicates) +
+          " light(s) duplicate an earlier light up to power: merged into it in every answer");
   }
   if (!o_.maskPath.empty()) {
     Image m;
@@ -642,10 +658,57 @@ void LscRun::Decide() {
                                    o_.bounds.tileSize);
     R_.hasNoiseFloor = true;
   }
+  MergeDuplicates();
   R_.acquireSeconds = Since(t);
   ChooseByObjective();
   FillLights();
   R_.decideSeconds = Since(t);
+}
+
+// Every answer with its duplicate lights merged (the same image in
+// expectation: its change is the unmerged answer's), and the original with
+// only its duplicates merged, confirmed with no change: an exact answer the
+// confirmation could not have given (each twin's buffer has its own noise).
+void LscRun::MergeDuplicates() {
+  if (duplicates_.duplicates == 0) return;
+  const size_t G = groupLights_.size();
+  auto merged = [&](const std::vector<float> &groupScales) {
+    std::vector<float> lightScales(scene_.lights.size(), 1.f);
+    for (size_t g = 0; g < G; ++g)
+      for (int l : groupLights_[g]) lightScales[size_t(l)] = groupScales[g];
+    lightScales = MergeDuplicateScales(duplicates_, lightScales);
+    std::vector<float> out = groupScales;
+    for (size_t g = 0; g < G; ++g)
+      if (groupLights_[g].size() == 1) out[g] = lightScales[size_t(groupLights_[g][0])];
+    return out;
+  };
+  std::vector<LscCandidate> answers;
+  LscCandidate original = R_.candidates[0];
+  original.groupScales = merged(original.groupScales);
+  original.lights = LightsOn(original.groupScales, groupLights_);
+  original.duplicatesMerged = R_.lightsBefore - original.lights;
+  original.change = ChangeEstimate{};
+  for (MetricValues *m : {&original.change.estimate, &original.change.upper, &original.change.lower})
+    m->hasMask = hasMask_;
+  original.confirmed = true;
+  answers.push_back(std::move(original));
+  for (size_t i = 1; i < R_.candidates.size(); ++i) {
+    LscCandidate c = R_.candidates[i];
+    const int before = c.lights;
+    c.groupScales = merged(c.groupScales);
+    c.lights = LightsOn(c.groupScales, groupLights_);
+    c.duplicatesMerged = before - c.lights;
+    // Two answers may merge into one: the first (most lights) is kept, or
+    // the confirmed one.
+    auto same = std::find_if(answers.begin(), answers.end(),
+                             [&](const LscCandidate &a) { return a.groupScales == c.groupScales; });
+    if (same == answers.end()) answers.push_back(std::move(c));
+    else if (!same->confirmed && c.confirmed) *same = std::move(c);
+  }
+  std::stable_sort(answers.begin(), answers.end(),
+                   [](const LscCandidate &a, const LscCandidate &b) { return a.lights > b.lights; });
+  R_.candidates.resize(1);
+  for (LscCandidate &c : answers) R_.candidates.push_back(std::move(c));
 }
 
 void LscRun::ChooseByObjective() {

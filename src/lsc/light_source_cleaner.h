@@ -12,6 +12,8 @@
 //               rewriter can change; mask.
 //  2. Optimise  the registered optimizer (scale_optimizer.h) on the search
 //               data: an answer and a frontier of answers with fewer lights.
+//               Lights that duplicate another up to power (duplicate_lights.h)
+//               are found in the scene text.
 //  3. Decide    the answers are CONFIRMED on data the search has not seen: a
 //               fresh pass of the buffers (another seed), judged by the
 //               ChangeEstimator's upper confidence bounds
@@ -24,7 +26,10 @@
 //               answer is not improved on by more samples, or a limit. Then
 //               the objective picks among the confirmed answers: the
 //               shortest predicted equal-quality render time (pilot renders,
-//               see lsc_objective.h) or the fewest lights.
+//               see equal_quality_time.h) or the fewest lights. Before that,
+//               duplicates are merged in every answer (the same image in
+//               expectation), and the original with only its duplicates
+//               merged is an answer of its own.
 //  4. Rewrite   the answer as scene text, in memory (scene_rewriter.h).
 //  5. Verify    independent renders of the rewritten scene (parsed from that
 //               text) and of the original at the scene's own settings: the
@@ -100,6 +105,10 @@ struct LscOptions {
   // and as long as the added renders cost no more than the buffers and first pilots did.
   double pilotPrecision = 0.25;
   int maxPilotSeeds = 8;
+  // Lights that duplicate another up to power (duplicate_lights.h) are
+  // merged into it in every answer and in a copy of the original: the same
+  // image in expectation, known from the scene text, with fewer lights.
+  bool mergeDuplicates = true;
   // ---- outputs ----
   std::string outputPath;               // "" = <first scene file's stem>.lsc.pbrt beside it
   bool inPlace = false;
@@ -162,6 +171,10 @@ struct LscCandidate {
   int lights = 0;
   ChangeEstimate change;         // on the confirmation data (or the search data when unconfirmed)
   bool confirmed = false;
+  // Lights the exact-duplicate merge removed from this answer (its change is
+  // the unmerged answer's, whose image it has in expectation); the original
+  // merged alone is a candidate of its own, confirmed with no change.
+  int duplicatesMerged = 0;
   // Time objective: pilot measurements and the predicted equal-quality speed-up.
   bool piloted = false;
   double pilotCpuPerSpp = 0, pilotVariance = 0;  // relMSE-normalised variance per sample
@@ -174,6 +187,7 @@ struct LscResult {
   int lightsBefore = 0, groupsBefore = 0, width = 0, height = 0;
   std::vector<LightReport> lights;   // filled in 3 for the chosen answer
   std::vector<int> fixedGroups;
+  int duplicateLights = 0;           // lights that duplicate an earlier one up to power (merged)
   LightGroupImage searchBuffers;     // every search pass merged (what the decision saw last)
   // 2. Optimise
   std::string optimizer, optimizerNotes, iterationLabel, traceLabel;

@@ -105,6 +105,8 @@ std::vector<Setting> MakeSettings() {
        [](LscOptions *o, const std::string &n, const std::string &v) { o->exposure = ToFloat(n, v); }},
       {"mask", "image whose first channel weights pixels that must stay exact",
        [](LscOptions *o, const std::string &, const std::string &v) { o->maskPath = v; }},
+      {"merge-duplicates", "merge lights that duplicate another up to power into it (the same image; default on)",
+       [](LscOptions *o, const std::string &n, const std::string &v) { o->mergeDuplicates = ToBool(n, v); }},
       {"verify", "re-render the reduced and the original scene: verdict and measured speed-up (default on)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->verify = ToBool(n, v); }},
       {"in-place", "overwrite the input scene files",

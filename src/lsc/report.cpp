@@ -207,7 +207,8 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
   o << "  \"output\": " << J(r.outputPath) << ", \"reduced\": " << (r.reduced ? "true" : "false")
     << ", \"rejected\": " << (r.rejected ? "true" : "false") << ",\n";
   o << "  \"lightsBefore\": " << r.lightsBefore << ", \"lightsAfter\": " << r.lightsAfter
-    << ", \"groupsBefore\": " << r.groupsBefore << ", \"groupsAfter\": " << r.groupsAfter << ",\n";
+    << ", \"groupsBefore\": " << r.groupsBefore << ", \"groupsAfter\": " << r.groupsAfter
+    << ", \"duplicateLights\": " << r.duplicateLights << ",\n";
   o << "  \"withinBounds\": " << (r.withinBounds ? "true" : "false") << ",\n";
   o << "  \"bounds\": {\"exposure\": " << N(r.exposure);
   for (const MetricSpec &m : MetricTable())
@@ -235,7 +236,7 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
   for (size_t i = 0; i < r.candidates.size(); ++i) {
     const LscCandidate &k = r.candidates[i];
     o << "      {\"lights\": " << k.lights << ", \"confirmed\": " << (k.confirmed ? "true" : "false")
-      << ", \"change\": " << ChangeJson(k.change);
+      << ", \"change\": " << ChangeJson(k.change) << ", \"duplicatesMerged\": " << k.duplicatesMerged;
     if (k.piloted)
       o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotVariance\": " << N(k.pilotVariance)
         << ", \"pilotSeeds\": " << k.pilotSeeds << ", \"predictedSpeedup\": " << N(k.predictedSpeedup)
@@ -390,7 +391,10 @@ std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
   o << "</p>\n<p><b>" << r.lightsBefore << "</b> lights &rarr; <b>" << r.lightsAfter << "</b> (" << r.groupsBefore
     << " &rarr; " << r.groupsAfter << " light groups), objective <b>" << ObjectiveName(r.objective)
     << "</b>, optimizer <b>" << Esc(r.optimizer, true) << "</b>, output <code>" << Esc(r.outputPath, true)
-    << "</code>. Bounds "
+    << "</code>.";
+  if (r.duplicateLights > 0)
+    o << " " << r.duplicateLights << " light(s) duplicate an earlier light up to power: merged into it.";
+  o << " Bounds "
     << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">not confirmed</span>") << " at "
     << F(100 * r.confidence, 0) << " % confidence" << (r.confirmedOnFreshData ? " (on data the search had not seen)" : "")
     << ". " << Esc(r.choiceReason, true) << ".</p>\n";

@@ -175,6 +175,44 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   fs::remove_all(dir);
 }
 
+TEST_CASE("lsc cleaner: duplicate lights are merged exactly, in every answer and in the original") {
+  fs::path dir = TempDir("duplicates");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LscRender first = FakeRender(*scene, {}, 1);
+  LscOptions o;
+  o.objective = LscObjective::Lights;
+  o.writeScene = o.writeReport = false;
+  LscRenderer cb = [](const LscRenderRequest &req) { return FakeRender(req); };
+  LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  CHECK(r.duplicateLights == 1);  // "A again" duplicates A
+  // The original with only the twin merged: confirmed with no change, one
+  // light fewer, whatever the noise of the twins' buffers.
+  const auto mergedOriginal = std::find_if(r.candidates.begin() + 1, r.candidates.end(), [](const LscCandidate &c) {
+    return c.groupScales == std::vector<float>{2.f, 0.f, 1.f, 1.f};
+  });
+  REQUIRE(mergedOriginal != r.candidates.end());
+  CHECK(mergedOriginal->confirmed);
+  CHECK(mergedOriginal->lights == 3);
+  CHECK(mergedOriginal->duplicatesMerged == 1);
+  CHECK(mergedOriginal->change.upper.meanDeltaE == 0);
+  // No answer keeps both twins on.
+  for (size_t i = 1; i < r.candidates.size(); ++i)
+    CHECK((r.candidates[i].groupScales[0] == 0.f || r.candidates[i].groupScales[1] == 0.f));
+  CHECK(r.lightsAfter == 2);
+  CHECK(r.lightScales[0] == 2.f);
+  CHECK(r.lightScales[1] == 0.f);
+  // Off: no merge, no merged original.
+  o.mergeDuplicates = false;
+  r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  CHECK(r.duplicateLights == 0);
+  for (const LscCandidate &c : r.candidates) CHECK(c.duplicatesMerged == 0);
+  CHECK(std::none_of(r.candidates.begin(), r.candidates.end(), [](const LscCandidate &c) {
+    return c.groupScales == std::vector<float>{2.f, 0.f, 1.f, 1.f};
+  }));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leave the prediction imprecise") {
   fs::path dir = TempDir("fireflies");
   { std::ofstream(dir / "scene.pbrt") << kScene; }
