@@ -19,7 +19,9 @@ const char *PowerParamName(const std::string &type) {
   return "";
 }
 
-void AppendBits(std::string *out, const void *data, size_t bytes) { out->append(static_cast<const char *>(data), bytes); }
+void AppendBits(std::string *out, const void *data, size_t bytes) {
+  out->append(static_cast<const char *>(data), bytes);
+}
 
 void AppendTransform(std::string *out, const Transform &t) {
   const Matrix4 &m = t.Matrix();
@@ -132,8 +134,7 @@ std::vector<float> MergeDuplicateScales(const DuplicateLights &d, const std::vec
   std::vector<double> sum(lightScales.size(), 0.0);
   for (size_t i = 0; i < lightScales.size(); ++i)
     sum[size_t(d.representative[i])] += d.factor[i] * double(lightScales[i]);
-  for (size_t i = 0; i < lightScales.size(); ++i)
-    out[i] = d.representative[i] == int(i) ? float(sum[i]) : 0.f;
+  for (size_t i = 0; i < lightScales.size(); ++i) out[i] = d.representative[i] == int(i) ? float(sum[i]) : 0.f;
   return out;
 }
 

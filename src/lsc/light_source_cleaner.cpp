@@ -214,7 +214,7 @@ class LscRun {
   LightGroupImage search_;                   // all search data so far
   std::vector<std::vector<int>> groupLights_;
   std::vector<bool> fixed_;
-  DuplicateLights duplicates_;               // of the editable lights alone in their groups
+  DuplicateLights duplicates_;  // of the editable lights alone in their groups
   std::vector<float> mask_;
   bool hasMask_ = false;
   int passIndex_ = 0;

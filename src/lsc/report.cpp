@@ -394,10 +394,10 @@ std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
     << "</code>.";
   if (r.duplicateLights > 0)
     o << " " << r.duplicateLights << " light(s) duplicate an earlier light up to power: merged into it.";
-  o << " Bounds "
-    << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">not confirmed</span>") << " at "
-    << F(100 * r.confidence, 0) << " % confidence" << (r.confirmedOnFreshData ? " (on data the search had not seen)" : "")
-    << ". " << Esc(r.choiceReason, true) << ".</p>\n";
+  o << " Bounds " << (r.withinBounds ? "<span class=\"ok\">hold</span>" : "<span class=\"fail\">not confirmed</span>")
+    << " at " << F(100 * r.confidence, 0) << " % confidence"
+    << (r.confirmedOnFreshData ? " (on data the search had not seen)" : "") << ". " << Esc(r.choiceReason, true)
+    << ".</p>\n";
   if (r.rejected) o << "<p class=\"fail\">Verification failed: the answer was written as a .rejected.pbrt file.</p>\n";
   for (const std::string &w : r.warnings) o << "<p class=\"warn\">&#9888; " << Esc(w, true) << "</p>\n";
   if (!r.verifyMessage.empty())

@@ -20,22 +20,20 @@ DuplicateLights Find(const std::string &world, const std::vector<bool> &candidat
 
 TEST_CASE("lsc duplicate lights: the same emitter up to a power factor, found from the scene text") {
   SUBCASE("identical point lights; parameter order does not matter") {
-    DuplicateLights d = Find(
-        "LightSource \"point\" \"point from\" [1 2 3] \"rgb I\" [1 0.8 0.6]\n"
-        "LightSource \"point\" \"rgb I\" [1 0.8 0.6] \"point from\" [1 2 3]\n"
-        "LightSource \"point\" \"point from\" [1 2 4] \"rgb I\" [1 0.8 0.6]\n");  // elsewhere
+    DuplicateLights d = Find("LightSource \"point\" \"point from\" [1 2 3] \"rgb I\" [1 0.8 0.6]\n"
+                             "LightSource \"point\" \"rgb I\" [1 0.8 0.6] \"point from\" [1 2 3]\n"
+                             "LightSource \"point\" \"point from\" [1 2 4] \"rgb I\" [1 0.8 0.6]\n");  // elsewhere
     CHECK(d.duplicates == 1);
     CHECK(d.representative == std::vector<int>{0, 0, 2});
     CHECK(d.factor[1] == doctest::Approx(1));
   }
   SUBCASE("power given as I, as scale, or both: one factor for all channels") {
-    DuplicateLights d = Find(
-        "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6]\n"
-        "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [2 1.6 1.2]\n"
-        "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6] "
-        "\"rgb scale\" [0.5 0.5 0.5]\n"
-        "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6] "
-        "\"rgb scale\" [1 2 1]\n");  // another colour: not a duplicate
+    DuplicateLights d = Find("LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6]\n"
+                             "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [2 1.6 1.2]\n"
+                             "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6] "
+                             "\"rgb scale\" [0.5 0.5 0.5]\n"
+                             "LightSource \"spot\" \"point from\" [0 1 0] \"point to\" [0 0 0] \"rgb I\" [1 0.8 0.6] "
+                             "\"rgb scale\" [1 2 1]\n");  // another colour: not a duplicate
     CHECK(d.duplicates == 2);
     CHECK(d.representative == std::vector<int>{0, 0, 0, 3});
     CHECK(d.factor[1] == doctest::Approx(2));
@@ -74,10 +72,9 @@ TEST_CASE("lsc duplicate lights: the same emitter up to a power factor, found fr
     for (int l : {1, 5, 7, 9}) CHECK(d.representative[size_t(l)] == l);
   }
   SUBCASE("environment maps given twice; a light that is not a candidate is left alone") {
-    const std::string world =
-        "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n"
-        "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n"
-        "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n";
+    const std::string world = "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n"
+                              "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n"
+                              "LightSource \"infinite\" \"rgb L\" [0.2 0.3 0.4]\n";
     DuplicateLights all = Find(world);
     CHECK(all.duplicates == 2);
     CHECK(all.representative == std::vector<int>{0, 0, 0});
