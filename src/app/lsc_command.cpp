@@ -34,8 +34,8 @@ void PrintSummary(const LscResult &r) {
   std::printf("Light Source Cleaner (%s, objective %s)\n", r.optimizer.c_str(),
               r.objective == LscObjective::Time ? "time" : "lights");
   if (r.verified) {
-    std::printf("  measured equal-quality speed-up: %.2fx [%.2f, %.2f]", r.measuredSpeedup, r.measuredSpeedupLow,
-                r.measuredSpeedupHigh);
+    std::printf("  measured equal-quality speed-up: %.2fx [%.2f, %.2f] (%d seeds)", r.measuredSpeedup,
+                r.measuredSpeedupLow, r.measuredSpeedupHigh, r.verifySeeds);
     if (c.piloted) std::printf("   (predicted %.2fx [%.2f, %.2f])", c.predictedSpeedup, c.predictedSpeedupLow,
                                c.predictedSpeedupHigh);
     std::printf("\n");

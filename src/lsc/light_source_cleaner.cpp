@@ -227,6 +227,10 @@ class LscRun {
       sd = std::max(sd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
     return sd;
   }
+  // The seed of a pilot or verification render: verifySeed + offset, in a
+  // range of its own for each --seed (whose buffer passes take seed + k), so
+  // that runs with other seeds measure with other samples.
+  uint64_t RenderSeed(uint64_t offset) const { return o_.verifySeed + offset + (o_.seed << 32); }
   RewriteResult rewrite_;
   bool haveRewrite_ = false;
   std::unique_ptr<SceneDescription> reducedScene_;
@@ -768,7 +772,7 @@ void LscRun::ChooseByObjective() {
         for (int l : groupLights_[g]) req.lightScales[size_t(l)] = c.groupScales[g];
     }
     for (int k = 0; k < count; ++k) {
-      req.seed = o_.verifySeed + 100 + ci + uint64_t(p.images.size()) * 0x10000;
+      req.seed = RenderSeed(100 + ci + uint64_t(p.images.size()) * 0x10000);
       LscRender r = render_(req);
       R_.renderCpuSeconds += r.cpuSeconds;
       p.cpu += r.cpuSeconds;
@@ -999,35 +1003,46 @@ void LscRun::Verify() {
   LscRenderRequest rr;
   rr.scene = reduced;
   rr.lightScales = scales;
-  rr.seed = o_.verifySeed;
+  rr.seed = RenderSeed(0);
   rr.spp = verifySpp;
   rr.title = "LSC verification: reduced scene";
   LscRender rv = render_(rr);
   LscRenderRequest orq;
   orq.scene = &scene_;
-  orq.seed = o_.verifySeed + 1;
+  orq.seed = RenderSeed(1);
   orq.spp = verifySpp;
   orq.title = "LSC verification: original scene";
   LscRender ov = render_(orq);
-  // A second render of each with another seed: the measured variance is the
-  // spread over the seeds (equal_quality_time.h).
-  rr.seed += 0x10000;
-  orq.seed += 0x10000;
-  LscRender rv2 = render_(rr), ov2 = render_(orq);
-  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds + rv2.cpuSeconds + ov2.cpuSeconds;
-  for (const LscRender *x : {&rv, &ov, &rv2, &ov2})
+  for (const LscRender *x : {&rv, &ov})
     if (x->image.NumPixels() != search_.NumPixels())
       throw LscError("verification renders have another resolution than the buffers");
+  // More renders of each with other seeds: the measured variance is the
+  // spread over the seeds (equal_quality_time.h). The beauty and the cost
+  // of each are kept; the first render of each also serves the change
+  // estimate below.
+  std::vector<std::vector<float>> imagesR{GroupImageView(rv.image, -1).Beauty()},
+      imagesO{GroupImageView(ov.image, -1).Beauty()};
+  double sumCpuR = rv.cpuSeconds, sumCpuO = ov.cpuSeconds;
+  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds;
+  auto addPair = [&]() {  // one more of each, the reduced scene first as above
+    rr.seed = RenderSeed(0) + uint64_t(imagesR.size()) * 0x10000;
+    orq.seed = RenderSeed(1) + uint64_t(imagesO.size()) * 0x10000;
+    LscRender a = render_(rr), b = render_(orq);
+    if (a.image.NumPixels() != search_.NumPixels() || b.image.NumPixels() != search_.NumPixels())
+      throw LscError("verification renders have another resolution than the buffers");
+    imagesR.push_back(GroupImageView(a.image, -1).Beauty());
+    imagesO.push_back(GroupImageView(b.image, -1).Beauty());
+    sumCpuR += a.cpuSeconds;
+    sumCpuO += b.cpuSeconds;
+    R_.renderCpuSeconds += a.cpuSeconds + b.cpuSeconds;
+    return a.cpuSeconds + b.cpuSeconds;
+  };
+  const double firstPairCost = addPair();
   R_.verified = true;
   const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
   const std::vector<float> norm = NormalisationReference(ref, search_.Width(), search_.Height());
   const double spO = double(std::max<int64_t>(1, ov.image.samplesPerPixel)),
                spR = double(std::max<int64_t>(1, rv.image.samplesPerPixel));
-  const RenderVariance vO = VarianceOverSeeds(
-                           {GroupImageView(ov.image, -1).Beauty(), GroupImageView(ov2.image, -1).Beauty()}, norm, spO),
-                       vR = VarianceOverSeeds(
-                           {GroupImageView(rv.image, -1).Beauty(), GroupImageView(rv2.image, -1).Beauty()}, norm, spR);
-  const double cpuO = (ov.cpuSeconds + ov2.cpuSeconds) / 2, cpuR = (rv.cpuSeconds + rv2.cpuSeconds) / 2;
   // The change estimate below takes the first render of each only: merged
   // with the second, the reduced scene's halves were so much less noisy than
   // the search data's that the original's heavy-tailed noise (light through
@@ -1055,15 +1070,45 @@ void LscRun::Verify() {
     R_.verifyPassed = true;
     R_.warnings.push_back("verification renders have one half-sample set: no verdict on the change");
   }
-  // The measured equal-quality speed-up.
-  R_.originalRenderSeconds = cpuO;
-  R_.reducedRenderSeconds = cpuR;
-  R_.originalVariance = vO.perSample;
-  R_.reducedVariance = vR.perSample;
+  // The measured equal-quality speed-up. Where a few fireflies carry the
+  // variance, two seeds leave it imprecise (the demo: a variance ratio of
+  // 2.1 from two seeds, 2.7 from 12; the interval did not hold it): pairs of seeds are
+  // added, as for the pilots, until the variances' share of the interval is
+  // within +-verifyPrecision (the timing's share is not narrowed by seeds),
+  // maxPilotSeeds, or added renders costing more than the first two pairs
+  // did. The precision is finer than the pilots' so
+  // that a prediction can be told from its measurement.
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
   const double timingSd = TimingSd();
   const double b2se = std::max(0.0, (R_.verifyChange.upper.relMSE - R_.verifyChange.estimate.relMSE) / std::max(1e-9, z));
-  const Speedup s = EqualQualitySpeedup(vO, cpuO / spO, vR, cpuR / spR, R_.reducedBias2, b2se, spO, timingSd, 1.96);
+  // The interval of the variances alone (without the timing's and the
+  // change's noise, which come from elsewhere): what more seeds narrow.
+  Speedup fromVariance;
+  auto measure = [&]() {
+    const double n = double(imagesO.size());
+    const RenderVariance vO = VarianceOverSeeds(imagesO, norm, spO), vR = VarianceOverSeeds(imagesR, norm, spR);
+    R_.originalRenderSeconds = sumCpuO / n;
+    R_.reducedRenderSeconds = sumCpuR / n;
+    R_.originalVariance = vO.perSample;
+    R_.reducedVariance = vR.perSample;
+    R_.verifySeeds = int(imagesO.size());
+    const double cO = R_.originalRenderSeconds / spO, cR = R_.reducedRenderSeconds / spR;
+    fromVariance = EqualQualitySpeedup(vO, cO, vR, cR, R_.reducedBias2, 0, spO, 0, 1.96);
+    return EqualQualitySpeedup(vO, cO, vR, cR, R_.reducedBias2, b2se, spO, timingSd, 1.96);
+  };
+  Speedup s = measure();
+  const double logTol = std::log1p(o_.verifyPrecision);
+  // A round of two more pairs costs about what the first two pairs did.
+  const double roundCost = rv.cpuSeconds + ov.cpuSeconds + firstPairCost, addedBudget = roundCost;
+  double added = 0;
+  while (fromVariance.low > 0 && R_.verifySeeds + 2 <= o_.maxPilotSeeds &&
+         (std::log(fromVariance.high / fromVariance.value) > logTol ||
+          std::log(fromVariance.value / fromVariance.low) > logTol) &&
+         added + roundCost <= addedBudget) {
+    added += addPair();
+    added += addPair();
+    s = measure();
+  }
   R_.measuredSpeedup = s.value;
   R_.measuredSpeedupLow = s.low;
   R_.measuredSpeedupHigh = s.high;

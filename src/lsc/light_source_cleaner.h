@@ -105,6 +105,12 @@ struct LscOptions {
   // and as long as the added renders cost no more than the buffers and first pilots did.
   double pilotPrecision = 0.25;
   int maxPilotSeeds = 8;
+  // The same for the verification's measured speed-up (its renders of the
+  // reduced and of the original scene): seeds until the variances' share of
+  // its interval is within +-verifyPrecision, finer than the pilots' so that
+  // a prediction can be told from its measurement. Added renders cost at
+  // most what its first two pairs did.
+  double verifyPrecision = 0.15;
   // Lights that duplicate another up to power (duplicate_lights.h) are
   // merged into it in every answer and in a copy of the original: the same
   // image in expectation, known from the scene text, with fewer lights.
@@ -122,7 +128,9 @@ struct LscOptions {
   // its pixel data at most this many MiB of the HTML file; 0 = none.
   double reportViewerMiB = 32;
   bool verify = true;                   // needs a renderer
-  uint64_t verifySeed = 0x5eed0001;     // the reduced scene's render; +1 for the original's
+  // Pilots and verification: verifySeed + (seed << 32) + an offset per
+  // render (the reduced scene's verification render +0, the original's +1).
+  uint64_t verifySeed = 0x5eed0001;
   ProgressCallback progress;            // forwarded to the optimizer
   std::function<void(const std::string &)> log;  // one line per pass and stage (the CLI prints them)
 };
@@ -223,6 +231,7 @@ struct LscResult {
   double originalRenderSeconds = 0, reducedRenderSeconds = 0;  // CPU s of the render phase
   double originalVariance = 0, reducedVariance = 0, reducedBias2 = 0;  // relMSE units, per sample
   double measuredSpeedup = 0, measuredSpeedupLow = 0, measuredSpeedupHigh = 0;
+  int verifySeeds = 0;               // renders of each scene behind them
   std::string verifyMessage;
   double verifySeconds = 0;
   // 6. Report

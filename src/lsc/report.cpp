@@ -255,7 +255,8 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
     o << ", \"passed\": " << (r.verifyPassed ? "true" : "false") << ", \"change\": " << ChangeJson(r.verifyChange)
       << ", \"plain\": " << MetricsJson(r.verifyPlain) << ", \"originalCpuSeconds\": " << N(r.originalRenderSeconds)
       << ", \"reducedCpuSeconds\": " << N(r.reducedRenderSeconds) << ", \"originalVariance\": " << N(r.originalVariance)
-      << ", \"reducedVariance\": " << N(r.reducedVariance) << ", \"reducedBias2\": " << N(r.reducedBias2);
+      << ", \"reducedVariance\": " << N(r.reducedVariance) << ", \"reducedBias2\": " << N(r.reducedBias2)
+      << ", \"seeds\": " << r.verifySeeds;
   o << ", \"message\": " << J(r.verifyMessage) << "},\n";
   o << "  \"timings\": {\"decide\": " << N(r.decideSeconds) << ", \"optimize\": " << N(r.optimizeSeconds)
     << ", \"rewrite\": " << N(r.rewriteSeconds) << ", \"verify\": " << N(r.verifySeconds) << ", \"total\": "
@@ -476,7 +477,8 @@ std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
   }
   o << "</table>\n";
   if (r.verified)
-    o << "<p>Verification renders at the scene's own settings: original " << F(r.originalRenderSeconds, 2)
+    o << "<p>Verification renders at the scene's own settings (" << r.verifySeeds << " seeds of each): original "
+      << F(r.originalRenderSeconds, 2)
       << " CPU s, variance " << F(r.originalVariance, 5) << " per sample; reduced " << F(r.reducedRenderSeconds, 2)
       << " CPU s, variance " << F(r.reducedVariance, 5) << ", squared change " << F(r.reducedBias2, 7) << " (relMSE units).</p>\n";
 

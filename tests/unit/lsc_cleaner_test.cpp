@@ -111,6 +111,7 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   CHECK(r.measuredSpeedup > 1);
   CHECK(r.verified);
   CHECK(r.verifyPassed);
+  CHECK(r.verifySeeds == 2);  // precise with two seeds of each
 
   // The lights objective: the fewest lights, the twin doubled.
   o.objective = LscObjective::Lights;
@@ -269,6 +270,43 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   MESSAGE("fireflies, dear pilots: " << dear.choiceReason << "; the original's pilot seeds "
                                      << dear.candidates[0].pilotSeeds);
   CHECK(dear.candidates[0].pilotSeeds < o.maxPilotSeeds);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lsc cleaner: the verification adds seeds where fireflies leave its measurement imprecise") {
+  fs::path dir = TempDir("verify_fireflies");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LscRender first = FakeRender(*scene, {}, 1);
+  // The verification renders (and only they) get fireflies, as the pilots
+  // in the test above.
+  LscRenderer cb = [](const LscRenderRequest &req) {
+    LscRender r = FakeRender(req);
+    if (req.title.rfind("LSC verification", 0) != 0) return r;
+    LightGroupImage &img = r.image;
+    uint64_t state = req.seed * 0x9E3779B97F4A7C15ull + 777;
+    for (int h = 0; h < img.NumHalves(); ++h)
+      for (int p = 0; p < img.NumPixels(); ++p) {
+        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+        if (state % 300 == 0)
+          for (int c = 0; c < 3; ++c) img.Sum(h, 0)[3 * size_t(p) + size_t(c)] += 40.f * img.Weight(h)[p];
+      }
+    return r;
+  };
+  LscOptions o;
+  o.writeScene = o.writeReport = false;
+  LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  REQUIRE(r.verified);
+  MESSAGE("fireflies in the verification: measured " << r.measuredSpeedup << "x [" << r.measuredSpeedupLow << ", "
+                                                     << r.measuredSpeedupHigh << "], " << r.verifySeeds << " seeds");
+  // One round of two more of each: they cost what the first two did.
+  CHECK(r.verifySeeds == 4);
+  o.maxPilotSeeds = 2;
+  LscResult two = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  REQUIRE(two.verified);
+  CHECK(two.verifySeeds == 2);
+  CHECK(two.Chosen().groupScales == r.Chosen().groupScales);  // the same answer measured
+  CHECK(two.measuredSpeedupHigh / two.measuredSpeedupLow > r.measuredSpeedupHigh / r.measuredSpeedupLow);
   fs::remove_all(dir);
 }
 
