@@ -231,7 +231,7 @@ struct LscResult {
   double originalRenderSeconds = 0, reducedRenderSeconds = 0;  // CPU s of the render phase
   double originalVariance = 0, reducedVariance = 0, reducedBias2 = 0;  // relMSE units, per sample
   double measuredSpeedup = 0, measuredSpeedupLow = 0, measuredSpeedupHigh = 0;
-  int verifySeeds = 0;               // renders of each scene behind them
+  int verifySeeds = 0;  // renders of each scene behind them
   std::string verifyMessage;
   double verifySeconds = 0;
   // 6. Report

@@ -92,8 +92,10 @@ std::vector<Setting> MakeSettings() {
        "prediction (default 0.25; at most pilot-max-seeds, and added renders cost at most what the buffers and first "
        "pilots did)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->pilotPrecision = ToPositive(n, v, false); }},
-      {"verify-precision", "the verification adds render seeds until its measured speed-up's 95 % interval (from the variances) "
-       "is within this fraction (default 0.15; at most pilot-max-seeds, and added renders cost at most what its first two of each did)",
+      {"verify-precision",
+       "the verification adds render seeds until its measured speed-up's 95 % interval (from the variances) "
+       "is within this fraction (default 0.15; at most pilot-max-seeds, and added renders cost at most what its first "
+       "two of each did)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->verifyPrecision = ToPositive(n, v, false); }},
       {"pilot-max-seeds", "time objective: the most pilot renders per light set (default 8)",
        [](LscOptions *o, const std::string &n, const std::string &v) { o->maxPilotSeeds = int(ToInt(n, v, 2, 1024)); }},

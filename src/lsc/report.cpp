@@ -478,9 +478,9 @@ std::string LscReportHtml(const LscResult &r, const LscReportViewer *viewer) {
   o << "</table>\n";
   if (r.verified)
     o << "<p>Verification renders at the scene's own settings (" << r.verifySeeds << " seeds of each): original "
-      << F(r.originalRenderSeconds, 2)
-      << " CPU s, variance " << F(r.originalVariance, 5) << " per sample; reduced " << F(r.reducedRenderSeconds, 2)
-      << " CPU s, variance " << F(r.reducedVariance, 5) << ", squared change " << F(r.reducedBias2, 7) << " (relMSE units).</p>\n";
+      << F(r.originalRenderSeconds, 2) << " CPU s, variance " << F(r.originalVariance, 5) << " per sample; reduced "
+      << F(r.reducedRenderSeconds, 2) << " CPU s, variance " << F(r.reducedVariance, 5) << ", squared change "
+      << F(r.reducedBias2, 7) << " (relMSE units).</p>\n";
 
   o << "<h2>Optimizer trace</h2>" << TraceSvg(r) << "\n";
   if (!r.optimizerNotes.empty()) o << "<p>" << Esc(r.optimizerNotes, true) << "</p>\n";
