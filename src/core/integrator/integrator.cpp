@@ -239,9 +239,12 @@ SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u, 
 
 float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon) const {
   const size_t count = scene_.lights.size();
-  size_t i = 0;
-  while (i < count && scene_.lights[i].get() != &light) ++i;
-  if (i == count) return 0;
+  size_t i = size_t(light.sceneIndex);
+  if (light.sceneIndex < 0 || i >= count || scene_.lights[i].get() != &light) {
+    i = 0;
+    while (i < count && scene_.lights[i].get() != &light) ++i;
+    if (i == count) return 0;
+  }
   if (bvh_) {
     const float a = BvhPowerShare();
     return a * distrib_.DiscretePDF(int(i)) + (1 - a) * bvh_->Pmf(p, n, light, horizon);
@@ -446,14 +449,17 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
   EstimateChosenLight(it, scene, sampler, *light, lightPdf, beta, L);
 }
 
-Vec3f LightHorizon(const SurfaceInteraction &it) {
-  if (!it.bsdf) return Vec3f(0, 0, 0);
-  for (int i = 0; i < it.bsdf->nBxDFs; ++i) {
-    uint8_t t = it.bsdf->bxdfs[i]->type;
+Vec3f LightHorizon(const BSDF &bsdf, const Vec3f &wo) {
+  for (int i = 0; i < bsdf.nBxDFs; ++i) {
+    uint8_t t = bsdf.bxdfs[i]->type;
     if ((t & BSDF_TRANSMISSION) && !(t & BSDF_SPECULAR)) return Vec3f(0, 0, 0);  // light from below counts
   }
   // BSDF::f's reflect test is on the geometric normal, on wo's side.
-  return FaceForward(it.bsdf->ng, it.wo);
+  return FaceForward(bsdf.ng, wo);
+}
+
+Vec3f LightHorizon(const SurfaceInteraction &it) {
+  return it.bsdf ? LightHorizon(*it.bsdf, it.wo) : Vec3f(0, 0, 0);
 }
 
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
@@ -462,6 +468,38 @@ void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &s
   SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
   if (!s.light || !(s.pmf > 0)) return;
   EstimateChosenLight(it, scene, sampler, *s.light, s.pmf, beta, L);
+}
+
+void SampleOneLightMis(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                       const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+  if (scene.lights.empty()) return;
+  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
+  if (!s.light || !(s.pmf > 0)) return;
+  const Light &light = *s.light;
+  const bool delta = IsDeltaLight(light.flags);
+  Vec2f uLight(0, 0);
+  if (delta) sampler.Skip2D();  // Sample_Li ignores u
+  else uLight = sampler.Get2D();
+  sampler.Skip2D();  // EstimateDirect's BSDF sample: the continuation is that half here
+  Vec3f wi;
+  float lightPdf = 0;
+  VisibilityTester vis;
+  Spectrum Li = light.Sample_Li(it, uLight, &wi, &lightPdf, &vis);
+  BlameSampledLight(light.descIndex);
+  if (!(lightPdf > 0) || Li.IsBlack()) return;
+  Spectrum f = it.bsdf->f(it.wo, wi, BSDF_ALL) * AbsDot(wi, it.shading.n);
+  if (f.IsBlack() || !vis.Unoccluded(scene)) return;
+  const float pLight = s.pmf * lightPdf;
+  const float weight = delta ? 1.f : PowerHeuristic(1, pLight, 1, it.bsdf->Pdf(it.wo, wi, BSDF_ALL));
+  L->Add(light.group, beta * f * Li * (weight / pLight));
+}
+
+float EmissionMisWeight(const PathState &path, const Light &light, const Vec3f &wi, const Interaction *hit) {
+  const Vec3f horizon = path.prevBsdf ? LightHorizon(*path.prevBsdf, path.prev.wo) : Vec3f(0, 0, 0);
+  const float pmf = path.misLights->Pmf(path.prev.p, path.prevShadingN, light, horizon);
+  if (!(pmf > 0)) return 1;  // next-event estimation never picks this light here
+  const float pLight = pmf * light.Pdf_Li(path.prev, wi, hit);
+  return PowerHeuristic(1, path.sampledPdf, 1, pLight);
 }
 
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
@@ -515,6 +553,20 @@ SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool foun
     } else {
       for (const Light *light : scene.infiniteLights) L->Add(light->group, path->beta * light->Le(ray));
     }
+  } else if (path->misEmission) {
+    if (found) {
+      if (isect.areaLight) {
+        Spectrum Le = isect.areaLight->L(isect, -ray.d);
+        if (!Le.IsBlack())
+          L->Add(isect.areaLight->group,
+                 path->beta * Le * EmissionMisWeight(*path, *isect.areaLight, ray.d, &isect));
+      }
+    } else {
+      for (const Light *light : scene.infiniteLights) {
+        Spectrum Le = light->Le(ray);
+        if (!Le.IsBlack()) L->Add(light->group, path->beta * Le * EmissionMisWeight(*path, *light, ray.d, nullptr));
+      }
+    }
   }
   if (!found || bounces >= maxDepth) return SurfaceStep::Terminated;
   ComputeScatteringFunctions(&isect, ray, arena, true);
@@ -534,6 +586,7 @@ bool SampleSurfaceBsdf(const SurfaceInteraction &isect, Sampler &sampler, PathSt
   Spectrum f = isect.bsdf->Sample_f(wo, &wi, sampler.Get2D(), &pdf, BSDF_ALL, &flags);
   if (f.IsBlack() || pdf == 0.f) return false;
   path->beta *= f * AbsDot(wi, isect.shading.n) / pdf;
+  path->sampledPdf = pdf;
   path->specularBounce = (flags & BSDF_SPECULAR) != 0;
   if ((flags & BSDF_SPECULAR) && (flags & BSDF_TRANSMISSION)) {
     float eta = isect.bsdf->eta;

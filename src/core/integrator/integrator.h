@@ -65,6 +65,8 @@ using IntegratorRegistry = Registry<IntegratorFactory, struct IntegratorTag>;
 
 // ---------------------------------------------------------------- shared helpers
 
+struct PathState;
+
 // Le at a surface hit (area light emission towards w).
 Spectrum SurfaceLe(const SurfaceInteraction &si, const Vec3f &w);
 
@@ -181,10 +183,26 @@ void UniformSampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sam
 // no non-specular transmission (EstimateDirect skips specular lobes), else
 // zero.
 Vec3f LightHorizon(const SurfaceInteraction &it);
+Vec3f LightHorizon(const BSDF &bsdf, const Vec3f &wo);
 // The same with the light chosen by `lights` at the vertex's point, shading
 // normal and horizon.
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
                     const Spectrum &beta, GroupRadiance *L);
+// Next-event estimation whose BSDF-sampling half is the path's own
+// continuation ray (pbrt-v4's PathIntegrator; PathState::misEmission): one
+// light chosen by `lights`, one shadow ray, weighted by the power heuristic
+// of pmf x Pdf_Li against the density the continuation samples wi with
+// (bsdf->Pdf over BSDF_ALL: Sample_f over BSDF_ALL divides by every
+// component, specular ones included); delta lights weight 1. Consumes the
+// sampler dimensions SampleOneLight does (the BSDF sample's 2D unused), so
+// sample patterns stay as they were.
+void SampleOneLightMis(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
+                       const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L);
+// The MIS weight of emission from `light` that path->ray (the BSDF sample
+// at path->prev, density path->sampledPdf) found in direction wi at `hit`
+// (nullptr: escaped, infinite lights): the power heuristic against the
+// light-sampling density at path->prev.
+float EmissionMisWeight(const PathState &path, const Light &light, const Vec3f &wi, const Interaction *hit);
 // Every light with nLightSamples[j] samples each (arrays requested in
 // Preprocess); adds beta * Ld to each light's group.
 void UniformSampleAllLights(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
@@ -229,6 +247,34 @@ struct PathState {
   float etaScale = 1;               // refraction's radiance scaling, undone for Russian roulette
   uint8_t sampledFlags = 0;         // BxDF flags of the last BSDF sample
   int interfaceCrossings = 0;       // bounds a path that keeps meeting interfaces (coincident surfaces)
+  float sampledPdf = 0;             // density of the last BSDF sample's direction (SampleSurfaceBsdf)
+
+  // Next-event estimation paired with the continuation (pbrt-v4's path
+  // tracer): when `misEmission` is set, `ray` is the BSDF-sampling half of
+  // the MIS estimate of direct lighting at vertex `prev` (whose
+  // SampleOneLightMis sampled the lights only), and emission it finds is
+  // weighted against the light-sampling density there, evaluated with
+  // `misLights` (LightDistribution::Pmf x Light::Pdf_Li). Unset: emission
+  // after a non-specular bounce is not counted (pbrt-v3's EstimateDirect
+  // traced its own BSDF ray for it).
+  const LightDistribution *misLights = nullptr;
+  bool misEmission = false;
+  Interaction prev;                 // the vertex the ray left: point, error bound, normal, wo
+  Vec3f prevShadingN;               // its shading normal (light selection's n)
+  const BSDF *prevBsdf = nullptr;   // its BSDF (light selection's horizon, LightHorizon)
+
+  // After a BSDF sample at `it` that SampleOneLightMis's estimate pairs
+  // with: the next ray's emission is MIS-weighted (unless the sample was
+  // specular: then it counts whole, as pbrt-v3's).
+  void PairWithLightSample(const SurfaceInteraction &it) { PairWithLightSample(it, it.shading.n, it.bsdf); }
+  // The same at any vertex (in a medium: shadingN zero, no BSDF).
+  void PairWithLightSample(const Interaction &it, const Vec3f &shadingN, const BSDF *bsdf) {
+    misEmission = misLights && !specularBounce;
+    if (!misEmission) return;
+    prev = it;
+    prevShadingN = shadingN;
+    prevBsdf = bsdf;
+  }
 };
 
 enum class SurfaceStep {
@@ -240,7 +286,9 @@ enum class SurfaceStep {
 // The parts of one surface vertex around next-event estimation, after
 // `found = scene.Intersect(path->ray, isect)`:
 // BeginSurfaceVertex counts emission seen directly (camera ray, after a
-// specular bounce) for the emitter's group, stops at a miss or at maxDepth,
+// specular bounce) for the emitter's group, and MIS-weighted when the ray
+// is the BSDF half of the last vertex's SampleOneLightMis
+// (PathState::misEmission), stops at a miss or at maxDepth,
 // computes the BSDF and crosses interfaces; SampleSurfaceBsdf samples the
 // BSDF and updates beta, specularBounce, etaScale, sampledFlags and the ray.
 SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool found, SurfaceInteraction &isect,

@@ -19,7 +19,7 @@ const SurfaceInteraction *SampleSubsurfaceExit(const SurfaceInteraction &isect, 
 }
 
 bool SampleSubsurfaceDirection(const SurfaceInteraction &pi, Sampler &sampler, Spectrum *beta, RayDifferential *ray,
-                               bool *specularBounce) {
+                               bool *specularBounce, float *pdfOut) {
   Vec3f wi;
   float pdf = 0;
   uint8_t flags = 0;
@@ -27,6 +27,7 @@ bool SampleSubsurfaceDirection(const SurfaceInteraction &pi, Sampler &sampler, S
   if (f.IsBlack() || pdf == 0) return false;
   *beta *= f * AbsDot(wi, pi.shading.n) / pdf;
   *specularBounce = (flags & BSDF_SPECULAR) != 0;
+  if (pdfOut) *pdfOut = pdf;
   *ray = RayDifferential(pi.SpawnRay(wi));
   return true;
 }

@@ -27,8 +27,9 @@ const SurfaceInteraction *SampleSubsurfaceExit(const SurfaceInteraction &isect, 
                                                MemoryArena &arena, Spectrum *beta);
 
 // Samples the direction leaving pi, multiplies *beta by f |cos| / pdf and
-// sets *ray (spawned from pi) and *specularBounce. False when the path ends.
+// sets *ray (spawned from pi), *specularBounce and (when given) *pdfOut, the
+// sampled direction's density. False when the path ends.
 bool SampleSubsurfaceDirection(const SurfaceInteraction &pi, Sampler &sampler, Spectrum *beta, RayDifferential *ray,
-                               bool *specularBounce);
+                               bool *specularBounce, float *pdfOut = nullptr);
 
 }  // namespace lsc

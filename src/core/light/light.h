@@ -105,6 +105,7 @@ class Light {
   const int nSamples;
   int group = 0;           // light-group (film buffer) index
   int descIndex = -1;      // index into SceneDescription::lights
+  int sceneIndex = -1;     // index into Scene::lights (set when the scene is built)
   const Medium *medium = nullptr;  // outside medium at the LightSource (behaviour 19)
   Transform lightToWorld, worldToLight;
 };

@@ -445,6 +445,7 @@ class Builder {
     }
     std::set<int> infinitePower;
     for (auto &l : s.lights) {
+      l->sceneIndex = int(&l - s.lights.data());
       l->Preprocess(s);
       if (l->flags & LIGHT_INFINITE) s.infiniteLights.push_back(l.get());
       // Float overflow (an intensity of 1e38): every sample of this light
