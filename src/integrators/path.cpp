@@ -38,7 +38,8 @@ class PathIntegrator : public Integrator {
       SurfaceStep step = SurfaceVertex(scene, sampler, arena, found, isect, bounces, maxDepth, &path, L,
                                        [&](const SurfaceInteraction &it) {
                                          // `it` is isect, whose point the BSDF setup leaves as it was
-                                         if (it.bssrdf) SampleOneLight(it, scene, sampler, lightDistribution, path.beta, L);
+                                         if (it.bssrdf)
+                                           SampleOneLight(it, scene, sampler, lightDistribution, path.beta, L);
                                          else SampleOneLightMis(it, scene, sampler, lightDistribution, path.beta, L);
                                        });
       if (step == SurfaceStep::Terminated) break;

@@ -458,9 +458,7 @@ Vec3f LightHorizon(const BSDF &bsdf, const Vec3f &wo) {
   return FaceForward(bsdf.ng, wo);
 }
 
-Vec3f LightHorizon(const SurfaceInteraction &it) {
-  return it.bsdf ? LightHorizon(*it.bsdf, it.wo) : Vec3f(0, 0, 0);
-}
+Vec3f LightHorizon(const SurfaceInteraction &it) { return it.bsdf ? LightHorizon(*it.bsdf, it.wo) : Vec3f(0, 0, 0); }
 
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
                     const Spectrum &beta, GroupRadiance *L) {
@@ -558,8 +556,7 @@ SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool foun
       if (isect.areaLight) {
         Spectrum Le = isect.areaLight->L(isect, -ray.d);
         if (!Le.IsBlack())
-          L->Add(isect.areaLight->group,
-                 path->beta * Le * EmissionMisWeight(*path, *isect.areaLight, ray.d, &isect));
+          L->Add(isect.areaLight->group, path->beta * Le * EmissionMisWeight(*path, *isect.areaLight, ray.d, &isect));
       }
     } else {
       for (const Light *light : scene.infiniteLights) {

@@ -259,9 +259,9 @@ struct PathState {
   // traced its own BSDF ray for it).
   const LightDistribution *misLights = nullptr;
   bool misEmission = false;
-  Interaction prev;                 // the vertex the ray left: point, error bound, normal, wo
-  Vec3f prevShadingN;               // its shading normal (light selection's n)
-  const BSDF *prevBsdf = nullptr;   // its BSDF (light selection's horizon, LightHorizon)
+  Interaction prev;                // the vertex the ray left: point, error bound, normal, wo
+  Vec3f prevShadingN;              // its shading normal (light selection's n)
+  const BSDF *prevBsdf = nullptr;  // its BSDF (light selection's horizon, LightHorizon)
 
   // After a BSDF sample at `it` that SampleOneLightMis's estimate pairs
   // with: the next ray's emission is MIS-weighted (unless the sample was
