@@ -218,23 +218,24 @@ class InfiniteAreaLight : public Light {
         L0(texels.empty() ? Spectrum(0.f) : texels[0]) {
     // Sampling distribution: luminance of the filtered map at twice its
     // resolution, weighted by sin(theta) (pbrt-v3).
-    int width = 2 * Lmap.Width(), height = 2 * Lmap.Height();
-    float filter = 1.f / float(std::max(width, height));
-    std::vector<float> img(size_t(width) * size_t(height));
-    for (int v = 0; v < height; ++v) {
-      float vp = (float(v) + .5f) / float(height);
-      float sinTheta = std::sin(Pi * vp);
-      for (int u = 0; u < width; ++u) {
-        float up = (float(u) + .5f) / float(width);
-        img[size_t(v) * size_t(width) + size_t(u)] = Lmap.Lookup(Vec2f(up, vp), filter).Luminance() * sinTheta;
-      }
-    }
-    distribution = Distribution2D(img.data(), width, height);
+    distW_ = 2 * Lmap.Width();
+    distH_ = 2 * Lmap.Height();
+    sinTheta_.resize(size_t(distH_));
+    for (int v = 0; v < distH_; ++v) sinTheta_[size_t(v)] = std::sin(Pi * ((float(v) + .5f) / float(distH_)));
+    std::vector<float> img(size_t(distW_) * size_t(distH_));
+    for (int v = 0; v < distH_; ++v)
+      for (int u = 0; u < distW_; ++u) img[size_t(v) * size_t(distW_) + size_t(u)] = CellFunc(u, v);
+    distribution = Distribution2D(img.data(), distW_, distH_);
+    // A large map's distribution does not stay in the caches: its function
+    // values are recomputed from the texels the sample reads anyway (the
+    // same call as above, so the same bits) instead of being read from a
+    // second table of that size.
+    if (!constantL && img.size() * sizeof(float) > (256u << 10)) distribution.DropFunc();
   }
   void Preprocess(const Scene &scene) override { scene.WorldBound(&worldCenter, &worldRadius); }
   Spectrum Sample_Li(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf, VisibilityTester *vis) const override {
     float mapPdf;
-    Vec2f uv = distribution.SampleContinuous(u, &mapPdf);
+    Vec2f uv = SampleMap(u, &mapPdf);
     if (mapPdf == 0) return Spectrum(0.f);
     float theta = uv.y * Pi, phi = uv.x * 2 * Pi;
     float cosTheta = std::cos(theta), sinTheta = std::sin(theta);
@@ -251,7 +252,7 @@ class InfiniteAreaLight : public Light {
     Vec3f wi = worldToLight.ApplyVector(w);
     float theta = SphericalTheta(wi), phi = SphericalPhi(wi), sinTheta = std::sin(theta);
     if (sinTheta == 0) return 0;
-    return distribution.Pdf(Vec2f(phi * Inv2Pi, theta * InvPi)) / (2 * Pi * Pi * sinTheta);
+    return MapPdf(Vec2f(phi * Inv2Pi, theta * InvPi)) / (2 * Pi * Pi * sinTheta);
   }
   bool Sample_LiIgnoresRef() const override { return true; }
   Spectrum Le(const RayDifferential &ray) const override {
@@ -268,7 +269,7 @@ class InfiniteAreaLight : public Light {
   Spectrum Sample_Le(Vec2f u1, Vec2f u2, float time, Ray *ray, Vec3f *nLight, float *pdfPos,
                      float *pdfDir) const override {
     float mapPdf;
-    Vec2f uv = distribution.SampleContinuous(u1, &mapPdf);
+    Vec2f uv = SampleMap(u1, &mapPdf);
     if (mapPdf == 0) {
       *pdfPos = *pdfDir = 0;
       return Spectrum(0.f);
@@ -289,13 +290,47 @@ class InfiniteAreaLight : public Light {
   void Pdf_Le(const Ray &ray, const Vec3f &, float *pdfPos, float *pdfDir) const override {
     Vec3f d = Normalize(-worldToLight.ApplyVector(ray.d));
     float theta = SphericalTheta(d), phi = SphericalPhi(d), sinTheta = std::sin(theta);
-    float mapPdf = distribution.Pdf(Vec2f(phi * Inv2Pi, theta * InvPi));
+    float mapPdf = MapPdf(Vec2f(phi * Inv2Pi, theta * InvPi));
     *pdfDir = sinTheta == 0 ? 0 : mapPdf / (2 * Pi * Pi * sinTheta);
     *pdfPos = 1 / (Pi * worldRadius * worldRadius);
   }
+
+ private:
+  // The distribution's function value of cell (u, v): the map's luminance
+  // at the cell's centre (a bilinear lookup of the base level: pbrt-v3's
+  // lookup there with a filter width of one cell resolves to it) times
+  // sin(theta). Out of line, so that the constructor and the samplers run
+  // the same instructions and get the same bits.
+  __attribute__((noinline)) float CellFunc(int u, int v) const {
+    const float up = (float(u) + .5f) / float(distW_), vp = (float(v) + .5f) / float(distH_);
+    return Lmap.Lookup(Vec2f(up, vp)).Luminance() * sinTheta_[size_t(v)];
+  }
+  float FuncAt(int iu, int iv) const {
+    return distribution.HasFunc() ? distribution.Func(iu, iv) : CellFunc(iu, iv);
+  }
+  // pbrt-v3's distribution.SampleContinuous; the map's texels under the
+  // sample (its radiance, and the function value when it is recomputed)
+  // are fetched while the distribution row's CDF block is.
+  Vec2f SampleMap(Vec2f u, float *mapPdf) const {
+    return distribution.SampleContinuous(
+        u, mapPdf,
+        [&](float v, float u0, float u1) {
+          if (!constantL) Lmap.PrefetchBilerp(0, u0, u1, v);
+        },
+        [&](int iu, int iv) { return FuncAt(iu, iv); });
+  }
+  // pbrt-v3's distribution.Pdf(p).
+  float MapPdf(Vec2f p) const {
+    int iu, iv;
+    distribution.Cell(p, &iu, &iv);
+    return distribution.PdfOfFunc(FuncAt(iu, iv));
+  }
+
   MIPMap<Spectrum> Lmap;
   const bool constantL;  // every texel equal: Le and Sample_Li skip the lookup
   const Spectrum L0;
+  int distW_ = 1, distH_ = 1;     // the distribution's resolution (twice the map's)
+  std::vector<float> sinTheta_;   // per distribution row: sin(theta) at its centre
   Distribution2D distribution;
   Vec3f worldCenter;
   float worldRadius = 1;

@@ -2,6 +2,8 @@
 // and piecewise-constant 1D/2D distributions, with pbrt-v3's conventions so
 // that the same uniform samples land on the same directions.
 #pragma once
+#include <algorithm>
+#include <cstddef>
 #include <vector>
 
 #include "math/vecmath.h"
@@ -137,7 +139,8 @@ struct Distribution1D {
   }
 };
 
-// Piecewise-constant 2D distribution over [0,1]^2 (rows = v).
+// Piecewise-constant 2D distribution over [0,1]^2 (rows = v), sampling and
+// pdfs as pbrt-v3's Distribution2D, to the bit.
 //
 // Environment maps make large ones (pbrt-v3 builds the distribution at twice
 // the map's resolution: a 2048x1024 map gives 2048 rows of 4097 CDF values,
@@ -147,72 +150,129 @@ struct Distribution1D {
 // within one block of kStride values, both prefetched line by line. As the
 // CDF never decreases, that finds the interval the plain search finds; a
 // row that does decrease (negative texels) or has NaNs disables the table.
+//
+// The function values are only read for the pdf of one cell. An owner that
+// can recompute them bit for bit (the environment light: a bilinear lookup
+// of its map, whose texels it reads at the sample anyway) drops them
+// (DropFunc) and passes a funcAt(iu, iv) to the sampling and pdf calls:
+// half the memory, and no miss on a second table.
 struct Distribution2D {
-  std::vector<Distribution1D> conditional;
-  Distribution1D marginal;
   Distribution2D() = default;
-  Distribution2D(const float *f, int nu, int nv) {
-    conditional.reserve(size_t(nv));
-    for (int v = 0; v < nv; ++v) conditional.emplace_back(&f[size_t(v) * size_t(nu)], nu);
-    std::vector<float> m(static_cast<size_t>(nv), 0.f);
-    for (int v = 0; v < nv; ++v) m[size_t(v)] = conditional[size_t(v)].funcInt;
-    marginal = Distribution1D(m.data(), nv);
-    BuildCoarse(nu, nv);
+  Distribution2D(const float *f, int nu, int nv) : nu_(nu), nv_(nv) {
+    cdf_.resize(size_t(nv) * size_t(nu + 1));
+    rowInt_.resize(size_t(nv));
+    for (int v = 0; v < nv; ++v) {
+      // Distribution1D's arithmetic, so that every value is pbrt-v3's.
+      Distribution1D row(&f[size_t(v) * size_t(nu)], nu);
+      std::copy(row.cdf.begin(), row.cdf.end(), cdf_.begin() + std::ptrdiff_t(size_t(v) * size_t(nu + 1)));
+      rowInt_[size_t(v)] = row.funcInt;
+    }
+    func_.assign(f, f + size_t(nu) * size_t(nv));
+    marginal = Distribution1D(rowInt_.data(), nv);
+    BuildCoarse();
   }
+  Distribution1D marginal;
+
+  int CountU() const { return nu_; }
+  int CountV() const { return nv_; }
+  bool HasFunc() const { return !func_.empty(); }
+  // Frees the function values; from then on only the calls that take a
+  // funcAt may be used.
+  void DropFunc() { std::vector<float>().swap(func_); }
+  float Func(int iu, int iv) const { return func_[size_t(iv) * size_t(nu_) + size_t(iu)]; }
+
   Vec2f SampleContinuous(Vec2f u, float *pdf) const {
-    float pdfs[2];
-    int v;
-    float d1 = marginal.SampleContinuous(u.y, &pdfs[1], &v);
-    const Distribution1D &row = conditional[size_t(v)];
-    float d0 = row.SampleInInterval(coarseCount_ ? RowInterval(v, u.x) : row.FindInterval(u.x), u.x, &pdfs[0]);
-    *pdf = pdfs[0] * pdfs[1];
-    return {d0, d1};
+    return SampleContinuous(
+        u, pdf, [](float, float, float) {}, [this](int iu, int iv) { return Func(iu, iv); });
   }
+  // The same, with the cell's function value from funcAt(iu, iv); and once
+  // the sample's row and a range of u that holds its interval are known
+  // (before the row's block of CDF values is read), calls willSample(v, u0,
+  // u1): the sample is (u', v) with u' in [u0, u1], so the caller can
+  // prefetch what it will read there, and those misses overlap the block's.
+  template <typename F, typename G>
+  Vec2f SampleContinuous(Vec2f u, float *pdf, F &&willSample, G &&funcAt) const {
+    float pdfV;
+    int v;
+    const float d1 = marginal.SampleContinuous(u.y, &pdfV, &v);
+    const float *cdf = &cdf_[size_t(v) * size_t(nu_ + 1)];
+    int offset;
+    if (coarseCount_) {
+      offset = RowInterval(v, u.x, [&](int first, int last) {
+        willSample(d1, float(first) / float(nu_), float(last + 1) / float(nu_));
+      });
+    } else {
+      offset = FindCdfInterval(cdf, nu_ + 1, u.x);
+    }
+    // Distribution1D::SampleInInterval.
+    float du = u.x - cdf[offset];
+    if (cdf[offset + 1] - cdf[offset] > 0) du /= cdf[offset + 1] - cdf[offset];
+    const float rowInt = rowInt_[size_t(v)];
+    const float pdfU = rowInt > 0 ? funcAt(offset, v) / rowInt : 0;
+    *pdf = pdfU * pdfV;
+    return {(float(offset) + du) / float(nu_), d1};
+  }
+  // The cell p lies in.
+  void Cell(Vec2f p, int *iu, int *iv) const {
+    *iu = Clamp(int(p.x * float(nu_)), 0, nu_ - 1);
+    *iv = Clamp(int(p.y * float(nv_)), 0, nv_ - 1);
+  }
+  // The density of a cell whose function value is f.
+  float PdfOfFunc(float f) const { return marginal.funcInt == 0 ? 0 : f / marginal.funcInt; }
   float Pdf(Vec2f p) const {
-    int nu = conditional[0].Count(), nv = marginal.Count();
-    int iu = Clamp(int(p.x * float(nu)), 0, nu - 1), iv = Clamp(int(p.y * float(nv)), 0, nv - 1);
-    if (marginal.funcInt == 0) return 0;
-    return conditional[size_t(iv)].func[size_t(iu)] / marginal.funcInt;
+    int iu, iv;
+    Cell(p, &iu, &iv);
+    return PdfOfFunc(Func(iu, iv));
   }
 
  private:
   static constexpr int kStride = 32;     // CDF values per block (128 bytes)
   static constexpr int kMinCount = 512;  // rows with fewer CDF values search directly
-  std::vector<float> coarse_;            // row v: cdf[0], cdf[kStride], ... (coarseCount_ each)
-  int coarseCount_ = 0;                  // 0: no table
+  int nu_ = 0, nv_ = 0;
+  std::vector<float> cdf_;     // row v: its nu + 1 normalised CDF values
+  std::vector<float> rowInt_;  // row v's integral (Distribution1D::funcInt)
+  std::vector<float> func_;    // row-major function values, unless dropped
+  std::vector<float> coarse_;  // row v: cdf[0], cdf[kStride], ... (coarseCount_ each)
+  int coarseCount_ = 0;        // 0: no table
 
-  void BuildCoarse(int nu, int nv) {
-    const int size = nu + 1;
+  void BuildCoarse() {
+    const int size = nu_ + 1;
     if (size < kMinCount) return;
-    for (const Distribution1D &row : conditional)
-      for (int i = 1; i < size; ++i)
-        if (!(row.cdf[size_t(i)] >= row.cdf[size_t(i) - 1])) return;
+    for (size_t i = 1; i < cdf_.size(); ++i)
+      if (i % size_t(size) != 0 && !(cdf_[i] >= cdf_[i - 1])) return;
     const int count = (size + kStride - 1) / kStride;
-    coarse_.resize(size_t(nv) * size_t(count));
-    for (int v = 0; v < nv; ++v)
+    coarse_.resize(size_t(nv_) * size_t(count));
+    for (int v = 0; v < nv_; ++v)
       for (int k = 0; k < count; ++k)
-        coarse_[size_t(v) * size_t(count) + size_t(k)] = conditional[size_t(v)].cdf[size_t(k) * kStride];
+        coarse_[size_t(v) * size_t(count) + size_t(k)] = cdf_[size_t(v) * size_t(size) + size_t(k) * kStride];
     coarseCount_ = count;
   }
   static void PrefetchLines(const float *p, int n) {
     for (int i = 0; i < n; i += 16) __builtin_prefetch(p + i);
     __builtin_prefetch(p + n - 1);
   }
-  // Row v's FindInterval(u) through the table.
-  int RowInterval(int v, float u) const {
+  // Row v's interval for u (FindCdfInterval) through the table. Before the
+  // block is read, the intervals it can return, [first, last], are known:
+  // willRead(first, last) is called then.
+  template <typename F>
+  int RowInterval(int v, float u, F &&willRead) const {
     const float *coarse = &coarse_[size_t(v) * size_t(coarseCount_)];
-    const float *cdf = conditional[size_t(v)].cdf.data();
-    const int size = int(conditional[size_t(v)].cdf.size());
+    const int size = nu_ + 1;
+    const float *cdf = &cdf_[size_t(v) * size_t(size)];
     PrefetchLines(coarse, coarseCount_);
     // k table values are <= u: cdf[(k - 1) kStride] <= u < cdf[k kStride],
     // so the first CDF value above u is in ((k - 1) kStride, k kStride].
     const int k = FirstCdfAbove(coarse, 0, coarseCount_, u);
-    int above = 0;
-    if (k > 0) {
-      const int lo = (k - 1) * kStride + 1, hi = std::min(k * kStride, size);
-      PrefetchLines(cdf + lo, hi - lo);
-      above = FirstCdfAbove(cdf, lo, hi - lo, u);
+    if (k == 0) {
+      willRead(0, 0);
+      return 0;
     }
+    const int lo = (k - 1) * kStride + 1, hi = std::min(k * kStride, size);
+    // The interval is (first value above u) - 1, in [lo - 1, hi - 1] (and
+    // then clamped to [0, size - 2]).
+    PrefetchLines(cdf + lo, hi - lo);
+    willRead(std::min(lo - 1, size - 2), std::min(hi - 1, size - 2));
+    const int above = FirstCdfAbove(cdf, lo, hi - lo, u);
     return Clamp(above - 1, 0, size - 2);
   }
 };

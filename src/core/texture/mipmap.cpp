@@ -219,6 +219,7 @@ T MIPMap<T>::Bilerp(int level, Vec2f st) const {
 
 template <typename T>
 T MIPMap<T>::Lookup(Vec2f st, float width) const {
+  if (width <= 0) return Bilerp(0, st);  // what the level below gives (no log2)
   float level = float(Levels() - 1) + std::log2(std::max(width, 1e-8f));
   if (!(level >= 0)) return Bilerp(0, st);  // also NaN widths
   if (level >= float(Levels() - 1)) return Texel(Levels() - 1, 0, 0);

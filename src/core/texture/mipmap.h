@@ -36,6 +36,22 @@ class MIPMap {
   // One texel with the wrap mode applied to out-of-range coordinates.
   T Texel(int level, int s, int t) const;
 
+  // Prefetches the texels Bilerp(level, (s, t)) reads for every s in
+  // [s0, s1] (a hint: the values do not change; coordinates outside the
+  // image or ranges wider than 64 texels prefetch nothing).
+  void PrefetchBilerp(int level, float s0, float s1, float t) const {
+    const Level &l = levels_[size_t(level)];
+    const float fs0 = s0 * float(l.width) - 0.5f, fs1 = s1 * float(l.width) - 0.5f, ft = t * float(l.height) - 0.5f;
+    if (!(fs0 >= 0 && fs1 >= fs0 && fs1 - fs0 < 64 && ft >= 0)) return;
+    const int i0 = int(fs0), i1 = int(fs1) + 1, j = int(ft);
+    if (i1 >= l.width || j + 1 >= l.height) return;
+    for (int r = j; r <= j + 1; ++r) {
+      const char *p0 = reinterpret_cast<const char *>(&l.texels[size_t(r) * size_t(l.width) + size_t(i0)]);
+      const char *p1 = reinterpret_cast<const char *>(&l.texels[size_t(r) * size_t(l.width) + size_t(i1)] + 1) - 1;
+      for (const char *p = p0; p < p1; p += 64) __builtin_prefetch(p);
+      __builtin_prefetch(p1);
+    }
+  }
   // Isotropic (trilinear) lookup with a filter width in [0,1]^2 units.
   T Lookup(Vec2f st, float width = 0.f) const;
   // Anisotropic lookup from the screen-space derivatives of (s, t): EWA,
