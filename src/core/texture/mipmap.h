@@ -38,8 +38,10 @@ class MIPMap {
 
   // Prefetches the texels Bilerp(level, (s, t)) reads for every s in
   // [s0, s1] (a hint: the values do not change; coordinates outside the
-  // image or ranges wider than 64 texels prefetch nothing).
-  void PrefetchBilerp(int level, float s0, float s1, float t) const {
+  // image or ranges wider than 64 texels prefetch nothing). Always inlined:
+  // GCC finds a function of nothing but prefetches free of side effects and
+  // deletes its calls.
+  __attribute__((always_inline)) void PrefetchBilerp(int level, float s0, float s1, float t) const {
     const Level &l = levels_[size_t(level)];
     const float fs0 = s0 * float(l.width) - 0.5f, fs1 = s1 * float(l.width) - 0.5f, ft = t * float(l.height) - 0.5f;
     if (!(fs0 >= 0 && fs1 >= fs0 && fs1 - fs0 < 64 && ft >= 0)) return;
