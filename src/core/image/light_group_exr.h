@@ -54,6 +54,19 @@
 
 namespace lsc {
 
+// What lsc writes its EXRs with: "zips" (lossless, one scanline per block:
+// as small as "zip" on render noise but OpenEXR's per-block buffers are 16x
+// smaller, see Memory above) at zlib level 1. A render's light groups
+// make files of many float channels, and at zlib's default level their
+// compression was a fifth of a short many-light render's CPU time
+// (luxballs33, 33 groups, 400x300, 8 spp: libz 22 % of the profile).
+// Level 1, measured on that file (102 float channels, 2 threads): 0.57-0.61
+// CPU s to write instead of 0.74-0.78, 16.7 MB instead of 15.6 (+7 %);
+// "zip:1" 0.60-0.67 s; "none" 0.05 s but 49 MB. The level is not part of
+// the file: every reader (OpenEXR, OpenImageIO, Nuke, Blender) decodes it
+// as any ZIPS file.
+inline constexpr const char *kExrCompression = "zips:1";
+
 struct ExrWriteOptions {
   bool writeGroups = true;       // false: beauty only (--lightgroups off)
   bool writeHalves = true;       // write halfA/halfB layers if the image has 2 halves
@@ -61,10 +74,8 @@ struct ExrWriteOptions {
   bool halfFloatBeauty = false;  // store R, G, B as half float
   // An OpenEXR compression by name (exr_file.h: "none", "rle", "zips",
   // "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"; unknown names
-  // are an error). Default "zips" (lossless, one
-  // scanline per block): as small as "zip" on render noise but OpenEXR's
-  // per-block buffers are 16x smaller (see Memory above).
-  std::string compression = "zips";
+  // are an error). Default kExrCompression.
+  std::string compression = kExrCompression;
   std::string sceneHash;            // written as lsc:sceneHash when non-empty
   std::string integrator;           // lsc:integrator when non-empty ("path", ...)
   // lsc:settings when non-empty: the render options that change pixels and
@@ -143,7 +154,7 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
 // Output metadata: lsc:spp and lsc:halfSpp are the sums; lsc:seed lists the
 // inputs' seeds ("a+b+..."). Pixel types follow the first input.
 bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output,
-                         std::string *error, const std::string &compression = "zips");
+                         std::string *error, const std::string &compression = kExrCompression);
 
 // Parts of one render (lsc-pbrt --sample-range) merged into the file the
 // whole render writes. A part's file (lsc:sampleRanges present) holds, per
@@ -175,7 +186,7 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
 // number of terms (samples times filter footprint).
 struct PartialMergeOptions {
   bool allowIncomplete = false;
-  std::string compression = "zips";
+  std::string compression = kExrCompression;
 };
 struct PartialMergeReport {
   RenderPart part;                   // unit, total and the ranges covered
