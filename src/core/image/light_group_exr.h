@@ -153,8 +153,8 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
 // have one, the same lsc:sceneHash. Streams row chunks of all inputs at once.
 // Output metadata: lsc:spp and lsc:halfSpp are the sums; lsc:seed lists the
 // inputs' seeds ("a+b+..."). Pixel types follow the first input.
-bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output,
-                         std::string *error, const std::string &compression = kExrCompression);
+bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output, std::string *error,
+                         const std::string &compression = kExrCompression);
 
 // Parts of one render (lsc-pbrt --sample-range) merged into the file the
 // whole render writes. A part's file (lsc:sampleRanges present) holds, per

@@ -305,9 +305,7 @@ class InfiniteAreaLight : public Light {
     const float up = (float(u) + .5f) / float(distW_), vp = (float(v) + .5f) / float(distH_);
     return Lmap.Lookup(Vec2f(up, vp)).Luminance() * sinTheta_[size_t(v)];
   }
-  float FuncAt(int iu, int iv) const {
-    return distribution.HasFunc() ? distribution.Func(iu, iv) : CellFunc(iu, iv);
-  }
+  float FuncAt(int iu, int iv) const { return distribution.HasFunc() ? distribution.Func(iu, iv) : CellFunc(iu, iv); }
   // pbrt-v3's distribution.SampleContinuous; the map's texels under the
   // sample (its radiance, and the function value when it is recomputed)
   // are fetched while the distribution row's CDF block is.
@@ -329,8 +327,8 @@ class InfiniteAreaLight : public Light {
   MIPMap<Spectrum> Lmap;
   const bool constantL;  // every texel equal: Le and Sample_Li skip the lookup
   const Spectrum L0;
-  int distW_ = 1, distH_ = 1;     // the distribution's resolution (twice the map's)
-  std::vector<float> sinTheta_;   // per distribution row: sin(theta) at its centre
+  int distW_ = 1, distH_ = 1;    // the distribution's resolution (twice the map's)
+  std::vector<float> sinTheta_;  // per distribution row: sin(theta) at its centre
   Distribution2D distribution;
   Vec3f worldCenter;
   float worldRadius = 1;
