@@ -44,11 +44,10 @@ class PathIntegrator : public Integrator {
                                        });
       if (step == SurfaceStep::Terminated) break;
       if (step == SurfaceStep::Crossed) {
-        bounces--;
         // Shadow rays stop at interfaces here (no media), so emission behind
         // one is not next-event estimation's (pbrt-v3's BSDF-sampled ray
-        // stopped there too): it is not counted after a non-specular bounce.
-        path.misEmission = false;
+        // stopped there too): BeginSurfaceVertex dropped misEmission.
+        bounces--;
         continue;
       }
       if (isect.bssrdf) {

@@ -5,6 +5,18 @@
 // does. Shadow rays carry the media's transmittance (VisibilityTester::Tr)
 // and pass through interface surfaces (no material).
 //
+// As in the path tracer, next-event estimation samples the lights only and
+// the continuation ray (phase or BSDF sampled, its transmittance the
+// medium's own distance sampling) is the other half of its MIS estimate
+// (pbrt-v4's VolPathIntegrator does the same): emission it finds after a
+// scattering vertex is weighted against the light-sampling density there
+// (PathState::misEmission). pbrt-v3 traced a third ray per vertex for that
+// half (EstimateDirect with handleMedia, kept here as EstimateDirectMedia
+// for vertices with a BSSRDF, whose transmitted samples leave through the
+// exit point instead, and for infinite lights, which a continuation in a
+// homogeneous medium never reaches while the shadow ray's segment ends at
+// twice the scene's radius).
+//
 // Light groups: next-event contributions go to the sampled light's group;
 // emission found by a phase/BSDF-sampled ray (camera vertex, after specular
 // bounces, and the MIS half of direct lighting) goes to the group of the
@@ -114,6 +126,50 @@ void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sa
   L->Add(s.light->group, beta * Ld / s.pmf);
 }
 
+// Next-event estimation paired with the continuation (the path tracer's
+// SampleOneLightMis with transmittance): one light, one shadow ray through
+// media and interfaces, weighted by the power heuristic of pmf x Pdf_Li
+// against the density the continuation samples wi with (phase function, or
+// the BSDF over BSDF_ALL). Infinite lights keep EstimateDirectMedia
+// (PathState::misInfiniteLights is off). The sampler dimensions are
+// SampleOneLightMedia's.
+void SampleOneLightMediaMis(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
+                            const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+  if (scene.lights.empty()) return;
+  SampledLight s = sp.si ? lights.Sample(sp.it->p, sp.si->shading.n, sampler.Get1D(), LightHorizon(*sp.si))
+                         : lights.Sample(sp.it->p, Vec3f(0, 0, 0), sampler.Get1D());
+  if (!s.light || !(s.pmf > 0)) return;
+  const Light &light = *s.light;
+  Vec2f uLight = sampler.Get2D();
+  if (light.flags & LIGHT_INFINITE) {
+    // pbrt-v3's estimate, with its own phase/BSDF ray: the shadow ray to an
+    // infinite light ends at twice the scene's radius, but a continuation
+    // in a homogeneous medium that reaches past the scene never escapes (its
+    // free flight to infinity always ends in a collision), so the two would
+    // not estimate the same integral and the MIS sum would depend on the
+    // weights (11 % less sky in a fog with the bvh strategy's pmf).
+    Vec2f uScattering = sampler.Get2D();
+    Spectrum Ld = EstimateDirectMedia(sp, uScattering, light, uLight, scene, sampler);
+    L->Add(light.group, beta * Ld / s.pmf);
+    return;
+  }
+  sampler.Skip2D();  // EstimateDirectMedia's phase/BSDF sample: the continuation is that half here
+  Vec3f wi;
+  float lightPdf = 0;
+  VisibilityTester vis;
+  Spectrum Li = light.Sample_Li(*sp.it, uLight, &wi, &lightPdf, &vis);
+  BlameSampledLight(light.descIndex);
+  if (!(lightPdf > 0) || Li.IsBlack()) return;
+  float scatteringPdf = 0;
+  Spectrum f = sp.F(wi, BSDF_ALL, &scatteringPdf);
+  if (f.IsBlack()) return;
+  Li *= vis.Tr(scene, sampler);
+  if (Li.IsBlack()) return;
+  const float pLight = s.pmf * lightPdf;
+  const float weight = IsDeltaLight(light.flags) ? 1.f : PowerHeuristic(1, pLight, 1, scatteringPdf);
+  L->Add(light.group, beta * f * Li * (weight / pLight));
+}
+
 class VolPathIntegrator : public Integrator {
  public:
   VolPathIntegrator(const PathTracerParams &p, const Scene &scene, SceneBuildContext &ctx, const SourceSpan &where)
@@ -123,6 +179,9 @@ class VolPathIntegrator : public Integrator {
           int) const override {
     PathState path;
     path.ray = r;
+    path.misLights = &lightDistribution;
+    path.misInfiniteLights = false;  // SampleOneLightMediaMis: EstimateDirectMedia for them
+    path.misCrossesInterfaces = true;  // shadow rays pass interfaces (VisibilityTester::Tr)
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
@@ -137,28 +196,42 @@ class VolPathIntegrator : public Integrator {
       if (mi.IsValid()) {
         if (bounces >= maxDepth) break;
         ScatterPoint sp{&mi, nullptr, &mi};
-        SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
+        SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
         Vec3f wi;
-        mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
+        path.sampledPdf = mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
         path.ray = RayDifferential(mi.SpawnRay(wi));
         path.specularBounce = false;
+        path.PairWithLightSample(mi, Vec3f(0, 0, 0), nullptr);
       } else {
         // A surface: the path tracer's vertex, with transmittance on the
         // shadow rays; interfaces let the ray on into the medium behind them.
         SurfaceStep step = SurfaceVertex(
             scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
-              SampleOneLightMedia(ScatterPoint{&it, &it, nullptr}, scene, sampler, lightDistribution, path.beta, L);
+              ScatterPoint sp{&it, &it, nullptr};
+              if (it.bssrdf) SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
+              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
             });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
+          // Shadow rays pass interfaces (VisibilityTester::Tr), so the
+          // continuation stays the BSDF half of the last vertex's estimate.
           bounces--;
           continue;
+        }
+        if (isect.bssrdf) {
+          // EstimateDirectMedia ran here (its own BSDF ray), so emission the
+          // continuation finds after a non-specular sample is not counted.
+          path.misEmission = false;
+        } else {
+          path.PairWithLightSample(isect);
         }
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMedia(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L);
-          if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce)) break;
+          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L);
+          if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce, &path.sampledPdf))
+            break;
+          path.PairWithLightSample(*pi);
         }
       }
       if (!SurvivesRussianRoulette(&path, bounces, rrThreshold, sampler)) break;

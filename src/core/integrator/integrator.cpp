@@ -558,17 +558,26 @@ SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool foun
         if (!Le.IsBlack())
           L->Add(isect.areaLight->group, path->beta * Le * EmissionMisWeight(*path, *isect.areaLight, ray.d, &isect));
       }
-    } else {
+    } else if (path->misInfiniteLights) {
       for (const Light *light : scene.infiniteLights) {
         Spectrum Le = light->Le(ray);
         if (!Le.IsBlack()) L->Add(light->group, path->beta * Le * EmissionMisWeight(*path, *light, ray.d, nullptr));
       }
     }
   }
-  if (!found || bounces >= maxDepth) return SurfaceStep::Terminated;
+  if (!found) return SurfaceStep::Terminated;
+  // At maxdepth the path ends, but a continuation that is the BSDF half of
+  // the last vertex's next-event estimation goes on through interfaces to
+  // the emitter that estimate pairs it with (its emission is counted above,
+  // then it stops at the first surface with a material).
+  const bool pastMaxDepth = bounces >= maxDepth;
+  if (pastMaxDepth && !(path->misEmission && path->misCrossesInterfaces && !isect.material))
+    return SurfaceStep::Terminated;
   ComputeScatteringFunctions(&isect, ray, arena, true);
+  if (pastMaxDepth && isect.bsdf) return SurfaceStep::Terminated;
   if (!isect.bsdf) {  // interface: the ray continues (in the medium behind it)
     if (++path->interfaceCrossings > 1024) return SurfaceStep::Terminated;
+    if (!path->misCrossesInterfaces) path->misEmission = false;
     path->ray = RayDifferential(isect.SpawnRay(ray.d));
     return SurfaceStep::Crossed;
   }

@@ -259,6 +259,12 @@ struct PathState {
   // traced its own BSDF ray for it).
   const LightDistribution *misLights = nullptr;
   bool misEmission = false;
+  bool misInfiniteLights = true;        // off: escaped rays count no MIS-weighted emission (volpath)
+  // The shadow rays pass interfaces (volpath's VisibilityTester::Tr), so the
+  // continuation keeps misEmission across them, also past maxdepth (pbrt-v3's
+  // BSDF-sampled MIS ray went through interfaces to the emitter); off (path):
+  // emission behind an interface is not counted after a non-specular bounce.
+  bool misCrossesInterfaces = false;
   Interaction prev;                // the vertex the ray left: point, error bound, normal, wo
   Vec3f prevShadingN;              // its shading normal (light selection's n)
   const BSDF *prevBsdf = nullptr;  // its BSDF (light selection's horizon, LightHorizon)
