@@ -180,7 +180,7 @@ class VolPathIntegrator : public Integrator {
     PathState path;
     path.ray = r;
     path.misLights = &lightDistribution;
-    path.misInfiniteLights = false;  // SampleOneLightMediaMis: EstimateDirectMedia for them
+    path.misInfiniteLights = false;    // SampleOneLightMediaMis: EstimateDirectMedia for them
     path.misCrossesInterfaces = true;  // shadow rays pass interfaces (VisibilityTester::Tr)
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;

@@ -259,7 +259,7 @@ struct PathState {
   // traced its own BSDF ray for it).
   const LightDistribution *misLights = nullptr;
   bool misEmission = false;
-  bool misInfiniteLights = true;        // off: escaped rays count no MIS-weighted emission (volpath)
+  bool misInfiniteLights = true;  // off: escaped rays count no MIS-weighted emission (volpath)
   // The shadow rays pass interfaces (volpath's VisibilityTester::Tr), so the
   // continuation keeps misEmission across them, also past maxdepth (pbrt-v3's
   // BSDF-sampled MIS ray went through interfaces to the emitter); off (path):
