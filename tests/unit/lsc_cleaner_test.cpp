@@ -72,6 +72,18 @@ const char *kScene =
     "AttributeBegin\n  AreaLightSource \"diffuse\" \"rgb L\" [0.3 0.5 1]\n  Shape \"sphere\"\nAttributeEnd\n"
     "WorldEnd\n";
 
+// Fireflies, as a few paths that find a small bright light make them: one
+// pixel in 300 per half (chosen by an xorshift stream from `state`) gets 40
+// times the image's brightness in the first group.
+void AddFireflies(LightGroupImage *img, uint64_t state) {
+  for (int h = 0; h < img->NumHalves(); ++h)
+    for (int p = 0; p < img->NumPixels(); ++p) {
+      state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+      if (state % 300 == 0)
+        for (int c = 0; c < 3; ++c) img->Sum(h, 0)[3 * size_t(p) + size_t(c)] += 40.f * img->Weight(h)[p];
+    }
+}
+
 fs::path TempDir(const std::string &tag) {
   fs::path d = fs::temp_directory_path() / ("lsc_cleaner_" + tag + "_" + std::to_string(getpid()));
   fs::remove_all(d);
@@ -230,14 +242,7 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
     if (req.title.rfind("LSC pilot", 0) != 0) return r;
     r.cpuSeconds *= pilotCost;
     r.wallSeconds *= pilotCost;
-    LightGroupImage &img = r.image;
-    uint64_t state = req.seed * 0x9E3779B97F4A7C15ull + 12345;
-    for (int h = 0; h < img.NumHalves(); ++h)
-      for (int p = 0; p < img.NumPixels(); ++p) {
-        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-        if (state % 300 == 0)
-          for (int c = 0; c < 3; ++c) img.Sum(h, 0)[3 * size_t(p) + size_t(c)] += 40.f * img.Weight(h)[p];
-      }
+    AddFireflies(&r.image, req.seed * 0x9E3779B97F4A7C15ull + 12345);
     return r;
   };
   LscOptions o;
@@ -283,14 +288,7 @@ TEST_CASE("lsc cleaner: the verification adds seeds where fireflies leave its me
   LscRenderer cb = [](const LscRenderRequest &req) {
     LscRender r = FakeRender(req);
     if (req.title.rfind("LSC verification", 0) != 0) return r;
-    LightGroupImage &img = r.image;
-    uint64_t state = req.seed * 0x9E3779B97F4A7C15ull + 777;
-    for (int h = 0; h < img.NumHalves(); ++h)
-      for (int p = 0; p < img.NumPixels(); ++p) {
-        state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-        if (state % 300 == 0)
-          for (int c = 0; c < 3; ++c) img.Sum(h, 0)[3 * size_t(p) + size_t(c)] += 40.f * img.Weight(h)[p];
-      }
+    AddFireflies(&r.image, req.seed * 0x9E3779B97F4A7C15ull + 777);
     return r;
   };
   LscOptions o;
