@@ -1251,9 +1251,11 @@ point light far away, an area light above the scene facing up).
 
 **Known answer: 6 lights**: drop the 4 useless ones and one light of each duplicate pair, keeping its
 twin with `"rgb scale" [2 2 2]`. That is the `--lsc-objective lights` answer; confirming the twin
-merges needs about 1024 spp (their difference is as noisy as the pair). With the default objective
-(render time) the LSC removes the 4 useless lights, confirmed at the scene's own 16 spp (they change
-nothing), because they are what wastes samples: measured equal-quality speed-up about 3x.
+merges needs about 1024 spp (their difference is as noisy as the pair; they are area lights, which
+the exact duplicate merge of `src/lsc/duplicate_lights.h` leaves alone). With the default objective
+(render time) the LSC removes useless lights, confirmed at the scene's own 16 spp (they change
+nothing), because they are what wastes samples: 12 -> 8 or 9 lights at full resolution, measured
+equal-quality speed-up 2.0-2.5x (2026-12-25; the pilot renders decide which removals pay).
 
 320x240, halton 16 spp, path, maxdepth 5: a few seconds on 2 cores.
 """)
