@@ -50,13 +50,6 @@ class PathIntegrator : public Integrator {
         bounces--;
         continue;
       }
-      if (isect.bssrdf) {
-        // pbrt-v3's EstimateDirect ran here (its own BSDF ray), so emission
-        // the continuation finds after a non-specular sample is not counted.
-        path.misEmission = false;
-      } else {
-        path.PairWithLightSample(isect);
-      }
       if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
         const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
         if (!pi) break;

@@ -218,13 +218,6 @@ class VolPathIntegrator : public Integrator {
           bounces--;
           continue;
         }
-        if (isect.bssrdf) {
-          // EstimateDirectMedia ran here (its own BSDF ray), so emission the
-          // continuation finds after a non-specular sample is not counted.
-          path.misEmission = false;
-        } else {
-          path.PairWithLightSample(isect);
-        }
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;

@@ -573,8 +573,7 @@ SurfaceStep BeginSurfaceVertex(const Scene &scene, MemoryArena &arena, bool foun
   const bool pastMaxDepth = bounces >= maxDepth;
   if (pastMaxDepth && !(path->misEmission && path->misCrossesInterfaces && !isect.material))
     return SurfaceStep::Terminated;
-  ComputeScatteringFunctions(&isect, ray, arena, true);
-  if (pastMaxDepth && isect.bsdf) return SurfaceStep::Terminated;
+  ComputeScatteringFunctions(&isect, ray, arena, true);  // past maxdepth: an interface, so no BSDF
   if (!isect.bsdf) {  // interface: the ray continues (in the medium behind it)
     if (++path->interfaceCrossings > 1024) return SurfaceStep::Terminated;
     if (!path->misCrossesInterfaces) path->misEmission = false;

@@ -303,7 +303,11 @@ bool SampleSurfaceBsdf(const SurfaceInteraction &isect, Sampler &sampler, PathSt
 
 // One surface vertex: the above with `directLighting(isect)` (adding
 // path->beta times the sampled light's contribution to L) where the BSDF has
-// a non-specular lobe. The caller undoes its bounce count on Crossed.
+// a non-specular lobe, then the BSDF sample paired with it
+// (PathState::PairWithLightSample), except at a vertex with a BSSRDF: its
+// directLighting is pbrt-v3's EstimateDirect, with its own BSDF ray, so
+// emission the continuation finds after a non-specular sample is not
+// counted. The caller undoes its bounce count on Crossed.
 template <typename DirectLighting>
 SurfaceStep SurfaceVertex(const Scene &scene, Sampler &sampler, MemoryArena &arena, bool found,
                           SurfaceInteraction &isect, int bounces, int maxDepth, PathState *path, GroupRadiance *L,
@@ -311,7 +315,10 @@ SurfaceStep SurfaceVertex(const Scene &scene, Sampler &sampler, MemoryArena &are
   SurfaceStep step = BeginSurfaceVertex(scene, arena, found, isect, bounces, maxDepth, path, L);
   if (step != SurfaceStep::Scattered) return step;
   if (isect.bsdf->NumComponents(uint8_t(BSDF_ALL & ~BSDF_SPECULAR)) > 0) directLighting(isect);
-  return SampleSurfaceBsdf(isect, sampler, path) ? SurfaceStep::Scattered : SurfaceStep::Terminated;
+  if (!SampleSurfaceBsdf(isect, sampler, path)) return SurfaceStep::Terminated;
+  if (isect.bssrdf) path->misEmission = false;
+  else path->PairWithLightSample(isect);
+  return SurfaceStep::Scattered;
 }
 
 // pbrt-v3's Russian roulette after 3 bounces, on beta * etaScale below
