@@ -1003,28 +1003,19 @@ void LscRun::Verify() {
   LscRenderRequest rr;
   rr.scene = reduced;
   rr.lightScales = scales;
-  rr.seed = RenderSeed(0);
   rr.spp = verifySpp;
   rr.title = "LSC verification: reduced scene";
-  LscRender rv = render_(rr);
   LscRenderRequest orq;
   orq.scene = &scene_;
-  orq.seed = RenderSeed(1);
   orq.spp = verifySpp;
   orq.title = "LSC verification: original scene";
-  LscRender ov = render_(orq);
-  for (const LscRender *x : {&rv, &ov})
-    if (x->image.NumPixels() != search_.NumPixels())
-      throw LscError("verification renders have another resolution than the buffers");
-  // More renders of each with other seeds: the measured variance is the
+  // Renders of each with different seeds: the measured variance is the
   // spread over the seeds (equal_quality_time.h). The beauty and the cost
   // of each are kept; the first render of each also serves the change
   // estimate below.
-  std::vector<std::vector<float>> imagesR{GroupImageView(rv.image, -1).Beauty()},
-      imagesO{GroupImageView(ov.image, -1).Beauty()};
-  double sumCpuR = rv.cpuSeconds, sumCpuO = ov.cpuSeconds;
-  R_.renderCpuSeconds += rv.cpuSeconds + ov.cpuSeconds;
-  auto addPair = [&]() {  // one more of each, the reduced scene first as above
+  std::vector<std::vector<float>> imagesR, imagesO;
+  double sumCpuR = 0, sumCpuO = 0;
+  auto addPair = [&](LscRender *keepR, LscRender *keepO) {  // one more of each, the reduced scene first
     rr.seed = RenderSeed(0) + uint64_t(imagesR.size()) * 0x10000;
     orq.seed = RenderSeed(1) + uint64_t(imagesO.size()) * 0x10000;
     LscRender a = render_(rr), b = render_(orq);
@@ -1034,10 +1025,15 @@ void LscRun::Verify() {
     imagesO.push_back(GroupImageView(b.image, -1).Beauty());
     sumCpuR += a.cpuSeconds;
     sumCpuO += b.cpuSeconds;
-    R_.renderCpuSeconds += a.cpuSeconds + b.cpuSeconds;
-    return a.cpuSeconds + b.cpuSeconds;
+    const double cost = a.cpuSeconds + b.cpuSeconds;
+    R_.renderCpuSeconds += cost;
+    if (keepR) *keepR = std::move(a);
+    if (keepO) *keepO = std::move(b);
+    return cost;
   };
-  const double firstPairCost = addPair();
+  LscRender rv, ov;
+  const double firstPairCost = addPair(&rv, &ov);
+  const double secondPairCost = addPair(nullptr, nullptr);
   R_.verified = true;
   const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
   const std::vector<float> norm = NormalisationReference(ref, search_.Width(), search_.Height());
@@ -1099,14 +1095,14 @@ void LscRun::Verify() {
   Speedup s = measure();
   const double logTol = std::log1p(o_.verifyPrecision);
   // A round of two more pairs costs about what the first two pairs did.
-  const double roundCost = rv.cpuSeconds + ov.cpuSeconds + firstPairCost, addedBudget = roundCost;
+  const double roundCost = firstPairCost + secondPairCost, addedBudget = roundCost;
   double added = 0;
   while (fromVariance.low > 0 && R_.verifySeeds + 2 <= o_.maxPilotSeeds &&
          (std::log(fromVariance.high / fromVariance.value) > logTol ||
           std::log(fromVariance.value / fromVariance.low) > logTol) &&
          added + roundCost <= addedBudget) {
-    added += addPair();
-    added += addPair();
+    added += addPair(nullptr, nullptr);
+    added += addPair(nullptr, nullptr);
     s = measure();
   }
   R_.measuredSpeedup = s.value;
