@@ -345,3 +345,96 @@ WorldEnd
   }
   CHECK(total > 0);
 }
+
+// White furnaces for volpath: a non-absorbing medium (sigma_a = 0) lit by a
+// constant radiance from every direction has that radiance everywhere, so
+// every pixel's expectation is 0.5 exactly (up to paths cut at maxdepth, far
+// beyond what these optical depths reach). Any bias in distance sampling,
+// transmittance along shadow rays, phase sampling against its pdf, the MIS
+// pairing of next-event estimation with the continuation (area and infinite
+// lights), interface crossing or chromatic sigma_s shows as a mean off 0.5.
+// Statistic: the random sampler's pixels are independent estimates of the
+// same value, so the spread of the pixel values gives the image mean's
+// standard error (over 20 seeds it matched the seeds' spread within 20 %);
+// |mean - 0.5| <= 4 se per channel (tests/README.md's kMeanZ). At these
+// settings se is 0.1-0.15 % of 0.5, so a 1 % bias fails at z >= 6.
+namespace {
+
+void CheckVolpathFurnace(const std::string &world, int spp, const std::string &camera = "") {
+  std::string text = R"(
+LookAt 0 0 -4  0 0 0  0 1 0
+)" + camera + R"(
+Camera "perspective" "float fov" [ 34 ]
+Film "image" "integer xresolution" [ 32 ] "integer yresolution" [ 32 ]
+Sampler "random" "integer pixelsamples" [ )" + std::to_string(spp) + R"( ]
+PixelFilter "box"
+Integrator "volpath" "integer maxdepth" [ 100 ]
+WorldBegin
+)" + world + "WorldEnd\n";
+  LightGroupImage img = RenderText(text);
+  std::vector<float> rgb = img.Combine();
+  for (int c = 0; c < 3; ++c) {
+    MeanStat m = PixelMean(rgb, c);
+    MESSAGE("channel " << c << ": mean " << m.mean << " +- " << m.stderr_ << " (z " << (m.mean - 0.5) / m.stderr_
+                       << ")");
+    CHECK(std::abs(m.mean - 0.5) <= 4 * m.stderr_);
+  }
+  for (float v : rgb) CHECK((std::isfinite(v) && v >= 0.f));
+}
+
+}  // namespace
+
+TEST_CASE("volpath: white furnace, homogeneous chromatic medium in a sphere under an infinite light") {
+  CheckVolpathFurnace(R"(
+LightSource "infinite" "rgb L" [ 0.5 0.5 0.5 ]
+MakeNamedMedium "m" "string type" "homogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 0.8 1.2 1.6 ]
+  "float g" [ 0.6 ]
+AttributeBegin
+  MediumInterface "m" ""
+  Material ""
+  Shape "sphere" "float radius" [ 1 ]
+AttributeEnd
+)",
+                      128);
+}
+
+TEST_CASE("volpath: white furnace, grid medium in a sphere under an infinite light") {
+  std::string density;
+  for (int z = 0; z < 6; ++z)
+    for (int y = 0; y < 6; ++y)
+      for (int x = 0; x < 6; ++x) density += std::to_string(0.2 + 0.5 * ((x * 7 + y * 3 + z * 5) % 6)) + " ";
+  CheckVolpathFurnace(R"(
+LightSource "infinite" "rgb L" [ 0.5 0.5 0.5 ]
+MakeNamedMedium "m" "string type" "heterogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 1 1 1 ]
+  "float g" [ -0.3 ] "point p0" [ -1 -1 -1 ] "point p1" [ 1 1 1 ] "integer nx" 6 "integer ny" 6 "integer nz" 6
+  "float density" [ )" + density + R"( ]
+AttributeBegin
+  MediumInterface "m" ""
+  Material ""
+  Shape "sphere" "float radius" [ 1 ]
+AttributeEnd
+)",
+                      64);
+}
+
+TEST_CASE("volpath: white furnace, camera in a fog inside an emitting sphere, a denser sphere in it") {
+  // The outer sphere emits 0.5 on both sides and reflects nothing; the fog
+  // fills it (the emitter does not change the ray's medium; paths end there).
+  CheckVolpathFurnace(R"(
+MakeNamedMedium "fog" "string type" "homogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 0.3 0.3 0.3 ]
+  "float g" [ 0.3 ]
+MakeNamedMedium "dense" "string type" "homogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 2 1.5 1 ]
+  "float g" [ -0.5 ]
+AttributeBegin
+  AreaLightSource "diffuse" "rgb L" [ 0.5 0.5 0.5 ] "bool twosided" "true"
+  Material "matte" "rgb Kd" [ 0 0 0 ]
+  Shape "sphere" "float radius" [ 4.5 ]
+AttributeEnd
+AttributeBegin
+  MediumInterface "dense" "fog"
+  Material ""
+  Shape "sphere" "float radius" [ 1 ]
+AttributeEnd
+)",
+                      128, R"(MediumInterface "" "fog")");
+}
