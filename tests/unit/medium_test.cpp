@@ -366,7 +366,8 @@ LookAt 0 0 -4  0 0 0  0 1 0
 )" + camera + R"(
 Camera "perspective" "float fov" [ 34 ]
 Film "image" "integer xresolution" [ 32 ] "integer yresolution" [ 32 ]
-Sampler "random" "integer pixelsamples" [ )" + std::to_string(spp) + R"( ]
+Sampler "random" "integer pixelsamples" [ )" +
+                     std::to_string(spp) + R"( ]
 PixelFilter "box"
 Integrator "volpath" "integer maxdepth" [ 100 ]
 WorldBegin
@@ -407,7 +408,8 @@ TEST_CASE("volpath: white furnace, grid medium in a sphere under an infinite lig
 LightSource "infinite" "rgb L" [ 0.5 0.5 0.5 ]
 MakeNamedMedium "m" "string type" "heterogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 1 1 1 ]
   "float g" [ -0.3 ] "point p0" [ -1 -1 -1 ] "point p1" [ 1 1 1 ] "integer nx" 6 "integer ny" 6 "integer nz" 6
-  "float density" [ )" + density + R"( ]
+  "float density" [ )" + density +
+                          R"( ]
 AttributeBegin
   MediumInterface "m" ""
   Material ""
