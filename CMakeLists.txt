@@ -76,6 +76,8 @@ target_link_libraries(lsc_oiio PRIVATE OpenImageIO::OpenImageIO)
 set_source_files_properties(src/core/image/oiio_module.cpp PROPERTIES COMPILE_DEFINITIONS
   "LSC_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:lsc_oiio>\";LSC_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:lsc_oiio>\"")
 add_dependencies(lsc_core lsc_oiio)
+# The voxel terms' loop vectorises only without errno for std::sqrt (the file says why).
+set_source_files_properties(src/core/integrator/voxel_terms.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 file(GLOB_RECURSE LSC_INTEGRATOR_SOURCES CONFIGURE_DEPENDS src/integrators/*.cpp)
 add_library(lsc_integrators OBJECT ${LSC_INTEGRATOR_SOURCES} ${CMAKE_BINARY_DIR}/lsc_empty.cpp)

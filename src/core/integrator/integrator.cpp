@@ -1,6 +1,7 @@
 #include "integrator/integrator.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <memory>
 #include <new>
 
@@ -98,36 +99,34 @@ float VoxelSampleTerm(const Light &light, const Interaction &intr, Vec2f u) {
 }
 }  // namespace
 
-// A voxel's cdf[0..n] and pmf[0..n-1] for n <= MaxLights lights, published
-// by `state` (kEmpty -> kWriting by the one thread that stores it ->
-// kReady); a thread that finds it not ready computes its own copy, which is
-// identical.
-template <int MaxLights>
-struct alignas(4 * (2 * MaxLights + 2)) LightDistribution::FlatVoxel {
-  static constexpr uint32_t kEmpty = 0, kWriting = 1, kReady = 2;
-  std::atomic<uint32_t> state{kEmpty};
-  float values[2 * MaxLights + 1];
-};
-static_assert(sizeof(std::atomic<uint32_t>) == 4 && alignof(std::atomic<uint32_t>) <= 4);
+// A flat voxel entry: a state word publishing the values that follow it,
+// cdf[0..n] and pmf[0..n-1] (kEmpty -> kWriting by the one thread that
+// stores them -> kReady); a thread that finds them not ready computes its
+// own copy, which is identical.
+namespace {
+constexpr uint32_t kVoxelEmpty = 0, kVoxelWriting = 1, kVoxelReady = 2;
+}
 
-template <int MaxLights>
-const LightDistribution::FlatVoxel<MaxLights> &LightDistribution::FlatEntry(FlatVoxel<MaxLights> *table,
-                                                                            size_t index) const {
-  using Entry = FlatVoxel<MaxLights>;
-  Entry &e = table[index];
-  if (e.state.load(std::memory_order_acquire) == Entry::kReady) return e;
+void LightDistribution::FreeFlat::operator()(void *p) const { std::free(p); }
+
+const float *LightDistribution::FlatEntry(size_t index) const {
+  char *e = flat_ + index * flatStride_;
+  std::atomic_ref<uint32_t> state(*reinterpret_cast<uint32_t *>(e));
+  float *values = reinterpret_cast<float *>(e + sizeof(uint32_t));
+  if (state.load(std::memory_order_acquire) == kVoxelReady) return values;
   std::unique_ptr<const VoxelDistribution, VoxelDistributionDelete> d(ComputeVoxel(index));
-  uint32_t expected = Entry::kEmpty;
-  if (e.state.compare_exchange_strong(expected, Entry::kWriting, std::memory_order_acquire)) {
-    std::copy(d->Cdf(), d->Cdf() + 2 * d->count + 1, e.values);
-    e.state.store(Entry::kReady, std::memory_order_release);
-    return e;
+  const float *first = d->Cdf(), *last = d->Cdf() + 2 * d->count + 1;
+  uint32_t expected = kVoxelEmpty;
+  if (state.compare_exchange_strong(expected, kVoxelWriting, std::memory_order_acquire)) {
+    std::copy(first, last, values);
+    state.store(kVoxelReady, std::memory_order_release);
+    return values;
   }
   // Another thread is storing (or has stored) the same values: this call
-  // uses its own, from a per-thread entry.
-  thread_local Entry mine;
-  std::copy(d->Cdf(), d->Cdf() + 2 * d->count + 1, mine.values);
-  return mine;
+  // uses its own, from a per-thread copy.
+  thread_local std::vector<float> mine;
+  mine.assign(first, last);
+  return mine.data();
 }
 
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
@@ -153,10 +152,13 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
         const int maxVoxels = 64;
         for (int i = 0; i < 3; ++i) nVoxels_[i] = std::max(1, int(std::round(diag[i] / bmax * maxVoxels)));
         const size_t count = size_t(nVoxels_[0]) * nVoxels_[1] * nVoxels_[2];
-        if (scene.lights.size() <= 3) {
-          smallFlat_.reset(new FlatVoxel<3>[count]);
-        } else if (scene.lights.size() <= 7) {
-          largeFlat_.reset(new FlatVoxel<7>[count]);
+        const size_t nLights = scene.lights.size();
+        const size_t entryBytes = sizeof(uint32_t) + sizeof(float) * (2 * nLights + 1);
+        flatStride_ = entryBytes <= 32 ? 32 : (entryBytes + 63) / 64 * 64;
+        if (nLights <= kMaxFlatLights && count * flatStride_ <= kMaxFlatBytes)
+          flatMemory_.reset(std::calloc(count * flatStride_ + 64, 1));
+        if (flatMemory_) {
+          flat_ = reinterpret_cast<char *>((reinterpret_cast<uintptr_t>(flatMemory_.get()) + 63) & ~uintptr_t(63));
         } else {
           voxels_ = std::vector<std::atomic<const VoxelDistribution *>>(count);
           for (auto &v : voxels_) v.store(nullptr, std::memory_order_relaxed);
@@ -184,13 +186,20 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
             const Shape *shape = area ? area->SampledShape() : nullptr;
             if (!shape || !shape->SamplesByArea() || light.Sample_LiIgnoresRef()) continue;
             areaSampled_[j] = area;
-            if (areaSamples_.empty()) areaSamples_.resize(scene.lights.size() * VoxelSamplePoints::kCount);
+            if (areaSamples_.empty()) areaSamples_.resize(scene.lights.size());
+            AreaSamples &a = areaSamples_[j];
             for (int i = 0; i < VoxelSamplePoints::kCount; ++i) {
-              AreaSample &a = areaSamples_[j * VoxelSamplePoints::kCount + size_t(i)];
-              Interaction it = shape->Sample(VoxelSamplePoints::Get().u[i], &a.pdfArea);
-              a.p = it.p;
-              a.n = it.n;
+              Interaction it = shape->Sample(VoxelSamplePoints::Get().u[i], &a.pdfArea[i]);
+              a.px[i] = it.p.x;
+              a.py[i] = it.p.y;
+              a.pz[i] = it.p.z;
+              a.nx[i] = it.n.x;
+              a.ny[i] = it.n.y;
+              a.nz[i] = it.n.z;
             }
+            Spectrum L;
+            a.uniform = area->UniformRadiance(&L, &a.twoSided);
+            a.luminance = L.Luminance();
           }
         }
       }
@@ -260,17 +269,18 @@ float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light,
 void LightDistribution::Prefetch(const Vec3f &p) const {
   if (!spatial_) return;
   const size_t index = VoxelIndex(p);
-  if (smallFlat_) __builtin_prefetch(&smallFlat_[index]);
-  else if (largeFlat_) __builtin_prefetch(&largeFlat_[index]);
-  else __builtin_prefetch(&voxels_[index]);
+  if (flat_) {
+    const char *e = flat_ + index * flatStride_;
+    for (size_t o = 0; o < flatStride_; o += 64) __builtin_prefetch(e + o);
+  } else {
+    __builtin_prefetch(&voxels_[index]);
+  }
 }
 
 void LightDistribution::VoxelTables(const Vec3f &p, const float **cdf, const float **pmf) const {
   const size_t n = scene_.lights.size();
-  if (smallFlat_) {
-    *cdf = FlatEntry(smallFlat_.get(), VoxelIndex(p)).values;
-  } else if (largeFlat_) {
-    *cdf = FlatEntry(largeFlat_.get(), VoxelIndex(p)).values;
+  if (flat_) {
+    *cdf = FlatEntry(VoxelIndex(p));
   } else {
     const VoxelDistribution &d = Voxel(p);
     *cdf = d.Cdf();
@@ -315,18 +325,37 @@ const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size
   Vec3f v0 = lerp(p0), v1 = lerp(p1);
   const VoxelSamplePoints &pts = VoxelSamplePoints::Get();
   const size_t nLights = scene_.lights.size();
-  std::vector<float> contrib(nLights, 0.f);
-  for (int i = 0; i < VoxelSamplePoints::kCount; ++i) {
+  constexpr int kCount = VoxelSamplePoints::kCount;
+  static_assert(kCount == AreaSamples::kCount);
+  // The voxel's sample points, by coordinate.
+  float rx[kCount], ry[kCount], rz[kCount];
+  for (int i = 0; i < kCount; ++i) {
     const Vec3f &t = pts.t[i];
-    Interaction intr;
-    intr.p = Vec3f(Lerp(t.x, v0.x, v1.x), Lerp(t.y, v0.y, v1.y), Lerp(t.z, v0.z, v1.z));
-    intr.wo = Vec3f(1, 0, 0);
-    for (size_t j = 0; j < nLights; ++j) {
-      const Light &light = *scene_.lights[j];
-      contrib[j] += light.Sample_LiIgnoresRef() ? refFreeTerms_[j * VoxelSamplePoints::kCount + size_t(i)]
-                    : areaSampled_[j]           ? AreaSampleTerm(j, i, intr)
-                                                : VoxelSampleTerm(light, intr, pts.u[i]);
+    rx[i] = Lerp(t.x, v0.x, v1.x);
+    ry[i] = Lerp(t.y, v0.y, v1.y);
+    rz[i] = Lerp(t.z, v0.z, v1.z);
+  }
+  // Light by light, each sum over the points in their order (as the sums
+  // pbrt-v3 adds up point by point, light by light within a point).
+  std::vector<float> contrib(nLights, 0.f);
+  float terms[kCount];
+  for (size_t j = 0; j < nLights; ++j) {
+    const Light &light = *scene_.lights[j];
+    float c = 0;
+    if (light.Sample_LiIgnoresRef()) {
+      for (int i = 0; i < kCount; ++i) c += refFreeTerms_[j * kCount + size_t(i)];
+    } else if (areaSampled_[j] && areaSamples_[j].uniform) {
+      AreaSampleTerms(areaSamples_[j], rx, ry, rz, terms);
+      for (int i = 0; i < kCount; ++i) c += terms[i];
+    } else {
+      for (int i = 0; i < kCount; ++i) {
+        Interaction intr;
+        intr.p = Vec3f(rx[i], ry[i], rz[i]);
+        intr.wo = Vec3f(1, 0, 0);
+        c += areaSampled_[j] ? AreaSampleTerm(j, i, intr) : VoxelSampleTerm(light, intr, pts.u[i]);
+      }
     }
+    contrib[j] = c;
   }
   double sum = 0;
   for (float c : contrib) sum += c;
@@ -340,11 +369,12 @@ const LightDistribution::VoxelDistribution *LightDistribution::ComputeVoxel(size
 // Shape::Sample(ref, u) and of the light's Sample_Li (AreaLight::SampledShape
 // says what that is), the same operations on the same values.
 float LightDistribution::AreaSampleTerm(size_t light, int sample, const Interaction &ref) const {
-  const AreaSample &a = areaSamples_[light * VoxelSamplePoints::kCount + size_t(sample)];
+  const AreaSamples &a = areaSamples_[light];
+  const size_t i = size_t(sample);
   Interaction pShape;
-  pShape.p = a.p;
-  pShape.n = a.n;
-  float pdf = a.pdfArea;
+  pShape.p = Vec3f(a.px[i], a.py[i], a.pz[i]);
+  pShape.n = Vec3f(a.nx[i], a.ny[i], a.nz[i]);
+  float pdf = a.pdfArea[i];
   Vec3f wi;
   // Sample_Li's own Normalize(pShape.p - ref.p) is the one computed here;
   // its test for pShape at ref, ToSolidAngle's (which then gives pdf 0).

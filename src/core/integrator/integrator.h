@@ -124,17 +124,25 @@ class LightDistribution {
   struct VoxelDistributionDelete {
     void operator()(const VoxelDistribution *d) const;
   };
-  // With few lights (a quad light is two) a voxel's distribution fits in a
-  // cache line: it is kept in the voxel's own entry of a flat table, so
-  // that a vertex costs one cache miss, which Prefetch starts early,
-  // instead of the slot's and then the distribution's (56 % of light
-  // selection's time on the refs cornell box was that second, dependent
-  // miss). The table is allocated whole: 64^3 voxels take 8 MB (32-byte
-  // entries), where pbrt-v3's voxel hash table takes 16 MB.
-  template <int MaxLights>
-  struct FlatVoxel;
-  template <int MaxLights>
-  const FlatVoxel<MaxLights> &FlatEntry(FlatVoxel<MaxLights> *table, size_t index) const;
+  // Up to kMaxFlatLights lights a voxel's distribution is kept in the
+  // voxel's own entry of a flat table (a state word, then cdf and pmfs):
+  // a vertex then costs the entry's cache lines, which Prefetch starts
+  // early, instead of the slot's miss and then the distribution's (56 % of
+  // light selection's time on the refs cornell box was that second,
+  // dependent miss; with 33 lights it was most of LightDistribution::Sample).
+  // Entries take 32 bytes up to 3 lights, 64 up to 7, then whole cache
+  // lines. The table is zeroed lazily by the system (calloc of fresh pages):
+  // only the pages of voxels that vertices reach are backed by memory.
+  static constexpr size_t kMaxFlatLights = 64;
+  static constexpr size_t kMaxFlatBytes = size_t(512) << 20;
+  struct FreeFlat {
+    void operator()(void *p) const;
+  };
+  std::unique_ptr<void, FreeFlat> flatMemory_;
+  char *flat_ = nullptr;  // 64-byte aligned in flatMemory_
+  size_t flatStride_ = 0;
+  // The voxel's cdf (count + 1 values) followed by its pmfs (count).
+  const float *FlatEntry(size_t index) const;
   // The CDF (count + 1 values) and the pmfs (count) of the voxel holding p,
   // wherever they are kept.
   void VoxelTables(const Vec3f &p, const float **cdf, const float **pmf) const;
@@ -147,10 +155,8 @@ class LightDistribution {
   Distribution1D distrib_;
   Bounds3f bounds_;
   int nVoxels_[3] = {1, 1, 1};
-  // One of the three holds the spatial voxels: a flat table when the
-  // lights fit in its entries, else lazily allocated distributions.
-  std::unique_ptr<FlatVoxel<3>[]> smallFlat_;  // up to 3 lights: 32-byte entries
-  std::unique_ptr<FlatVoxel<7>[]> largeFlat_;  // up to 7: 64-byte entries
+  // The spatial voxels are in flat_ when the lights fit in its entries
+  // (and the table in kMaxFlatBytes), else lazily allocated distributions.
   mutable std::vector<std::atomic<const VoxelDistribution *>> voxels_;
   // Per light and voxel sample point: the sample's term when the light
   // ignores the reference point (the same in every voxel), else unused.
@@ -160,13 +166,21 @@ class LightDistribution {
   // point Sample(u) gives, the same in every voxel, drawn once. A voxel
   // then only converts it to its own point of view; drawing it (a square
   // root, the vertex normals) was most of a voxel's work.
-  struct AreaSample {
-    Vec3f p, n;
-    float pdfArea;
+  // Stored by coordinate (x of every point, then y, ...), so that a voxel
+  // computes a light's 128 terms in one loop the compiler vectorises.
+  struct AreaSamples {
+    static constexpr int kCount = 128;  // VoxelSamplePoints::kCount
+    float px[kCount], py[kCount], pz[kCount], nx[kCount], ny[kCount], nz[kCount], pdfArea[kCount];
+    // UniformRadiance's: the terms are then AreaSampleTerms'.
+    bool uniform = false, twoSided = false;
+    float luminance = 0;  // of the uniform radiance
   };
   std::vector<const AreaLight *> areaSampled_;  // null: no drawn points
-  std::vector<AreaSample> areaSamples_;
+  std::vector<AreaSamples> areaSamples_;
   float AreaSampleTerm(size_t light, int sample, const Interaction &ref) const;
+  // AreaSampleTerm for all sample points at once, the voxel's points given
+  // by coordinate: the same operations on the same values.
+  static void AreaSampleTerms(const AreaSamples &a, const float *rx, const float *ry, const float *rz, float *terms);
   std::unique_ptr<LightBVH> bvh_;
 };
 

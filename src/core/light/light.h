@@ -120,6 +120,9 @@ class AreaLight : public Light {
   // Normalize(pShape.p - ref.p) and L(pShape, -wi) (DiffuseAreaLight). The
   // spatial light distribution then evaluates it from points it drew once.
   virtual const Shape *SampledShape() const { return nullptr; }
+  // True when L(it, w) is *L wherever twoSided or Dot(it.n, w) > 0 holds
+  // and zero elsewhere, all over the light (DiffuseAreaLight).
+  virtual bool UniformRadiance(Spectrum * /*L*/, bool * /*twoSided*/) const { return false; }
 };
 
 using LightFactory = std::shared_ptr<Light> (*)(const LightEntity &light, const TextureParams &tp,

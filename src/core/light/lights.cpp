@@ -415,6 +415,11 @@ class DiffuseAreaLight : public AreaLight {
   }
   Spectrum Power() const override { return (twoSided ? 2.f : 1.f) * Lemit * area * Pi; }
   const Shape *SampledShape() const override { return shape.get(); }
+  bool UniformRadiance(Spectrum *L, bool *twoSidedOut) const override {
+    *L = Lemit;
+    *twoSidedOut = twoSided;
+    return true;
+  }
   // A triangle has one normal (the side L() emits from: the geometric
   // normal, or its flip, as Triangle::Sample and the hit point orient it);
   // other shapes get every direction and their mean intensity (a convex

@@ -77,16 +77,17 @@ inline float PowerHeuristic(int nf, float fPdf, int ng, float gPdf) {
 }
 
 // The first index in [first, first + len) whose value exceeds u (first + len
-// when none does), for values that never decrease (binary search).
+// when none does), for values that never decrease (binary search). The
+// steps are selected arithmetically, not branched on: each comparison is a
+// coin toss for the branch predictor (the light choice of a 33-light scene
+// spent most of its time in those mispredictions). The same comparisons in
+// the same order as the branching search, so the same index for any input.
 inline int FirstCdfAbove(const float *c, int first, int len, float u) {
   while (len > 0) {
-    int half = len >> 1, middle = first + half;
-    if (c[middle] <= u) {
-      first = middle + 1;
-      len -= half + 1;
-    } else {
-      len = half;
-    }
+    const int half = len >> 1;
+    const int take = -int(c[first + half] <= u);  // all ones: go right
+    first += (half + 1) & take;
+    len = half + ((len - 2 * half - 1) & take);  // right: len - half - 1
   }
   return first;
 }
