@@ -220,25 +220,37 @@ class EnvironmentCamera : public Camera {
  public:
   EnvironmentCamera(const AnimatedTransform &c2w, float so, float sc, const FilmGeometry &film)
       : Camera(c2w, so, sc), film(film) {}
-  Vec3f Direction(const Transform &c2w, Vec2f pFilm) const {
-    float theta = Pi * pFilm.y / float(film.yResolution);
-    float phi = 2 * Pi * pFilm.x / float(film.xResolution);
-    return c2w.ApplyVector(
-        Vec3f(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)));
+  // The polar angle of film row position y and the azimuth of column x,
+  // as sine and cosine.
+  struct Angle {
+    float sin, cos;
+  };
+  Angle Theta(float y) const {
+    float theta = Pi * y / float(film.yResolution);
+    return {std::sin(theta), std::cos(theta)};
+  }
+  Angle Phi(float x) const {
+    float phi = 2 * Pi * x / float(film.xResolution);
+    return {std::sin(phi), std::cos(phi)};
+  }
+  static Vec3f Direction(const Transform &c2w, Angle theta, Angle phi) {
+    return c2w.ApplyVector(Vec3f(theta.sin * phi.cos, theta.cos, theta.sin * phi.sin));
   }
   float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
     RayDifferential r;
     r.time = SampleTime(sample.time);
     Transform c2w = cameraToWorld.Interpolate(r.time);
     r.o = c2w.ApplyPoint(Vec3f(0, 0, 0));
-    r.d = Direction(c2w, sample.pFilm);
+    const Angle theta = Theta(sample.pFilm.y), phi = Phi(sample.pFilm.x);
+    r.d = Direction(c2w, theta, phi);
     r.tMax = INFINITY;
     // Differentials by finite differences, as pbrt-v3's generic
-    // Camera::GenerateRayDifferential does.
+    // Camera::GenerateRayDifferential does (a step in x keeps the polar
+    // angle, a step in y the azimuth: their sines and cosines are reused).
     const float eps = .05f;
     r.rxOrigin = r.ryOrigin = r.o;
-    r.rxDirection = r.d + (Direction(c2w, sample.pFilm + Vec2f(eps, 0)) - r.d) * (1 / eps);
-    r.ryDirection = r.d + (Direction(c2w, sample.pFilm + Vec2f(0, eps)) - r.d) * (1 / eps);
+    r.rxDirection = r.d + (Direction(c2w, theta, Phi(sample.pFilm.x + eps)) - r.d) * (1 / eps);
+    r.ryDirection = r.d + (Direction(c2w, Theta(sample.pFilm.y + eps), phi) - r.d) * (1 / eps);
     r.hasDifferentials = true;
     *ray = r;
     return 1;
