@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <stdexcept>
 
 namespace lsc {
@@ -119,6 +122,55 @@ void LightGroupFilm::Tile::AddSample(Vec2f pFilm, const GroupRadiance &Lin, int 
   const size_t np = size_t(bounds_.Area());
   float *wts = &weights_[size_t(half) * np];
   float *sums = &sums_[size_t(half) * size_t(nGroups_) * np * 3];
+#if defined(__AVX512F__)
+  // A footprint row of up to 16 pixels in 16-float vectors: its weights
+  // (one permutation of the filter table's row, 16 entries), the weight
+  // sums, and per group the row's RGB sums as up to three vectors, each
+  // updated with the same fused multiply-add the scalar loop below
+  // compiles to (s += L x weight) and the same single addition per weight:
+  // the same values. camera-env's 6x6 sinc footprint was 9 % of its
+  // profile, 250 scalar read-modify-writes per sample with two groups.
+  if (nx <= FilterTableWidth && scratch_.size() <= kMaxVectorGroups) {
+    alignas(64) int ifx16[16] = {};
+    for (int x = 0; x < nx; ++x) ifx16[x] = ifx[x];
+    const __m512i ifxv = _mm512_load_si512(ifx16);
+    const __mmask16 mw = __mmask16((1u << nx) - 1);
+    const int n3 = 3 * nx;
+    __mmask16 mc[3];
+    for (int c = 0; c < 3; ++c) {
+      const int count = std::clamp(n3 - 16 * c, 0, 16);
+      mc[c] = __mmask16(count == 16 ? 0xFFFFu : (1u << count) - 1);
+    }
+    // Lane k of RGB chunk c holds channel (16 c + k) % 3 of pixel (16 c + k) / 3.
+    const __m512i channel[3] = {_mm512_setr_epi32(0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0),
+                                _mm512_setr_epi32(1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1),
+                                _mm512_setr_epi32(2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2)};
+    const __m512i pixel[3] = {_mm512_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5),
+                              _mm512_setr_epi32(5, 5, 6, 6, 6, 7, 7, 7, 8, 8, 8, 9, 9, 9, 10, 10),
+                              _mm512_setr_epi32(10, 11, 11, 11, 12, 12, 12, 13, 13, 13, 14, 14, 14, 15, 15, 15)};
+    __m512 lrgb[kMaxVectorGroups][3];
+    for (size_t k = 0; k < scratch_.size(); ++k) {
+      const Spectrum &L = scratch_[k].L;
+      const __m512 l = _mm512_setr_ps(L.r, L.g, L.b, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+      for (int c = 0; c < 3; ++c) lrgb[k][c] = _mm512_maskz_permutexvar_ps(0xFFFF, channel[c], l);
+    }
+    for (int y = 0; y < ny; ++y) {
+      const __m512 wv = _mm512_maskz_permutexvar_ps(0xFFFF, ifxv, _mm512_loadu_ps(&f.filterTable_[ify[y] * FilterTableWidth]));
+      const size_t pix = size_t(y0 + y - bounds_.pMin.y) * size_t(w) + size_t(x0 - bounds_.pMin.x);
+      _mm512_mask_storeu_ps(wts + pix, mw, _mm512_add_ps(_mm512_maskz_loadu_ps(mw, wts + pix), wv));
+      __m512 wc[3];
+      for (int c = 0; c < 3; ++c) wc[c] = _mm512_maskz_permutexvar_ps(0xFFFF, pixel[c], wv);
+      for (size_t k = 0; k < scratch_.size(); ++k) {
+        float *s = sums + (size_t(scratch_[k].group) * np + pix) * 3;
+        for (int c = 0; c < 3 && mc[c]; ++c) {
+          const __m512 v = _mm512_maskz_loadu_ps(mc[c], s + 16 * c);
+          _mm512_mask_storeu_ps(s + 16 * c, mc[c], _mm512_fmadd_ps(lrgb[k][c], wc[c], v));
+        }
+      }
+    }
+    return;
+  }
+#endif
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
       float wgt = f.filterTable_[ify[y] * FilterTableWidth + ifx[x]];

@@ -81,6 +81,7 @@ class LightGroupFilm {
     std::vector<float> sums_;     // [half][group][pixel][3]
     std::vector<float> weights_;  // [half][pixel]
     std::vector<GroupRadiance::Entry> scratch_;
+    static constexpr size_t kMaxVectorGroups = 8;  // AddSample's vector path: groups per sample
   };
   // A tile buffer for samples taken in sampleBounds (reused: pass the
   // previous tile to avoid reallocations).
