@@ -155,7 +155,8 @@ void LightGroupFilm::Tile::AddSample(Vec2f pFilm, const GroupRadiance &Lin, int 
       for (int c = 0; c < 3; ++c) lrgb[k][c] = _mm512_maskz_permutexvar_ps(0xFFFF, channel[c], l);
     }
     for (int y = 0; y < ny; ++y) {
-      const __m512 wv = _mm512_maskz_permutexvar_ps(0xFFFF, ifxv, _mm512_loadu_ps(&f.filterTable_[ify[y] * FilterTableWidth]));
+      const __m512 wv = _mm512_maskz_permutexvar_ps(0xFFFF, ifxv,
+                                                    _mm512_loadu_ps(&f.filterTable_[ify[y] * FilterTableWidth]));
       const size_t pix = size_t(y0 + y - bounds_.pMin.y) * size_t(w) + size_t(x0 - bounds_.pMin.x);
       _mm512_mask_storeu_ps(wts + pix, mw, _mm512_add_ps(_mm512_maskz_loadu_ps(mw, wts + pix), wv));
       __m512 wc[3];
