@@ -143,7 +143,11 @@ TEST_CASE("light bvh: every kind of light is bounded except the sky and the sun"
   LightBVH bvh(b.scene->lights);
   CHECK(bvh.NumUnbounded() == 2);
   CHECK(bvh.NumBounded() == kManyLights - 2);
-  CHECK(bvh.NumNodes() == 2 * bvh.NumBounded() - 1);
+  // A binary tree above clusters of at most 8 lights (LightBVH::kClusterSize):
+  // 2 c - 1 nodes for c clusters, at least n / 8 of them.
+  CHECK(bvh.NumNodes() % 2 == 1);
+  CHECK((bvh.NumNodes() + 1) / 2 >= (bvh.NumBounded() + LightBVH::kClusterSize - 1) / LightBVH::kClusterSize);
+  CHECK(bvh.NumNodes() < bvh.NumBounded());
 }
 
 TEST_CASE("light bvh: the pmf sums to 1 over the lights (less the no-light share), Sample's pmf is Pmf's") {
@@ -336,6 +340,59 @@ WorldEnd
   CHECK(bvh.Pmf(Vec3f(1.0f, 0, 0), up, spot) > 0);
   CHECK(bvh.Pmf(Vec3f(1.2f, 0, 0), up, spot) == 0);
   CHECK(bvh.Pmf(Vec3f(0, 4, 0), up, spot) == 0);
+}
+
+TEST_CASE("light bvh: a fan of spots aimed at one point leaves no dead ends; a spot outside its cone gets 0") {
+  // Six spots in a row converging on one point (as in dragon_extra) and
+  // three point lights over a floor. The spots' union cone and box reach
+  // most of the floor where no spot does; a walk that entered them ended
+  // without a light on 79 % of this scene's camera hits before clusters.
+  // In a cluster (at most 8 lights) each light weighs its own importance.
+  std::ostringstream s;
+  s << "LookAt 0 2.5 -7  0 0.5 0.5  0 1 0\nCamera \"perspective\"\nSampler \"random\" \"integer pixelsamples\" [1]\n"
+    << "Film \"image\" \"integer xresolution\" [4] \"integer yresolution\" [4]\nWorldBegin\n";
+  for (int i = 0; i < 6; ++i)
+    s << "LightSource \"spot\" \"point from\" [" << -3 + 1.2 * i
+      << " 5.5 -3] \"point to\" [0 0 0.3] \"rgb I\" [40 38 34] "
+      << "\"float coneangle\" [18] \"float conedeltaangle\" [6]\n";
+  s << "LightSource \"point\" \"point from\" [-3 3 2] \"rgb I\" [2 2 2]\n"
+    << "LightSource \"point\" \"point from\" [3 3 2] \"rgb I\" [2 2 2]\n"
+    << "LightSource \"point\" \"point from\" [0 4 4] \"rgb I\" [2 2 2]\nWorldEnd\n";
+  Built b = Build(s.str());
+  const Scene &scene = *b.scene;
+  LightBVH bvh(scene.lights);
+  const Vec3f up(0, 1, 0);
+  int lit = 0, unlit = 0;
+  for (int i = 0; i < 41; ++i)
+    for (int j = 0; j < 41; ++j) {
+      Interaction it;
+      it.p = Vec3f(-4 + 0.2f * float(i), 0, -3 + 0.2f * float(j));
+      it.n = up;
+      CHECK(bvh.NoLightProbability(it.p, up, up) < 1e-6f);
+      bool anySpot = false;
+      double sum = 0;
+      for (int k = 0; k < 9; ++k) {
+        const Light &l = *scene.lights[size_t(k)];
+        Vec3f wi;
+        float pdf = 0;
+        VisibilityTester vis;
+        bool reaches = !l.Sample_Li(it, Vec2f(0.5f, 0.5f), &wi, &pdf, &vis).IsBlack();
+        float pmf = bvh.Pmf(it.p, up, l, up);
+        sum += pmf;
+        if (k < 6) {
+          anySpot = anySpot || reaches;
+          // A spot only where its cone reaches: zero beyond (all of the fan's
+          // exact bounds), positive within.
+          if (reaches) CHECK(pmf > 0);
+          else CHECK(pmf == 0);
+        }
+      }
+      CHECK(sum == doctest::Approx(1).epsilon(1e-5));
+      (anySpot ? lit : unlit)++;
+    }
+  MESSAGE(lit << " floor points in some spot's cone, " << unlit << " in none");
+  CHECK(lit > 20);
+  CHECK(unlit > 800);
 }
 
 TEST_CASE("light bvh: path and volpath renders equal power's and spatial's per light group in expectation") {

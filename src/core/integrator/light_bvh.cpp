@@ -121,6 +121,24 @@ float LightBVH::Importance(const Node &node, const Query &q) {
     float reach = std::abs(h.x) * node.half.x + std::abs(h.y) * node.half.y + std::abs(h.z) * node.half.z;
     if (-Dot(h, toP) + reach < -tol) return 0;
   }
+  if (node.radius == 0 && dist2 > 0) {
+    // A point (point and spot lights: most of a cluster's leaves): the
+    // bounds below with a sphere of radius 0, less the work. The emitter's
+    // box test is left out: the cone test is exact for a point and rejects
+    // every direction it would.
+    float invDist = 1 / dist;
+    Vec3f wi = toP * invDist;
+    float cosP = 1;
+    if (node.cosThetaO > -1) {
+      float cosW = Dot(node.w, wi);
+      if (node.TwoSided()) cosW = std::abs(cosW);
+      if (cosW < node.cosThetaO) cosP = cosW * node.cosThetaO + SinFromCos(cosW) * node.sinThetaO;
+      if (cosP < node.cosThetaE) return 0;
+    }
+    float imp = node.intensity * std::max(cosP, 0.f) * (invDist * invDist);
+    if (q.hasN) imp *= std::min(std::abs(Dot(q.n, wi)), 1.f);
+    return std::min(imp, FLT_MAX);
+  }
   if (!node.TwoSided()) {
     // Emitter, with the box instead of its bounding sphere: nothing reaches
     // p when every v = p - q (q in the box) is at least thetaO + thetaE from
@@ -228,6 +246,8 @@ LightBVH::LightBVH(const std::vector<std::shared_ptr<Light>> &lights) {
   nodes_.reserve(2 * prims.size() - 1);
   parent_.reserve(2 * prims.size() - 1);
   leafLights_.reserve(prims.size());
+  leafNodes_.reserve(prims.size());
+  clusterOf_.reserve(prims.size());
   nodes_.emplace_back();
   parent_.push_back(-1);
   Build(prims, 0, int(prims.size()), 0);
@@ -237,12 +257,20 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   LightBounds all = prims[size_t(begin)].b;
   for (int i = begin + 1; i < end; ++i) all = Union(all, prims[size_t(i)].b);
   Node node = MakeNode(all);
-  if (end - begin == 1) {
-    const Light *l = prims[size_t(begin)].light;
-    node.bits |= uint32_t(leafLights_.size()) << 3 | kLeaf;
-    leafLights_.push_back(l);
-    leafIndex_.push_back(prims[size_t(begin)].index);
-    where_[l] = nodeIndex;
+  if (end - begin <= kClusterSize) {
+    // A cluster: its lights become leaves in a row (see Weight).
+    const int first = int(leafLights_.size());
+    for (int i = begin; i < end; ++i) {
+      const Prim &pr = prims[size_t(i)];
+      Node leaf = MakeNode(pr.b);
+      leaf.bits |= uint32_t(leafLights_.size()) << kIndexShift | kLeaf;
+      where_[pr.light] = int(leafLights_.size());
+      leafNodes_.push_back(leaf);
+      leafLights_.push_back(pr.light);
+      leafIndex_.push_back(pr.index);
+      clusterOf_.push_back(nodeIndex);
+    }
+    node.bits |= uint32_t(first) << kIndexShift | uint32_t(end - begin - 1) << 3 | kCluster;
     nodes_[size_t(nodeIndex)] = node;
     return;
   }
@@ -304,7 +332,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   }
   if (mid == begin || mid == end) mid = (begin + end) / 2;
   int first = int(nodes_.size());
-  node.bits |= uint32_t(first) << 3;
+  node.bits |= uint32_t(first) << kIndexShift;
   nodes_[size_t(nodeIndex)] = node;
   nodes_.emplace_back();
   nodes_.emplace_back();
@@ -312,16 +340,33 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
   parent_.push_back(nodeIndex);
   Build(prims, begin, mid, first);
   Build(prims, mid, end, first + 1);
-  if (nodes_[size_t(first)].Leaf() && nodes_[size_t(first) + 1].Leaf()) nodes_[size_t(nodeIndex)].bits |= kLeafPair;
 }
 
-float LightBVH::WalkImportance(const Node &node, const Query &q) const {
-  float i = Importance(node, q);
-  if (i > 0 && (node.bits & kLeafPair)) {
-    const Node *c = &nodes_[size_t(node.Index())];
-    if (!(Importance(c[0], q) > 0) && !(Importance(c[1], q) > 0)) return 0;
+double LightBVH::Weight(const Node &node, const Query &q, float *each) const {
+  float bound = Importance(node, q);
+  if (!node.Cluster() || !(bound > 0)) return bound;  // the union's zero holds for its lights
+  const Node *leaf = &leafNodes_[size_t(node.Index())];
+  const int count = node.ClusterSize();
+  double sum = 0;
+  for (int k = 0; k < count; ++k) {
+    float v = Importance(leaf[k], q);
+    if (each) each[k] = v;
+    sum += v;
   }
-  return i;
+  return sum;
+}
+
+int LightBVH::PickInCluster(const float *each, int count, double sum, double u) {
+  const double target = u * sum;
+  double acc = 0;
+  int last = -1;
+  for (int k = 0; k < count; ++k) {
+    if (!(each[k] > 0)) continue;
+    last = k;
+    acc += each[k];
+    if (target < acc) return k;
+  }
+  return last;  // rounding left target at the top: the last light with some importance
 }
 
 float LightBVH::UnboundedProbability() const { return pUnbounded_; }
@@ -366,26 +411,37 @@ SampledLight LightBVH::Sample(const Vec3f &p, const Vec3f &n, float u, const Vec
   if (nodes_.empty()) return {};
   // Rescale in double: each level uses up about one bit of u.
   double uu = pInf > 0 ? std::min((double(u) - pInf) / (1.0 - pInf), 0x1.fffffffffffffp-1) : double(u);
-  if (!(WalkImportance(nodes_[0], q) > 0)) return {};
+  float each[2][kClusterSize];
+  int side = 0;  // each[side] holds the current node's lights' importances when it is a cluster
+  double weight = Weight(nodes_[0], q, each[0]);
+  if (!(weight > 0)) return {};
   double pmf = 1 - double(pInf);
   int32_t at = 0;
-  for (;;) {
+  while (!nodes_[size_t(at)].Cluster()) {
     const Node &node = nodes_[size_t(at)];
-    if (node.Leaf()) return {leafLights_[size_t(node.Index())], float(pmf), leafIndex_[size_t(node.Index())]};
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
+    double i0 = Weight(c[0], q, each[0]), i1 = Weight(c[1], q, each[1]);
     if (!(i0 + i1 > 0)) return {};  // a looser parent bound let the walk in; nothing here can light p
     double p0 = i0 / (i0 + i1);
     if (uu < p0) {
       at = node.Index();
+      side = 0;
+      weight = i0;
       pmf *= p0;
       uu = std::min(uu / p0, 0x1.fffffffffffffp-1);
     } else {
       at = node.Index() + 1;
+      side = 1;
+      weight = i1;
       pmf *= 1 - p0;
       uu = std::min((uu - p0) / (1 - p0), 0x1.fffffffffffffp-1);
     }
   }
+  const Node &cluster = nodes_[size_t(at)];
+  int k = PickInCluster(each[side], cluster.ClusterSize(), weight, uu);
+  if (k < 0) return {};
+  size_t li = size_t(cluster.Index() + k);
+  return {leafLights_[li], float(pmf * (double(each[side][k]) / weight)), leafIndex_[li]};
 }
 
 float LightBVH::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon) const {
@@ -394,19 +450,30 @@ float LightBVH::Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Ve
   if (it == where_.end()) return 0;
   float pInf = UnboundedProbability();
   if (it->second < 0) return pInf * UnboundedShare(size_t(-it->second - 1));
-  if (!(WalkImportance(nodes_[0], q) > 0)) return 0;
-  // Up from the leaf, each step the probability Sample gave that branch
-  // (the same expressions, so the two agree to rounding of the product).
-  double pmf = 1 - double(pInf);
-  for (int32_t at = it->second; parent_[size_t(at)] >= 0; at = parent_[size_t(at)]) {
-    const Node &par = nodes_[size_t(parent_[size_t(at)])];
-    const Node *c = &nodes_[size_t(par.Index())];
-    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
+  const int li = it->second;
+  int32_t at = clusterOf_[size_t(li)];
+  const Node &cluster = nodes_[size_t(at)];
+  float each[kClusterSize];
+  double weight = Weight(cluster, q, each);
+  if (!(weight > 0) || !(each[li - cluster.Index()] > 0)) return 0;
+  // Up from the cluster, each step the probability Sample gave that branch
+  // (the same expressions, so the two agree to rounding of the product);
+  // `weight` is the weight of the node the walk came from, as Sample
+  // computed it (the cluster's costs a pass over its lights).
+  double pmf = (1 - double(pInf)) * (double(each[li - cluster.Index()]) / weight);
+  for (int32_t up; (up = parent_[size_t(at)]) >= 0; at = up) {
+    const Node &par = nodes_[size_t(up)];
+    const bool first = at == par.Index();
+    const Node &sibling = nodes_[size_t(first ? at + 1 : at - 1)];
+    double iSibling = Weight(sibling, q, nullptr);
+    double i0 = first ? weight : iSibling, i1 = first ? iSibling : weight;
     if (!(i0 + i1 > 0)) return 0;
     double p0 = i0 / (i0 + i1);
-    pmf *= at == par.Index() ? p0 : 1 - p0;
+    pmf *= first ? p0 : 1 - p0;
+    weight = Weight(par, q, nullptr);  // par is no cluster: its importance
   }
-  return float(pmf);
+  // `weight` is the root's now: Sample chooses nothing when it is zero.
+  return weight > 0 ? float(pmf) : 0.f;
 }
 
 float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &n, const Vec3f &horizon) const {
@@ -414,16 +481,16 @@ float LightBVH::NoLightProbability(const Vec3f &p, const Vec3f &n, const Vec3f &
   float pInf = UnboundedProbability();
   if (nodes_.empty()) return unbounded_.empty() ? 1.f : 0.f;
   double pBounded = 1 - double(pInf);
-  if (!(WalkImportance(nodes_[0], q) > 0)) return float(pBounded);
+  if (!(Weight(nodes_[0], q, nullptr) > 0)) return float(pBounded);
   double none = 0;
   std::vector<std::pair<int32_t, double>> stack{{0, pBounded}};
   while (!stack.empty()) {
     auto [at, prob] = stack.back();
     stack.pop_back();
     const Node &node = nodes_[size_t(at)];
-    if (node.Leaf()) continue;
+    if (node.Cluster()) continue;  // entered with weight > 0: one of its lights is chosen
     const Node *c = &nodes_[size_t(node.Index())];
-    double i0 = WalkImportance(c[0], q), i1 = WalkImportance(c[1], q);
+    double i0 = Weight(c[0], q, nullptr), i1 = Weight(c[1], q, nullptr);
     if (!(i0 + i1 > 0)) {
       none += prob;
       continue;

@@ -17,8 +17,10 @@
 // reflecting surface, the box wholly below its tangent plane (receiver).
 // Sampling walks down from the root, picking a child with probability
 // proportional to its importance and rescaling the one random number for
-// the next level; the probability of a light is the product along its path,
-// which Pmf() recomputes from the leaf up. Lights without bounds (distant,
+// the next level, down to a cluster (a subtree of at most 8 lights), whose
+// weight is the sum of its lights' own importances and in which a light is
+// picked in proportion to its own; the probability of a light is the
+// product along its path, which Pmf() recomputes from the cluster up. Lights without bounds (distant,
 // infinite) get their share of the emitted power (Light::Power(), what the
 // "power" strategy uses) and are chosen among themselves by power: their
 // irradiance is not comparable with I / d^2.
@@ -76,14 +78,23 @@ class LightBVH {
     float cosThetaO;  // normal cone half-angle
     float cosThetaE;  // emission spread beyond a normal
     float intensity;  // summed LightBounds::intensity
-    uint32_t bits;    // index << 2 | flags; interior: first child (second = index + 1), leaf: light
+    // index << kIndexShift | (cluster size - 1) << 3 | flags; interior: its
+    // first child (the second is index + 1), leaf: its light; a cluster's
+    // lights are leaves Index() .. Index() + ClusterSize() - 1 of leafNodes_.
+    uint32_t bits;
     float cosThetaOE;  // cos(thetaO + thetaE), -1 when the sum is pi or more
-    int Index() const { return int(bits >> 3); }
+    int Index() const { return int(bits >> kIndexShift); }
     bool Leaf() const { return bits & kLeaf; }
     bool TwoSided() const { return bits & kTwoSided; }
+    bool Cluster() const { return bits & kCluster; }
+    int ClusterSize() const { return int((bits >> 3) & 15) + 1; }
   };
-  // kLeafPair: an interior node whose two children are leaves.
-  static constexpr uint32_t kLeaf = 1, kTwoSided = 2, kLeafPair = 4;
+  // kCluster: a subtree of at most kClusterSize lights, the largest under
+  // its parent (see Weight). 8 took the dead ends of balls_extra and
+  // dragon_extra (fans of 5 and 6 spots) from 39 % and 36 % to 0; 4 left
+  // 34 % and 36 % (bench/README.md, bench_light_sampler).
+  static constexpr uint32_t kLeaf = 1, kTwoSided = 2, kCluster = 4;
+  static constexpr int kIndexShift = 7, kClusterSize = 8;
 
  private:
   struct Prim {
@@ -100,12 +111,19 @@ class LightBVH {
   static Query MakeQuery(const Vec3f &p, const Vec3f &n, const Vec3f &horizon);
   // A node's importance at the query point (see the top of this file).
   static float Importance(const Node &node, const Query &q);
-  // What the walk weighs a node by: its importance, but zero for a node
-  // above two leaves when both leaves have none (the node's union cone and
-  // box reach p where neither light does: two spots aimed apart). Without
-  // this a walk could end there with no light (a "dead end").
-  float WalkImportance(const Node &node, const Query &q) const;
+  // What the walk weighs a node by: its importance, except for a cluster
+  // (a subtree of at most kClusterSize lights), which weighs the sum of its
+  // lights' own importances and stores them in `each` (when not null). The
+  // walk then picks a light of a cluster by those directly. A union's cone
+  // and box reach points where none of its lights does (spots aimed apart,
+  // converging from a row: a fan), and a walk that entered such a node
+  // ended with no light (a "dead end"); a cluster weighs zero exactly when
+  // all its lights do, so dead ends are left only above clusters.
+  double Weight(const Node &node, const Query &q, float *each) const;
   void Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex);
+  // The index of the light Sample picks in a cluster from its lights'
+  // importances `each` (summing to `sum` > 0) and u in [0, 1).
+  static int PickInCluster(const float *each, int count, double sum, double u);
   float UnboundedProbability() const;
   int PickUnbounded(float u, float *share) const;
   float UnboundedShare(size_t k) const;
@@ -113,12 +131,14 @@ class LightBVH {
   std::vector<Node> nodes_;                // nodes_[0] is the root (when any light is bounded)
   std::vector<int32_t> parent_;            // parent node of each node (-1 at the root)
   std::vector<const Light *> leafLights_;  // by leaf light index
+  std::vector<Node> leafNodes_;            // the leaves' nodes by leaf light index (clusters read them in a row)
+  std::vector<int32_t> clusterOf_;         // the cluster node holding each leaf light
   std::vector<int> leafIndex_;             // their indices in the constructor's list
   std::vector<const Light *> unbounded_;
   std::vector<int> unboundedIndex_;
   std::vector<float> unboundedCdf_;  // cumulative power shares of unbounded_
   float pUnbounded_ = 0;             // probability of choosing among unbounded_
-  // Light -> leaf node (>= 0) or -1 - k for unbounded_[k]; absent: never sampled.
+  // Light -> leaf light index (>= 0) or -1 - k for unbounded_[k]; absent: never sampled.
   std::unordered_map<const Light *, int> where_;
 };
 
