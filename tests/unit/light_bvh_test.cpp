@@ -218,7 +218,7 @@ TEST_CASE("light bvh: sampled frequencies match Pmf (chi-square, 0.999 quantile)
   Built b = Build(ManyLightScene(R"(Integrator "path")"));
   const Scene &scene = *b.scene;
   LightBVH bvh(scene.lights);
-  // The strategy adds the power share (LightDistribution::Sample).
+  // The strategy is the BVH behind LightDistribution.
   LightDistribution strategy(scene, "bvh", *scene.ctx, SourceSpan{});
   std::map<const Light *, int> index;
   for (size_t i = 0; i < scene.lights.size(); ++i) index[scene.lights[i].get()] = int(i);
@@ -467,7 +467,7 @@ TEST_CASE("light bvh: same seed, same image for any thread count; the sampler is
     }
 }
 
-TEST_CASE("light bvh: the strategy names; bdpt serves bvh by power; the strategy's pmf is the power-mixed BVH's") {
+TEST_CASE("light bvh: the strategy names; bdpt serves bvh by power; the strategy's pmf is the BVH's") {
   LightSampleStrategy s;
   CHECK(FindLightSampleStrategy("bvh", &s));
   CHECK(s == LightSampleStrategy::BVH);
@@ -482,16 +482,18 @@ TEST_CASE("light bvh: the strategy names; bdpt serves bvh by power; the strategy
   };
   CHECK(SameBits(RenderSeeded(bdpt("bvh"), 3), RenderSeeded(bdpt("power"), 3)));
   CHECK_FALSE(SameBits(RenderSeeded(bdpt("uniform"), 3), RenderSeeded(bdpt("power"), 3)));
-  // Through LightDistribution: the BVH mixed with the power distribution.
+  // Through LightDistribution: the BVH's choice and pmf, to the bit.
   Built b = Build(ManyLightScene(R"(Integrator "path")"));
   LightDistribution d(*b.scene, "bvh", *b.scene->ctx, SourceSpan{});
-  LightDistribution power(*b.scene, "power", *b.scene->ctx, SourceSpan{});
   LightBVH bvh(b.scene->lights);
-  const float a = LightDistribution::BvhPowerShare();
-  CHECK(a > 0);
-  CHECK(a < 0.5f);
-  for (const Query &q : Queries(20, 8))
-    for (const auto &l : b.scene->lights)
-      CHECK(d.Pmf(q.p, q.n, *l, q.h) ==
-            doctest::Approx(a * power.Pmf(q.p, q.n, *l) + (1 - a) * bvh.Pmf(q.p, q.n, *l, q.h)).epsilon(1e-6));
+  RNG rng(9);
+  for (const Query &q : Queries(20, 8)) {
+    for (const auto &l : b.scene->lights) CHECK(d.Pmf(q.p, q.n, *l, q.h) == bvh.Pmf(q.p, q.n, *l, q.h));
+    for (int k = 0; k < 10; ++k) {
+      float u = rng.UniformFloat();
+      SampledLight x = d.Sample(q.p, q.n, u, q.h), y = bvh.Sample(q.p, q.n, u, q.h);
+      CHECK(x.light == y.light);
+      CHECK(x.pmf == y.pmf);
+    }
+  }
 }

@@ -208,25 +208,11 @@ LightDistribution::LightDistribution(const Scene &scene, const std::string &stra
   }
 }
 
-// Measured with bench_light_sampler (80x60, 16 spp, 2 seeds) against no
-// share: relMSE balls_extra -33 %, fish100 +23 %, corridor_extra +0 %; 0.05
-// fell in between. Fireflies cost more than a few percent of the samples.
-float LightDistribution::BvhPowerShare() { return 0.1f; }
-
 SampledLight LightDistribution::Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon) const {
   SampledLight s;
   if (bvh_) {
-    const float a = BvhPowerShare();
-    if (u < a) {
-      int i = distrib_.SampleDiscrete(std::min(u / a, OneMinusEpsilon), &s.pmf);
-      s.light = scene_.lights[size_t(i)].get();
-      s.index = i;
-      s.pmf = a * s.pmf + (1 - a) * bvh_->Pmf(p, n, *s.light, horizon);
-    } else {
-      s = bvh_->Sample(p, n, std::min((u - a) / (1 - a), OneMinusEpsilon), horizon);
-      if (s.light) s.pmf = (1 - a) * s.pmf + a * distrib_.DiscretePDF(s.index);
-    }
-    if (!(s.pmf > 0)) s.light = nullptr;
+    s = bvh_->Sample(p, n, u, horizon);
+    if (!(s.pmf > 0)) s = SampledLight();  // (a product of many small factors)
     return s;
   }
   if (spatial_) {
@@ -254,10 +240,7 @@ float LightDistribution::Pmf(const Vec3f &p, const Vec3f &n, const Light &light,
     while (i < count && scene_.lights[i].get() != &light) ++i;
     if (i == count) return 0;
   }
-  if (bvh_) {
-    const float a = BvhPowerShare();
-    return a * distrib_.DiscretePDF(int(i)) + (1 - a) * bvh_->Pmf(p, n, light, horizon);
-  }
+  if (bvh_) return bvh_->Pmf(p, n, light, horizon);
   if (spatial_) {
     const float *cdf, *pmf;
     VoxelTables(p, &cdf, &pmf);

@@ -95,19 +95,21 @@ class LightDistribution {
   ~LightDistribution();
   // One light for a point p with (shading) normal n (zero in a medium) and
   // horizon (LightBVH::Sample; zero: none); pmf is the probability of that
-  // choice. pbrt-v3's path tracers weight their MIS per light
-  // (EstimateDirect), so only this pmf divides, the BSDF-sampled half of
-  // the estimate included.
+  // choice.
   //
-  // "bvh" mixes the BVH with the power distribution, a share kBvhPowerShare
-  // chosen by power: a light the BVH undervalues at p (its importance knows
-  // distance and orientation, not the BSDF, nor what a glossy lobe reflects)
-  // keeps pmf >= share x its power pmf, which bounds the BSDF-sampled
-  // half's 1 / pmf (fireflies otherwise).
+  // "bvh" is the BVH alone. It used to mix in a 10 % share chosen by power:
+  // pbrt-v3's per-light MIS (EstimateDirect) divided the BSDF-sampled half
+  // by this pmf too, and a light the BVH undervalued gave fireflies. path
+  // and volpath now weigh that half against pmf x Pdf_Li (SampleOneLightMis,
+  // EmissionMisWeight), and the share only took samples from the BVH
+  // (bench_light_sampler, 80x60, 16 spp, 4 seeds, share 0 against 0.1:
+  // relMSE fish100 -12 %, dragon_extra -7 %, dragon50 -4 %, corridor_extra,
+  // luxballs33 -1 %, watch_extra +1 %, balls_extra +5 %, cherry_extra 0).
+  // EstimateDirect remains at BSSRDF exits and for volpath's infinite
+  // lights, which the BVH chooses by power.
   SampledLight Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
   // The probability that Sample(p, n, ., horizon) returns `light`.
   float Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
-  static float BvhPowerShare();
   // Starts fetching what Sample(p, ...) will read first (the spatial
   // voxel's slot: a cache miss per vertex, hidden behind the BSDF setup
   // that follows). Reads nothing itself.
