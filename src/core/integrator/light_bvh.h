@@ -92,7 +92,10 @@ class LightBVH {
   // kCluster: a subtree of at most kClusterSize lights, the largest under
   // its parent (see Weight). 8 took the dead ends of balls_extra and
   // dragon_extra (fans of 5 and 6 spots) from 39 % and 36 % to 0; 4 left
-  // 34 % and 36 % (bench/README.md, bench_light_sampler).
+  // 34 % and 36 %. Pairs everywhere but where spots are (8 there) cost less
+  // time but more error: bench_light_sampler 80x60, 16 spp, 4 seeds, relMSE
+  // balls_extra +42 %, dragon_extra +25 %, fish100 +7 %, corridor_extra -5 %
+  // (and 10 % faster): a light's own importance beats its node's bounds.
   static constexpr uint32_t kLeaf = 1, kTwoSided = 2, kCluster = 4;
   static constexpr int kIndexShift = 7, kClusterSize = 8;
 
