@@ -345,7 +345,7 @@ void LightBVH::Build(std::vector<Prim> &prims, int begin, int end, int nodeIndex
 double LightBVH::Weight(const Node &node, const Query &q, float *each) const {
   float bound = Importance(node, q);
   if (!node.Cluster() || !(bound > 0)) return bound;  // the union's zero holds for its lights
-  if (node.ClusterSize() == 1) {  // its bounds are its light's
+  if (node.ClusterSize() == 1) {                      // its bounds are its light's
     if (each) each[0] = bound;
     return bound;
   }
