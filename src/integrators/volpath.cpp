@@ -13,9 +13,15 @@
 // (PathState::misEmission). pbrt-v3 traced a third ray per vertex for that
 // half (EstimateDirect with handleMedia, kept here as EstimateDirectMedia
 // for vertices with a BSSRDF, whose transmitted samples leave through the
-// exit point instead, and for infinite lights, which a continuation in a
-// homogeneous medium never reaches while the shadow ray's segment ends at
-// twice the scene's radius).
+// exit point instead).
+//
+// Infinite lights are paired too; in directions whose last stretch lies in
+// a medium with pbrt-v3's own MIS weights (EscapedInfiniteLights below):
+// there the shadow ray's segment ends at twice the scene's radius while a
+// continuation (and pbrt-v3's BSDF-sampled ray) in a homogeneous medium
+// never escapes, so the two halves estimate different integrals and the
+// image depends on the weights; with pbrt-v3's weights each half has the
+// expectation of pbrt-v3's.
 //
 // Light groups: next-event contributions go to the sampled light's group;
 // emission found by a phase/BSDF-sampled ray (camera vertex, after specular
@@ -126,28 +132,75 @@ void SampleOneLightMedia(const ScatterPoint &sp, const Scene &scene, Sampler &sa
   L->Add(s.light->group, beta * Ld / s.pmf);
 }
 
+// Infinite lights. The shadow ray to one ends at twice the scene's radius;
+// the continuation (and pbrt-v3's BSDF-sampled ray) goes to infinity. Where
+// the last stretch of direction wi (past the last interface) is vacuum both
+// see the same transmittance, so the path tracer's pairing applies: power
+// heuristic of pmf x Pdf_Li against the continuation's density
+// (EmissionMisWeight). Where it is a medium they differ: a homogeneous fog
+// around the camera gives the shadow ray exp(-sigma_t (2R - ...)) but the
+// continuation never escapes (its free flight always ends in a collision,
+// as pbrt-v3's BSDF ray's transmittance to infinity is 0). The halves then
+// estimate different integrals and the sum depends on the weights (the
+// pairing's weights gave -0.46 % sky with the spatial strategy and -11 %
+// with bvh). So there both halves keep pbrt-v3's EstimateDirect weight
+// functions: PowerHeuristic(Pdf_Li, pdf) for the light sample,
+// PowerHeuristic(pdf, Pdf_Li) for the BSDF/phase sample, pdf the phase
+// function's or the BSDF's over its non-specular lobes (the flags it
+// samples with), the light pmf outside both. The continuation's direction
+// density differs from pbrt-v3's BSDF ray's (all lobes, no light choice),
+// but its expectation, the integral of f Le Tr times the weight, is the
+// same. Both halves decide by the same function of (vertex, wi): the
+// shadow ray by the medium of its last piece, the continuation by its
+// medium when it escapes. So the image is pbrt-v3's in expectation, with
+// one ray fewer per vertex.
+constexpr uint8_t kNonSpecular = uint8_t(BSDF_ALL & ~BSDF_SPECULAR);
+
+// pbrt-v3's BSDF-half weight for escaped emission from infinite `light`
+// found by the continuation of path.prev in direction wi: zero where its
+// next-event estimation never picks the light (pmf 0) or where Pdf_Li is
+// 0 (EstimateDirect then returns before adding it).
+float InfiniteLightBsdfHalfWeight(const PathState &path, const Light &light, const Vec3f &wi) {
+  const Vec3f horizon = path.prevBsdf ? LightHorizon(*path.prevBsdf, path.prev.wo) : Vec3f(0, 0, 0);
+  if (!(path.misLights->Pmf(path.prev.p, path.prevShadingN, light, horizon) > 0)) return 0;
+  const float lightPdf = light.Pdf_Li(path.prev, wi, nullptr);
+  if (!(lightPdf > 0)) return 0;
+  // In a medium the continuation sampled the phase function: its density
+  // is the phase value, which sampledPdf holds.
+  const float scatteringPdf = path.prevBsdf ? path.prevBsdf->Pdf(path.prev.wo, wi, kNonSpecular) : path.sampledPdf;
+  return PowerHeuristic(1, scatteringPdf, 1, lightPdf);
+}
+
+// The continuation escaped (no surface, no collision): the BSDF half of the
+// last vertex's estimate for every infinite light, weighted as above by
+// the medium it escaped in.
+void EscapedInfiniteLights(const PathState &path, const Scene &scene, GroupRadiance *L) {
+  for (const Light *light : scene.infiniteLights) {
+    Spectrum Le = light->Le(path.ray);
+    if (Le.IsBlack()) continue;
+    const float w = path.ray.medium ? InfiniteLightBsdfHalfWeight(path, *light, path.ray.d)
+                                    : EmissionMisWeight(path, *light, path.ray.d, nullptr);
+    if (w > 0) L->Add(light->group, path.beta * Le * w);
+  }
+}
+
 // Next-event estimation paired with the continuation (the path tracer's
 // SampleOneLightMis with transmittance): one light, one shadow ray through
 // media and interfaces, weighted by the power heuristic of pmf x Pdf_Li
 // against the density the continuation samples wi with (phase function, or
-// the BSDF over BSDF_ALL). Infinite lights keep EstimateDirectMedia
-// (PathState::misInfiniteLights is off). The sampler dimensions are
+// the BSDF over BSDF_ALL); infinite lights seen through a medium's last
+// stretch with pbrt-v3's weights (above). The sampler dimensions are
 // SampleOneLightMedia's.
 void SampleOneLightMediaMis(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
-                            const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
+                            const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L,
+                            bool pairInfinite) {
   if (scene.lights.empty()) return;
   SampledLight s = sp.si ? lights.Sample(sp.it->p, sp.si->shading.n, sampler.Get1D(), LightHorizon(*sp.si))
                          : lights.Sample(sp.it->p, Vec3f(0, 0, 0), sampler.Get1D());
   if (!s.light || !(s.pmf > 0)) return;
   const Light &light = *s.light;
   Vec2f uLight = sampler.Get2D();
-  if (light.flags & LIGHT_INFINITE) {
-    // pbrt-v3's estimate, with its own phase/BSDF ray: the shadow ray to an
-    // infinite light ends at twice the scene's radius, but a continuation
-    // in a homogeneous medium that reaches past the scene never escapes (its
-    // free flight to infinity always ends in a collision), so the two would
-    // not estimate the same integral and the MIS sum would depend on the
-    // weights (11 % less sky in a fog with the bvh strategy's pmf).
+  if ((light.flags & LIGHT_INFINITE) && !pairInfinite) {  // pbrt-v3's estimate, with its own phase/BSDF ray
     Vec2f uScattering = sampler.Get2D();
     Spectrum Ld = EstimateDirectMedia(sp, uScattering, light, uLight, scene, sampler);
     L->Add(light.group, beta * Ld / s.pmf);
@@ -163,10 +216,17 @@ void SampleOneLightMediaMis(const ScatterPoint &sp, const Scene &scene, Sampler 
   float scatteringPdf = 0;
   Spectrum f = sp.F(wi, BSDF_ALL, &scatteringPdf);
   if (f.IsBlack()) return;
-  Li *= vis.Tr(scene, sampler);
+  const Medium *last = nullptr;  // of the shadow ray's last piece
+  Li *= Transmittance(scene, vis.p0, vis.p1, sampler, &last);
   if (Li.IsBlack()) return;
   const float pLight = s.pmf * lightPdf;
-  const float weight = IsDeltaLight(light.flags) ? 1.f : PowerHeuristic(1, pLight, 1, scatteringPdf);
+  float weight = 1;
+  if ((light.flags & LIGHT_INFINITE) && last) {  // pbrt-v3's weight (no pmf, non-specular lobes)
+    const float pdf = sp.si ? sp.si->bsdf->Pdf(sp.si->wo, wi, kNonSpecular) : scatteringPdf;
+    weight = PowerHeuristic(1, lightPdf, 1, pdf);
+  } else if (!IsDeltaLight(light.flags)) {
+    weight = PowerHeuristic(1, pLight, 1, scatteringPdf);
+  }
   L->Add(light.group, beta * f * Li * (weight / pLight));
 }
 
@@ -180,8 +240,9 @@ class VolPathIntegrator : public Integrator {
     PathState path;
     path.ray = r;
     path.misLights = &lightDistribution;
-    path.misInfiniteLights = false;    // SampleOneLightMediaMis: EstimateDirectMedia for them
+    path.misInfiniteLights = false;    // escapes: EscapedInfiniteLights (weights by the last medium)
     path.misCrossesInterfaces = true;  // shadow rays pass interfaces (VisibilityTester::Tr)
+    bool skyPaired = false;            // the last vertex (a medium one) paired infinite lights with path.ray
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
@@ -196,20 +257,23 @@ class VolPathIntegrator : public Integrator {
       if (mi.IsValid()) {
         if (bounces >= maxDepth) break;
         ScatterPoint sp{&mi, nullptr, &mi};
-        SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
+        SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, true);
         Vec3f wi;
         path.sampledPdf = mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
         path.ray = RayDifferential(mi.SpawnRay(wi));
         path.specularBounce = false;
         path.PairWithLightSample(mi, Vec3f(0, 0, 0), nullptr);
+        skyPaired = true;
       } else {
         // A surface: the path tracer's vertex, with transmittance on the
         // shadow rays; interfaces let the ray on into the medium behind them.
+        if (!found && skyPaired && path.misEmission && !(bounces == 0 || path.specularBounce))
+          EscapedInfiniteLights(path, scene, L);
         SurfaceStep step = SurfaceVertex(
             scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
               ScatterPoint sp{&it, &it, nullptr};
               if (it.bssrdf) SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
-              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
+              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, false);
             });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
@@ -218,10 +282,12 @@ class VolPathIntegrator : public Integrator {
           bounces--;
           continue;
         }
+        skyPaired = false;
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L);
+          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L,
+                                 false);
           if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce, &path.sampledPdf))
             break;
           path.PairWithLightSample(*pi);

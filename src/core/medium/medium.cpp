@@ -60,7 +60,8 @@ bool IntersectTr(const Scene &scene, Ray ray, Sampler &sampler, SurfaceInteracti
   return false;
 }
 
-Spectrum Transmittance(const Scene &scene, const Interaction &p0, const Interaction &p1, Sampler &sampler) {
+Spectrum Transmittance(const Scene &scene, const Interaction &p0, const Interaction &p1, Sampler &sampler,
+                       const Medium **lastMedium) {
   Ray ray = p0.SpawnRayTo(p1);
   Spectrum Tr(1.f);
   for (int crossings = 0; crossings < 256; ++crossings) {
@@ -72,6 +73,7 @@ Spectrum Transmittance(const Scene &scene, const Interaction &p0, const Interact
       if (hit) seg.tMax = HitT(ray, isect);
       Tr *= ray.medium->Tr(seg, sampler);
     }
+    if (lastMedium) *lastMedium = ray.medium;
     if (!hit || Tr.IsBlack()) return Tr;
     ray = isect.SpawnRayTo(p1);
   }

@@ -63,8 +63,11 @@ struct Medium {
 
 // The shadow-ray transmittance between two points: 0 when an opaque surface
 // (one with a material) blocks it, else the product of the media's Tr along
-// the segments between interface surfaces. Starts in p0's medium.
-Spectrum Transmittance(const Scene &scene, const Interaction &p0, const Interaction &p1, Sampler &sampler);
+// the segments between interface surfaces. Starts in p0's medium. When
+// lastMedium is given and the segment is not blocked, it is set to the
+// medium of the last piece, the one that reaches p1 (nullptr: vacuum).
+Spectrum Transmittance(const Scene &scene, const Interaction &p0, const Interaction &p1, Sampler &sampler,
+                       const Medium **lastMedium = nullptr);
 
 // Closest hit with a material, passing through interface surfaces; *Tr
 // accumulates the media's transmittance up to that hit (or to infinity).
