@@ -15,7 +15,8 @@
 // for vertices with a BSSRDF, whose transmitted samples leave through the
 // exit point instead).
 //
-// Infinite lights are paired too; in directions whose last stretch lies in
+// Infinite lights are paired too at vertices in a medium and at surfaces in
+// a fog (see Li for why not elsewhere); in directions whose last stretch lies in
 // a medium with pbrt-v3's own MIS weights (EscapedInfiniteLights below):
 // there the shadow ray's segment ends at twice the scene's radius while a
 // continuation (and pbrt-v3's BSDF-sampled ray) in a homogeneous medium
@@ -189,8 +190,10 @@ void EscapedInfiniteLights(const PathState &path, const Scene &scene, GroupRadia
 // media and interfaces, weighted by the power heuristic of pmf x Pdf_Li
 // against the density the continuation samples wi with (phase function, or
 // the BSDF over BSDF_ALL); infinite lights seen through a medium's last
-// stretch with pbrt-v3's weights (above). The sampler dimensions are
-// SampleOneLightMedia's.
+// stretch with pbrt-v3's weights (above). Without pairInfinite an infinite
+// light gets pbrt-v3's estimate with its own phase/BSDF ray (the caller
+// then counts no sky where the continuation escapes). The sampler
+// dimensions are SampleOneLightMedia's either way.
 void SampleOneLightMediaMis(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
                             const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L,
                             bool pairInfinite) {
@@ -242,7 +245,20 @@ class VolPathIntegrator : public Integrator {
     path.misLights = &lightDistribution;
     path.misInfiniteLights = false;    // escapes: EscapedInfiniteLights (weights by the last medium)
     path.misCrossesInterfaces = true;  // shadow rays pass interfaces (VisibilityTester::Tr)
-    bool skyPaired = false;            // the last vertex (a medium one) paired infinite lights with path.ray
+    // Infinite lights are paired with the continuation at vertices in a
+    // medium and at surfaces with homogeneous media on both sides (in a
+    // fog); elsewhere (surfaces in vacuum, or in a grid medium, which is
+    // vacuum outside its bounds) pbrt-v3's estimate keeps its own BSDF ray
+    // (the choice is the vertex's, and each direction's weights are the
+    // same in both halves either way, so any choice is unbiased). Pairing there
+    // too gave the same means but, on int-volpath-grid's matte floor under
+    // a distant light and the sky, 1.6x the beauty's variance: the light
+    // choice's pmf follows each light's whole contribution, and with the
+    // sky's BSDF half carried by the continuation instead of arriving with
+    // the choice (divided by its pmf), the two choices no longer give about
+    // the same total. In a fog the continuation never reaches the sky, so
+    // there the pairing drops a ray that always found nothing.
+    bool skyPaired = false;  // the last vertex paired infinite lights with path.ray
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
@@ -269,11 +285,14 @@ class VolPathIntegrator : public Integrator {
         // shadow rays; interfaces let the ray on into the medium behind them.
         if (!found && skyPaired && path.misEmission && !(bounces == 0 || path.specularBounce))
           EscapedInfiniteLights(path, scene, L);
+        bool immersed = false;
         SurfaceStep step = SurfaceVertex(
             scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
               ScatterPoint sp{&it, &it, nullptr};
+              immersed = it.mediumInside && it.mediumOutside && it.mediumInside->FillsSpace() &&
+                         it.mediumOutside->FillsSpace();
               if (it.bssrdf) SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
-              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, false);
+              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, immersed);
             });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
@@ -282,7 +301,7 @@ class VolPathIntegrator : public Integrator {
           bounces--;
           continue;
         }
-        skyPaired = false;
+        skyPaired = immersed && !isect.bssrdf;
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
