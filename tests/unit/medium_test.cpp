@@ -386,6 +386,9 @@ WorldBegin
 }  // namespace
 
 TEST_CASE("volpath: white furnace, homogeneous chromatic medium in a sphere under an infinite light") {
+  // With a white matte sphere in the medium: a surface in a homogeneous
+  // medium, where volpath pairs the sky's light sample with the
+  // continuation as at medium vertices.
   CheckVolpathFurnace(R"(
 LightSource "infinite" "rgb L" [ 0.5 0.5 0.5 ]
 MakeNamedMedium "m" "string type" "homogeneous" "rgb sigma_a" [ 0 0 0 ] "rgb sigma_s" [ 0.8 1.2 1.6 ]
@@ -394,6 +397,11 @@ AttributeBegin
   MediumInterface "m" ""
   Material ""
   Shape "sphere" "float radius" [ 1 ]
+AttributeEnd
+AttributeBegin
+  Material "matte" "rgb Kd" [ 1 1 1 ]
+  Translate 0.2 0.1 -0.2
+  Shape "sphere" "float radius" [ 0.4 ]
 AttributeEnd
 )",
                       128);
