@@ -305,8 +305,7 @@ class VolPathIntegrator : public Integrator {
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L,
-                                 false);
+          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L, false);
           if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce, &path.sampledPdf))
             break;
           path.PairWithLightSample(*pi);
