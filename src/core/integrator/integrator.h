@@ -128,14 +128,18 @@ class LightDistribution {
   };
   // Up to kMaxFlatLights lights a voxel's distribution is kept in the
   // voxel's own entry of a flat table (a state word, then cdf and pmfs):
-  // a vertex then costs the entry's cache lines, which Prefetch starts
+  // a vertex then costs the entry's cache line, which Prefetch starts
   // early, instead of the slot's miss and then the distribution's (56 % of
   // light selection's time on the refs cornell box was that second,
-  // dependent miss; with 33 lights it was most of LightDistribution::Sample).
-  // Entries take 32 bytes up to 3 lights, 64 up to 7, then whole cache
-  // lines. The table is zeroed lazily by the system (calloc of fresh pages):
-  // only the pages of voxels that vertices reach are backed by memory.
-  static constexpr size_t kMaxFlatLights = 64;
+  // dependent miss). Entries take 32 bytes up to 3 lights, 64 up to 7.
+  // The table is zeroed lazily by the system (calloc of fresh pages): only
+  // the pages of voxels that vertices reach are backed by memory. With more
+  // lights (whole cache lines per entry, spread over the table) the flat
+  // table was no faster on luxballs33 (33 lights: LightDistribution::Sample
+  // 3087 / 2526 perf samples flat against 2691 / 2383 with a pointer per
+  // voxel, two alternating pairs): the distributions, allocated as they are
+  // reached, lie closer together than their voxels.
+  static constexpr size_t kMaxFlatLights = 7;
   static constexpr size_t kMaxFlatBytes = size_t(512) << 20;
   struct FreeFlat {
     void operator()(void *p) const;
