@@ -31,6 +31,7 @@
 //
 //   bench_speedup [--scenes demo/demo,...] [--integrators scene,bdpt] [--gt-time 40] [--seeds 3]
 #include <cstdlib>
+#include <stdexcept>
 #include <vector>
 
 #include <zlib.h>
@@ -202,7 +203,7 @@ int main(int argc, char **argv) {
   flags.Declare("scenes",
                 "balls/balls_extra,dragon/dragon_extra,corridor/corridor_extra,cherry/cherry_extra,watch/watch_extra,"
                 "luxballs33/luxballs33,dragon50/dragon50,fish100/fish100,demo/demo",
-                "scenes as <dir>/<file stem> under scenes/");
+                "scenes as <dir>/<file stem> under scenes/, or paths of .pbrt files");
   flags.Declare("integrators", "scene", "integrators: 'scene' = the scene's own, or names (path,bdpt,...)");
   flags.Declare("seeds", "3", "independent renders per scene file for the check against the ground truth");
   flags.Declare("lsc-flags", "", "LSC settings as name=value,... (e.g. max-spp=256)");
@@ -226,8 +227,12 @@ int main(int argc, char **argv) {
              "pbrt_v3", "bias2", "break_even_frames", "note"});
     std::vector<Row> rows;
     for (const std::string &spec : flags.List("scenes")) {
-      const fs::path file = RepoRoot() / "scenes" / (spec + ".pbrt");
-      const std::string label = fs::path(spec).filename().string();
+      // A bundled scene by <dir>/<stem>, or any scene file by its path
+      // (bench/holdout_scenes.py's, a user's).
+      const bool isFile = spec.size() > 5 && spec.compare(spec.size() - 5, 5, ".pbrt") == 0;
+      const fs::path file = isFile ? fs::absolute(spec) : RepoRoot() / "scenes" / (spec + ".pbrt");
+      const std::string label = isFile ? file.stem().string() : fs::path(spec).filename().string();
+      if (!fs::exists(file)) throw std::runtime_error("bench_speedup: no scene file " + file.string());
       std::vector<std::string> integrators;
       for (const std::string &i : flags.List("integrators")) integrators.push_back(i);
       for (const std::string &integ : integrators) {
