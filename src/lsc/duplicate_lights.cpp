@@ -80,7 +80,17 @@ bool PowerRGB(const LightEntity &l, const char *powerName, const std::string &se
   return true;
 }
 
-// b = k a for one k > 0 in all channels (to float rounding); 0 otherwise.
+// How far apart two channels' power ratios may be and still count as one
+// factor. Scene text is written with a few significant digits (6 for %g, 5
+// or fewer for %f of small values), so twins at another power, say I and 2 I,
+// come out with ratios a few 1e-6 apart (3.6032 and 7.20641). 1e-4 takes
+// five significant digits; the merged light's colour is then off by at most
+// 1e-4 of that light's contribution, a hundredth of a deltaE where it lights
+// a pixel alone: far below float film noise at any spp the LSC renders.
+constexpr double kPowerRatioTolerance = 1e-4;
+
+// b = k a for one k > 0 in all channels (within kPowerRatioTolerance); 0
+// otherwise.
 double ProportionalFactor(const Spectrum &a, const Spectrum &b) {
   int c = 0;
   for (int i = 1; i < 3; ++i)
@@ -89,7 +99,7 @@ double ProportionalFactor(const Spectrum &a, const Spectrum &b) {
   const double k = double(b[c]) / double(a[c]);
   for (int i = 0; i < 3; ++i) {
     const double expect = k * double(a[i]);
-    if (!(std::fabs(double(b[i]) - expect) <= 1e-6 * std::max(double(b[i]), expect))) return 0;
+    if (!(std::fabs(double(b[i]) - expect) <= kPowerRatioTolerance * std::max(double(b[i]), expect))) return 0;
   }
   return k;
 }

@@ -16,7 +16,8 @@
 // (distant, infinite) times the spectrum "scale", as RGB by the renderer's
 // own conversion, which may differ by one positive factor for all three
 // channels (the renderer is RGB, so the light's image scales by it
-// exactly). A parameter written out at its default value differs from one
+// exactly), to the rounding of scene text with five significant digits
+// (1e-4 relative: duplicate_lights.cpp). A parameter written out at its default value differs from one
 // left out: such twins are missed, never merged wrongly.
 //
 // Area lights are not merged. Two coincident emitting shapes do not add up

@@ -39,6 +39,16 @@ TEST_CASE("lsc duplicate lights: the same emitter up to a power factor, found fr
     CHECK(d.factor[1] == doctest::Approx(2));
     CHECK(d.factor[2] == doctest::Approx(0.5));
   }
+  SUBCASE("twins at another power written with six or five significant digits; 1e-3 apart is another colour") {
+    DuplicateLights d = Find("LightSource \"point\" \"rgb I\" [3.22805 3.6032 2.72762]\n"
+                             "LightSource \"point\" \"rgb I\" [6.4561 7.20641 5.45524]\n"    // x2, %.6g
+                             "LightSource \"point\" \"rgb I\" [0.80701 0.9008 0.68191]\n"    // x0.25, %.5g
+                             "LightSource \"point\" \"rgb I\" [3.22805 3.6068 2.72762]\n");  // green +1e-3
+    CHECK(d.duplicates == 2);
+    CHECK(d.representative == std::vector<int>{0, 0, 0, 3});
+    CHECK(d.factor[1] == doctest::Approx(2).epsilon(1e-4));
+    CHECK(d.factor[2] == doctest::Approx(0.25).epsilon(1e-4));
+  }
   SUBCASE("blackbody and transforms: compared as the renderer converts them") {
     DuplicateLights d = Find(
         "AttributeBegin\nTranslate 1 0 0\nLightSource \"point\" \"blackbody I\" [3000 1]\nAttributeEnd\n"
