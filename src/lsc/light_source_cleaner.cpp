@@ -179,6 +179,15 @@ class LscRun {
                                                 const std::vector<LscCandidate> &confirmed) const;
   bool Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                std::vector<LscCandidate> *judged);
+  // Pilot renders of one light set at the scene's settings: one image per
+  // seed (their spread is one render's variance, equal_quality_time.h).
+  struct PilotSet {
+    std::vector<std::vector<float>> images;
+    double cpu = 0, spp = 0;
+  };
+  void AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count,
+                     PilotSet *p);
+  bool RemovalCannotPay(const ScaleSolution &sol);
   void MergeDuplicates();
   void ChooseByObjective();
   void FillLights();
@@ -231,6 +240,11 @@ class LscRun {
   // range of its own for each --seed (whose buffer passes take seed + k), so
   // that runs with other seeds measure with other samples.
   uint64_t RenderSeed(uint64_t offset) const { return o_.verifySeed + offset + (o_.seed << 32); }
+  // The time objective's outlook (RemovalCannotPay): the original's pilots,
+  // rendered once, and whether an outlook already said that removal pays.
+  PilotSet outlookOriginal_;
+  bool outlookPays_ = false;
+  bool stoppedByOutlook_ = false;
   RewriteResult rewrite_;
   bool haveRewrite_ = false;
   std::unique_ptr<SceneDescription> reducedScene_;
@@ -616,6 +630,7 @@ void LscRun::Decide() {
     Log("LSC search on " + std::to_string(search_.samplesPerPixel) + " spp keeps " + std::to_string(lightsOf(sol)) +
         " lights");
     if (worthChasing(lightsOf(sol), bestLights)) {
+      if (RemovalCannotPay(sol)) break;
       answers = WithIncumbent(PickCandidates(sol), best);  // more samples found fewer lights: confirm them next
       continue;
     }
@@ -634,6 +649,7 @@ void LscRun::Decide() {
       R_.stopReason = why.str();
       break;
     }
+    if (RemovalCannotPay(optimistic)) break;
     Log("LSC: the point estimate suggests " + std::to_string(lightsOf(optimistic)) + " lights: more samples");
     answers = WithIncumbent(PickCandidates(optimistic), best);
   }
@@ -651,7 +667,7 @@ void LscRun::Decide() {
   for (LscCandidate &c : best) R_.candidates.push_back(std::move(c));
   bool anyConfirmed = false;
   for (size_t i = 1; i < R_.candidates.size(); ++i) anyConfirmed = anyConfirmed || R_.candidates[i].confirmed;
-  if (!anyConfirmed && R_.stopReason.find("no light") == std::string::npos)
+  if (!anyConfirmed && !stoppedByOutlook_ && R_.stopReason.find("no light") == std::string::npos)
     R_.warnings.push_back("no removal was confirmed within the limits (" + R_.stopReason +
                           "): every light is kept; raise --lsc-max-spp / --lsc-time to try more samples");
   // Noise floor of the search data, for the report.
@@ -667,6 +683,72 @@ void LscRun::Decide() {
   ChooseByObjective();
   FillLights();
   R_.decideSeconds = Since(t);
+}
+
+void LscRun::AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count,
+                           PilotSet *p) {
+  LscRenderRequest req;
+  req.scene = &scene_;
+  req.spp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
+  req.title = "LSC pilot (" + std::to_string(lights) + " lights)";
+  if (!groupScales.empty()) {  // empty: the original
+    req.lightScales.assign(scene_.lights.size(), 1.f);
+    for (size_t g = 0; g < groupLights_.size(); ++g)
+      for (int l : groupLights_[g]) req.lightScales[size_t(l)] = groupScales[g];
+  }
+  for (int k = 0; k < count; ++k) {
+    req.seed = RenderSeed(seedOffset + uint64_t(p->images.size()) * 0x10000);
+    LscRender r = render_(req);
+    R_.renderCpuSeconds += r.cpuSeconds;
+    p->cpu += r.cpuSeconds;
+    p->spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
+    p->images.push_back(GroupImageView(r.image, -1).Beauty());
+  }
+}
+
+// The time objective's outlook, before another pass of buffers: would the
+// answer that pass is for be faster at all? Where every removal costs more
+// than it saves (area lights that share the room's light, lights whose
+// removal adds more error than it takes noise, cheap light samples: the
+// hold-out scenes in bench/README.md), the passes would run to
+// --lsc-max-spp, a minute or more, to confirm answers the pilots then
+// reject. Two pilot seeds of that answer and of the original (the
+// original's rendered once per run), with its change at the search's point
+// estimate (what more samples would show if the change is what it seems):
+// when even the upper end of its 95 % interval is below 1 +
+// timeChaseFraction, no more samples are worth rendering, and the answers
+// confirmed so far are piloted as always. Once an outlook says removal pays
+// (its lower end above that), later passes skip the check.
+bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
+  if (o_.objective != LscObjective::Time || !render_ || outlookPays_ || !sol.withinBounds) return false;
+  const int lights = LightsOn(sol.scales, groupLights_);
+  if (lights >= R_.lightsBefore) return false;
+  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
+  if (outlookOriginal_.images.empty()) AddPilotSeeds({}, R_.lightsBefore, 60, 2, &outlookOriginal_);
+  PilotSet answer;
+  AddPilotSeeds(sol.scales, lights, 61 + uint64_t(passIndex_), 2, &answer);
+  const std::vector<float> reference =
+      NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(), search_.Height());
+  const RenderVariance vO = VarianceOverSeeds(outlookOriginal_.images, reference, outlookOriginal_.spp / 2);
+  const RenderVariance vR = VarianceOverSeeds(answer.images, reference, answer.spp / 2);
+  const Speedup s = EqualQualitySpeedup(vO, outlookOriginal_.cpu / outlookOriginal_.spp, vR, answer.cpu / answer.spp,
+                                        sol.estimateMetrics.relMSE, 0, double(o_.sceneSpp), TimingSd(), 1.96);
+  const double worth = 1 + o_.timeChaseFraction;
+  std::ostringstream line;
+  line.precision(3);
+  line << "LSC outlook: the search's " << lights << " lights, predicted equal-quality speed-up " << s.value << "x ["
+       << s.low << ", " << s.high << "] (pilots of " << pilotSpp << " spp, 2 seeds)";
+  Log(line.str());
+  if (s.low > worth) outlookPays_ = true;
+  if (!(s.high < worth)) return false;
+  std::ostringstream why;
+  why.precision(3);
+  why << "removing lights does not pay here: the search's answer of " << lights << " lights is predicted " << s.value
+      << "x [" << s.low << ", " << s.high << "] at the scene's settings, below " << worth
+      << "x even at its upper end: no more samples";
+  R_.stopReason = why.str();
+  stoppedByOutlook_ = true;
+  return true;
 }
 
 // Every answer with its duplicate lights merged (the same image in
@@ -751,34 +833,13 @@ void LscRun::ChooseByObjective() {
     keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
     piloted = keep;
   }
-  // Each light set's pilot renders: one image per seed. Their spread is the
-  // variance of one render at these samples, QMC or not
-  // (equal_quality_time.h); more seeds narrow it.
-  struct PilotRenders {
-    std::vector<std::vector<float>> images;
-    double cpu = 0, spp = 0;
-  };
-  std::vector<PilotRenders> pilots(R_.candidates.size());
+  // Each light set's pilot renders (PilotSet); more seeds narrow their
+  // variance.
+  std::vector<PilotSet> pilots(R_.candidates.size());
   auto addSeeds = [&](size_t ci, int count) {
     LscCandidate &c = R_.candidates[ci];
-    PilotRenders &p = pilots[ci];
-    LscRenderRequest req;
-    req.scene = &scene_;
-    req.spp = pilotSpp;
-    req.title = "LSC pilot (" + std::to_string(c.lights) + " lights)";
-    if (ci != 0) {
-      req.lightScales.assign(scene_.lights.size(), 1.f);
-      for (size_t g = 0; g < groupLights_.size(); ++g)
-        for (int l : groupLights_[g]) req.lightScales[size_t(l)] = c.groupScales[g];
-    }
-    for (int k = 0; k < count; ++k) {
-      req.seed = RenderSeed(100 + ci + uint64_t(p.images.size()) * 0x10000);
-      LscRender r = render_(req);
-      R_.renderCpuSeconds += r.cpuSeconds;
-      p.cpu += r.cpuSeconds;
-      p.spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
-      p.images.push_back(GroupImageView(r.image, -1).Beauty());
-    }
+    PilotSet &p = pilots[ci];
+    AddPilotSeeds(ci == 0 ? std::vector<float>{} : c.groupScales, c.lights, 100 + ci, count, &p);
     const double n = double(p.images.size());
     const RenderVariance v = VarianceOverSeeds(p.images, reference, p.spp / n);
     c.piloted = true;
