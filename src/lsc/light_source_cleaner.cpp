@@ -707,18 +707,27 @@ void LscRun::AddPilotSeeds(const std::vector<float> &groupScales, int lights, ui
 }
 
 // The time objective's outlook, before another pass of buffers: would the
-// answer that pass is for be faster at all? Where every removal costs more
+// answers that pass is for be faster at all? Where every removal costs more
 // than it saves (area lights that share the room's light, lights whose
 // removal adds more error than it takes noise, cheap light samples: the
 // hold-out scenes in bench/README.md), the passes would run to
 // --lsc-max-spp, a minute or more, to confirm answers the pilots then
-// reject. Two pilot seeds of that answer and of the original (the
-// original's rendered once per run), with its change at the search's point
-// estimate (what more samples would show if the change is what it seems):
-// when even the upper end of its 95 % interval is below 1 +
-// timeChaseFraction, no more samples are worth rendering, and the answers
-// confirmed so far are piloted as always. Once an outlook says removal pays
-// (its lower end above that), later passes skip the check.
+// reject.
+//
+// Two pilot seeds of the search's answer and of the original (the
+// original's rendered once per run) give R, the answer's speed-up if it
+// changed nothing (variance x cost per sample), and its speed-up with its
+// change at the search's point estimate, R (1 - c) (equal_quality_time.h:
+// c = b^2 N / v_O). The answers between it and the original remove part of
+// its lights: modelled as a fraction t of the way, with R_t = 1 + t (R - 1)
+// and a change that grows as t^2 (|D|^2 is quadratic in the removed light;
+// the slowest plausible growth, so the most hopeful for the answers that
+// only more samples would confirm). When max over t of R_t (1 - c t^2) is
+// below 1 + timeChaseFraction, no answer in sight is worth more samples:
+// the passes stop, and the answers confirmed so far are piloted as always.
+// A wrong stop costs a missed speed-up, never a broken bound. Once an
+// outlook says removal pays (that maximum above the threshold at the lower
+// end of R's interval), later passes skip the check.
 bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   if (o_.objective != LscObjective::Time || !render_ || outlookPays_ || !sol.withinBounds) return false;
   const int lights = LightsOn(sol.scales, groupLights_);
@@ -731,21 +740,33 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
       NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(), search_.Height());
   const RenderVariance vO = VarianceOverSeeds(outlookOriginal_.images, reference, outlookOriginal_.spp / 2);
   const RenderVariance vR = VarianceOverSeeds(answer.images, reference, answer.spp / 2);
-  const Speedup s = EqualQualitySpeedup(vO, outlookOriginal_.cpu / outlookOriginal_.spp, vR, answer.cpu / answer.spp,
-                                        sol.estimateMetrics.relMSE, 0, double(o_.sceneSpp), TimingSd(), 1.96);
-  const double worth = 1 + o_.timeChaseFraction;
+  const double cO = outlookOriginal_.cpu / outlookOriginal_.spp, cR = answer.cpu / answer.spp;
+  const Speedup s = EqualQualitySpeedup(vO, cO, vR, cR, 0, 0, double(o_.sceneSpp), TimingSd(), 1.96);
+  const Speedup withChange = EqualQualitySpeedup(vO, cO, vR, cR, sol.estimateMetrics.relMSE, 0, double(o_.sceneSpp),
+                                                 TimingSd(), 1.96);
+  const double c = s.value > 0 ? std::clamp(1 - withChange.value / s.value, 0.0, 1.0) : 1.0;
+  auto best = [&](double R) {  // max over t in [0, 1] of (1 + t (R - 1)) (1 - c t^2), on a grid
+    double m = 0;
+    for (int k = 0; k <= 100; ++k) {
+      const double t = k / 100.0;
+      m = std::max(m, (1 + t * (R - 1)) * (1 - c * t * t));
+    }
+    return m;
+  };
+  const double worth = 1 + o_.timeChaseFraction, hope = best(s.value);
   std::ostringstream line;
   line.precision(3);
-  line << "LSC outlook: the search's " << lights << " lights, predicted equal-quality speed-up " << s.value << "x ["
-       << s.low << ", " << s.high << "] (pilots of " << pilotSpp << " spp, 2 seeds)";
+  line << "LSC outlook: the search's " << lights << " lights " << withChange.value << "x (" << s.value << "x ["
+       << s.low << ", " << s.high << "] if it changed nothing; pilots of " << pilotSpp
+       << " spp, 2 seeds); the best answer between it and the original " << hope << "x";
   Log(line.str());
-  if (s.low > worth) outlookPays_ = true;
-  if (!(s.high < worth)) return false;
+  if (best(s.low) > worth) outlookPays_ = true;
+  if (!(hope < worth)) return false;
   std::ostringstream why;
   why.precision(3);
-  why << "removing lights does not pay here: the search's answer of " << lights << " lights is predicted " << s.value
-      << "x [" << s.low << ", " << s.high << "] at the scene's settings, below " << worth
-      << "x even at its upper end: no more samples";
+  why << "removing lights does not pay here: the search's answer of " << lights << " lights is predicted "
+      << withChange.value << "x at the scene's settings, and no answer between it and the original more than " << hope
+      << "x (below " << worth << "x): no more samples";
   R_.stopReason = why.str();
   stoppedByOutlook_ = true;
   return true;
