@@ -185,8 +185,7 @@ class LscRun {
     std::vector<std::vector<float>> images;
     double cpu = 0, spp = 0;
   };
-  void AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count,
-                     PilotSet *p);
+  void AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count, PilotSet *p);
   bool RemovalCannotPay(const ScaleSolution &sol);
   void MergeDuplicates();
   void ChooseByObjective();
@@ -736,8 +735,8 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   if (outlookOriginal_.images.empty()) AddPilotSeeds({}, R_.lightsBefore, 60, 2, &outlookOriginal_);
   PilotSet answer;
   AddPilotSeeds(sol.scales, lights, 61 + uint64_t(passIndex_), 2, &answer);
-  const std::vector<float> reference =
-      NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(), search_.Height());
+  const std::vector<float> reference = NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(),
+                                                              search_.Height());
   const RenderVariance vO = VarianceOverSeeds(outlookOriginal_.images, reference, outlookOriginal_.spp / 2);
   const RenderVariance vR = VarianceOverSeeds(answer.images, reference, answer.spp / 2);
   const double cO = outlookOriginal_.cpu / outlookOriginal_.spp, cR = answer.cpu / answer.spp;
@@ -756,8 +755,8 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   const double worth = 1 + o_.timeChaseFraction, hope = best(s.value);
   std::ostringstream line;
   line.precision(3);
-  line << "LSC outlook: the search's " << lights << " lights " << withChange.value << "x (" << s.value << "x ["
-       << s.low << ", " << s.high << "] if it changed nothing; pilots of " << pilotSpp
+  line << "LSC outlook: the search's " << lights << " lights " << withChange.value << "x (" << s.value << "x [" << s.low
+       << ", " << s.high << "] if it changed nothing; pilots of " << pilotSpp
        << " spp, 2 seeds); the best answer between it and the original " << hope << "x";
   Log(line.str());
   if (best(s.low) > worth) outlookPays_ = true;
