@@ -278,6 +278,41 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   fs::remove_all(dir);
 }
 
+TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no removal can pay") {
+  // Graded fills (the dimfill case) in the toy's almost noise-free images:
+  // each removal the bounds allow changes the image by far more than the
+  // original's noise at its samples, so at equal quality every answer is
+  // slower (the random40 case of bench/README.md, "Hold-out scenes"), while
+  // the search keeps finding more to remove as samples grow.
+  fs::path dir = TempDir("outlook");
+  std::string text = "LookAt 0 0 5 0 0 0 0 1 0\nCamera \"perspective\"\nWorldBegin\n";
+  for (int i = 0; i < 10; ++i)
+    text += "LightSource \"point\" \"point from\" [" + std::to_string(i) + " 0 0] \"rgb I\" [" +
+            std::to_string(std::pow(0.5, i)) + " 0.5 0.5]\n";
+  text += "WorldEnd\n";
+  { std::ofstream(dir / "scene.pbrt") << text; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LscRender first = FakeRender(*scene, {}, 1);
+  LscRenderer cb = [](const LscRenderRequest &req) { return FakeRender(req); };
+  LscOptions o;
+  o.outputPath = (dir / "out.pbrt").string();
+  o.writeReport = false;
+  LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("time objective: " << r.totalSpp << " spp; " << r.stopReason << "; " << r.choiceReason);
+  CHECK(!r.reduced);
+  CHECK(r.stopReason.find("does not pay") != std::string::npos);
+  CHECK(r.warnings.empty());  // not "no removal was confirmed within the limits: raise --lsc-max-spp"
+  // The lights objective has no outlook: it renders on and removes lights.
+  o.objective = LscObjective::Lights;
+  LscResult fewest = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("lights objective: " << fewest.totalSpp << " spp, " << fewest.lightsAfter << " lights; "
+                               << fewest.stopReason);
+  CHECK(fewest.reduced);
+  CHECK(fewest.stopReason.find("does not pay") == std::string::npos);
+  CHECK(r.totalSpp < fewest.totalSpp);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("lsc cleaner: the verification adds seeds where fireflies leave its measurement imprecise") {
   fs::path dir = TempDir("verify_fireflies");
   { std::ofstream(dir / "scene.pbrt") << kScene; }
