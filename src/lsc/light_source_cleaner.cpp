@@ -185,6 +185,9 @@ class LscRun {
     std::vector<std::vector<float>> images;
     double cpu = 0, spp = 0;
   };
+  // Samples per pixel of a pilot render: LscOptions::pilotSpp, or the
+  // scene's own (at least 8).
+  int PilotSpp() const { return o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp); }
   void AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count, PilotSet *p);
   bool RemovalCannotPay(const ScaleSolution &sol);
   void MergeDuplicates();
@@ -688,7 +691,7 @@ void LscRun::AddPilotSeeds(const std::vector<float> &groupScales, int lights, ui
                            PilotSet *p) {
   LscRenderRequest req;
   req.scene = &scene_;
-  req.spp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
+  req.spp = PilotSpp();
   req.title = "LSC pilot (" + std::to_string(lights) + " lights)";
   if (!groupScales.empty()) {  // empty: the original
     req.lightScales.assign(scene_.lights.size(), 1.f);
@@ -731,14 +734,15 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   if (o_.objective != LscObjective::Time || !render_ || outlookPays_ || !sol.withinBounds) return false;
   const int lights = LightsOn(sol.scales, groupLights_);
   if (lights >= R_.lightsBefore) return false;
-  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
   if (outlookOriginal_.images.empty()) AddPilotSeeds({}, R_.lightsBefore, 60, 2, &outlookOriginal_);
   PilotSet answer;
   AddPilotSeeds(sol.scales, lights, 61 + uint64_t(passIndex_), 2, &answer);
   const std::vector<float> reference = NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(),
                                                               search_.Height());
-  const RenderVariance vO = VarianceOverSeeds(outlookOriginal_.images, reference, outlookOriginal_.spp / 2);
-  const RenderVariance vR = VarianceOverSeeds(answer.images, reference, answer.spp / 2);
+  auto variance = [&](const PilotSet &p) {  // at the renders' mean spp
+    return VarianceOverSeeds(p.images, reference, p.spp / double(p.images.size()));
+  };
+  const RenderVariance vO = variance(outlookOriginal_), vR = variance(answer);
   const double cO = outlookOriginal_.cpu / outlookOriginal_.spp, cR = answer.cpu / answer.spp;
   const Speedup s = EqualQualitySpeedup(vO, cO, vR, cR, 0, 0, double(o_.sceneSpp), TimingSd(), 1.96);
   const Speedup withChange = EqualQualitySpeedup(vO, cO, vR, cR, sol.estimateMetrics.relMSE, 0, double(o_.sceneSpp),
@@ -756,7 +760,7 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   std::ostringstream line;
   line.precision(3);
   line << "LSC outlook: the search's " << lights << " lights " << withChange.value << "x (" << s.value << "x [" << s.low
-       << ", " << s.high << "] if it changed nothing; pilots of " << pilotSpp
+       << ", " << s.high << "] if it changed nothing; pilots of " << PilotSpp()
        << " spp, 2 seeds); the best answer between it and the original " << hope << "x";
   Log(line.str());
   if (best(s.low) > worth) outlookPays_ = true;
@@ -841,7 +845,7 @@ void LscRun::ChooseByObjective() {
     return;
   }
   // Time: pilot renders of the original and of the confirmed answers.
-  const int pilotSpp = o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp);
+  const int pilotSpp = PilotSpp();
   const std::vector<float> reference = NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(),
                                                               search_.Height());
   std::vector<size_t> piloted = confirmed;
