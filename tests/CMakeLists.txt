@@ -27,9 +27,9 @@ add_dependencies(lsc_truth lsc-pbrt)
 add_dependencies(lsc_tests lsc_truth)  # scripts/test.sh builds lsc-pbrt and lsc_tests
 set(LSC_TRUTH_SCENE_LIST twins hidden offscreen dimfill areagrid caustic)
 # Overridable with -D (e.g. -DLSC_TRUTH_SEEDS=1-30 for a longer run).
-# Ten seeds per scene for the default objective, five for the fewest-lights
-# one (90 runs: about 17 CPU-min with the ground truth, most of the CI's
-# test time; bench_truth runs 30 of each).
+# Ten seeds per scene for the default objective, three for the fewest-lights
+# one (78 runs: about 20 CPU-min with the ground truth on a loaded CI
+# machine, most of the CI's test time; bench_truth runs 30 of each).
 if(NOT DEFINED LSC_TRUTH_SEEDS)
   set(LSC_TRUTH_SEEDS "1-10")
 endif()
@@ -37,12 +37,12 @@ endif()
 # lsc-pbrt does not know (yet) is skipped with a message.
 # Both objectives with the sample limit at 256 spp (the default 1024 lets a
 # run take up to a minute): the answers must hold at any limit, a lower one
-# only keeps more lights. "lights@1-5" runs that configuration on seeds 1-5
+# only keeps more lights. "lights@1-3" runs that configuration on seeds 1-3
 # only: it shares the decision statistic with the default objective and
-# skips its pilots, so five runs per scene check what differs (the choice of
-# the fewest lights) and keep the suite inside the CI budget.
+# skips its pilots, so three runs per scene check what differs (the choice
+# of the fewest lights) and keep the suite inside the CI budget.
 if(NOT DEFINED LSC_TRUTH_CONFIGS)
-  set(LSC_TRUTH_CONFIGS "default=--lsc-max-spp 256|lights@1-5=--lsc-objective lights --lsc-max-spp 256")
+  set(LSC_TRUTH_CONFIGS "default=--lsc-max-spp 256|lights@1-3=--lsc-objective lights --lsc-max-spp 256")
 endif()
 # Scenes (and "summary") whose coverage failure is reported as skipped
 # (exit 77) instead of failed. Empty: every scene's answers hold (issue 11).

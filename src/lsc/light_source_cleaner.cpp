@@ -243,8 +243,11 @@ class LscRun {
   // that runs with other seeds measure with other samples.
   uint64_t RenderSeed(uint64_t offset) const { return o_.verifySeed + offset + (o_.seed << 32); }
   // The time objective's outlook (RemovalCannotPay): the original's pilots,
-  // rendered once, and whether an outlook already said that removal pays.
+  // rendered once, each answer's (by group scales), and whether an outlook
+  // already said that removal pays. ChooseByObjective starts from them: the
+  // same light set at the same spp, so its first seeds are already rendered.
   PilotSet outlookOriginal_;
+  std::vector<std::pair<std::vector<float>, PilotSet>> outlookAnswers_;
   bool outlookPays_ = false;
   bool stoppedByOutlook_ = false;
   RewriteResult rewrite_;
@@ -735,8 +738,15 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
   const int lights = LightsOn(sol.scales, groupLights_);
   if (lights >= R_.lightsBefore) return false;
   if (outlookOriginal_.images.empty()) AddPilotSeeds({}, R_.lightsBefore, 60, 2, &outlookOriginal_);
-  PilotSet answer;
-  AddPilotSeeds(sol.scales, lights, 61 + uint64_t(passIndex_), 2, &answer);
+  auto known = std::find_if(outlookAnswers_.begin(), outlookAnswers_.end(),
+                            [&](const auto &a) { return a.first == sol.scales; });
+  if (known == outlookAnswers_.end()) {
+    PilotSet fresh;
+    AddPilotSeeds(sol.scales, lights, 61 + uint64_t(passIndex_), 2, &fresh);
+    outlookAnswers_.emplace_back(sol.scales, std::move(fresh));
+    known = outlookAnswers_.end() - 1;
+  }
+  const PilotSet &answer = known->second;
   const std::vector<float> reference = NormalisationReference(GroupImageView(search_, -1).Beauty(), search_.Width(),
                                                               search_.Height());
   auto variance = [&](const PilotSet &p) {  // at the renders' mean spp
@@ -858,8 +868,14 @@ void LscRun::ChooseByObjective() {
     piloted = keep;
   }
   // Each light set's pilot renders (PilotSet); more seeds narrow their
-  // variance.
+  // variance. The outlook's renders of the same light sets count: the
+  // original's always, an answer's where duplicate merging left its scales
+  // as the outlook rendered them.
   std::vector<PilotSet> pilots(R_.candidates.size());
+  pilots[0] = outlookOriginal_;
+  for (size_t i : piloted)
+    for (const auto &[scales, set] : outlookAnswers_)
+      if (scales == R_.candidates[i].groupScales) pilots[i] = set;
   auto addSeeds = [&](size_t ci, int count) {
     LscCandidate &c = R_.candidates[ci];
     PilotSet &p = pilots[ci];
@@ -874,12 +890,14 @@ void LscRun::ChooseByObjective() {
   };
   // The first two seeds in rounds (the original, then each answer, then
   // again), so that a change in the machine's load between renders falls on
-  // every light set alike instead of on the cost ratio of two of them.
+  // every light set alike instead of on the cost ratio of two of them (the
+  // outlook's, where counted, were rendered in the same alternation).
   LscCandidate &orig = R_.candidates[0];
   std::vector<RenderVariance> variance(R_.candidates.size());
-  for (int round = 0; round < 2; ++round) {
-    variance[0] = addSeeds(0, 1);
-    for (size_t i : piloted) variance[i] = addSeeds(i, 1);
+  auto upTo = [&](size_t ci, int n) { return std::max(0, n - int(pilots[ci].images.size())); };
+  for (int round = 1; round <= 2; ++round) {
+    variance[0] = addSeeds(0, upTo(0, round));
+    for (size_t i : piloted) variance[i] = addSeeds(i, upTo(i, round));
   }
   const double timingSd = TimingSd();
   orig.predictedSpeedup = orig.predictedSpeedupLow = orig.predictedSpeedupHigh = 1;

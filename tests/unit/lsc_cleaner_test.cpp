@@ -237,9 +237,11 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   // Pilots cost pilotCost of the toy's cost: the added seeds may cost at
   // most what the buffers and the first pilots did.
   double pilotCost = 0.1;
-  LscRenderer cb = [&pilotCost](const LscRenderRequest &req) {
+  int originalPilots = 0;  // pilot renders of the original light set
+  LscRenderer cb = [&pilotCost, &originalPilots](const LscRenderRequest &req) {
     LscRender r = FakeRender(req);
     if (req.title.rfind("LSC pilot", 0) != 0) return r;
+    originalPilots += req.lightScales.empty();
     r.cpuSeconds *= pilotCost;
     r.wallSeconds *= pilotCost;
     AddFireflies(&r.image, req.seed * 0x9E3779B97F4A7C15ull + 12345);
@@ -249,9 +251,12 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   o.outputPath = (dir / "out.pbrt").string();
   o.writeReport = false;
   LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
-  MESSAGE("fireflies: " << r.choiceReason);
+  MESSAGE("fireflies: " << r.choiceReason << "; the original piloted " << originalPilots << " times");
   REQUIRE(r.reduced);
   const LscCandidate &c = r.Chosen(), &orig = r.candidates[0];
+  // Every pilot render of the original counts in the choice, the outlook's
+  // too: none is rendered twice.
+  CHECK(originalPilots == orig.pilotSeeds);
   CHECK(c.pilotSeeds > 2);
   CHECK(c.pilotSeeds <= o.maxPilotSeeds);
   CHECK(orig.pilotSeeds == c.pilotSeeds);  // both sides of the ratio
@@ -289,17 +294,27 @@ TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no remov
   for (int i = 0; i < 10; ++i)
     text += "LightSource \"point\" \"point from\" [" + std::to_string(i) + " 0 0] \"rgb I\" [" +
             std::to_string(std::pow(0.5, i)) + " 0.5 0.5]\n";
+  text += "LightSource \"point\" \"point from\" [0 1 0] \"rgb I\" [1e-6 1e-6 1e-6]\n";  // removable at once
   text += "WorldEnd\n";
   { std::ofstream(dir / "scene.pbrt") << text; }
   auto scene = ParseFiles({(dir / "scene.pbrt").string()});
   LscRender first = FakeRender(*scene, {}, 1);
-  LscRenderer cb = [](const LscRenderRequest &req) { return FakeRender(req); };
+  int originalPilots = 0;  // pilot renders of the original light set
+  LscRenderer cb = [&originalPilots](const LscRenderRequest &req) {
+    originalPilots += req.title.rfind("LSC pilot", 0) == 0 && req.lightScales.empty();
+    return FakeRender(req);
+  };
   LscOptions o;
   o.outputPath = (dir / "out.pbrt").string();
   o.writeReport = false;
   LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
-  MESSAGE("time objective: " << r.totalSpp << " spp; " << r.stopReason << "; " << r.choiceReason);
+  MESSAGE("time objective: " << r.totalSpp << " spp; " << r.stopReason << "; " << r.choiceReason
+                             << "; the original piloted " << originalPilots << " times, "
+                             << r.candidates[0].pilotSeeds << " seeds judged, " << r.lightsAfter << " lights");
   CHECK(!r.reduced);
+  // The outlook's pilots of the original are the choice's first seeds: none
+  // is rendered twice.
+  CHECK(originalPilots == r.candidates[0].pilotSeeds);
   CHECK(r.stopReason.find("does not pay") != std::string::npos);
   CHECK(r.warnings.empty());  // not "no removal was confirmed within the limits: raise --lsc-max-spp"
   // The lights objective has no outlook: it renders on and removes lights.
