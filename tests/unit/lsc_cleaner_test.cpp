@@ -309,8 +309,8 @@ TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no remov
   o.writeReport = false;
   LscResult r = LightSourceCleaner(o).Run(*scene, first.image, cb);
   MESSAGE("time objective: " << r.totalSpp << " spp; " << r.stopReason << "; " << r.choiceReason
-                             << "; the original piloted " << originalPilots << " times, "
-                             << r.candidates[0].pilotSeeds << " seeds judged, " << r.lightsAfter << " lights");
+                             << "; the original piloted " << originalPilots << " times, " << r.candidates[0].pilotSeeds
+                             << " seeds judged, " << r.lightsAfter << " lights");
   CHECK(!r.reduced);
   // The outlook's pilots of the original are the choice's first seeds: none
   // is rendered twice.
