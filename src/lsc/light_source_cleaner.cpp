@@ -172,6 +172,8 @@ class LscRun {
   LscRender RenderPass(int spp, const std::string &title, uint64_t seed);
   void AddSearchPass(LscRender pass, const std::string &role);
   std::vector<std::vector<float>> PickCandidates(const ScaleSolution &sol) const;
+  std::vector<std::vector<float>> WithLadder(std::vector<std::vector<float>> answers);
+  double ConfirmZ() const;
   void AddNestedRemovals(std::vector<std::vector<float>> *out) const;
   int MaxConfirmationPasses() const;
   void SortMostLightsFirst(std::vector<std::vector<float>> *answers) const;
@@ -459,6 +461,28 @@ void LscRun::SortMostLightsFirst(std::vector<std::vector<float>> *answers) const
   });
 }
 
+// The search's answers sit at its bounds at searchZ (0.5) on the search
+// data, so the confirmation, at ConfirmZ (about 2.9) on fresh data of the
+// same precision, fails them more often than not, pass after pass, while
+// more samples let the search remove ever more (fish100: 66, 61, 53, 40, 27
+// lights judged and failed at 32-512 spp, only the nested 99 and 83
+// confirmed). A ladder of answers the search finds at stricter levels on the
+// same data, ConfirmZ + d for d = 0, 1, 2, are the answers this pass can
+// confirm: on fresh data an answer at the bound at z + d passes with about
+// Phi(d / sqrt 2) = 50 %, 76 %, 92 % (less the winner's curse). They are
+// picked on the search data alone, so the fixed sequence keeps its level
+// (Confirm), and judged in its order, the most plausible first.
+std::vector<std::vector<float>> LscRun::WithLadder(std::vector<std::vector<float>> answers) {
+  for (double d : {0.0, 1.0, 2.0}) {
+    const ScaleSolution rung = Optimise(ConfirmZ() + d);
+    if (!rung.withinBounds || std::all_of(rung.scales.begin(), rung.scales.end(), [](float v) { return v == 1.f; }))
+      continue;
+    if (std::find(answers.begin(), answers.end(), rung.scales) == answers.end()) answers.push_back(rung.scales);
+  }
+  SortMostLightsFirst(&answers);
+  return answers;
+}
+
 // The next confirmation judges new answers; the sparsest answer confirmed so
 // far is judged again beside them, on the same fresh data, so that a pass
 // that confirms none of the new ones still has it (an answer dropped from
@@ -508,11 +532,15 @@ int LscRun::MaxConfirmationPasses() const {
 //    deltaE 3.2, before the refit 19-light answer).
 //  - Passes: a later pass may confirm what an earlier one did not, so the
 //    level is split over the passes the schedule allows (alpha / passes).
+double LscRun::ConfirmZ() const {
+  return NormalQuantile(1 - (1 - o_.confidence) / double(MaxConfirmationPasses()));
+}
+
 bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                      std::vector<LscCandidate> *judged) {
   judged->clear();
   if (answers.empty()) return false;
-  const double z = NormalQuantile(1 - (1 - o_.confidence) / double(MaxConfirmationPasses()));
+  const double z = ConfirmZ();
   R_.decisionZ = z;
   const ScaleProblem P = MakeProblem(fresh);
   BoundsChecker checker(P, &fresh, z);
@@ -554,6 +582,7 @@ void LscRun::Decide() {
   const auto t = Clock::now();
   ScaleSolution sol = Optimise(o_.searchZ);
   std::vector<std::vector<float>> answers = PickCandidates(sol);
+  if (render_ && sol.withinBounds) answers = WithLadder(std::move(answers));
   std::vector<LscCandidate> best;  // the last judged set with a confirmed answer
   auto sparsestConfirmed = [&](const std::vector<LscCandidate> &v) {
     int m = R_.lightsBefore;
@@ -636,7 +665,7 @@ void LscRun::Decide() {
         " lights");
     if (worthChasing(lightsOf(sol), bestLights)) {
       if (RemovalCannotPay(sol)) break;
-      answers = WithIncumbent(PickCandidates(sol), best);  // more samples found fewer lights: confirm them next
+      answers = WithIncumbent(WithLadder(PickCandidates(sol)), best);  // more samples found fewer lights: confirm them next
       continue;
     }
     // The search does not improve on the confirmed answer. Would it at the
@@ -656,7 +685,7 @@ void LscRun::Decide() {
     }
     if (RemovalCannotPay(optimistic)) break;
     Log("LSC: the point estimate suggests " + std::to_string(lightsOf(optimistic)) + " lights: more samples");
-    answers = WithIncumbent(PickCandidates(optimistic), best);
+    answers = WithIncumbent(WithLadder(PickCandidates(optimistic)), best);
   }
   R_.searchMetrics = sol.estimateMetrics;
   R_.confirmedOnFreshData = canConfirm;

@@ -11,7 +11,9 @@
 //  1. Problem   the buffers' groups must be the scene's; which groups the
 //               rewriter can change; mask.
 //  2. Optimise  the registered optimizer (scale_optimizer.h) on the search
-//               data: an answer and a frontier of answers with fewer lights.
+//               data: an answer and a frontier of answers with fewer lights,
+//               and a ladder of answers at the confirmation's stricter
+//               levels, the ones fresh data can confirm (LscRun::WithLadder).
 //               Lights that duplicate another up to power (duplicate_lights.h)
 //               are found in the scene text.
 //  3. Decide    the answers are CONFIRMED on data the search has not seen: a

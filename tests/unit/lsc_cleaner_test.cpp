@@ -284,11 +284,13 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
 }
 
 TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no removal can pay") {
-  // Graded fills (the dimfill case) in the toy's almost noise-free images:
+  // Graded fills (the dimfill case) in the toy's images at twice its noise:
   // each removal the bounds allow changes the image by far more than the
   // original's noise at its samples, so at equal quality every answer is
   // slower (the random40 case of bench/README.md, "Hold-out scenes"), while
-  // the search keeps finding more to remove as samples grow.
+  // the search keeps finding more to remove as samples grow (at the toy's
+  // own noise the confirmation's ladder, WithLadder, confirms the answer at
+  // once, and no pass is left to stop).
   fs::path dir = TempDir("outlook");
   std::string text = "LookAt 0 0 5 0 0 0 0 1 0\nCamera \"perspective\"\nWorldBegin\n";
   for (int i = 0; i < 10; ++i)
@@ -302,7 +304,12 @@ TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no remov
   int originalPilots = 0;  // pilot renders of the original light set
   LscRenderer cb = [&originalPilots](const LscRenderRequest &req) {
     originalPilots += req.title.rfind("LSC pilot", 0) == 0 && req.lightScales.empty();
-    return FakeRender(req);
+    // Twice the toy's noise at the same cost: a sample of it is a quarter
+    // of a toy sample.
+    LscRender r = FakeRender(*req.scene, req.lightScales, req.seed, 2, std::max(2, req.spp / 4));
+    r.image.samplesPerPixel = req.spp;
+    r.cpuSeconds = r.wallSeconds = r.cpuSeconds * 4;
+    return r;
   };
   LscOptions o;
   o.outputPath = (dir / "out.pbrt").string();
