@@ -516,6 +516,10 @@ int LscRun::MaxConfirmationPasses() const {
   return std::max(1, passes);
 }
 
+// The confirmation's z: the level 1 - confidence split over the passes
+// (Confirm).
+double LscRun::ConfirmZ() const { return NormalQuantile(1 - (1 - o_.confidence) / double(MaxConfirmationPasses())); }
+
 // The decision's error rate (tests/README.md, "The decision"): at most
 // 1 - confidence that any confirmed answer is in truth outside a bound.
 //  - Bounds: an answer is confirmed when the upper bound of EVERY metric is
@@ -532,10 +536,6 @@ int LscRun::MaxConfirmationPasses() const {
 //    deltaE 3.2, before the refit 19-light answer).
 //  - Passes: a later pass may confirm what an earlier one did not, so the
 //    level is split over the passes the schedule allows (alpha / passes).
-double LscRun::ConfirmZ() const {
-  return NormalQuantile(1 - (1 - o_.confidence) / double(MaxConfirmationPasses()));
-}
-
 bool LscRun::Confirm(const std::vector<std::vector<float>> &answers, const LightGroupImage &fresh,
                      std::vector<LscCandidate> *judged) {
   judged->clear();
