@@ -15,8 +15,8 @@
 // for vertices with a BSSRDF, whose transmitted samples leave through the
 // exit point instead).
 //
-// Infinite lights are paired too at vertices in a medium and at surfaces in
-// a fog (see Li for why not elsewhere); in directions whose last stretch lies in
+// Infinite lights are paired too, at every vertex but those with a BSSRDF
+// (see Li); in directions whose last stretch lies in
 // a medium with pbrt-v3's own MIS weights (EscapedInfiniteLights below):
 // there the shadow ray's segment ends at twice the scene's radius while a
 // continuation (and pbrt-v3's BSDF-sampled ray) in a homogeneous medium
@@ -190,25 +190,16 @@ void EscapedInfiniteLights(const PathState &path, const Scene &scene, GroupRadia
 // media and interfaces, weighted by the power heuristic of pmf x Pdf_Li
 // against the density the continuation samples wi with (phase function, or
 // the BSDF over BSDF_ALL); infinite lights seen through a medium's last
-// stretch with pbrt-v3's weights (above). Without pairInfinite an infinite
-// light gets pbrt-v3's estimate with its own phase/BSDF ray (the caller
-// then counts no sky where the continuation escapes). The sampler
-// dimensions are SampleOneLightMedia's either way.
+// stretch with pbrt-v3's weights (above). The sampler dimensions are
+// SampleOneLightMedia's.
 void SampleOneLightMediaMis(const ScatterPoint &sp, const Scene &scene, Sampler &sampler,
-                            const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L,
-                            bool pairInfinite) {
+                            const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
   SampledLight s = sp.si ? lights.Sample(sp.it->p, sp.si->shading.n, sampler.Get1D(), LightHorizon(*sp.si))
                          : lights.Sample(sp.it->p, Vec3f(0, 0, 0), sampler.Get1D());
   if (!s.light || !(s.pmf > 0)) return;
   const Light &light = *s.light;
   Vec2f uLight = sampler.Get2D();
-  if ((light.flags & LIGHT_INFINITE) && !pairInfinite) {  // pbrt-v3's estimate, with its own phase/BSDF ray
-    Vec2f uScattering = sampler.Get2D();
-    Spectrum Ld = EstimateDirectMedia(sp, uScattering, light, uLight, scene, sampler);
-    L->Add(light.group, beta * Ld / s.pmf);
-    return;
-  }
   sampler.Skip2D();  // EstimateDirectMedia's phase/BSDF sample: the continuation is that half here
   Vec3f wi;
   float lightPdf = 0;
@@ -245,20 +236,19 @@ class VolPathIntegrator : public Integrator {
     path.misLights = &lightDistribution;
     path.misInfiniteLights = false;    // escapes: EscapedInfiniteLights (weights by the last medium)
     path.misCrossesInterfaces = true;  // shadow rays pass interfaces (VisibilityTester::Tr)
-    // Infinite lights are paired with the continuation at vertices in a
-    // medium and at surfaces with homogeneous media on both sides (in a
-    // fog); elsewhere (surfaces in vacuum, or in a grid medium, which is
-    // vacuum outside its bounds) pbrt-v3's estimate keeps its own BSDF ray
-    // (the choice is the vertex's, and each direction's weights are the
-    // same in both halves either way, so any choice is unbiased). Pairing there
-    // too gave the same means but, on int-volpath-grid's matte floor under
-    // a distant light and the sky, 1.6x the beauty's variance: the light
-    // choice's pmf follows each light's whole contribution, and with the
-    // sky's BSDF half carried by the continuation instead of arriving with
-    // the choice (divided by its pmf), the two choices no longer give about
-    // the same total. In a fog the continuation never reaches the sky, so
-    // there the pairing drops a ray that always found nothing.
-    bool skyPaired = false;  // the last vertex paired infinite lights with path.ray
+    // Infinite lights are paired with the continuation at every vertex
+    // without a BSSRDF, as in the path tracer (each direction's weights are
+    // the same in both halves, so the image's expectation does not depend
+    // on where they are paired). Session 9 kept pbrt-v3's estimate, with its
+    // own BSDF ray, at surfaces in vacuum or in a grid medium: pairing there
+    // gave 1.6x the beauty's variance on int-volpath-grid's floor while the
+    // light choice gave the sky its whole Li / pdf. With the spatial
+    // strategy's NeeShare weighting (integrator.cpp) pairing everywhere is
+    // the better choice: equal-spp relMSE against pbrt-v3's references
+    // (random 64 spp, 4 seeds) int-volpath-grid 0.00275 paired everywhere vs
+    // 0.00267 not, int-volpath-homog 0.0070 vs 0.0074, and on the refs path
+    // scenes rendered with volpath shapes-curves 0.00173 vs 0.00576,
+    // shapes-quadrics 0.0041 vs 0.0061, materials 0.0096 vs 0.0132.
     for (int bounces = 0;; ++bounces) {
       SurfaceInteraction isect;
       bool found = scene.Intersect(path.ray, &isect);
@@ -273,26 +263,22 @@ class VolPathIntegrator : public Integrator {
       if (mi.IsValid()) {
         if (bounces >= maxDepth) break;
         ScatterPoint sp{&mi, nullptr, &mi};
-        SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, true);
+        SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
         Vec3f wi;
         path.sampledPdf = mi.phase->Sample_p(mi.wo, &wi, sampler.Get2D());
         path.ray = RayDifferential(mi.SpawnRay(wi));
         path.specularBounce = false;
         path.PairWithLightSample(mi, Vec3f(0, 0, 0), nullptr);
-        skyPaired = true;
       } else {
         // A surface: the path tracer's vertex, with transmittance on the
         // shadow rays; interfaces let the ray on into the medium behind them.
-        if (!found && skyPaired && path.misEmission && !(bounces == 0 || path.specularBounce))
+        if (!found && path.misEmission && !(bounces == 0 || path.specularBounce))
           EscapedInfiniteLights(path, scene, L);
-        bool immersed = false;
         SurfaceStep step = SurfaceVertex(
             scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
               ScatterPoint sp{&it, &it, nullptr};
-              immersed = it.mediumInside && it.mediumOutside && it.mediumInside->FillsSpace() &&
-                         it.mediumOutside->FillsSpace();
               if (it.bssrdf) SampleOneLightMedia(sp, scene, sampler, lightDistribution, path.beta, L);
-              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L, immersed);
+              else SampleOneLightMediaMis(sp, scene, sampler, lightDistribution, path.beta, L);
             });
         if (step == SurfaceStep::Terminated) break;
         if (step == SurfaceStep::Crossed) {
@@ -301,11 +287,10 @@ class VolPathIntegrator : public Integrator {
           bounces--;
           continue;
         }
-        skyPaired = immersed && !isect.bssrdf;
         if (isect.bssrdf && (path.sampledFlags & BSDF_TRANSMISSION)) {  // into a subsurface medium: continue from its exit point
           const SurfaceInteraction *pi = SampleSubsurfaceExit(isect, scene, sampler, arena, &path.beta);
           if (!pi) break;
-          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L, false);
+          SampleOneLightMediaMis(ScatterPoint{pi, pi, nullptr}, scene, sampler, lightDistribution, path.beta, L);
           if (!SampleSubsurfaceDirection(*pi, sampler, &path.beta, &path.ray, &path.specularBounce, &path.sampledPdf))
             break;
           path.PairWithLightSample(*pi);

@@ -1,6 +1,7 @@
 #include "integrator/integrator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -88,14 +89,37 @@ struct VoxelSamplePoints {
   }
 };
 
+// The share of a light sample's contribution that next-event estimation
+// keeps when the continuation ray is the BSDF half (SampleOneLightMis):
+// the power heuristic of its density pdf against a diffuse lobe's,
+// cos(theta) / pi, averaged over the lobe's orientations weighted by what
+// the direction brings it (cos theta uniform in [0, 1], weight cos theta):
+//   2 int_0^1 c a / (a + c^2) dc = a ln(1 + 1 / a),  a = (pi pdf)^2,
+// (the light's pmf taken as 1). A uniform sky (pdf ~ 1 / (4 pi)) keeps
+// 0.18 of its Li / pdf; a map's hot spot (pdf >> 1 / pi) about all of it.
+float NeeShare(float pdf) {
+  const double a = double(Pi) * double(Pi) * double(pdf) * double(pdf);
+  if (!(a > 0)) return 0;
+  if (a > 1e6) return 1;  // 1 - 1 / (2a) + ...: 1 to float precision
+  return float(a * std::log1p(1 / a));
+}
+
 // Sample i's term of light j's sum in a voxel: Li's luminance / pdf at
-// the voxel point with u[i] (0 when Sample_Li gives no density).
+// the voxel point with u[i] (0 when Sample_Li gives no density). For an
+// infinite light that is not a delta light it is weighted by NeeShare:
+// path and volpath pair its next-event estimation with the continuation
+// ray, which brings the BSDF-sampled part of the light whichever light is
+// chosen, so a choice of it is worth only its light-sampled part. Area
+// lights keep their whole Li / pdf (pbrt-v3's spatial terms).
 float VoxelSampleTerm(const Light &light, const Interaction &intr, Vec2f u) {
   float pdf = 0;
   Vec3f wi;
   VisibilityTester vis;
   Spectrum Li = light.Sample_Li(intr, u, &wi, &pdf, &vis);
-  return pdf > 0 ? Li.Luminance() / pdf : 0.f;
+  if (!(pdf > 0)) return 0.f;
+  const float term = Li.Luminance() / pdf;
+  if ((light.flags & LIGHT_INFINITE) && !IsDeltaLight(light.flags)) return term * NeeShare(pdf);
+  return term;
 }
 }  // namespace
 

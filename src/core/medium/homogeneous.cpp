@@ -17,7 +17,6 @@ class HomogeneousMedium : public Medium {
   HomogeneousMedium(const Spectrum &sigma_a, const Spectrum &sigma_s, float g)
       : sigma_s_(sigma_s), sigma_t_(sigma_a + sigma_s), phase_(g) {}
 
-  bool FillsSpace() const override { return true; }
   Spectrum Tr(const Ray &ray, Sampler &) const override {
     return Exp(-sigma_t_ * PathLength(ray, ray.tMax));
   }

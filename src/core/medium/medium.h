@@ -52,10 +52,6 @@ struct MediumInteraction : Interaction {
 
 struct Medium {
   virtual ~Medium() = default;
-  // True when the medium has the same coefficients everywhere (homogeneous),
-  // so a ray in it reaches infinity only where sigma_t is 0; false when its
-  // density is confined to a region (a grid's bounds).
-  virtual bool FillsSpace() const { return false; }
   // Transmittance between ray.o and ray(ray.tMax) (tMax may be infinite).
   virtual Spectrum Tr(const Ray &ray, Sampler &sampler) const = 0;
   // Samples a distance along the ray up to tMax. When the ray scatters,
