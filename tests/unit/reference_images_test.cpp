@@ -82,7 +82,7 @@ double RelMSE(const std::vector<float> &x, const Image &r) {
 
 // Known residual differences from pbrt-v3's references: the per channel
 // mean may differ by this fraction of the reference's mean plus kMeanZ
-// standard errors. shapes-quadrics: lsc is +0.39 % R, +0.28 % G, +0.27 % B
+// standard errors. shapes-quadrics (0.25 %): lsc is +0.39 % R, +0.28 % G, +0.27 % B
 // above ref.exr (24 renders of 64 spp, +-0.01 %; pbrt-v3's random64 is
 // +0.01..+0.04 %), most of it in the two-sheet hyperboloid's image cell
 // (coefficients ~3000; pbrt-v3's own image is speckled there by
@@ -90,7 +90,7 @@ double RelMSE(const std::vector<float> &x, const Image &r) {
 // cut edges of the partial quadrics; the same before and after the spatial
 // strategy's NeeShare weighting, which lowered lsc's noise (relMSE at 64
 // spp 0.0114 -> 0.0041) and so took its z from 3.5-3.8 to 4.4.
-double KnownMeanOffset(const std::string &name) { return name == "shapes-quadrics" ? 0.003 : 0; }
+double KnownMeanOffset(const std::string &name) { return name == "shapes-quadrics" ? 0.0025 : 0; }
 
 // Per channel means of the render against ref.exr (the header comment).
 void CheckMeans(const std::string &name, const LightGroupImage &img, double scaleRelErr, const Image &ref,
@@ -137,7 +137,7 @@ void CheckMeans(const std::string &name, const LightGroupImage &img, double scal
     CAPTURE(c);
     MESSAGE(name << ": channel " << c << " mean " << mL[c] << " vs ref " << mR[c] << " ("
                  << 100 * (mL[c] / mR[c] - 1) << " %), z " << z
-                 << (allowed > 0 ? " beyond its known offset" : ""));
+                 << std::string(allowed > 0 ? " beyond its known offset" : ""));
     CHECK(std::abs(z) <= kMeanZ);
   }
 }
