@@ -272,8 +272,7 @@ class VolPathIntegrator : public Integrator {
       } else {
         // A surface: the path tracer's vertex, with transmittance on the
         // shadow rays; interfaces let the ray on into the medium behind them.
-        if (!found && path.misEmission && !(bounces == 0 || path.specularBounce))
-          EscapedInfiniteLights(path, scene, L);
+        if (!found && path.misEmission && !(bounces == 0 || path.specularBounce)) EscapedInfiniteLights(path, scene, L);
         SurfaceStep step = SurfaceVertex(
             scene, sampler, arena, found, isect, bounces, maxDepth, &path, L, [&](const SurfaceInteraction &it) {
               ScatterPoint sp{&it, &it, nullptr};

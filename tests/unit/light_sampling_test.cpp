@@ -13,7 +13,8 @@
 // "Session 10: the spatial strategy under a sun + sky").
 #include <doctest/doctest.h>
 
-#include <cstdio>
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include "file_test_util.h"
@@ -45,18 +46,23 @@ PixelStats Stats(const LightGroupImage &img) {
 }
 
 std::string FloorScene(const std::string &integrator, const std::string &strategy, const std::string &lights) {
-  return R"(LookAt 0 5 0  0 0 0  0 0 1
+  // Appended, not "literal" + std::string (GCC 12's false -Wrestrict).
+  std::string s = R"(LookAt 0 5 0  0 0 0  0 0 1
 Camera "perspective" "float fov" [30]
 Film "image" "integer xresolution" [64] "integer yresolution" [64]
 Sampler "random" "integer pixelsamples" [16]
-Integrator ")" +
-         integrator + R"(" "integer maxdepth" [5] "string lightsamplestrategy" [")" + strategy + R"("]
-WorldBegin
-)" + lights + R"(
+Integrator ")";
+  s += integrator;
+  s += R"(" "integer maxdepth" [5] "string lightsamplestrategy" [")";
+  s += strategy;
+  s += "\"]\nWorldBegin\n";
+  s += lights;
+  s += R"(
 Material "matte" "rgb Kd" [0.5 0.5 0.5]
 Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-50 0 -50  50 0 -50  50 0 50  -50 0 50]
 WorldEnd
 )";
+  return s;
 }
 
 PixelStats RenderPixelStats(const std::string &text, uint64_t seed) {
@@ -84,13 +90,14 @@ LightSource "infinite" "rgb L" [0.4 0.45 0.5])";
     PixelStats spatial = RenderPixelStats(FloorScene(integrator, "spatial", lights), 11);
     PixelStats power = RenderPixelStats(FloorScene(integrator, "power", lights), 12);
     MESSAGE(std::string(integrator) << ": variance spatial " << spatial.var << " power " << power.var << " ratio "
-                       << spatial.var / power.var);
+                                    << spatial.var / power.var);
     CHECK(spatial.var < 2.5 * power.var);
     CheckSameMean(spatial, power);
   }
 }
 
-TEST_CASE("light sampling: spatial keeps next-event estimation for an environment map's sun: variance under 0.7x uniform's") {
+TEST_CASE(
+    "light sampling: spatial keeps next-event estimation for an environment map's sun: variance under 0.7x uniform's") {
   // A 128x64 lat-long map: a sky of 0.15-0.6 and a disk of 4.5 degrees at
   // 300 (11 texels, most of the floor's light), plus a distant light of 1.
   // The map's sampling density is high on the sun, so NeeShare keeps its
@@ -126,11 +133,12 @@ TEST_CASE("light sampling: spatial keeps next-event estimation for an environmen
     f.write(reinterpret_cast<const char *>(texels.data()), std::streamsize(texels.size() * sizeof(float)));
   }
   // Rotate: the map's +z (its top row) to the world's +y.
-  const std::string lights = R"(LightSource "distant" "point from" [-1 3 0.5] "point to" [0 0 0] "rgb L" [1 1 1]
+  std::string lights = R"(LightSource "distant" "point from" [-1 3 0.5] "point to" [0 0 0] "rgb L" [1 1 1]
 AttributeBegin
 Rotate -90 1 0 0
-LightSource "infinite" "string mapname" [")" + map + R"("]
-AttributeEnd)";
+LightSource "infinite" "string mapname" [")";
+  lights += map;
+  lights += "\"]\nAttributeEnd";
   PixelStats spatial = RenderPixelStats(FloorScene("path", "spatial", lights), 21);
   PixelStats uniform = RenderPixelStats(FloorScene("path", "uniform", lights), 22);
   MESSAGE("variance spatial " << spatial.var << " uniform " << uniform.var << " ratio " << spatial.var / uniform.var);

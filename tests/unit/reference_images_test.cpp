@@ -135,9 +135,8 @@ void CheckMeans(const std::string &name, const LightGroupImage &img, double scal
     const double d = mL[c] - mR[c], excess = std::abs(d) > allowed ? d - std::copysign(allowed, d) : 0;
     double z = s > 0 ? excess / s : 0;
     CAPTURE(c);
-    MESSAGE(name << ": channel " << c << " mean " << mL[c] << " vs ref " << mR[c] << " ("
-                 << 100 * (mL[c] / mR[c] - 1) << " %), z " << z
-                 << std::string(allowed > 0 ? " beyond its known offset" : ""));
+    MESSAGE(name << ": channel " << c << " mean " << mL[c] << " vs ref " << mR[c] << " (" << 100 * (mL[c] / mR[c] - 1)
+                 << " %), z " << z << std::string(allowed > 0 ? " beyond its known offset" : ""));
     CHECK(std::abs(z) <= kMeanZ);
   }
 }

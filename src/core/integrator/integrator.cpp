@@ -95,8 +95,10 @@ struct VoxelSamplePoints {
 // cos(theta) / pi, averaged over the lobe's orientations weighted by what
 // the direction brings it (cos theta uniform in [0, 1], weight cos theta):
 //   2 int_0^1 c a / (a + c^2) dc = a ln(1 + 1 / a),  a = (pi pdf)^2,
-// (the light's pmf taken as 1). A uniform sky (pdf ~ 1 / (4 pi)) keeps
-// 0.18 of its Li / pdf; a map's hot spot (pdf >> 1 / pi) about all of it.
+// (the light's pmf taken as 1). A uniform sky keeps 0.16 of its Li / pdf
+// (0.18 if it were sampled uniformly over the sphere, pdf 1 / (4 pi); its
+// map's sampling is uniform in (u, v)); a map's hot spot (pdf >> 1 / pi)
+// about all of it.
 float NeeShare(float pdf) {
   const double a = double(Pi) * double(Pi) * double(pdf) * double(pdf);
   if (!(a > 0)) return 0;

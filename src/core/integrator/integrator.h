@@ -84,6 +84,28 @@ void ComputeScatteringFunctions(SurfaceInteraction *si, const RayDifferential &r
 // deterministic); and lsc's "bvh", the light BVH of integrator/light_bvh.h,
 // which weighs lights by power, distance and orientation at the shading
 // point and its normal.
+//
+// "spatial" differs from pbrt-v3's in one place: a non-delta infinite
+// light's term for sample i, Li / pdf, is weighted by NeeShare(pdf) =
+// a ln(1 + 1 / a), a = (pi pdf)^2, the share of it that next-event
+// estimation keeps when it is paired with the continuation ray (the power
+// heuristic against a diffuse lobe's cos / pi, averaged over the lobe's
+// orientations; the light's pmf taken as 1). path and volpath pair it so,
+// and the continuation brings the sky's BSDF-sampled part whichever light
+// was chosen: pbrt-v3's terms (the sky's whole Li / pdf) gave a uniform sky
+// 74 % of the choices on a floor under a sun, where its next-event
+// estimate delivers little, and 12.9x power's per-pixel variance at equal
+// spp (pbrt-v3's own estimate, EstimateDirect with a BSDF ray per light
+// choice: 7.4x). A uniform sky keeps 0.16 of its term, a map's hot spot
+// (pdf >> 1 / pi) all of it, so an HDR sun is still chosen. Not iterated
+// with the voxel's own pmf (pmf x pdf inside the heuristic): that drives a
+// uniform sky's pmf to the 0.1 % floor, and the estimates that divide a
+// light half by the pmf with weights that do not fall with it (directions
+// where the BSDF's pdf is 0 but f is not, shading normals; volpath's sky
+// through a medium's last stretch; EstimateDirect at BSSRDF entry points)
+// then give fireflies (refs int-volpath-homog relMSE 4.5x, shapes-meshes
+// one seed 3x). Area lights keep pbrt-v3's terms. Figures: bench/README.md
+// "Session 10: the spatial strategy under a sun + sky".
 enum class LightSampleStrategy { Uniform, Power, Spatial, BVH };
 // The strategy named `name`; false when there is none of that name.
 bool FindLightSampleStrategy(const std::string &name, LightSampleStrategy *out);
@@ -105,8 +127,8 @@ class LightDistribution {
   // (bench_light_sampler, 80x60, 16 spp, 4 seeds, share 0 against 0.1:
   // relMSE fish100 -12 %, dragon_extra -7 %, dragon50 -4 %, corridor_extra,
   // luxballs33 -1 %, watch_extra +1 %, balls_extra +5 %, cherry_extra 0).
-  // EstimateDirect remains at BSSRDF exits and for volpath's infinite
-  // lights, which the BVH chooses by power.
+  // EstimateDirect remains only at surface vertices with a BSSRDF (where a
+  // path enters a subsurface material; its exit points are paired).
   SampledLight Sample(const Vec3f &p, const Vec3f &n, float u, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
   // The probability that Sample(p, n, ., horizon) returns `light`.
   float Pmf(const Vec3f &p, const Vec3f &n, const Light &light, const Vec3f &horizon = Vec3f(0, 0, 0)) const;
