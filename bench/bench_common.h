@@ -302,6 +302,7 @@ inline LscRenderer BenchLscRenderer(int threads) {
     LscRender r;
     r.image = Render(*req.scene, ro, &st);
     r.cpuSeconds = st.renderCpuSeconds;
+    r.rays = st.rays;
     r.wallSeconds = std::max(0.0, st.seconds - st.buildSeconds);
     return r;
   };

@@ -130,6 +130,7 @@ int RunLscCommand(SceneDescription &scene, const CommandLine &cl) {
     // nothing to conclude from.
     if (!stats.rendered) throw LscError(NotRenderedMessage(stats));
     out.cpuSeconds = stats.renderCpuSeconds;
+    out.rays = stats.rays;
     out.wallSeconds = stats.seconds - stats.buildSeconds;
     return out;
   };

@@ -151,6 +151,7 @@ class LscRun {
     R_.exposure = o.exposure;
     R_.bounds = o.bounds;
     R_.objective = o.objective;
+    R_.cost = o.cost;
     R_.confidence = o.confidence;
   }
 
@@ -185,7 +186,7 @@ class LscRun {
   // seed (their spread is one render's variance, equal_quality_time.h).
   struct PilotSet {
     std::vector<std::vector<float>> images;
-    double cpu = 0, spp = 0;
+    double cpu = 0, cost = 0, spp = 0;  // cost: LscOptions::cost's unit
   };
   // Samples per pixel of a pilot render: LscOptions::pilotSpp, or the
   // scene's own (at least 8).
@@ -231,15 +232,26 @@ class LscRun {
   std::vector<float> mask_;
   bool hasMask_ = false;
   int passIndex_ = 0;
-  std::vector<double> costPerSpp_, wallPerSpp_;  // CPU / wall s per spp of the passes of the original
+  // A render's cost in LscOptions::cost's unit: rays, or CPU seconds (also
+  // where the renderer counts no rays).
+  double Cost(const LscRender &r) const {
+    return o_.cost == LscCost::Rays && r.rays > 0 ? double(r.rays) : r.cpuSeconds;
+  }
+  double renderCost_ = 0;                        // Cost of every render so far
+  // Cost, CPU s and wall s per spp of the passes of the original.
+  std::vector<double> costPerSpp_, cpuPerSpp_, wallPerSpp_;
   // The relative sd of a render's cost per spp: the spread of the original's
-  // first two passes, at least 5 % (equal_quality_time.h's timingSd).
-  double TimingSd() const {
+  // first two passes, at least 5 % (equal_quality_time.h's timingSd). The
+  // predictions take it in their cost's unit; the verification, which
+  // measures CPU seconds, in those.
+  static double SpreadSd(const std::vector<double> &perSpp) {
     double sd = 0.05;
-    if (costPerSpp_.size() >= 2 && costPerSpp_[0] > 0 && costPerSpp_[1] > 0)
-      sd = std::max(sd, std::fabs(std::log(costPerSpp_[0] / costPerSpp_[1])) / std::sqrt(2.0));
+    if (perSpp.size() >= 2 && perSpp[0] > 0 && perSpp[1] > 0)
+      sd = std::max(sd, std::fabs(std::log(perSpp[0] / perSpp[1])) / std::sqrt(2.0));
     return sd;
   }
+  double TimingSd() const { return SpreadSd(costPerSpp_); }
+  double CpuTimingSd() const { return SpreadSd(cpuPerSpp_); }
   // The seed of a pilot or verification render: verifySeed + offset, in a
   // range of its own for each --seed (whose buffer passes take seed + k), so
   // that runs with other seeds measure with other samples.
@@ -366,8 +378,10 @@ LscRender LscRun::RenderPass(int spp, const std::string &title, uint64_t seed) {
     throw LscError(title + ": a half-sample set is empty (" + std::to_string(r.image.samplesPerPixel) +
                    " sample(s) per pixel)");
   R_.renderCpuSeconds += r.cpuSeconds;
+  renderCost_ += Cost(r);
   if (r.image.samplesPerPixel > 0) {
-    costPerSpp_.push_back(r.cpuSeconds / double(r.image.samplesPerPixel));
+    costPerSpp_.push_back(Cost(r) / double(r.image.samplesPerPixel));
+    cpuPerSpp_.push_back(r.cpuSeconds / double(r.image.samplesPerPixel));
     wallPerSpp_.push_back(r.wallSeconds / double(r.image.samplesPerPixel));
   }
   return r;
@@ -734,7 +748,9 @@ void LscRun::AddPilotSeeds(const std::vector<float> &groupScales, int lights, ui
     req.seed = RenderSeed(seedOffset + uint64_t(p->images.size()) * 0x10000);
     LscRender r = render_(req);
     R_.renderCpuSeconds += r.cpuSeconds;
+    renderCost_ += Cost(r);
     p->cpu += r.cpuSeconds;
+    p->cost += Cost(r);
     p->spp += double(std::max<int64_t>(1, r.image.samplesPerPixel));
     p->images.push_back(GroupImageView(r.image, -1).Beauty());
   }
@@ -782,7 +798,7 @@ bool LscRun::RemovalCannotPay(const ScaleSolution &sol) {
     return VarianceOverSeeds(p.images, reference, p.spp / double(p.images.size()));
   };
   const RenderVariance vO = variance(outlookOriginal_), vR = variance(answer);
-  const double cO = outlookOriginal_.cpu / outlookOriginal_.spp, cR = answer.cpu / answer.spp;
+  const double cO = outlookOriginal_.cost / outlookOriginal_.spp, cR = answer.cost / answer.spp;
   const Speedup s = EqualQualitySpeedup(vO, cO, vR, cR, 0, 0, double(o_.sceneSpp), TimingSd(), 1.96);
   const Speedup withChange = EqualQualitySpeedup(vO, cO, vR, cR, sol.estimateMetrics.relMSE, 0, double(o_.sceneSpp),
                                                  TimingSd(), 1.96);
@@ -914,6 +930,7 @@ void LscRun::ChooseByObjective() {
     c.piloted = true;
     c.pilotSeeds = int(p.images.size());
     c.pilotCpuPerSpp = p.cpu / p.spp;
+    c.pilotCostPerSpp = p.cost / p.spp;
     c.pilotVariance = v.perSample;
     return v;
   };
@@ -935,7 +952,7 @@ void LscRun::ChooseByObjective() {
     LscCandidate &c = R_.candidates[i];
     const double b2 = c.change.estimate.relMSE;
     const double b2se = std::max(0.0, (c.change.upper.relMSE - c.change.estimate.relMSE) / std::max(1e-9, R_.decisionZ));
-    const Speedup s = EqualQualitySpeedup(variance[0], orig.pilotCpuPerSpp, variance[i], c.pilotCpuPerSpp, b2, b2se,
+    const Speedup s = EqualQualitySpeedup(variance[0], orig.pilotCostPerSpp, variance[i], c.pilotCostPerSpp, b2, b2se,
                                           double(o_.sceneSpp), timingSd, zCI);
     c.predictedSpeedup = s.value;
     c.predictedSpeedupLow = s.low;
@@ -976,7 +993,7 @@ void LscRun::ChooseByObjective() {
   // precision, no seeds are added.
   // The added seeds cost at most what the LSC's renders cost up to here
   // (buffers and the first pilots): its price at most doubles.
-  const double addedBudget = R_.renderCpuSeconds;
+  const double addedBudget = renderCost_;
   double added = 0;
   const double logTol = std::log1p(o_.pilotPrecision);
   const bool timingLimited = zCI * std::sqrt(2.0) * timingSd >= logTol;
@@ -994,14 +1011,14 @@ void LscRun::ChooseByObjective() {
     const LscCandidate &c = R_.candidates[lead];
     if (!imprecise(c) || c.pilotSeeds + 2 > o_.maxPilotSeeds || orig.pilotSeeds + 2 > o_.maxPilotSeeds) break;
     // Two more seeds of each cost about what its last two did.
-    const double pairCost = 2 * (c.pilotCpuPerSpp + orig.pilotCpuPerSpp) * pilotSpp;
+    const double pairCost = 2 * (c.pilotCostPerSpp + orig.pilotCostPerSpp) * pilotSpp;
     if (added + pairCost > addedBudget) break;
-    const double before = R_.renderCpuSeconds;
+    const double before = renderCost_;
     for (int round = 0; round < 2; ++round) {
       variance[0] = addSeeds(0, 1);
       variance[lead] = addSeeds(lead, 1);
     }
-    added += R_.renderCpuSeconds - before;
+    added += renderCost_ - before;
     for (size_t i : piloted) predict(i);
   }
   const size_t bestIdx = best();
@@ -1159,6 +1176,7 @@ void LscRun::Verify() {
     sumCpuO += b.cpuSeconds;
     const double cost = a.cpuSeconds + b.cpuSeconds;
     R_.renderCpuSeconds += cost;
+    renderCost_ += Cost(a) + Cost(b);
     if (keepR) *keepR = std::move(a);
     if (keepO) *keepO = std::move(b);
     return cost;
@@ -1207,7 +1225,7 @@ void LscRun::Verify() {
   // did. The precision is finer than the pilots' so
   // that a prediction can be told from its measurement.
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
-  const double timingSd = TimingSd();
+  const double timingSd = CpuTimingSd();
   const double b2se = std::max(0.0, (R_.verifyChange.upper.relMSE - R_.verifyChange.estimate.relMSE) / std::max(1e-9, z));
   // The interval of the variances alone (without the timing's and the
   // change's noise, which come from elsewhere): what more seeds narrow.

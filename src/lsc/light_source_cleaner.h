@@ -64,6 +64,20 @@ enum class LscObjective {
   Lights,  // fewest lights
 };
 
+// What a render's cost per sample is, for the time objective's predictions
+// (pilots, outlook, the added seeds' budget).
+enum class LscCost {
+  // Rays traced per sample: counted, so the same seed gives the same answer
+  // whatever the machine's load (measured CPU seconds of a few-second pilot
+  // swing by 10-40 % under load, and with them the choice). Where lights
+  // are removed, the rays per sample change as the shadow rays do (a light
+  // sample with nothing to connect traces none); the shading and light
+  // selection work per ray is taken as the same. The verification still
+  // measures CPU seconds, and bench_speedup the prediction's error.
+  Rays,
+  Cpu,  // measured CPU seconds of the render phase
+};
+
 struct LscOptions {
   // ---- search ----
   std::string optimizer = "sparse";     // a ScaleOptimizerRegistry name
@@ -88,6 +102,7 @@ struct LscOptions {
   // Confidence that the true (noise-free) change is within every bound.
   double confidence = 0.95;
   LscObjective objective = LscObjective::Time;
+  LscCost cost = LscCost::Rays;
   // Samples per pixel of the buffers: 0 = auto (passes until the decision is
   // confident, within maxSpp and maxSeconds); > 0 = one search pass of that
   // many samples and one confirmation pass of as many.
@@ -148,6 +163,7 @@ struct LscRenderRequest {
 struct LscRender {
   LightGroupImage image;                // two half-sample sets
   double wallSeconds = 0, cpuSeconds = 0;  // of the render phase (scene build excluded)
+  int64_t rays = 0;                     // rays traced (closest hit and shadow); 0: not counted
 };
 using LscRenderer = std::function<LscRender(const LscRenderRequest &)>;
 
@@ -188,6 +204,7 @@ struct LscCandidate {
   // Time objective: pilot measurements and the predicted equal-quality speed-up.
   bool piloted = false;
   double pilotCpuPerSpp = 0, pilotVariance = 0;  // relMSE-normalised variance per sample
+  double pilotCostPerSpp = 0;                    // in LscOptions::cost's unit (rays or CPU s)
   int pilotSeeds = 0;                            // pilot renders (one per seed) behind them
   double predictedSpeedup = 0, predictedSpeedupLow = 0, predictedSpeedupHigh = 0;
 };
@@ -214,6 +231,7 @@ struct LscResult {
   int chosen = 0;                    // index into candidates (0 = the original: nothing changes)
   std::string choiceReason;
   LscObjective objective = LscObjective::Time;
+  LscCost cost = LscCost::Rays;
   std::vector<float> groupScales, lightScales;
   int lightsAfter = 0, groupsAfter = 0;
   bool withinBounds = false;         // the chosen answer is confidently within the bounds

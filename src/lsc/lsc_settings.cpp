@@ -67,6 +67,14 @@ std::vector<Setting> MakeSettings() {
          else if (v == "lights") o->objective = LscObjective::Lights;
          else throw LscError("lsc setting '" + n + "' expects time or lights, got '" + v + "'");
        }},
+      {"cost",
+       "rays | cpu: a render's cost per sample in the time objective's predictions: rays traced (default; "
+       "counted, so the same seed gives the same answer under any load) or measured CPU seconds",
+       [](LscOptions *o, const std::string &n, const std::string &v) {
+         if (v == "rays") o->cost = LscCost::Rays;
+         else if (v == "cpu") o->cost = LscCost::Cpu;
+         else throw LscError("lsc setting '" + n + "' expects rays or cpu, got '" + v + "'");
+       }},
       {"spp",
        "auto | N: samples per pixel of the buffers; auto (default) renders passes until the decision is "
        "confident; N: one search pass of N and one confirmation pass of N",

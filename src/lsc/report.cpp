@@ -203,7 +203,7 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
   o << "{\n  \"format\": \"lsc-report-2\",\n  \"optimizer\": " << J(r.optimizer) << ", \"objective\": "
-    << J(ObjectiveName(r.objective)) << ",\n";
+    << J(ObjectiveName(r.objective)) << ", \"cost\": " << J(r.cost == LscCost::Rays ? "rays" : "cpu") << ",\n";
   o << "  \"output\": " << J(r.outputPath) << ", \"reduced\": " << (r.reduced ? "true" : "false")
     << ", \"rejected\": " << (r.rejected ? "true" : "false") << ",\n";
   o << "  \"lightsBefore\": " << r.lightsBefore << ", \"lightsAfter\": " << r.lightsAfter
@@ -238,7 +238,8 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
     o << "      {\"lights\": " << k.lights << ", \"confirmed\": " << (k.confirmed ? "true" : "false")
       << ", \"change\": " << ChangeJson(k.change) << ", \"duplicatesMerged\": " << k.duplicatesMerged;
     if (k.piloted)
-      o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotVariance\": " << N(k.pilotVariance)
+      o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotCostPerSpp\": " << N(k.pilotCostPerSpp)
+        << ", \"pilotVariance\": " << N(k.pilotVariance)
         << ", \"pilotSeeds\": " << k.pilotSeeds << ", \"predictedSpeedup\": " << N(k.predictedSpeedup)
         << ", \"predictedSpeedupLow\": " << N(k.predictedSpeedupLow)
         << ", \"predictedSpeedupHigh\": " << N(k.predictedSpeedupHigh);

@@ -283,6 +283,54 @@ TEST_CASE("lsc cleaner: the time objective adds pilot seeds where fireflies leav
   fs::remove_all(dir);
 }
 
+TEST_CASE("lsc cleaner: the same seed gives the same answer whatever the renders' times") {
+  fs::path dir = TempDir("load");
+  { std::ofstream(dir / "scene.pbrt") << kScene; }
+  auto scene = ParseFiles({(dir / "scene.pbrt").string()});
+  LscRender first = FakeRender(*scene, {}, 1);
+  // The toy's pilots with fireflies (so that pilots are added) and its CPU
+  // seconds swinging by up to +-40 % from render to render, as a loaded
+  // machine's do; its rays are counted: 1000 per light on per sample.
+  uint64_t load = 0;
+  LscRenderer cb = [&load](const LscRenderRequest &req) {
+    LscRender r = FakeRender(req);
+    int on = 0;
+    for (size_t i = 0; i < req.scene->lights.size(); ++i) on += req.lightScales.empty() || req.lightScales[i] != 0;
+    r.rays = int64_t(1000) * on * std::max<int64_t>(1, r.image.samplesPerPixel);
+    load = load * 6364136223846793005ull + 1442695040888963407ull;
+    r.cpuSeconds *= 0.6 + 0.8 * double(load >> 11) / double(1ull << 53);
+    if (req.title.rfind("LSC pilot", 0) == 0) AddFireflies(&r.image, req.seed * 0x9E3779B97F4A7C15ull + 12345);
+    return r;
+  };
+  LscOptions o;
+  o.writeScene = o.writeReport = false;
+  auto predictions = [](const LscResult &r) {
+    std::vector<double> v;
+    for (const LscCandidate &c : r.candidates) v.push_back(c.piloted ? c.predictedSpeedup : 0);
+    return v;
+  };
+  load = 1;
+  const LscResult a = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  load = 2;
+  const LscResult b = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("rays: " << a.choiceReason << " | " << b.choiceReason);
+  CHECK(a.cost == LscCost::Rays);
+  CHECK(a.chosen == b.chosen);
+  CHECK(a.groupScales == b.groupScales);
+  CHECK(a.totalSpp == b.totalSpp);
+  CHECK(predictions(a) == predictions(b));
+  CHECK(std::any_of(a.candidates.begin() + 1, a.candidates.end(), [](const LscCandidate &c) { return c.piloted; }));
+  // Measured CPU seconds: the predictions follow the load.
+  o.cost = LscCost::Cpu;
+  load = 1;
+  const LscResult c = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  load = 2;
+  const LscResult d = LightSourceCleaner(o).Run(*scene, first.image, cb);
+  MESSAGE("cpu: " << c.choiceReason << " | " << d.choiceReason);
+  CHECK(predictions(c) != predictions(d));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("lsc cleaner: the time objective stops rendering buffers when no removal can pay") {
   // Graded fills (the dimfill case) in the toy's images at twice its noise:
   // each removal the bounds allow changes the image by far more than the
