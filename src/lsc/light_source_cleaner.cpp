@@ -237,7 +237,7 @@ class LscRun {
   double Cost(const LscRender &r) const {
     return o_.cost == LscCost::Rays && r.rays > 0 ? double(r.rays) : r.cpuSeconds;
   }
-  double renderCost_ = 0;                        // Cost of every render so far
+  double renderCost_ = 0;  // Cost of every render so far
   // Cost, CPU s and wall s per spp of the passes of the original.
   std::vector<double> costPerSpp_, cpuPerSpp_, wallPerSpp_;
   // The relative sd of a render's cost per spp: the spread of the original's

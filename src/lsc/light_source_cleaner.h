@@ -163,7 +163,7 @@ struct LscRenderRequest {
 struct LscRender {
   LightGroupImage image;                // two half-sample sets
   double wallSeconds = 0, cpuSeconds = 0;  // of the render phase (scene build excluded)
-  int64_t rays = 0;                     // rays traced (closest hit and shadow); 0: not counted
+  int64_t rays = 0;                        // rays traced (closest hit and shadow); 0: not counted
 };
 using LscRenderer = std::function<LscRender(const LscRenderRequest &)>;
 

@@ -202,8 +202,9 @@ void PrepareLscReportViewer(const LscResult &r, LscReportViewer *v) {
 std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
   std::ostringstream o;
   const Bounds &b = r.bounds;
-  o << "{\n  \"format\": \"lsc-report-2\",\n  \"optimizer\": " << J(r.optimizer) << ", \"objective\": "
-    << J(ObjectiveName(r.objective)) << ", \"cost\": " << J(r.cost == LscCost::Rays ? "rays" : "cpu") << ",\n";
+  o << "{\n  \"format\": \"lsc-report-2\",\n  \"optimizer\": " << J(r.optimizer)
+    << ", \"objective\": " << J(ObjectiveName(r.objective))
+    << ", \"cost\": " << J(r.cost == LscCost::Rays ? "rays" : "cpu") << ",\n";
   o << "  \"output\": " << J(r.outputPath) << ", \"reduced\": " << (r.reduced ? "true" : "false")
     << ", \"rejected\": " << (r.rejected ? "true" : "false") << ",\n";
   o << "  \"lightsBefore\": " << r.lightsBefore << ", \"lightsAfter\": " << r.lightsAfter
@@ -239,8 +240,8 @@ std::string LscReportJson(const LscResult &r, const LscReportViewer *viewer) {
       << ", \"change\": " << ChangeJson(k.change) << ", \"duplicatesMerged\": " << k.duplicatesMerged;
     if (k.piloted)
       o << ", \"pilotCpuPerSpp\": " << N(k.pilotCpuPerSpp) << ", \"pilotCostPerSpp\": " << N(k.pilotCostPerSpp)
-        << ", \"pilotVariance\": " << N(k.pilotVariance)
-        << ", \"pilotSeeds\": " << k.pilotSeeds << ", \"predictedSpeedup\": " << N(k.predictedSpeedup)
+        << ", \"pilotVariance\": " << N(k.pilotVariance) << ", \"pilotSeeds\": " << k.pilotSeeds
+        << ", \"predictedSpeedup\": " << N(k.predictedSpeedup)
         << ", \"predictedSpeedupLow\": " << N(k.predictedSpeedupLow)
         << ", \"predictedSpeedupHigh\": " << N(k.predictedSpeedupHigh);
     o << ", \"groupScales\": [";
