@@ -233,6 +233,67 @@ TEST_CASE("light-group EXR: options (no halves, half floats, beauty only)") {
   CHECK_FALSE(fs::exists(dir / "clash.exr"));
 }
 
+TEST_CASE("light-group EXR: automatic compression (zips:1 when it saves a fifth, else none)") {
+  TempDir dir;
+  std::string err;
+  // Render-like noise: every bit of the floats varies (a many-sample
+  // render's mantissas), lossless compression saves little.
+  LightGroupImage noisy = MakeImage(64, 40, 2, 5);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> e(-30.f, 30.f);
+  for (int hf = 0; hf < 2; ++hf)
+    for (int g = 0; g < noisy.NumGroups(); ++g)
+      for (int i = 0; i < noisy.NumPixels() * 3; ++i) noisy.Sum(hf, g)[i] = std::exp(e(rng));
+  REQUIRE_MESSAGE(WriteLightGroupExr(dir / "noisy.exr", noisy, &err), err);
+  OIIO::ImageSpec spec;
+  auto noisyChannels = ReadChannels(dir / "noisy.exr", &spec);
+  CHECK(spec.get_string_attribute("compression") == "none");
+  ExrWriteOptions zips;
+  zips.compression = kExrCompression;
+  REQUIRE(WriteLightGroupExr(dir / "noisy_zips.exr", noisy, &err, zips));
+  CHECK(ReadChannels(dir / "noisy_zips.exr", nullptr) == noisyChannels);
+  CHECK(double(fs::file_size(dir / "noisy_zips.exr")) > (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "noisy.exr")));
+
+  // Groups dark in most pixels (local lights) compress: zips.
+  LightGroupImage dark = noisy;
+  for (int hf = 0; hf < 2; ++hf)
+    for (int g = 1; g < dark.NumGroups(); ++g)
+      for (int i = 0; i < dark.NumPixels() * 3; ++i)
+        if (i % (64 * 3) > 3 * 8) dark.Sum(hf, g)[i] = 0.f;
+  REQUIRE(WriteLightGroupExr(dir / "dark.exr", dark, &err));
+  auto darkChannels = ReadChannels(dir / "dark.exr", &spec);
+  CHECK(spec.get_string_attribute("compression") == "zips");
+  ExrWriteOptions none;
+  none.compression = "none";
+  REQUIRE(WriteLightGroupExr(dir / "dark_none.exr", dark, &err, none));
+  CHECK(ReadChannels(dir / "dark_none.exr", nullptr) == darkChannels);
+  CHECK(double(fs::file_size(dir / "dark.exr")) < (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "dark_none.exr")));
+  LightGroupImage back;
+  REQUIRE(ReadLightGroupExr(dir / "dark.exr", &back, &err));
+  CHECK(back.NumGroups() == 3);
+
+  // A stream (banded render) chooses from its first rows appended; the
+  // pixels are the same whichever it chose.
+  LightGroupImage mixed = dark;
+  for (int hf = 0; hf < 2; ++hf)
+    for (int g = 0; g < mixed.NumGroups(); ++g)
+      std::copy_n(noisy.Sum(hf, g), 64 * 8 * 3, mixed.Sum(hf, g));  // rows 0-7 noisy
+  REQUIRE(WriteLightGroupExr(dir / "mixed.exr", mixed, &err));
+  CHECK(OIIO::ImageInput::open(dir / "mixed.exr")->spec().get_string_attribute("compression") == "zips");
+  LightGroupExrStream stream;
+  REQUIRE(stream.Open(dir / "band.exr", mixed, 40, &err));
+  REQUIRE(stream.Append(mixed, 0, 8, &err));
+  REQUIRE(stream.Append(mixed, 8, 32, &err));
+  REQUIRE(stream.Commit(&err));
+  CHECK(ReadChannels(dir / "band.exr", &spec) == ReadChannels(dir / "mixed.exr", nullptr));
+  CHECK(spec.get_string_attribute("compression") == "none");
+
+  // Merges choose the same way.
+  REQUIRE_MESSAGE(MergeLightGroupExrs({dir / "noisy.exr", dir / "noisy_zips.exr"}, dir / "m.exr", &err), err);
+  CHECK(OIIO::ImageInput::open(dir / "m.exr")->spec().get_string_attribute("compression") == "none");
+  CHECK(ReadChannels(dir / "m.exr", nullptr) == noisyChannels);
+}
+
 TEST_CASE("light-group EXR: plain multi-layer EXR from another tool") {
   TempDir dir;
   std::string err;

@@ -1,14 +1,18 @@
 #include "image/light_group_exr.h"
 
 #include <ImfChannelList.h>
+#include <ImfIO.h>
 #include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 #include <ImfStringAttribute.h>
 #include <half.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <set>
@@ -92,16 +96,40 @@ bool ReadRows(ExrInput *in, int y0, int y1, std::vector<float> *buf, std::string
   }
 }
 
+// OpenEXR output kept in memory (the compression probe).
+class MemoryOStream : public Imf::OStream {
+ public:
+  MemoryOStream() : Imf::OStream("(compression probe)") {}
+  void write(const char c[], int n) override {
+    if (n <= 0) return;
+    if (pos_ + uint64_t(n) > data_.size()) data_.resize(size_t(pos_) + size_t(n));
+    std::memcpy(data_.data() + pos_, c, size_t(n));
+    pos_ += uint64_t(n);
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = pos; }
+  uint64_t Size() const { return data_.size(); }
+
+ private:
+  std::vector<char> data_;
+  uint64_t pos_ = 0;
+};
+
 // An EXR being written row chunk by row chunk, in increasing y: Open()
 // writes the header (channels in the order of `names`), Buffer() is one
 // chunk of interleaved float rows to fill, Write(n) stores its first n rows.
 // OpenEXR converts pixel types only when reading, so half channels are
 // converted here into a second, half-sized buffer; UINT channels are stored
 // as float. Finish() writes the offset table and checks the file.
+//
+// With automatic compression (kExrCompressionAuto) Open() creates the file
+// but writes nothing; Begin(rows) chooses the compression from some rows
+// placed in Buffer() (ChooseCompression) and writes the header. Write()
+// begins with the rows it is given when Begin was not called.
 class ExrRowWriter {
  public:
   bool Open(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
-            const std::vector<Imf::PixelType> &types, int rowsPerChunk, std::string *why) {
+            const std::vector<Imf::PixelType> &types, int rowsPerChunk, bool autoCompression, std::string *why) {
     InitExrThreads();
     try {
       path_ = path;
@@ -119,9 +147,15 @@ class ExrRowWriter {
       W_ = dw_.max.x - dw_.min.x + 1;
       H_ = dw_.max.y - dw_.min.y + 1;
       rowsPerChunk_ = std::max(1, rowsPerChunk);
-      out_ = std::make_unique<Imf::OutputFile>(path.c_str(), header);
       buf_.assign(size_t(rowsPerChunk_) * size_t(W_) * size_t(C_), 0.f);
       halfBuf_.resize(size_t(rowsPerChunk_) * size_t(W_) * size_t(numHalf_));
+      if (autoCompression) {
+        // The file now, so that a path that cannot be written fails here.
+        stream_ = std::make_unique<Imf::StdOFStream>(path.c_str());
+        header_ = std::move(header);
+      } else {
+        out_ = std::make_unique<Imf::OutputFile>(path.c_str(), header);
+      }
       return true;
     } catch (const std::exception &e) {
       *why = e.what();
@@ -132,30 +166,39 @@ class ExrRowWriter {
   int NextRow() const { return nextRow_; }
   int Height() const { return H_; }
   float *Buffer() { return buf_.data(); }
+  bool Begun() const { return out_ != nullptr; }
+  // Chooses the compression from the Buffer()'s rows `rows` (indices
+  // below RowsPerChunk()) and writes the header.
+  bool Begin(const std::vector<int> &rows, std::string *why) {
+    if (out_) return true;
+    try {
+      const size_t rowFloats = size_t(W_) * size_t(C_);
+      std::vector<float> probe(rows.size() * rowFloats);
+      for (size_t j = 0; j < rows.size(); ++j)
+        std::copy_n(buf_.data() + size_t(rows[j]) * rowFloats, rowFloats, probe.data() + j * rowFloats);
+      std::string compression = ChooseCompression(probe.data(), int(rows.size()));
+      if (!SetExrCompression(&header_, compression, why)) return false;
+      out_ = std::make_unique<Imf::OutputFile>(*stream_, header_);
+      return true;
+    } catch (const std::exception &e) {
+      *why = e.what();
+      return false;
+    }
+  }
   bool Write(int n, std::string *why) {
+    if (!out_ && n > 0 && n <= rowsPerChunk_) {
+      // Begin was not called: up to ProbeRowCount of these rows.
+      const int k = ProbeRowCount(n);
+      std::vector<int> rows(static_cast<size_t>(k));
+      for (int j = 0; j < k; ++j) rows[size_t(j)] = int((int64_t(2 * j + 1) * n) / (2 * k));
+      if (!Begin(rows, why)) return false;
+    }
     try {
       if (!out_ || n < 0 || n > rowsPerChunk_ || nextRow_ + n > H_) {
         *why = "internal error: EXR rows written out of range";
         return false;
       }
-      const size_t np = size_t(n) * size_t(W_);
-      if (numHalf_ > 0)
-        for (size_t p = 0; p < np; ++p)
-          for (int c = 0; c < C_; ++c)
-            if (int hc = halfIndex_[size_t(c)]; hc >= 0)
-              halfBuf_[p * size_t(numHalf_) + size_t(hc)] = Imath::half(buf_[p * size_t(C_) + size_t(c)]);
-      Imf::FrameBuffer fb;
-      const size_t halfStride = sizeof(Imath::half) * size_t(numHalf_);
-      const int y0 = nextRow_;
-      for (int c = 0; c < C_; ++c) {
-        if (int hc = halfIndex_[size_t(c)]; hc >= 0)
-          fb.insert(names_[size_t(c)], Imf::Slice::Make(Imf::HALF, halfBuf_.data() + hc,
-                                                        Imath::V2i(dw_.min.x, dw_.min.y + y0), W_, 1, halfStride,
-                                                        halfStride * size_t(W_)));
-        else
-          fb.insert(names_[size_t(c)], InterleavedFloatSlice(buf_.data(), dw_, dw_.min.y + y0, C_, c));
-      }
-      out_->setFrameBuffer(fb);
+      out_->setFrameBuffer(Rows(buf_.data(), halfBuf_.data(), n, dw_.min.y + nextRow_));
       out_->writePixels(n);
       nextRow_ += n;
       return true;
@@ -170,7 +213,8 @@ class ExrRowWriter {
       return false;
     }
     try {
-      out_.reset();  // the destructor writes the offset table (errors swallowed; checked below)
+      out_.reset();     // the destructor writes the offset table (errors swallowed; checked below)
+      stream_.reset();  // closes the file (automatic compression)
     } catch (const std::exception &e) {
       *why = e.what();
       return false;
@@ -178,8 +222,61 @@ class ExrRowWriter {
     return ExrFileIsComplete(path_, why);
   }
 
+  // Rows the compression probe reads out of n.
+  static int ProbeRowCount(int n) { return std::min(n, std::max(kProbeMinRows, (n + kProbeEvery - 1) / kProbeEvery)); }
+
  private:
+  static constexpr int kProbeMinRows = 4, kProbeEvery = 32;
+
+  // A frame buffer for n interleaved float rows at absolute row y: half
+  // channels converted into `halves` (n rows of numHalf_ values per pixel).
+  Imf::FrameBuffer Rows(const float *rows, Imath::half *halves, int n, int y) const {
+    const size_t np = size_t(n) * size_t(W_);
+    if (numHalf_ > 0)
+      for (size_t p = 0; p < np; ++p)
+        for (int c = 0; c < C_; ++c)
+          if (int hc = halfIndex_[size_t(c)]; hc >= 0)
+            halves[p * size_t(numHalf_) + size_t(hc)] = Imath::half(rows[p * size_t(C_) + size_t(c)]);
+    Imf::FrameBuffer fb;
+    const size_t halfStride = sizeof(Imath::half) * size_t(numHalf_);
+    for (int c = 0; c < C_; ++c) {
+      if (int hc = halfIndex_[size_t(c)]; hc >= 0)
+        fb.insert(names_[size_t(c)], Imf::Slice::Make(Imf::HALF, halves + hc, Imath::V2i(dw_.min.x, y), W_, 1,
+                                                      halfStride, halfStride * size_t(W_)));
+      else
+        fb.insert(names_[size_t(c)], InterleavedFloatSlice(const_cast<float *>(rows), dw_, y, C_, c));
+    }
+    return fb;
+  }
+
+  // kExrCompression if it makes the n rows (interleaved float, as in
+  // Buffer()) at least kExrAutoMinSaving smaller, else "none": lossless
+  // compression of render noise in float mantissas saves little and costs
+  // ~25 ns per byte (zlib, one thread), more than writing the byte.
+  std::string ChooseCompression(const float *rows, int n) const {
+    if (n <= 0) return kExrCompression;
+    Imf::Header h = header_;
+    h.dataWindow() = Imath::Box2i(Imath::V2i(dw_.min.x, dw_.min.y), Imath::V2i(dw_.max.x, dw_.min.y + n - 1));
+    std::string why;
+    if (!SetExrCompression(&h, kExrCompression, &why)) return kExrCompression;
+    std::vector<Imath::half> halves(size_t(n) * size_t(W_) * size_t(numHalf_));
+    MemoryOStream mem;
+    uint64_t headerBytes = 0;
+    {
+      Imf::OutputFile probe(mem, h);
+      headerBytes = mem.tellp();  // header and offset table
+      probe.setFrameBuffer(Rows(rows, halves.data(), n, dw_.min.y));
+      probe.writePixels(n);
+    }
+    const uint64_t blocks = uint64_t(n);  // zips: one row per block, each with 8 bytes of y and size
+    const uint64_t compressed = mem.Size() - headerBytes - 8 * blocks;
+    const uint64_t raw = uint64_t(n) * uint64_t(W_) * (uint64_t(C_ - numHalf_) * 4 + uint64_t(numHalf_) * 2);
+    return double(compressed) <= (1.0 - kExrAutoMinSaving) * double(raw) ? kExrCompression : "none";
+  }
+
   std::string path_;
+  std::unique_ptr<Imf::StdOFStream> stream_;  // automatic compression: the file, until Begin
+  Imf::Header header_;                        // automatic compression: the header, until Begin
   std::unique_ptr<Imf::OutputFile> out_;
   std::vector<std::string> names_;
   std::vector<int> halfIndex_;
@@ -193,9 +290,10 @@ class ExrRowWriter {
 // of the data window, interleaved float in the order of `names`.
 template <typename Fill>
 bool WriteExrRows(const std::string &path, Imf::Header header, const std::vector<std::string> &names,
-                  const std::vector<Imf::PixelType> &types, int rowsPerChunk, Fill &&fill, std::string *why) {
+                  const std::vector<Imf::PixelType> &types, int rowsPerChunk, bool autoCompression, Fill &&fill,
+                  std::string *why) {
   ExrRowWriter w;
-  if (!w.Open(path, std::move(header), names, types, rowsPerChunk, why)) return false;
+  if (!w.Open(path, std::move(header), names, types, rowsPerChunk, autoCompression, why)) return false;
   for (int y0 = 0; y0 < w.Height(); y0 += w.RowsPerChunk()) {
     const int y1 = std::min(w.Height(), y0 + w.RowsPerChunk());
     if (!fill(y0, y1, w.Buffer(), why) || !w.Write(y1 - y0, why)) return false;
@@ -257,6 +355,8 @@ struct LightGroupExrStream::Impl {
   double previewSplatScale[2] = {0, 0};  // a part's preview: splats as if the part were the whole render
   std::vector<double> wsum;
   std::string path;
+  // Pixels [p0, p0 + np) of `image` as the file's interleaved float rows.
+  void FillRows(const LightGroupImage &image, size_t p0, size_t np, float *buf);
 };
 
 LightGroupExrStream::LightGroupExrStream() = default;
@@ -312,7 +412,8 @@ bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &s
                                                               (shape.fullHeight > 0 ? shape.fullHeight : H) - 1)),
                      Imath::Box2i(origin, origin + Imath::V2i(W - 1, H - 1)));
   std::string why;
-  if (!SetExrCompression(&header, options.compression, &why)) return fail(why);
+  const bool autoCompression = options.compression == kExrCompressionAuto;
+  if (!autoCompression && !SetExrCompression(&header, options.compression, &why)) return fail(why);
   SetExrString(&header, "lsc:format", kFormatTag);
   SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(shape.samplesPerPixel, 0, INT32_MAX)));
   SetExrString(&header, "lsc:seed", std::to_string(shape.seed));
@@ -361,11 +462,92 @@ bool LightGroupExrStream::Open(const std::string &path, const LightGroupImage &s
   const int rows = ChunkRows(size_t(W) * size_t(C) * sizeof(float), H);
   m.wsum.resize(size_t(rows) * size_t(W));
   m.file = std::make_unique<AtomicFile>(path);
-  if (!m.writer.Open(m.file->TempPath(), header, names, types, rows, &why)) return fail(why);
+  if (!m.writer.Open(m.file->TempPath(), header, names, types, rows, autoCompression, &why)) return fail(why);
   return true;
 }
 
 int LightGroupExrStream::NextRow() const { return impl_ ? impl_->writer.NextRow() : 0; }
+
+void LightGroupExrStream::Impl::FillRows(const LightGroupImage &image, size_t p0, size_t np, float *buf) {
+  const Impl &m = *this;
+  const int G = m.G, NH = m.NH, C = m.C;
+  if (m.partial) {
+    // The accumulators as they are, and a preview beauty: the part as a
+    // render of its own units.
+    const int HC = PartialHalfChannels(G, m.splats);
+    for (size_t i = 0; i < np; ++i) {
+      float *px = &buf[i * size_t(C)];
+      double w = 0, beauty[3] = {0, 0, 0};
+      for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
+      for (int h = 0; h < NH; ++h) {
+        float *dst = px + 3 + size_t(h) * size_t(HC);
+        const double wh = image.Weight(h)[p0 + i];
+        for (int g = 0; g < G; ++g) {
+          const float *sum = image.Sum(h, g) + (p0 + i) * 3;
+          for (int c = 0; c < 3; ++c) {
+            dst[3 * g + c] = sum[c];
+            beauty[c] += sum[c];
+          }
+          if (m.splats) {
+            const float *sp = image.Splat(h, g) + (p0 + i) * 3;
+            for (int c = 0; c < 3; ++c) {
+              dst[3 * G + 1 + 3 * g + c] = sp[c];
+              beauty[c] += wh * m.previewSplatScale[h] * sp[c];
+            }
+          }
+        }
+        dst[3 * G] = float(wh);
+      }
+      for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(beauty[c] / w) : 0.f;
+    }
+    return;
+  }
+  const bool groups = m.groups, halves = m.halves;
+  std::fill(buf, buf + ptrdiff_t(np * size_t(C)), 0.f);
+  std::vector<double> &wsum = this->wsum;
+  for (size_t i = 0; i < np; ++i) {
+    double w = 0;
+    for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
+    wsum[i] = w;
+  }
+  // Same arithmetic as LightGroupImage::GroupRGB / Combine, so that the
+  // file holds exactly the values the film reports. Pixels go in blocks so
+  // that the interleaved rows being filled stay in cache while every
+  // group's planar buffer is streamed.
+  for (size_t b0 = 0; b0 < np; b0 += kPixelBlock) {
+    const size_t b1 = std::min(np, b0 + kPixelBlock);
+    for (int g = 0; g < G; ++g) {
+      for (size_t i = b0; i < b1; ++i) {
+        double r = 0, gg = 0, b = 0;
+        for (int h = 0; h < NH; ++h) {
+          const float *s = image.Sum(h, g) + (p0 + i) * 3;
+          r += s[0]; gg += s[1]; b += s[2];
+        }
+        float v[3] = {0.f, 0.f, 0.f};
+        if (wsum[i] != 0) {
+          v[0] = float(r / wsum[i]);
+          v[1] = float(gg / wsum[i]);
+          v[2] = float(b / wsum[i]);
+        }
+        float *px = &buf[i * size_t(C)];
+        for (int c = 0; c < 3; ++c) px[c] += v[c];  // beauty
+        if (groups)
+          for (int c = 0; c < 3; ++c) px[3 + 3 * g + c] = v[c];
+      }
+      if (halves)
+        for (int h = 0; h < 2; ++h) {
+          const int base = 3 + 3 * G + 3 * (h * G + g);
+          const float *s = image.Sum(h, g) + p0 * 3;
+          const float *wt = image.Weight(h) + p0;
+          for (size_t i = b0; i < b1; ++i) {
+            float *px = &buf[i * size_t(C) + size_t(base)];
+            double w = wt[i];
+            for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(double(s[i * 3 + size_t(c)]) / w) : 0.f;
+          }
+        }
+    }
+  }
+}
 
 bool LightGroupExrStream::Append(const LightGroupImage &image, int firstRow, int numRows, std::string *error) {
   if (!impl_) {
@@ -382,94 +564,23 @@ bool LightGroupExrStream::Append(const LightGroupImage &image, int firstRow, int
       numRows < 0 || firstRow + numRows > image.Height() || m.writer.NextRow() + numRows > m.H ||
       (m.splats && !image.HasSplats()))
     return fail("internal error: rows appended do not match the image being written");
-  const int W = m.W, G = m.G, NH = m.NH, C = m.C;
-  const bool groups = m.groups, halves = m.halves;
+  const size_t W = size_t(m.W), C = size_t(m.C);
   std::string why;
-  if (m.partial) {
-    // The accumulators as they are, and a preview beauty: the part as a
-    // render of its own units.
-    const int HC = PartialHalfChannels(G, m.splats);
-    for (int r0 = 0; r0 < numRows; r0 += m.writer.RowsPerChunk()) {
-      const int r1 = std::min(numRows, r0 + m.writer.RowsPerChunk());
-      float *buf = m.writer.Buffer();
-      const size_t p0 = size_t(firstRow + r0) * size_t(W), np = size_t(r1 - r0) * size_t(W);
-      for (size_t i = 0; i < np; ++i) {
-        float *px = &buf[i * size_t(C)];
-        double w = 0, beauty[3] = {0, 0, 0};
-        for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
-        for (int h = 0; h < NH; ++h) {
-          float *dst = px + 3 + size_t(h) * size_t(HC);
-          const double wh = image.Weight(h)[p0 + i];
-          for (int g = 0; g < G; ++g) {
-            const float *sum = image.Sum(h, g) + (p0 + i) * 3;
-            for (int c = 0; c < 3; ++c) {
-              dst[3 * g + c] = sum[c];
-              beauty[c] += sum[c];
-            }
-            if (m.splats) {
-              const float *sp = image.Splat(h, g) + (p0 + i) * 3;
-              for (int c = 0; c < 3; ++c) {
-                dst[3 * G + 1 + 3 * g + c] = sp[c];
-                beauty[c] += wh * m.previewSplatScale[h] * sp[c];
-              }
-            }
-          }
-          dst[3 * G] = float(wh);
-        }
-        for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(beauty[c] / w) : 0.f;
-      }
-      if (!m.writer.Write(r1 - r0, &why)) return fail(why);
+  if (!m.writer.Begun() && numRows > 0) {
+    // Automatic compression: chosen from rows spread over these (the whole
+    // image, or a banded render's first band).
+    const int k = std::min(ExrRowWriter::ProbeRowCount(numRows), m.writer.RowsPerChunk());
+    std::vector<int> rows(static_cast<size_t>(k));
+    for (int j = 0; j < k; ++j) {
+      const int r = int((int64_t(2 * j + 1) * numRows) / (2 * k));
+      m.FillRows(image, size_t(firstRow + r) * W, W, m.writer.Buffer() + size_t(j) * W * C);
+      rows[size_t(j)] = j;
     }
-    return true;
+    if (!m.writer.Begin(rows, &why)) return fail(why);
   }
   for (int r0 = 0; r0 < numRows; r0 += m.writer.RowsPerChunk()) {
     const int r1 = std::min(numRows, r0 + m.writer.RowsPerChunk());
-    float *buf = m.writer.Buffer();
-    const size_t p0 = size_t(firstRow + r0) * size_t(W), np = size_t(r1 - r0) * size_t(W);
-    std::fill(buf, buf + ptrdiff_t(np * size_t(C)), 0.f);
-    std::vector<double> &wsum = m.wsum;
-    for (size_t i = 0; i < np; ++i) {
-      double w = 0;
-      for (int h = 0; h < NH; ++h) w += image.Weight(h)[p0 + i];
-      wsum[i] = w;
-    }
-    // Same arithmetic as LightGroupImage::GroupRGB / Combine, so that the
-    // file holds exactly the values the film reports. Pixels go in blocks so
-    // that the interleaved rows being filled stay in cache while every
-    // group's planar buffer is streamed.
-    for (size_t b0 = 0; b0 < np; b0 += kPixelBlock) {
-      const size_t b1 = std::min(np, b0 + kPixelBlock);
-      for (int g = 0; g < G; ++g) {
-        for (size_t i = b0; i < b1; ++i) {
-          double r = 0, gg = 0, b = 0;
-          for (int h = 0; h < NH; ++h) {
-            const float *s = image.Sum(h, g) + (p0 + i) * 3;
-            r += s[0]; gg += s[1]; b += s[2];
-          }
-          float v[3] = {0.f, 0.f, 0.f};
-          if (wsum[i] != 0) {
-            v[0] = float(r / wsum[i]);
-            v[1] = float(gg / wsum[i]);
-            v[2] = float(b / wsum[i]);
-          }
-          float *px = &buf[i * size_t(C)];
-          for (int c = 0; c < 3; ++c) px[c] += v[c];  // beauty
-          if (groups)
-            for (int c = 0; c < 3; ++c) px[3 + 3 * g + c] = v[c];
-        }
-        if (halves)
-          for (int h = 0; h < 2; ++h) {
-            const int base = 3 + 3 * G + 3 * (h * G + g);
-            const float *s = image.Sum(h, g) + p0 * 3;
-            const float *wt = image.Weight(h) + p0;
-            for (size_t i = b0; i < b1; ++i) {
-              float *px = &buf[i * size_t(C) + size_t(base)];
-              double w = wt[i];
-              for (int c = 0; c < 3; ++c) px[c] = w != 0 ? float(double(s[i * 3 + size_t(c)]) / w) : 0.f;
-            }
-          }
-      }
-    }
+    m.FillRows(image, size_t(firstRow + r0) * W, size_t(r1 - r0) * W, m.writer.Buffer());
     if (!m.writer.Write(r1 - r0, &why)) return fail(why);
   }
   return true;
@@ -709,7 +820,8 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
   // Same windows and pixel types as the first input.
   Imf::Header header(i0.displayWindow, i0.dataWindow);
   std::string why;
-  if (!SetExrCompression(&header, compression, &why)) return fail(output, why);
+  const bool autoCompression = compression == kExrCompressionAuto;
+  if (!autoCompression && !SetExrCompression(&header, compression, &why)) return fail(output, why);
   SetExrString(&header, "lsc:format", kFormatTag);
   SetExrInt(&header, "lsc:spp", int(std::clamp<int64_t>(sppSum, 0, INT32_MAX)));
   SetExrString(&header, "lsc:seed", seeds);
@@ -746,7 +858,7 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
     return true;
   };
   AtomicFile af(output);
-  if (!WriteExrRows(af.TempPath(), header, i0.channels, i0.types, rows, fill, &why))
+  if (!WriteExrRows(af.TempPath(), header, i0.channels, i0.types, rows, autoCompression, fill, &why))
     return fail(failedInput.empty() ? output : failedInput, why);
   return af.Commit(error);
 }

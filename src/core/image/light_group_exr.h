@@ -67,6 +67,22 @@ namespace lsc {
 // as any ZIPS file.
 inline constexpr const char *kExrCompression = "zips:1";
 
+// The default: kExrCompression when it pays, else none. Before the header
+// is written, a probe compresses rows spread over the image (1 in 32, at
+// least 4; for a banded render over its first band) as kExrCompression
+// would, in memory; unless that makes them at least kExrAutoMinSaving
+// smaller the file is written uncompressed. Render noise in the mantissas
+// of float channels is what makes a many-group file: luxballs33 (33 groups,
+// 102 float channels, 400x300) at 32 spp is 42.0 MB with zips:1 against
+// 49.0 MB uncompressed (-14 %; at 128 spp -3.5 %), and zips:1 costs 1.2
+// CPU s there (zlib, ~40 MB/s per thread), 15 % of the render's CPU time,
+// to save 7 MB. Files with dark or local groups stay compressed: the same
+// scene at 8 spp -49 %, fish100 -68 %, dragon50 -62 %, balls_extra -68 %,
+// the refs cornell box -50 % (2026-12-25). Either way a standard EXR
+// (every reader knows "none").
+inline constexpr const char *kExrCompressionAuto = "auto";
+inline constexpr double kExrAutoMinSaving = 0.2;
+
 struct ExrWriteOptions {
   bool writeGroups = true;       // false: beauty only (--lightgroups off)
   bool writeHalves = true;       // write halfA/halfB layers if the image has 2 halves
@@ -74,8 +90,8 @@ struct ExrWriteOptions {
   bool halfFloatBeauty = false;  // store R, G, B as half float
   // An OpenEXR compression by name (exr_file.h: "none", "rle", "zips",
   // "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"; unknown names
-  // are an error). Default kExrCompression.
-  std::string compression = kExrCompression;
+  // are an error), or kExrCompressionAuto (the default).
+  std::string compression = kExrCompressionAuto;
   std::string sceneHash;            // written as lsc:sceneHash when non-empty
   std::string integrator;           // lsc:integrator when non-empty ("path", ...)
   // lsc:settings when non-empty: the render options that change pixels and
@@ -107,7 +123,8 @@ bool WriteLightGroupExr(const std::string &path, const LightGroupImage &image, s
 // increasing y, Commit() finishes the file and renames it over `path`
 // (AtomicFile: until then the output lives in a temporary beside it, which
 // a failure or destruction without Commit() removes). WriteLightGroupExr is
-// Open + Append(all rows) + Commit, so both write identical bytes.
+// Open + Append(all rows) + Commit, so both write identical pixels (with
+// automatic compression the first Append's rows choose the compression).
 class LightGroupExrStream {
  public:
   LightGroupExrStream();
@@ -154,7 +171,7 @@ bool ReadLightGroupExr(const std::string &path, LightGroupImage *out, std::strin
 // Output metadata: lsc:spp and lsc:halfSpp are the sums; lsc:seed lists the
 // inputs' seeds ("a+b+..."). Pixel types follow the first input.
 bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::string &output, std::string *error,
-                         const std::string &compression = kExrCompression);
+                         const std::string &compression = kExrCompressionAuto);
 
 // Parts of one render (lsc-pbrt --sample-range) merged into the file the
 // whole render writes. A part's file (lsc:sampleRanges present) holds, per
@@ -186,7 +203,7 @@ bool MergeLightGroupExrs(const std::vector<std::string> &inputs, const std::stri
 // number of terms (samples times filter footprint).
 struct PartialMergeOptions {
   bool allowIncomplete = false;
-  std::string compression = kExrCompression;
+  std::string compression = kExrCompressionAuto;
 };
 struct PartialMergeReport {
   RenderPart part;                   // unit, total and the ranges covered
