@@ -252,7 +252,8 @@ TEST_CASE("light-group EXR: automatic compression (zips:1 when it saves a fifth,
   zips.compression = kExrCompression;
   REQUIRE(WriteLightGroupExr(dir / "noisy_zips.exr", noisy, &err, zips));
   CHECK(ReadChannels(dir / "noisy_zips.exr", nullptr) == noisyChannels);
-  CHECK(double(fs::file_size(dir / "noisy_zips.exr")) > (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "noisy.exr")));
+  CHECK(double(fs::file_size(dir / "noisy_zips.exr")) >
+        (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "noisy.exr")));
 
   // Groups dark in most pixels (local lights) compress: zips.
   LightGroupImage dark = noisy;
@@ -267,7 +268,8 @@ TEST_CASE("light-group EXR: automatic compression (zips:1 when it saves a fifth,
   none.compression = "none";
   REQUIRE(WriteLightGroupExr(dir / "dark_none.exr", dark, &err, none));
   CHECK(ReadChannels(dir / "dark_none.exr", nullptr) == darkChannels);
-  CHECK(double(fs::file_size(dir / "dark.exr")) < (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "dark_none.exr")));
+  CHECK(double(fs::file_size(dir / "dark.exr")) <
+        (1 - kExrAutoMinSaving) * double(fs::file_size(dir / "dark_none.exr")));
   LightGroupImage back;
   REQUIRE(ReadLightGroupExr(dir / "dark.exr", &back, &err));
   CHECK(back.NumGroups() == 3);

@@ -243,8 +243,7 @@ class ExrRowWriter {
       if (int hc = halfIndex_[size_t(c)]; hc >= 0)
         fb.insert(names_[size_t(c)], Imf::Slice::Make(Imf::HALF, halves + hc, Imath::V2i(dw_.min.x, y), W_, 1,
                                                       halfStride, halfStride * size_t(W_)));
-      else
-        fb.insert(names_[size_t(c)], InterleavedFloatSlice(const_cast<float *>(rows), dw_, y, C_, c));
+      else fb.insert(names_[size_t(c)], InterleavedFloatSlice(const_cast<float *>(rows), dw_, y, C_, c));
     }
     return fb;
   }
@@ -521,7 +520,9 @@ void LightGroupExrStream::Impl::FillRows(const LightGroupImage &image, size_t p0
         double r = 0, gg = 0, b = 0;
         for (int h = 0; h < NH; ++h) {
           const float *s = image.Sum(h, g) + (p0 + i) * 3;
-          r += s[0]; gg += s[1]; b += s[2];
+          r += s[0];
+          gg += s[1];
+          b += s[2];
         }
         float v[3] = {0.f, 0.f, 0.f};
         if (wsum[i] != 0) {
