@@ -64,6 +64,21 @@ struct TriangleMesh {
   // Fills si for triangle `tri` at barycentrics (b0, b1, b2) (pbrt-v3's Triangle::Intersect).
   void ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
                           SurfaceInteraction *si) const;
+
+  // What ComputeInteraction derives from a triangle's vertices alone: its
+  // uv parametrisation (dpdu, dpdv, with the fallback for degenerate uvs),
+  // face normal (Normalize(Cross(p0 - p2, p1 - p2)), not yet flipped) and
+  // the vertex normals' derivatives (zero without normals).
+  struct alignas(64) Frame {
+    Vec3f dpdu, dpdv, ng, dndu, dndv;
+  };
+  Frame ComputeFrame(int tri) const;
+  // Computes every triangle's Frame once (one cache line each), which
+  // ComputeInteraction then reads instead of recomputing it per hit: the
+  // same values, so the same images. Empty: computed per hit.
+  std::vector<Frame> frames;
+  void CacheFrames();
+  size_t FrameCacheBytes() const { return size_t(NumTriangles()) * sizeof(Frame); }
 };
 
 class Triangle : public Shape {

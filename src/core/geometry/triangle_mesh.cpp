@@ -72,8 +72,7 @@ static void TriangleUVs(const TriangleMesh &m, const int *v, Vec2f uv[3]) {
   }
 }
 
-void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
-                                      SurfaceInteraction *si) const {
+TriangleMesh::Frame TriangleMesh::ComputeFrame(int tri) const {
   const int *v = &indices[size_t(tri) * 3];
   const Vec3f &p0 = p[size_t(v[0])], &p1 = p[size_t(v[1])], &p2 = p[size_t(v[2])];
   Vec2f uv[3];
@@ -82,16 +81,43 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
   Vec3f dp02 = p0 - p2, dp12 = p1 - p2;
   float det = duv02.x * duv12.y - duv02.y * duv12.x;
   bool degenerateUV = std::abs(det) < 1e-8f;
-  Vec3f dpdu, dpdv;
+  Frame f;
   if (!degenerateUV) {
     float invdet = 1 / det;
-    dpdu = (duv12.y * dp02 - duv02.y * dp12) * invdet;
-    dpdv = (-duv12.x * dp02 + duv02.x * dp12) * invdet;
+    f.dpdu = (duv12.y * dp02 - duv02.y * dp12) * invdet;
+    f.dpdv = (-duv12.x * dp02 + duv02.x * dp12) * invdet;
   }
-  if (degenerateUV || LengthSquared(Cross(dpdu, dpdv)) == 0) {
+  if (degenerateUV || LengthSquared(Cross(f.dpdu, f.dpdv)) == 0) {
     Vec3f ng = Cross(p2 - p0, p1 - p0);
-    CoordinateSystem(Normalize(ng), &dpdu, &dpdv);
+    CoordinateSystem(Normalize(ng), &f.dpdu, &f.dpdv);
   }
+  f.ng = Normalize(Cross(dp02, dp12));
+  if (!n.empty()) {
+    Vec3f dn1 = n[size_t(v[0])] - n[size_t(v[2])], dn2 = n[size_t(v[1])] - n[size_t(v[2])];
+    if (degenerateUV) {
+      Vec3f dn = Cross(n[size_t(v[2])] - n[size_t(v[0])], n[size_t(v[1])] - n[size_t(v[0])]);
+      if (LengthSquared(dn) != 0) CoordinateSystem(Normalize(dn), &f.dndu, &f.dndv);
+    } else {
+      float invDet = 1 / det;
+      f.dndu = (duv12.y * dn1 - duv02.y * dn2) * invDet;
+      f.dndv = (-duv12.x * dn1 + duv02.x * dn2) * invDet;
+    }
+  }
+  return f;
+}
+
+void TriangleMesh::CacheFrames() {
+  frames.resize(size_t(NumTriangles()));
+  for (int t = 0; t < NumTriangles(); ++t) frames[size_t(t)] = ComputeFrame(t);
+}
+
+void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
+                                      SurfaceInteraction *si) const {
+  const int *v = &indices[size_t(tri) * 3];
+  const Vec3f &p0 = p[size_t(v[0])], &p1 = p[size_t(v[1])], &p2 = p[size_t(v[2])];
+  const Frame f = frames.empty() ? ComputeFrame(tri) : frames[size_t(tri)];
+  Vec2f uv[3];
+  TriangleUVs(*this, v, uv);
   Vec3f pAbsSum = Abs(b0 * p0) + Abs(b1 * p1) + Abs(b2 * p2);
   Vec3f pError = Gamma(7) * pAbsSum;
   Vec3f pHit = b0 * p0 + b1 * p1 + b2 * p2;
@@ -101,16 +127,16 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
   si->uv = uvHit;
   si->wo = wo;
   si->time = time;
-  si->dpdu = dpdu;
-  si->dpdv = dpdv;
+  si->dpdu = f.dpdu;
+  si->dpdv = f.dpdv;
   si->dndu = si->dndv = Vec3f();
   si->faceIndex = faceIndices.empty() ? 0 : faceIndices[size_t(tri)];
   // The frame is built in locals and stored once. pbrt-v3's
   // SurfaceInteraction constructor would first set n = normalize(dpdu x
   // dpdv), which the face normal replaces at once: that square root and
   // division are skipped, everything else is computed as pbrt-v3 does.
-  Vec3f ng = Normalize(Cross(dp02, dp12));
-  ShadingFrame shading{ng, dpdu, dpdv, Vec3f(), Vec3f()};
+  Vec3f ng = f.ng;
+  ShadingFrame shading{ng, f.dpdu, f.dpdv, Vec3f(), Vec3f()};
   if (!n.empty() || !s.empty()) {
     Vec3f ns;
     if (!n.empty()) {
@@ -122,9 +148,9 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
     Vec3f ss;
     if (!s.empty()) {
       ss = b0 * s[size_t(v[0])] + b1 * s[size_t(v[1])] + b2 * s[size_t(v[2])];
-      if (LengthSquared(ss) == 0) ss = dpdu;
+      if (LengthSquared(ss) == 0) ss = f.dpdu;
     } else {
-      ss = dpdu;
+      ss = f.dpdu;
     }
     Vec3f ts = Cross(ss, ns);
     if (LengthSquared(ts) > 0) {
@@ -133,20 +159,8 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
     } else {
       CoordinateSystem(ns, &ss, &ts);
     }
-    Vec3f dndu, dndv;
-    if (!n.empty()) {
-      Vec3f dn1 = n[size_t(v[0])] - n[size_t(v[2])], dn2 = n[size_t(v[1])] - n[size_t(v[2])];
-      if (std::abs(det) < 1e-8f) {
-        Vec3f dn = Cross(n[size_t(v[2])] - n[size_t(v[0])], n[size_t(v[1])] - n[size_t(v[0])]);
-        if (LengthSquared(dn) != 0) CoordinateSystem(Normalize(dn), &dndu, &dndv);
-      } else {
-        float invDet = 1 / det;
-        dndu = (duv12.y * dn1 - duv02.y * dn2) * invDet;
-        dndv = (-duv12.x * dn1 + duv02.x * dn2) * invDet;
-      }
-    }
     // SurfaceInteraction::SetShadingGeometry(ss, ts, dndu, dndv, true)
-    shading = {Normalize(Cross(ss, ts)), ss, ts, dndu, dndv};
+    shading = {Normalize(Cross(ss, ts)), ss, ts, f.dndu, f.dndv};
     ng = FaceForward(ng, shading.n);
   }
   if (!n.empty()) ng = FaceForward(ng, shading.n);

@@ -174,6 +174,10 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->flags = 0;
 }
 
+// Memory for the meshes' cached per-triangle frames, scene-wide (512 K
+// triangles; meshes beyond it compute theirs per hit).
+static constexpr size_t kFrameCacheBudget = size_t(32) << 20;
+
 namespace {
 // An Embree hit and the geometry it is on.
 struct EmbreeHit {
@@ -688,6 +692,13 @@ class Builder {
     if (r.mesh) {
       const TriangleMesh &m = *r.mesh;
       if (m.NumTriangles() == 0) return false;
+      // Meshes whose frames fit the scene's budget get them cached: 64 bytes
+      // a triangle read per hit instead of its uv parametrisation and face
+      // normal recomputed (11-13 % of the refs cornell box's profile).
+      if (m.FrameCacheBytes() <= kFrameCacheBudget - frameCacheBytes_) {
+        r.mesh->CacheFrames();
+        frameCacheBytes_ += m.FrameCacheBytes();
+      }
       geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
       float *vb = static_cast<float *>(
           rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.p.size()));
@@ -956,6 +967,8 @@ class Builder {
   std::vector<int> lightToGroup_;
   std::set<const LightEntity *> warnedLights_;
   std::map<std::string, const Medium *> mediaByName_;
+  // Per-triangle frames cached so far (TriangleMesh::CacheFrames).
+  size_t frameCacheBytes_ = 0;
 };
 
 }  // namespace
