@@ -121,7 +121,14 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
   Vec3f pAbsSum = Abs(b0 * p0) + Abs(b1 * p1) + Abs(b2 * p2);
   Vec3f pError = Gamma(7) * pAbsSum;
   Vec3f pHit = b0 * p0 + b1 * p1 + b2 * p2;
+#ifdef __FMA__
+  // Fused as GCC fused it before the frames were cached (the same bits; its
+  // choice of which products to fuse changed with the code around it).
+  Vec2f uvHit(std::fma(uv[2].x, b2, std::fma(uv[1].x, b1, uv[0].x * b0)),
+              std::fma(uv[2].y, b2, std::fma(uv[1].y, b1, uv[0].y * b0)));
+#else
   Vec2f uvHit = uv[0] * b0 + uv[1] * b1 + uv[2] * b2;
+#endif
   si->p = pHit;
   si->pError = pError;
   si->uv = uvHit;
