@@ -69,13 +69,21 @@ struct TriangleMesh {
   // uv parametrisation (dpdu, dpdv, with the fallback for degenerate uvs),
   // face normal (Normalize(Cross(p0 - p2, p1 - p2)), not yet flipped) and
   // the vertex normals' derivatives (zero without normals).
-  struct alignas(64) Frame {
+  // flat: the triangle's three vertex normals are equal and it has no
+  // tangents, so its shading frame is the same at every point: cached as
+  // well (sn, ss, ts = shading n, dpdu, dpdv; ng then the final normal).
+  struct Frame {
     Vec3f dpdu, dpdv, ng, dndu, dndv;
+    Vec3f sn, ss, ts;
+    bool flat = false;
   };
   Frame ComputeFrame(int tri) const;
-  // Computes every triangle's Frame once (one cache line each), which
+  // Computes every triangle's Frame once (100 bytes each), which
   // ComputeInteraction then reads instead of recomputing it per hit: the
-  // same values, so the same images. Empty: computed per hit.
+  // same values, so the same images, except on flat triangles, whose
+  // shading frame comes from their vertex normal instead of its
+  // interpolation at the hit (b0 n + b1 n + b2 n, normalised: the same
+  // vector to a rounding error). Empty: computed per hit.
   std::vector<Frame> frames;
   void CacheFrames();
   size_t FrameCacheBytes() const { return size_t(NumTriangles()) * sizeof(Frame); }

@@ -106,9 +106,42 @@ TriangleMesh::Frame TriangleMesh::ComputeFrame(int tri) const {
   return f;
 }
 
+// The shading frame at a hit with interpolated normal ns (already
+// normalised) and tangent ss (pbrt-v3's Triangle::Intersect, then
+// SurfaceInteraction::SetShadingGeometry(ss, ts, dndu, dndv, true)); ng
+// becomes the geometric normal faced to it.
+static void ShadingFromNormal(const TriangleMesh::Frame &f, const Vec3f &ns, Vec3f ss, ShadingFrame *shading,
+                              Vec3f *ng) {
+  Vec3f ts = Cross(ss, ns);
+  if (LengthSquared(ts) > 0) {
+    ts = Normalize(ts);
+    ss = Cross(ts, ns);
+  } else {
+    CoordinateSystem(ns, &ss, &ts);
+  }
+  *shading = {Normalize(Cross(ss, ts)), ss, ts, f.dndu, f.dndv};
+  *ng = FaceForward(*ng, shading->n);
+}
+
 void TriangleMesh::CacheFrames() {
   frames.resize(size_t(NumTriangles()));
-  for (int t = 0; t < NumTriangles(); ++t) frames[size_t(t)] = ComputeFrame(t);
+  for (int t = 0; t < NumTriangles(); ++t) {
+    Frame f = ComputeFrame(t);
+    const int *v = &indices[size_t(t) * 3];
+    if (!n.empty() && s.empty() && n[size_t(v[0])] == n[size_t(v[1])] && n[size_t(v[0])] == n[size_t(v[2])]) {
+      const Vec3f &n0 = n[size_t(v[0])];
+      const Vec3f ns = LengthSquared(n0) > 0 ? Normalize(n0) : f.ng;
+      ShadingFrame sh;
+      Vec3f ng = f.ng;
+      ShadingFromNormal(f, ns, f.dpdu, &sh, &ng);
+      f.ng = FaceForward(ng, sh.n);
+      f.sn = sh.n;
+      f.ss = sh.dpdu;
+      f.ts = sh.dpdv;
+      f.flat = true;
+    }
+    frames[size_t(t)] = f;
+  }
 }
 
 void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, const Vec3f &wo, float time,
@@ -142,6 +175,11 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
   // SurfaceInteraction constructor would first set n = normalize(dpdu x
   // dpdv), which the face normal replaces at once: that square root and
   // division are skipped, everything else is computed as pbrt-v3 does.
+  if (f.flat) {
+    si->n = f.ng;
+    si->shading = {f.sn, f.ss, f.ts, f.dndu, f.dndv};
+    return;
+  }
   Vec3f ng = f.ng;
   ShadingFrame shading{ng, f.dpdu, f.dpdv, Vec3f(), Vec3f()};
   if (!n.empty() || !s.empty()) {
@@ -159,16 +197,7 @@ void TriangleMesh::ComputeInteraction(int tri, float b0, float b1, float b2, con
     } else {
       ss = f.dpdu;
     }
-    Vec3f ts = Cross(ss, ns);
-    if (LengthSquared(ts) > 0) {
-      ts = Normalize(ts);
-      ss = Cross(ts, ns);
-    } else {
-      CoordinateSystem(ns, &ss, &ts);
-    }
-    // SurfaceInteraction::SetShadingGeometry(ss, ts, dndu, dndv, true)
-    shading = {Normalize(Cross(ss, ts)), ss, ts, f.dndu, f.dndv};
-    ng = FaceForward(ng, shading.n);
+    ShadingFromNormal(f, ns, ss, &shading, &ng);
   }
   if (!n.empty()) ng = FaceForward(ng, shading.n);
   else if (reverseOrientation ^ transformSwapsHandedness) shading.n = ng = -ng;

@@ -174,7 +174,7 @@ static inline void FillRay(const Ray &r, float time01, RTCRay *ray) {
   ray->flags = 0;
 }
 
-// Memory for the meshes' cached per-triangle frames, scene-wide (512 K
+// Memory for the meshes' cached per-triangle frames, scene-wide (~335 K
 // triangles; meshes beyond it compute theirs per hit).
 static constexpr size_t kFrameCacheBudget = size_t(32) << 20;
 
@@ -692,9 +692,10 @@ class Builder {
     if (r.mesh) {
       const TriangleMesh &m = *r.mesh;
       if (m.NumTriangles() == 0) return false;
-      // Meshes whose frames fit the scene's budget get them cached: 64 bytes
-      // a triangle read per hit instead of its uv parametrisation and face
-      // normal recomputed (11-13 % of the refs cornell box's profile).
+      // Meshes whose frames fit the scene's budget get them cached: 100
+      // bytes a triangle read per hit instead of its uv parametrisation,
+      // face normal and (flat triangles) shading frame recomputed
+      // (ComputeInteraction was 12-13 % of the refs cornell box's profile).
       if (m.FrameCacheBytes() <= kFrameCacheBudget - frameCacheBytes_) {
         r.mesh->CacheFrames();
         frameCacheBytes_ += m.FrameCacheBytes();
