@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "geometry/shape.h"
 #include "geometry/tessellation.h"
 #include "parser/parser.h"
 #include "scene/scene_builder.h"
@@ -340,4 +341,60 @@ TEST_CASE("skipped rays are charged to the statement that made them (scene/ray_b
   CHECK(rays(RayBlame::kLight, 0) == 2);
   CHECK(rays(RayBlame::kCamera, -1) == 1);
   CHECK(b[2].kind == RayBlame::kCamera);
+}
+
+TEST_CASE("trianglemesh: cached per-triangle frames give the interaction computed per hit") {
+  // Smooth normals, flat normals (all three equal), degenerate uvs, no
+  // normals with reversed orientation, and tangents.
+  auto check = [](TriangleMesh m, bool flatTolerance) {
+    TriangleMesh cached = m;
+    cached.CacheFrames();
+    REQUIRE(cached.frames.size() == size_t(m.NumTriangles()));
+    for (int t = 0; t < m.NumTriangles(); ++t)
+      for (float b1 : {0.f, 0.2f, 0.7f})
+        for (float b2 : {0.05f, 0.3f}) {
+          const float b0 = 1 - b1 - b2;
+          SurfaceInteraction a, b;
+          m.ComputeInteraction(t, b0, b1, b2, Vec3f(0.3f, 0.4f, -0.5f), 0.25f, &a);
+          cached.ComputeInteraction(t, b0, b1, b2, Vec3f(0.3f, 0.4f, -0.5f), 0.25f, &b);
+          CHECK(a.p == b.p);
+          CHECK(a.pError == b.pError);
+          CHECK(a.dpdu == b.dpdu);
+          CHECK(a.dpdv == b.dpdv);
+          CHECK((a.uv.x == b.uv.x && a.uv.y == b.uv.y));
+          const Vec3f *va[] = {&a.n, &a.shading.n, &a.shading.dpdu, &a.shading.dpdv, &a.shading.dndu, &a.shading.dndv};
+          const Vec3f *vb[] = {&b.n, &b.shading.n, &b.shading.dpdu, &b.shading.dpdv, &b.shading.dndu, &b.shading.dndv};
+          for (int k = 0; k < 6; ++k) {
+            if (!flatTolerance || !cached.frames[size_t(t)].flat) {
+              CHECK(*va[k] == *vb[k]);
+            } else {
+              for (int c = 0; c < 3; ++c) CHECK(std::abs((*va[k])[c] - (*vb[k])[c]) <= 1e-6f * (1 + std::abs((*va[k])[c])));
+            }
+          }
+        }
+  };
+  TriangleMesh m;
+  m.p = {{0, 0, 0}, {1, 0, 0.2f}, {0.1f, 1, 0}, {1.2f, 1.1f, 0.5f}, {0.5f, 0.5f, 1}};
+  m.indices = {0, 1, 2, 1, 3, 2, 2, 3, 4, 0, 4, 1};
+  m.uv = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0.5f, 0.5f}};
+  m.n = {Normalize(Vec3f(0.1f, 0.2f, 1)), Normalize(Vec3f(-0.3f, 0.1f, 1)), Normalize(Vec3f(0, -0.2f, 1)),
+         Normalize(Vec3f(0.2f, 0.2f, 1)), Normalize(Vec3f(0.5f, 0, 1))};
+  check(m, false);  // smooth: exactly the same
+  TriangleMesh flat = m;
+  flat.n.assign(flat.p.size(), Normalize(Vec3f(0.05f, -0.1f, 1)));
+  check(flat, true);  // flat: the same to rounding
+  TriangleMesh degenerate = m;
+  degenerate.uv.assign(m.p.size(), Vec2f(0.5f, 0.5f));
+  check(degenerate, false);
+  TriangleMesh plain = m;
+  plain.n.clear();
+  plain.uv.clear();
+  plain.reverseOrientation = true;
+  check(plain, false);
+  TriangleMesh tangents = flat;
+  tangents.s.assign(m.p.size(), Vec3f(1, 0.1f, 0));
+  check(tangents, false);  // tangents: never flat
+  TriangleMesh cached = flat;
+  cached.CacheFrames();
+  for (const TriangleMesh::Frame &f : cached.frames) CHECK(f.flat);
 }
