@@ -368,7 +368,8 @@ TEST_CASE("trianglemesh: cached per-triangle frames give the interaction compute
             if (!flatTolerance || !cached.frames[size_t(t)].flat) {
               CHECK(*va[k] == *vb[k]);
             } else {
-              for (int c = 0; c < 3; ++c) CHECK(std::abs((*va[k])[c] - (*vb[k])[c]) <= 1e-6f * (1 + std::abs((*va[k])[c])));
+              for (int c = 0; c < 3; ++c)
+                CHECK(std::abs((*va[k])[c] - (*vb[k])[c]) <= 1e-6f * (1 + std::abs((*va[k])[c])));
             }
           }
         }
