@@ -192,6 +192,17 @@ class LscRun {
   // scene's own (at least 8).
   int PilotSpp() const { return o_.pilotSpp > 0 ? o_.pilotSpp : std::max(8, o_.sceneSpp); }
   void AddPilotSeeds(const std::vector<float> &groupScales, int lights, uint64_t seedOffset, int count, PilotSet *p);
+  // Per SceneDescription::lights index: each light its group's scale.
+  std::vector<float> LightScalesOf(const std::vector<float> &groupScales) const {
+    std::vector<float> lightScales(scene_.lights.size(), 1.f);
+    for (size_t g = 0; g < groupLights_.size(); ++g)
+      for (int l : groupLights_[g]) lightScales[size_t(l)] = groupScales[g];
+    return lightScales;
+  }
+  // An answer that keeps every group at scale 1: the original.
+  static bool ChangesNothing(const std::vector<float> &groupScales) {
+    return std::all_of(groupScales.begin(), groupScales.end(), [](float v) { return v == 1.f; });
+  }
   bool RemovalCannotPay(const ScaleSolution &sol);
   void MergeDuplicates();
   void ChooseByObjective();
@@ -421,12 +432,7 @@ std::vector<std::vector<float>> LscRun::PickCandidates(const ScaleSolution &sol)
     const size_t idx = k == 1 ? f.size() - 1 : (f.size() - 1) - (k - 1 - i) * (f.size() - 1) / (k - 1);
     if (out.empty() || out.back() != f[idx]) out.push_back(f[idx]);
   }
-  // Drop answers that change nothing.
-  out.erase(std::remove_if(out.begin(), out.end(),
-                           [](const std::vector<float> &s) {
-                             return std::all_of(s.begin(), s.end(), [](float v) { return v == 1.f; });
-                           }),
-            out.end());
+  out.erase(std::remove_if(out.begin(), out.end(), ChangesNothing), out.end());
   AddNestedRemovals(&out);
   return out;
 }
@@ -489,8 +495,7 @@ void LscRun::SortMostLightsFirst(std::vector<std::vector<float>> *answers) const
 std::vector<std::vector<float>> LscRun::WithLadder(std::vector<std::vector<float>> answers) {
   for (double d : {0.0, 1.0, 2.0}) {
     const ScaleSolution rung = Optimise(ConfirmZ() + d);
-    if (!rung.withinBounds || std::all_of(rung.scales.begin(), rung.scales.end(), [](float v) { return v == 1.f; }))
-      continue;
+    if (!rung.withinBounds || ChangesNothing(rung.scales)) continue;
     if (std::find(answers.begin(), answers.end(), rung.scales) == answers.end()) answers.push_back(rung.scales);
   }
   SortMostLightsFirst(&answers);
@@ -739,11 +744,7 @@ void LscRun::AddPilotSeeds(const std::vector<float> &groupScales, int lights, ui
   req.scene = &scene_;
   req.spp = PilotSpp();
   req.title = "LSC pilot (" + std::to_string(lights) + " lights)";
-  if (!groupScales.empty()) {  // empty: the original
-    req.lightScales.assign(scene_.lights.size(), 1.f);
-    for (size_t g = 0; g < groupLights_.size(); ++g)
-      for (int l : groupLights_[g]) req.lightScales[size_t(l)] = groupScales[g];
-  }
+  if (!groupScales.empty()) req.lightScales = LightScalesOf(groupScales);  // empty: the original
   for (int k = 0; k < count; ++k) {
     req.seed = RenderSeed(seedOffset + uint64_t(p->images.size()) * 0x10000);
     LscRender r = render_(req);
@@ -838,10 +839,7 @@ void LscRun::MergeDuplicates() {
   if (duplicates_.duplicates == 0) return;
   const size_t G = groupLights_.size();
   auto merged = [&](const std::vector<float> &groupScales) {
-    std::vector<float> lightScales(scene_.lights.size(), 1.f);
-    for (size_t g = 0; g < G; ++g)
-      for (int l : groupLights_[g]) lightScales[size_t(l)] = groupScales[g];
-    lightScales = MergeDuplicateScales(duplicates_, lightScales);
+    const std::vector<float> lightScales = MergeDuplicateScales(duplicates_, LightScalesOf(groupScales));
     std::vector<float> out = groupScales;
     for (size_t g = 0; g < G; ++g)
       if (groupLights_[g].size() == 1) out[g] = lightScales[size_t(groupLights_[g][0])];
