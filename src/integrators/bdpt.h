@@ -20,7 +20,6 @@
 // The MIS weight is a property of the path, not of the light, so splitting
 // by group keeps sum(groups) == the pbrt-v3 estimate exactly.
 #pragma once
-#include <unordered_map>
 #include <vector>
 
 #include "integrator/integrator.h"
@@ -30,12 +29,25 @@ namespace lsc::bdpt {
 
 // Light selection for light subpaths and s = 1 connections.
 struct LightSampling {
-  Distribution1D distrib;                         // over scene.lights
-  std::unordered_map<const Light *, int> index;   // light -> scene.lights index
+  Distribution1D distrib;              // over scene.lights
+  std::vector<const Light *> lights;   // scene.lights, to check Light::sceneIndex
+  std::vector<float> pmf;              // distrib.DiscretePDF of each
   // Builds the "power" (default) or "uniform" distribution.
   LightSampling(const Scene &scene, bool byPower);
-  float Pdf(const Light *light) const;
+  // The choice probability of `light` (0 for a light not in scene.lights):
+  // an index lookup through Light::sceneIndex (this is on every MIS weight).
+  float Pdf(const Light *light) const {
+    size_t i = size_t(light->sceneIndex);
+    if (light->sceneIndex >= 0 && i < lights.size() && lights[i] == light) return pmf[i];
+    return PdfBySearch(light);
+  }
+  float PdfBySearch(const Light *light) const;  // for a light whose sceneIndex is not its place
   bool Valid() const { return distrib.Count() > 0 && distrib.funcInt > 0; }
+  // No media and no interface (material-less) surfaces: the transmittance
+  // between two points is 1 or 0, an any-hit shadow ray (Transmittance
+  // traces closest hits and builds each hit's interaction to find
+  // interfaces to pass through). Set from the scene by the constructor.
+  bool occlusionOnly = false;
 };
 
 enum class VertexType : uint8_t { Camera, Light, Surface, Medium };

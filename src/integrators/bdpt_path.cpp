@@ -1,6 +1,8 @@
 // BDPT vertices, subpaths, connections and MIS weights (see bdpt.h).
 #include "integrators/bdpt.h"
 
+#include <optional>
+
 #include "material/bxdf.h"
 
 namespace lsc::bdpt {
@@ -11,13 +13,32 @@ LightSampling::LightSampling(const Scene &scene, bool byPower) {
   std::vector<float> w(scene.lights.size(), 1.f);
   if (byPower)
     for (size_t i = 0; i < w.size(); ++i) w[i] = std::max(0.f, scene.lights[i]->Power().Luminance());
-  for (size_t i = 0; i < scene.lights.size(); ++i) index[scene.lights[i].get()] = int(i);
   if (!w.empty()) distrib = Distribution1D(w.data(), int(w.size()));
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    lights.push_back(scene.lights[i].get());
+    pmf.push_back(distrib.DiscretePDF(int(i)));
+  }
+  auto opaque = [](const std::vector<GeometryRecord> &geoms) {
+    for (const GeometryRecord &g : geoms)
+      if (g.kind != GeometryRecord::Kind::Instance && !g.material) return false;
+    return true;
+  };
+  occlusionOnly = scene.media.empty() && !scene.cameraMedium && opaque(scene.rootGeoms);
+  for (const ObjectScene &o : scene.objects) occlusionOnly = occlusionOnly && opaque(o.geoms);
 }
 
-float LightSampling::Pdf(const Light *light) const {
-  auto it = index.find(light);
-  return it == index.end() ? 0.f : distrib.DiscretePDF(it->second);
+// Transmittance(scene, p0, p1, sampler), by a shadow ray where it can only
+// be 0 or 1 (LightSampling::occlusionOnly; no medium consumes samples then).
+static Spectrum Tr(const Scene &scene, const LightSampling &ls, const Interaction &p0, const Interaction &p1,
+                   Sampler &sampler) {
+  if (ls.occlusionOnly) return scene.IntersectP(p0.SpawnRayTo(p1)) ? Spectrum(0.f) : Spectrum(1.f);
+  return Transmittance(scene, p0, p1, sampler);
+}
+
+float LightSampling::PdfBySearch(const Light *light) const {
+  for (size_t i = 0; i < lights.size(); ++i)
+    if (lights[i] == light) return pmf[i];
+  return 0.f;
 }
 
 // Density of an escaped/infinite light vertex in direction w (towards the
@@ -331,35 +352,15 @@ int GenerateLightSubpath(const Scene &scene, Sampler &sampler, MemoryArena &aren
 
 // ---------------------------------------------------------------- connections
 
-static Spectrum G(const Scene &scene, Sampler &sampler, const Vertex &v0, const Vertex &v1) {
+static Spectrum G(const Scene &scene, const LightSampling &ls, Sampler &sampler, const Vertex &v0,
+                  const Vertex &v1) {
   Vec3f d = v0.p() - v1.p();
   float g = 1 / LengthSquared(d);
   d = d * std::sqrt(g);
   if (v0.IsOnSurface()) g *= AbsDot(v0.ns(), d);
   if (v1.IsOnSurface()) g *= AbsDot(v1.ns(), d);
-  return Transmittance(scene, v0.It(), v1.It(), sampler) * g;
+  return Tr(scene, ls, v0.It(), v1.It(), sampler) * g;
 }
-
-// Temporarily overwrites a value, restoring it when leaving the scope.
-template <typename T>
-class Scoped {
- public:
-  Scoped() = default;
-  void Set(T *target, const T &value) {
-    target_ = target;
-    backup_ = *target;
-    *target = value;
-  }
-  ~Scoped() {
-    if (target_) *target_ = backup_;
-  }
-  Scoped(const Scoped &) = delete;
-  Scoped &operator=(const Scoped &) = delete;
-
- private:
-  T *target_ = nullptr;
-  T backup_{};
-};
 
 // MIS weight of strategy (s, t) among all strategies that could have
 // produced the same path: 1 / (1 + sum_i r_i) with r_i = p_i / p_s (balance
@@ -367,39 +368,50 @@ class Scoped {
 // exponent 2). The ratios are built up vertex by vertex from forward and
 // reverse area densities (pbrt-v3); zero densities of delta vertices are
 // remapped to 1 and strategies that cannot sample a delta vertex skipped.
-static float MISWeight(const Scene &scene, Vertex *lightVertices, Vertex *cameraVertices, const Vertex &sampled,
-                       int s, int t, const LightSampling &ls, bool power) {
+//
+// pbrt-v3's MISWeight overwrites the subpaths in place for the duration of
+// the call (ScopedAssignment: the sampled vertex over the subpath's
+// endpoint, delta = false at the two connection vertices, four reverse
+// densities); that copies whole vertices (~300 bytes) in and out for every
+// s = 1 and t = 1 strategy. Here the subpaths stay untouched and the walk
+// reads those overrides instead: the same values in the same order, so the
+// same weight bit for bit. (The densities never read delta or pdfRev.)
+static float MISWeight(const Scene &scene, const Vertex *lightVertices, const Vertex *cameraVertices,
+                       const Vertex *sampled, int s, int t, const LightSampling &ls, bool power) {
   if (s + t == 2) return 1;
   auto remap0 = [](float f) { return f != 0 ? f : 1.f; };
-  Vertex *qs = s > 0 ? &lightVertices[s - 1] : nullptr, *pt = t > 0 ? &cameraVertices[t - 1] : nullptr,
-         *qsMinus = s > 1 ? &lightVertices[s - 2] : nullptr, *ptMinus = t > 1 ? &cameraVertices[t - 2] : nullptr;
-
   // The vertex sampled by the connection replaces the subpath's endpoint.
-  Scoped<Vertex> a1;
-  if (s == 1) a1.Set(qs, sampled);
-  else if (t == 1) a1.Set(pt, sampled);
-  // Connection vertices are never degenerate.
-  Scoped<bool> a2, a3;
-  if (pt) a2.Set(&pt->delta, false);
-  if (qs) a3.Set(&qs->delta, false);
-  // Reverse densities at the connection vertices and their predecessors.
-  Scoped<float> a4, a5, a6, a7;
-  if (pt)
-    a4.Set(&pt->pdfRev, s > 0 ? qs->Pdf(scene, qsMinus, *pt) : pt->PdfLightOrigin(scene, *ptMinus, ls));
-  if (ptMinus) a5.Set(&ptMinus->pdfRev, s > 0 ? pt->Pdf(scene, qs, *ptMinus) : pt->PdfLight(scene, *ptMinus));
-  if (qs) a6.Set(&qs->pdfRev, pt->Pdf(scene, ptMinus, *qs));
-  if (qsMinus) a7.Set(&qsMinus->pdfRev, qs->Pdf(scene, pt, *qsMinus));
+  const Vertex *qs = s > 0 ? (s == 1 && sampled ? sampled : &lightVertices[s - 1]) : nullptr,
+               *pt = t > 0 ? (t == 1 && sampled ? sampled : &cameraVertices[t - 1]) : nullptr,
+               *qsMinus = s > 1 ? &lightVertices[s - 2] : nullptr, *ptMinus = t > 1 ? &cameraVertices[t - 2] : nullptr;
 
+  // Reverse densities at the connection vertices and their predecessors.
+  float ptRev = 0, ptMinusRev = 0, qsRev = 0, qsMinusRev = 0;
+  if (pt) ptRev = s > 0 ? qs->Pdf(scene, qsMinus, *pt) : pt->PdfLightOrigin(scene, *ptMinus, ls);
+  if (ptMinus) ptMinusRev = s > 0 ? pt->Pdf(scene, qs, *ptMinus) : pt->PdfLight(scene, *ptMinus);
+  if (qs) qsRev = pt->Pdf(scene, ptMinus, *qs);
+  if (qsMinus) qsMinusRev = qs->Pdf(scene, pt, *qsMinus);
+
+  // Camera subpath: vertex i's (pdfRev, pdfFwd, delta), with the overrides
+  // at t - 1 (connection vertex: never degenerate) and t - 2 (vertex i - 1
+  // is never the connection vertex).
   float sumRi = 0, ri = 1;
   for (int i = t - 1; i > 0; --i) {
-    ri *= remap0(cameraVertices[i].pdfRev) / remap0(cameraVertices[i].pdfFwd);
-    if (!cameraVertices[i].delta && !cameraVertices[i - 1].delta) sumRi += power ? ri * ri : ri;
+    const Vertex &v = i == t - 1 ? *pt : cameraVertices[i];
+    float rev = i == t - 1 ? ptRev : (i == t - 2 ? ptMinusRev : v.pdfRev);
+    bool delta = i == t - 1 ? false : v.delta;
+    ri *= remap0(rev) / remap0(v.pdfFwd);
+    if (!delta && !cameraVertices[i - 1].delta) sumRi += power ? ri * ri : ri;
   }
+  // Light subpath, the same way (vertex 0: a delta light cannot be hit).
   ri = 1;
   for (int i = s - 1; i >= 0; --i) {
-    ri *= remap0(lightVertices[i].pdfRev) / remap0(lightVertices[i].pdfFwd);
-    bool deltaLightVertex = i > 0 ? lightVertices[i - 1].delta : lightVertices[0].IsDeltaLight();
-    if (!lightVertices[i].delta && !deltaLightVertex) sumRi += power ? ri * ri : ri;
+    const Vertex &v = i == s - 1 ? *qs : lightVertices[i];
+    float rev = i == s - 1 ? qsRev : (i == s - 2 ? qsMinusRev : v.pdfRev);
+    bool delta = i == s - 1 ? false : v.delta;
+    bool deltaLightVertex = i > 0 ? lightVertices[i - 1].delta : (s == 1 ? *qs : lightVertices[0]).IsDeltaLight();
+    ri *= remap0(rev) / remap0(v.pdfFwd);
+    if (!delta && !deltaLightVertex) sumRi += power ? ri * ri : ri;
   }
   return 1 / (1 + sumRi);
 }
@@ -412,7 +424,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
   if (t > 1 && s != 0 && cameraVertices[t - 1].type == VertexType::Light) return Spectrum(0.f);
 
   Spectrum L(0.f);
-  Vertex sampled;
+  std::optional<Vertex> sampled;  // t = 1 / s = 1: the endpoint the connection sampled
   int group = -1;
   GroupRadiance emitted;  // s = 0: by group, unweighted
   if (s == 0) {
@@ -434,10 +446,10 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
       if (pdf > 0 && !Wi.IsBlack() && onFilm) {
         *pRaster = pr;
         sampled = Vertex::MakeCamera(&camera, lens, Wi / pdf);
-        L = qs.beta * qs.f(sampled, TransportMode::Importance) * sampled.beta;
+        L = qs.beta * qs.f(*sampled, TransportMode::Importance) * sampled->beta;
         if (qs.IsOnSurface()) L *= AbsDot(wi, qs.ns());
         lens.mediumInside = lens.mediumOutside = scene.cameraMedium;
-        if (!L.IsBlack()) L *= Transmittance(scene, qs.It(), lens, sampler);
+        if (!L.IsBlack()) L *= Tr(scene, ls, qs.It(), lens, sampler);
         group = lightVertices[0].light ? lightVertices[0].light->group : -1;
       }
     }
@@ -454,10 +466,10 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
       BlameSampledLight(light.descIndex);
       if (pdf > 0 && lightPdf > 0 && !lightWeight.IsBlack()) {
         sampled = Vertex::MakeLight(&light, vis.p1, lightWeight / (pdf * lightPdf), 0);
-        sampled.pdfFwd = sampled.PdfLightOrigin(scene, pt, ls);
-        L = pt.beta * pt.f(sampled, TransportMode::Radiance) * sampled.beta;
+        sampled->pdfFwd = sampled->PdfLightOrigin(scene, pt, ls);
+        L = pt.beta * pt.f(*sampled, TransportMode::Radiance) * sampled->beta;
         if (pt.IsOnSurface()) L *= AbsDot(wi, pt.ns());
-        if (!L.IsBlack()) L *= vis.Tr(scene, sampler);
+        if (!L.IsBlack()) L *= Tr(scene, ls, vis.p0, vis.p1, sampler);
         group = light.group;
       }
     }
@@ -465,12 +477,12 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
     const Vertex &qs = lightVertices[s - 1], &pt = cameraVertices[t - 1];
     if (qs.IsConnectible() && pt.IsConnectible()) {
       L = qs.beta * qs.f(pt, TransportMode::Importance) * pt.f(qs, TransportMode::Radiance) * pt.beta;
-      if (!L.IsBlack()) L *= G(scene, sampler, qs, pt);
+      if (!L.IsBlack()) L *= G(scene, ls, sampler, qs, pt);
       group = lightVertices[0].light ? lightVertices[0].light->group : -1;
     }
   }
   if (L.IsBlack()) return Spectrum(0.f);
-  float w = MISWeight(scene, lightVertices, cameraVertices, sampled, s, t, ls, power);
+  float w = MISWeight(scene, lightVertices, cameraVertices, sampled ? &*sampled : nullptr, s, t, ls, power);
   if (misWeightOut) *misWeightOut = w;
   L *= w;
   if (s == 0) {

@@ -134,6 +134,15 @@ class MLTSampler final : public Sampler {
   MLTSampler(int mutationsPerPixel, const RNG &rng, float sigma, float largeStepProbability)
       : Sampler(mutationsPerPixel), rng_(rng), sigma_(sigma), largeStepProbability_(largeStepProbability) {}
   std::unique_ptr<Sampler> Clone(uint64_t) const override { return std::make_unique<MLTSampler>(*this); }
+  // The state of MLTSampler(mutationsPerPixel, rng, sigma, largeStepProbability),
+  // keeping X_'s storage: the bootstrap evaluates a fresh state per sample.
+  void Restart(const RNG &rng) {
+    rng_ = rng;
+    X_.clear();
+    currentIteration_ = lastLargeStepIteration_ = 0;
+    largeStep_ = true;
+    streamIndex_ = sampleIndex_ = 0;
+  }
 
   float Get1D() override {
     int index = streamIndex_ + kStreams * sampleIndex_++;
@@ -326,10 +335,11 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   tbb::parallel_for(tbb::blocked_range<int>(0, nBootstrap, 256), [&](const tbb::blocked_range<int> &r) {
     auto c = makeContext();
     GroupRadiance L;
+    MLTSampler sampler(mpp, RNG(), sigma, largeStepProbability);
     for (int i = r.begin(); i < r.end(); ++i)
       for (int depth = 0; depth < nDepths; ++depth) {
         size_t index = size_t(i) * size_t(nDepths) + size_t(depth);
-        MLTSampler sampler(mpp, SeededRNG(seed, kBootstrapKind, index), sigma, largeStepProbability);
+        sampler.Restart(SeededRNG(seed, kBootstrapKind, index));
         Vec2f pRaster;
         bootstrapWeights[index] = EvaluateL(*c, sampler, depth, &pRaster, &L).Luminance();
       }

@@ -1,4 +1,6 @@
 // perspective, orthographic and environment cameras (pbrt-v3).
+#include <optional>
+
 #include "camera/camera.h"
 #include "math/warp.h"
 
@@ -65,17 +67,36 @@ class PerspectiveCamera : public Camera {
     pMin = pMin / pMin.z;
     pMax = pMax / pMax.z;
     imagePlaneArea = std::abs((pMax.x - pMin.x) * (pMax.y - pMin.y));
+    animated_ = cameraToWorld.IsAnimated();
+    c2w_ = cameraToWorld.Interpolate(0);
+    w2c_ = Inverse(c2w_);
+    forward_ = Forward(c2w_);
   }
   bool SupportsImportance() const override { return true; }
+  // The camera frame at `time`: for a camera that does not move, the one
+  // frame (Interpolate would return a copy of it, found by comparing the
+  // two matrices of the animated transform, on every ray; light tracing
+  // asks for it several times per path vertex). *storage: animated frames.
+  const Transform &Frame(float time, std::optional<Transform> *storage) const {
+    if (!animated_) return c2w_;
+    return storage->emplace(cameraToWorld.Interpolate(time));
+  }
+  // cos of the angle between ray.d and the camera's forward direction.
+  float CosTheta(const Ray &ray) const {
+    if (!animated_) return Dot(ray.d, forward_);
+    return Dot(ray.d, Forward(cameraToWorld.Interpolate(ray.time)));
+  }
   // Raster point of a ray leaving the lens (camera frame at ray.time);
   // false behind the camera.
   bool RasterPoint(const Ray &ray, float *cosThetaOut, Vec2f *pRaster) const {
-    Transform c2w = cameraToWorld.Interpolate(ray.time);
-    float cosTheta = Dot(ray.d, Forward(c2w));
+    std::optional<Transform> storage;
+    const Transform &c2w = Frame(ray.time, &storage);
+    float cosTheta = Dot(ray.d, animated_ ? Forward(c2w) : forward_);
     *cosThetaOut = cosTheta;
     if (cosTheta <= 0) return false;
     Vec3f pFocus = ray((lensRadius > 0 ? focalDistance : 1) / cosTheta);
-    Vec3f pr = cameraToRaster.ApplyPoint(Inverse(c2w).ApplyPoint(pFocus));
+    Vec3f pCamera = animated_ ? Inverse(c2w).ApplyPoint(pFocus) : w2c_.ApplyPoint(pFocus);
+    Vec3f pr = cameraToRaster.ApplyPoint(pCamera);
     *pRaster = Vec2f(pr.x, pr.y);
     return true;
   }
@@ -90,9 +111,9 @@ class PerspectiveCamera : public Camera {
     return Spectrum(1 / (imagePlaneArea * LensArea() * cos2Theta * cos2Theta));
   }
   void Pdf_We(const Ray &ray, float *pdfPos, float *pdfDir) const override {
-    float cosTheta;
-    Vec2f pr;
-    if (!RasterPoint(ray, &cosTheta, &pr)) {
+    // RasterPoint's test only: the raster point is not clipped (camera.h).
+    float cosTheta = CosTheta(ray);
+    if (cosTheta <= 0) {
       *pdfPos = *pdfDir = 0;
       return;
     }
@@ -103,9 +124,10 @@ class PerspectiveCamera : public Camera {
                      Interaction *pLensOut) const override {
     Vec2f pl = ConcentricSampleDisk(u) * lensRadius;
     Interaction lens;
-    Transform c2w = cameraToWorld.Interpolate(ref.time);
+    std::optional<Transform> storage;
+    const Transform &c2w = Frame(ref.time, &storage);
     lens.p = c2w.ApplyPoint(Vec3f(pl.x, pl.y, 0));
-    lens.n = Forward(c2w);
+    lens.n = animated_ ? Forward(c2w) : forward_;
     lens.time = ref.time;
     *pLensOut = lens;
     Vec3f d = lens.p - ref.p;
@@ -151,7 +173,8 @@ class PerspectiveCamera : public Camera {
     }
     r.hasDifferentials = true;
     r.time = SampleTime(sample.time);
-    RayToWorld(cameraToWorld.Interpolate(r.time), &r);
+    std::optional<Transform> storage;
+    RayToWorld(Frame(r.time, &storage), &r);
     *ray = r;
     return 1;
   }
@@ -159,6 +182,10 @@ class PerspectiveCamera : public Camera {
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
   float imagePlaneArea = 1;
+  // The frame of a camera that does not move (Frame), its inverse and forward direction.
+  bool animated_ = true;
+  Transform c2w_, w2c_;
+  Vec3f forward_;
 };
 
 std::unique_ptr<Camera> CreatePerspective(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
