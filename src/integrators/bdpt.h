@@ -29,9 +29,9 @@ namespace lsc::bdpt {
 
 // Light selection for light subpaths and s = 1 connections.
 struct LightSampling {
-  Distribution1D distrib;              // over scene.lights
-  std::vector<const Light *> lights;   // scene.lights, to check Light::sceneIndex
-  std::vector<float> pmf;              // distrib.DiscretePDF of each
+  Distribution1D distrib;             // over scene.lights
+  std::vector<const Light *> lights;  // scene.lights, to check Light::sceneIndex
+  std::vector<float> pmf;             // distrib.DiscretePDF of each
   // Builds the "power" (default) or "uniform" distribution.
   LightSampling(const Scene &scene, bool byPower);
   // The choice probability of `light` (0 for a light not in scene.lights):

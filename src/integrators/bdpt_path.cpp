@@ -352,8 +352,7 @@ int GenerateLightSubpath(const Scene &scene, Sampler &sampler, MemoryArena &aren
 
 // ---------------------------------------------------------------- connections
 
-static Spectrum G(const Scene &scene, const LightSampling &ls, Sampler &sampler, const Vertex &v0,
-                  const Vertex &v1) {
+static Spectrum G(const Scene &scene, const LightSampling &ls, Sampler &sampler, const Vertex &v0, const Vertex &v1) {
   Vec3f d = v0.p() - v1.p();
   float g = 1 / LengthSquared(d);
   d = d * std::sqrt(g);
