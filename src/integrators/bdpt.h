@@ -72,6 +72,14 @@ struct Vertex {
   static Vertex MakeEscaped(const Ray &ray, const Spectrum &beta, float pdf);
   static Vertex MakeSurface(const SurfaceInteraction &si, const Spectrum &beta, float pdf, const Vertex &prev);
   static Vertex MakeMedium(const MediumInteraction &mi, const Spectrum &beta, float pdf, const Vertex &prev);
+  // In place (a Vertex is ~300 bytes; building one aside and copying it in
+  // costs more than filling it where it lives): InitCamera / InitLight on a
+  // default-constructed vertex make what MakeCamera / MakeLight(it) return;
+  // SetSurface makes this MakeSurface(si, beta, pdf, prev) when si already
+  // holds the hit (with its BSDF), whatever the vertex held before.
+  void InitCamera(const lsc::Camera *c, const Interaction &it, const Spectrum &beta);
+  void InitLight(const lsc::Light *l, const Interaction &it, const Spectrum &beta, float pdf);
+  void SetSurface(const Spectrum &beta, float pdf, const Vertex &prev);
 
   const Interaction &It() const { return si; }
   const Vec3f &p() const { return si.p; }

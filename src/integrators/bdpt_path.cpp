@@ -63,11 +63,15 @@ Vertex Vertex::MakeCamera(const lsc::Camera *c, const Ray &ray, const Spectrum &
 
 Vertex Vertex::MakeCamera(const lsc::Camera *c, const Interaction &it, const Spectrum &beta) {
   Vertex v;
-  v.type = VertexType::Camera;
-  v.camera = c;
-  v.beta = beta;
-  static_cast<Interaction &>(v.si) = it;
+  v.InitCamera(c, it, beta);
   return v;
+}
+
+void Vertex::InitCamera(const lsc::Camera *c, const Interaction &it, const Spectrum &beta_) {
+  type = VertexType::Camera;
+  camera = c;
+  beta = beta_;
+  static_cast<Interaction &>(si) = it;
 }
 
 Vertex Vertex::MakeLight(const lsc::Light *l, const Ray &ray, const Vec3f &nLight, const Spectrum &Le, float pdf) {
@@ -84,12 +88,16 @@ Vertex Vertex::MakeLight(const lsc::Light *l, const Ray &ray, const Vec3f &nLigh
 
 Vertex Vertex::MakeLight(const lsc::Light *l, const Interaction &it, const Spectrum &beta, float pdf) {
   Vertex v;
-  v.type = VertexType::Light;
-  v.light = l;
-  v.beta = beta;
-  v.pdfFwd = pdf;
-  static_cast<Interaction &>(v.si) = it;
+  v.InitLight(l, it, beta, pdf);
   return v;
+}
+
+void Vertex::InitLight(const lsc::Light *l, const Interaction &it, const Spectrum &beta_, float pdf) {
+  type = VertexType::Light;
+  light = l;
+  beta = beta_;
+  pdfFwd = pdf;
+  static_cast<Interaction &>(si) = it;
 }
 
 Vertex Vertex::MakeEscaped(const Ray &ray, const Spectrum &beta, float pdf) {
@@ -116,11 +124,20 @@ Vertex Vertex::MakeMedium(const MediumInteraction &mi, const Spectrum &beta, flo
 
 Vertex Vertex::MakeSurface(const SurfaceInteraction &si, const Spectrum &beta, float pdf, const Vertex &prev) {
   Vertex v;
-  v.type = VertexType::Surface;
-  v.beta = beta;
   v.si = si;
-  v.pdfFwd = prev.ConvertDensity(pdf, v);
+  v.SetSurface(beta, pdf, prev);
   return v;
+}
+
+void Vertex::SetSurface(const Spectrum &beta_, float pdf, const Vertex &prev) {
+  type = VertexType::Surface;
+  delta = false;
+  beta = beta_;
+  pdfRev = 0;
+  camera = nullptr;
+  light = nullptr;
+  phase = nullptr;
+  pdfFwd = prev.ConvertDensity(pdf, *this);
 }
 
 bool Vertex::IsConnectible() const {
@@ -242,7 +259,9 @@ static int RandomWalk(const Scene &scene, RayDifferential ray, Sampler &sampler,
   // interface surfaces cannot hang the walk.
   int interfaceCrossings = 0;
   while (true) {
-    SurfaceInteraction isect;
+    // The hit is found straight into the vertex it becomes (SetSurface).
+    Vertex &vertex = path[bounces], &prev = path[bounces - 1];
+    SurfaceInteraction &isect = vertex.si;
     bool found = scene.Intersect(ray, &isect);
     MediumInteraction mi;
     if (ray.medium) {
@@ -251,7 +270,6 @@ static int RandomWalk(const Scene &scene, RayDifferential ray, Sampler &sampler,
       beta *= ray.medium->Sample(seg, sampler, &mi);
     }
     if (beta.IsBlack()) break;
-    Vertex &vertex = path[bounces], &prev = path[bounces - 1];
     if (mi.IsValid()) {
       vertex = Vertex::MakeMedium(mi, beta, pdfFwd, prev);
       if (++bounces >= maxDepth) break;
@@ -273,7 +291,7 @@ static int RandomWalk(const Scene &scene, RayDifferential ray, Sampler &sampler,
         ray = RayDifferential(isect.SpawnRay(ray.d));
         continue;
       }
-      vertex = Vertex::MakeSurface(isect, beta, pdfFwd, prev);
+      vertex.SetSurface(beta, pdfFwd, prev);
       if (++bounces >= maxDepth) break;
       Vec3f wi, wo = isect.wo;
       uint8_t type = 0;
@@ -444,7 +462,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
                     pr.y >= float(rasterBounds.pMin.y) && pr.y < float(rasterBounds.pMax.y);
       if (pdf > 0 && !Wi.IsBlack() && onFilm) {
         *pRaster = pr;
-        sampled = Vertex::MakeCamera(&camera, lens, Wi / pdf);
+        sampled.emplace().InitCamera(&camera, lens, Wi / pdf);
         L = qs.beta * qs.f(*sampled, TransportMode::Importance) * sampled->beta;
         if (qs.IsOnSurface()) L *= AbsDot(wi, qs.ns());
         lens.mediumInside = lens.mediumOutside = scene.cameraMedium;
@@ -464,7 +482,7 @@ Spectrum ConnectBDPT(const Scene &scene, Vertex *lightVertices, Vertex *cameraVe
       Spectrum lightWeight = light.Sample_Li(pt.It(), sampler.Get2D(), &wi, &pdf, &vis);
       BlameSampledLight(light.descIndex);
       if (pdf > 0 && lightPdf > 0 && !lightWeight.IsBlack()) {
-        sampled = Vertex::MakeLight(&light, vis.p1, lightWeight / (pdf * lightPdf), 0);
+        sampled.emplace().InitLight(&light, vis.p1, lightWeight / (pdf * lightPdf), 0);
         sampled->pdfFwd = sampled->PdfLightOrigin(scene, pt, ls);
         L = pt.beta * pt.f(*sampled, TransportMode::Radiance) * sampled->beta;
         if (pt.IsOnSurface()) L *= AbsDot(wi, pt.ns());
