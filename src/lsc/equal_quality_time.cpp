@@ -33,6 +33,15 @@ RenderVariance VarianceFromHalves(const LightGroupImage &render, const std::vect
   return v;
 }
 
+double StudentT95(int dof) {
+  static constexpr double kTable[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
+  if (dof < 1) return kTable[0];
+  if (dof <= 10) return kTable[dof - 1];
+  // Cornish-Fisher to 1 / dof^2: within 0.002 of the exact quantile from 11 on.
+  const double z = 1.959964, z3 = z * z * z, z5 = z3 * z * z, n = dof;
+  return z + (z3 + z) / (4 * n) + (5 * z5 + 16 * z3 + 3 * z) / (96 * n * n);
+}
+
 RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders, const std::vector<float> &reference,
                                  double spp) {
   RenderVariance v;
@@ -40,25 +49,49 @@ RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders,
   if (K < 2 || n == 0) return v;
   for (const std::vector<float> &r : renders)
     if (r.size() != reference.size()) return v;
+  // Per pixel x = the seeds' sample variance (normalised, mean of the
+  // channels); for the jackknife also x with each seed left out, from the
+  // same sums: var without s = (S2 - y_s^2 - (S1 - y_s)^2 / (K - 1)) / (K - 2).
   double sum = 0, sum2 = 0;
+  std::vector<double> leftOut(K, 0.0);
   for (size_t p = 0; p < n; ++p) {
     double x = 0;
     for (int c = 0; c < 3; ++c) {
       const size_t i = 3 * p + size_t(c);
-      double m = 0, m2 = 0;
-      for (const std::vector<float> &r : renders) m += r[i];
-      m /= double(K);
+      double s1 = 0, s2 = 0;
+      for (const std::vector<float> &r : renders) {
+        s1 += r[i];
+        s2 += double(r[i]) * r[i];
+      }
+      const double m = s1 / double(K), ref = reference[i], w = 1 / (ref * ref + 0.01);
+      double m2 = 0;
       for (const std::vector<float> &r : renders) m2 += (r[i] - m) * (r[i] - m);
-      const double ref = reference[i];
-      x += m2 / double(K - 1) / (ref * ref + 0.01);
+      x += m2 / double(K - 1) * w;
+      if (K >= 3)
+        for (size_t s = 0; s < K; ++s) {
+          const double y = renders[s][i], a = s1 - y;
+          leftOut[s] += std::max(0.0, s2 - y * y - a * a / double(K - 1)) / double(K - 2) * w / 3;
+        }
     }
     x /= 3;
     sum += x;
     sum2 += x * x;
   }
   const double mean = sum / double(n), var = std::max(0.0, sum2 / double(n) - mean * mean);
+  double se = std::sqrt(var / double(n));
+  if (K >= 3) {
+    // On log v, the scale the intervals are built on (a variance's estimate
+    // is skewed; its log much less so).
+    double jm = 0, jv = 0;
+    for (double &l : leftOut) jm += (l = std::log(std::max(l / double(n), 1e-300)));
+    jm /= double(K);
+    for (double l : leftOut) jv += (l - jm) * (l - jm);
+    const double jackknifeLog = std::sqrt(double(K - 1) / double(K) * jv) * StudentT95(int(K) - 1) / 1.959964;
+    se = std::max(se, jackknifeLog * mean);
+  }
   v.perSample = mean * spp;
-  v.se = std::sqrt(var / double(n)) * spp;
+  v.se = se * spp;
+  v.seeds = int(K);
   return v;
 }
 

@@ -19,6 +19,14 @@ namespace lsc {
 
 namespace fs = std::filesystem;
 
+namespace {
+// Seeds rendered of each light set before its equal-quality variance is
+// judged, by the time objective's pilots and by the verification: three
+// give that variance a standard error over the seeds (equal_quality_time.h).
+constexpr int kFirstPilotSeeds = 3;
+constexpr int kFirstVerifySeeds = 3;
+}  // namespace
+
 std::string DefaultLscOutputPath(const SceneDescription &scene) {
   if (scene.files.Count() == 0) return "scene.lsc.pbrt";
   fs::path p(scene.files.Get(0).path);
@@ -932,14 +940,17 @@ void LscRun::ChooseByObjective() {
     c.pilotVariance = v.perSample;
     return v;
   };
-  // The first two seeds in rounds (the original, then each answer, then
+  // The first three seeds in rounds (the original, then each answer, then
   // again), so that a change in the machine's load between renders falls on
   // every light set alike instead of on the cost ratio of two of them (the
-  // outlook's, where counted, were rendered in the same alternation).
+  // outlook's, where counted, were rendered in the same alternation). Three,
+  // because the variance's standard error is taken over the seeds
+  // (equal_quality_time.h: with two, only the pixels' spread is left, which
+  // the quasi-random samplers make far too narrow).
   LscCandidate &orig = R_.candidates[0];
   std::vector<RenderVariance> variance(R_.candidates.size());
   auto upTo = [&](size_t ci, int n) { return std::max(0, n - int(pilots[ci].images.size())); };
-  for (int round = 1; round <= 2; ++round) {
+  for (int round = 1; round <= std::min(kFirstPilotSeeds, o_.maxPilotSeeds); ++round) {
     variance[0] = addSeeds(0, upTo(0, round));
     for (size_t i : piloted) variance[i] = addSeeds(i, upTo(i, round));
   }
@@ -1180,8 +1191,9 @@ void LscRun::Verify() {
     return cost;
   };
   LscRender rv, ov;
-  const double firstPairCost = addPair(&rv, &ov);
-  const double secondPairCost = addPair(nullptr, nullptr);
+  double firstRoundCost = addPair(&rv, &ov);
+  const int firstSeeds = std::max(2, std::min(kFirstVerifySeeds, o_.maxPilotSeeds));
+  for (int k = 1; k < firstSeeds; ++k) firstRoundCost += addPair(nullptr, nullptr);
   R_.verified = true;
   const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
   const std::vector<float> norm = NormalisationReference(ref, search_.Width(), search_.Height());
@@ -1214,13 +1226,14 @@ void LscRun::Verify() {
     R_.verifyPassed = true;
     R_.warnings.push_back("verification renders have one half-sample set: no verdict on the change");
   }
-  // The measured equal-quality speed-up. Where a few fireflies carry the
-  // variance, two seeds leave it imprecise (the demo: a variance ratio of
-  // 2.1 from two seeds, 2.7 from 12; the interval did not hold it): pairs of seeds are
+  // The measured equal-quality speed-up. A few seeds leave it imprecise
+  // (the demo: a variance ratio of 2.1 from two seeds, 2.7 from 12; the
+  // seed-to-seed spread of a quasi-random sampler's variance is what its
+  // standard error measures, equal_quality_time.h): pairs of seeds are
   // added, as for the pilots, until the variances' share of the interval is
   // within +-verifyPrecision (the timing's share is not narrowed by seeds),
-  // maxPilotSeeds, or added renders costing more than the first two pairs
-  // did. The precision is finer than the pilots' so
+  // maxPilotSeeds, or added renders costing more than the first
+  // kFirstVerifySeeds pairs did. The precision is finer than the pilots' so
   // that a prediction can be told from its measurement.
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
   const double timingSd = CpuTimingSd();
@@ -1242,8 +1255,8 @@ void LscRun::Verify() {
   };
   Speedup s = measure();
   const double logTol = std::log1p(o_.verifyPrecision);
-  // A round of two more pairs costs about what the first two pairs did.
-  const double roundCost = firstPairCost + secondPairCost, addedBudget = roundCost;
+  // A round of two more pairs costs about 2 / firstSeeds of the first.
+  const double roundCost = firstRoundCost * 2 / firstSeeds, addedBudget = firstRoundCost;
   double added = 0;
   while (fromVariance.low > 0 && R_.verifySeeds + 2 <= o_.maxPilotSeeds &&
          (std::log(fromVariance.high / fromVariance.value) > logTol ||

@@ -117,13 +117,13 @@ TEST_CASE("lsc cleaner: end to end on a parsed scene with a toy renderer") {
   for (const LscCandidate &c : r.candidates)
     if (c.confirmed && c.piloted) CHECK(c.predictedSpeedupLow <= r.Chosen().predictedSpeedupLow);
   CHECK(r.Chosen().predictedSpeedupLow > 1);
-  // Smooth noise: two pilot seeds pin the prediction within +-25 %.
-  CHECK(r.Chosen().pilotSeeds == 2);
+  // Smooth noise: the first three pilot seeds pin the prediction within +-25 %.
+  CHECK(r.Chosen().pilotSeeds == 3);
   CHECK(r.Chosen().predictedSpeedupHigh <= 1.25 * r.Chosen().predictedSpeedup);
   CHECK(r.measuredSpeedup > 1);
   CHECK(r.verified);
   CHECK(r.verifyPassed);
-  CHECK(r.verifySeeds == 2);  // precise with two seeds of each
+  CHECK(r.verifySeeds == 3);  // precise with the first three seeds of each
 
   // The lights objective: the fewest lights, the twin doubled.
   o.objective = LscObjective::Lights;
@@ -402,8 +402,8 @@ TEST_CASE("lsc cleaner: the verification adds seeds where fireflies leave its me
   REQUIRE(r.verified);
   MESSAGE("fireflies in the verification: measured " << r.measuredSpeedup << "x [" << r.measuredSpeedupLow << ", "
                                                      << r.measuredSpeedupHigh << "], " << r.verifySeeds << " seeds");
-  // One round of two more of each: they cost what the first two did.
-  CHECK(r.verifySeeds == 4);
+  // One round of two more of each: a second would cost more than the first three did.
+  CHECK(r.verifySeeds == 5);
   o.maxPilotSeeds = 2;
   LscResult two = LightSourceCleaner(o).Run(*scene, first.image, cb);
   REQUIRE(two.verified);
