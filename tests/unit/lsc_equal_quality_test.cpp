@@ -75,43 +75,44 @@ TEST_CASE("lsc equal quality: the variance's interval covers it when a seed's er
     std::string name;
   };
   for (const int K : {3, 4})
-  for (const Case &c : {Case{1.0, 0.32, "a quarter image-wide"}, Case{0.0, 0.3, "independent pixels"}}) {
-    int covered = 0, pixelCovered = 0;
-    double seRatio = 0;
-    for (int t = 0; t < trials; ++t) {
-      const CorrelatedRenders r = MakeRenders(K, 1000 + uint64_t(t), c.a, c.b, image, pattern);
-      const RenderVariance v = VarianceOverSeeds(r.renders, image, 1);
-      REQUIRE(v.seeds == K);
-      covered += std::fabs(std::log(v.perSample / r.trueV)) <= 1.96 * v.se / v.perSample;
-      // The pixels' spread alone, as before the seeds counted.
-      double sum = 0, sum2 = 0;
-      const size_t n = image.size() / 3;
-      for (size_t p = 0; p < n; ++p) {
-        double x = 0;
-        for (int ch = 0; ch < 3; ++ch) {
-          const size_t i = 3 * p + size_t(ch);
-          double m = 0, m2 = 0;
-          for (const auto &img : r.renders) m += img[i];
-          m /= K;
-          for (const auto &img : r.renders) m2 += (img[i] - m) * (img[i] - m);
-          x += m2 / (K - 1) / (double(image[i]) * image[i] + 0.01);
+    for (const Case &c : {Case{1.0, 0.32, "a quarter image-wide"}, Case{0.0, 0.3, "independent pixels"}}) {
+      int covered = 0, pixelCovered = 0;
+      double seRatio = 0;
+      for (int t = 0; t < trials; ++t) {
+        const CorrelatedRenders r = MakeRenders(K, 1000 + uint64_t(t), c.a, c.b, image, pattern);
+        const RenderVariance v = VarianceOverSeeds(r.renders, image, 1);
+        REQUIRE(v.seeds == K);
+        covered += std::fabs(std::log(v.perSample / r.trueV)) <= 1.96 * v.se / v.perSample;
+        // The pixels' spread alone, as before the seeds counted.
+        double sum = 0, sum2 = 0;
+        const size_t n = image.size() / 3;
+        for (size_t p = 0; p < n; ++p) {
+          double x = 0;
+          for (int ch = 0; ch < 3; ++ch) {
+            const size_t i = 3 * p + size_t(ch);
+            double m = 0, m2 = 0;
+            for (const auto &img : r.renders) m += img[i];
+            m /= K;
+            for (const auto &img : r.renders) m2 += (img[i] - m) * (img[i] - m);
+            x += m2 / (K - 1) / (double(image[i]) * image[i] + 0.01);
+          }
+          x /= 3;
+          sum += x;
+          sum2 += x * x;
         }
-        x /= 3;
-        sum += x;
-        sum2 += x * x;
+        const double mean = sum / double(n),
+                     pixelSe = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean) / double(n));
+        CHECK(mean == doctest::Approx(v.perSample).epsilon(1e-9));
+        pixelCovered += std::fabs(std::log(mean / r.trueV)) <= 1.96 * pixelSe / mean;
+        seRatio += v.se / pixelSe / trials;
       }
-      const double mean = sum / double(n), pixelSe = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean) / double(n));
-      CHECK(mean == doctest::Approx(v.perSample).epsilon(1e-9));
-      pixelCovered += std::fabs(std::log(mean / r.trueV)) <= 1.96 * pixelSe / mean;
-      seRatio += v.se / pixelSe / trials;
+      MESSAGE(c.name << ", K = " << K << ": covered " << covered << " of " << trials << " (pixels' se alone "
+                     << pixelCovered << "); se / pixels' se " << seRatio);
+      CHECK(covered >= int((c.a > 0 ? 0.75 : 0.9) * trials));
+      if (c.a > 0) {
+        CHECK(pixelCovered < int(0.5 * trials));  // what the old se gave: the test can tell them apart
+      } else {
+        CHECK(seRatio < 1.3 * StudentT95(K - 1) / 1.96);  // independent pixels: not wider than the t quantile's
+      }
     }
-    MESSAGE(c.name << ", K = " << K << ": covered " << covered << " of " << trials << " (pixels' se alone " << pixelCovered
-                   << "); se / pixels' se " << seRatio);
-    CHECK(covered >= int((c.a > 0 ? 0.75 : 0.9) * trials));
-    if (c.a > 0) {
-      CHECK(pixelCovered < int(0.5 * trials));  // what the old se gave: the test can tell them apart
-    } else {
-      CHECK(seRatio < 1.3 * StudentT95(K - 1) / 1.96);  // independent pixels: not wider than the t quantile's
-    }
-  }
 }
