@@ -48,6 +48,14 @@ class Shape {
   // reached from ref along direction wi (onShape comes from the ray hit, so
   // no second intersection is needed).
   virtual float Pdf(const Interaction &ref, const Vec3f &wi, const Interaction &onShape) const;
+  // False only when r (in world space, any tMax) cannot hit the shape, so
+  // that tracing r through the scene cannot end on it; true when unsure.
+  // A cheap test before a scene ray that only counts if it ends on the
+  // shape (next-event estimation's BSDF-sampled ray towards an area light).
+  virtual bool MayIntersect(const Ray &r) const {
+    (void)r;
+    return true;
+  }
 
   const bool reverseOrientation, transformSwapsHandedness;
 };
@@ -130,6 +138,16 @@ class AnalyticShape : public Shape {
   virtual bool IntersectPrimitive(int, const Ray &r, float *tHit) const { return Intersect(r, tHit); }
   virtual void ComputePrimitiveInteraction(int, const Ray &r, float tHit, SurfaceInteraction *si) const {
     ComputeInteraction(r, tHit, si);
+  }
+  // The Embree callback's own test (AnalyticIntersect: IntersectPrimitive,
+  // then t > tnear = 0) with tMax = infinity: a miss there is a miss for
+  // every tMax Embree passes (the quadrics' tests only reject more hits as
+  // tMax falls). Area lights are root-scene shapes, whose rays are the
+  // world rays as given. Shapes of several primitives (curves) say true.
+  bool MayIntersect(const Ray &r) const override {
+    if (NumPrimitives() != 1) return true;
+    float t;
+    return IntersectPrimitive(0, Ray(r.o, r.d, INFINITY), &t) && t > 0;
   }
 
   Transform objectToWorld, worldToObject;

@@ -424,6 +424,10 @@ Spectrum EstimateDirect(const SurfaceInteraction &it, Vec2f uScattering, const L
         weight = PowerHeuristic(1, scatteringPdf, 1, lightPdf);
       }
       Ray ray = it.SpawnRay(wi);
+      // An area light counts only where the ray ends on it: no scene ray
+      // when the ray misses its shape (pbrt-v3's Pdf_Li tests the shape
+      // first as well).
+      if (!infinite && !light.MayBeHitBy(ray)) return Ld;
       SurfaceInteraction lightIsect;
       bool found = scene.IntersectEmitter(ray, light, &lightIsect);  // lightIsect only if on `light`
       Spectrum Le(0.f);

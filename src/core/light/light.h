@@ -100,6 +100,13 @@ class Light {
   // tester does). The spatial light distribution then evaluates such a
   // light once for all its voxels instead of 128 times per voxel.
   virtual bool Sample_LiIgnoresRef() const { return false; }
+  // False only when the ray cannot reach this light's surface, so that
+  // Scene::Intersect along it cannot end on the light (Shape::MayIntersect);
+  // true when unsure, and for lights without a surface.
+  virtual bool MayBeHitBy(const Ray &r) const {
+    (void)r;
+    return true;
+  }
 
   const int flags;
   const int nSamples;

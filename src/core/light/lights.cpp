@@ -415,6 +415,7 @@ class DiffuseAreaLight : public AreaLight {
   }
   Spectrum Power() const override { return (twoSided ? 2.f : 1.f) * Lemit * area * Pi; }
   const Shape *SampledShape() const override { return shape.get(); }
+  bool MayBeHitBy(const Ray &r) const override { return shape->MayIntersect(r); }
   bool UniformRadiance(Spectrum *L, bool *twoSidedOut) const override {
     *L = Lemit;
     *twoSidedOut = twoSided;

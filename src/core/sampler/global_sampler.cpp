@@ -8,22 +8,31 @@ void GlobalSampler::StartPixel(const Point2i &p) {
   intervalSampleIndex_ = GetIndexForSample(0);
   arrayEndDim_ =
       kArrayStartDim + int(sampleArray1D_.size()) + 2 * int(sampleArray2D_.size());
-  // Array i of size n holds n * spp values: its entries are the array's
-  // dimension of the pixel's first n * spp samples (pbrt-v3's layout).
-  for (size_t i = 0; i < samples1DArraySizes_.size(); ++i) {
-    int64_t nSamples = int64_t(samples1DArraySizes_[i]) * samplesPerPixel;
-    for (int64_t j = 0; j < nSamples; ++j)
-      sampleArray1D_[i][size_t(j)] = SampleDimension(GetIndexForSample(j), kArrayStartDim + int(i));
+}
+
+const float *GlobalSampler::Get1DArray(int n) {
+  const size_t i = array1DOffset_;
+  const float *a = Sampler::Get1DArray(n);
+  if (!a) return nullptr;
+  float *out = &sampleArray1D_[i][size_t(currentPixelSampleIndex_) * size_t(n)];
+  const int64_t j0 = currentPixelSampleIndex_ * n;
+  const int dim = kArrayStartDim + int(i);
+  for (int k = 0; k < n; ++k) out[k] = SampleDimension(GetIndexForSample(j0 + k), dim);
+  return a;
+}
+
+const Vec2f *GlobalSampler::Get2DArray(int n) {
+  const size_t i = array2DOffset_;
+  const Vec2f *a = Sampler::Get2DArray(n);
+  if (!a) return nullptr;
+  Vec2f *out = &sampleArray2D_[i][size_t(currentPixelSampleIndex_) * size_t(n)];
+  const int64_t j0 = currentPixelSampleIndex_ * n;
+  const int dim = kArrayStartDim + int(samples1DArraySizes_.size()) + 2 * int(i);
+  for (int k = 0; k < n; ++k) {
+    int64_t idx = GetIndexForSample(j0 + k);
+    out[k] = Vec2f(SampleDimension(idx, dim), SampleDimension(idx, dim + 1));
   }
-  int dim = kArrayStartDim + int(samples1DArraySizes_.size());
-  for (size_t i = 0; i < samples2DArraySizes_.size(); ++i) {
-    int64_t nSamples = int64_t(samples2DArraySizes_[i]) * samplesPerPixel;
-    for (int64_t j = 0; j < nSamples; ++j) {
-      int64_t idx = GetIndexForSample(j);
-      sampleArray2D_[i][size_t(j)] = Vec2f(SampleDimension(idx, dim), SampleDimension(idx, dim + 1));
-    }
-    dim += 2;
-  }
+  return a;
 }
 
 bool GlobalSampler::StartNextSample() {

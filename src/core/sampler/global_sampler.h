@@ -18,6 +18,13 @@ class GlobalSampler : public Sampler {
   float Get1D() override;
   Vec2f Get2D() override;
   void Skip2D() override;
+  // Arrays are filled when the integrator asks for them, for the current
+  // sample only: entry k of sample s's array is the array's dimension of
+  // the pixel's sample s * n + k (pbrt-v3's layout, which fills every
+  // sample's arrays in StartPixel). The same values; arrays an integrator
+  // never reaches (directlighting's deeper bounces) are never computed.
+  const float *Get1DArray(int n) override;
+  const Vec2f *Get2DArray(int n) override;
 
   // Global index of the current pixel's sampleNum-th sample.
   virtual int64_t GetIndexForSample(int64_t sampleNum) const = 0;

@@ -45,8 +45,11 @@ class Sampler {
   void Request1DArray(int n);
   void Request2DArray(int n);
   virtual int RoundCount(int n) const { return n; }
-  const float *Get1DArray(int n);
-  const Vec2f *Get2DArray(int n);
+  // The current sample's array (n values), or nullptr when every requested
+  // array has been consumed or n is not the requested size. Virtual so that
+  // a sampler may fill it on demand (GlobalSampler).
+  virtual const float *Get1DArray(int n);
+  virtual const Vec2f *Get2DArray(int n);
 
   int64_t CurrentSampleNumber() const { return currentPixelSampleIndex_; }
   const Point2i &CurrentPixel() const { return currentPixel_; }
