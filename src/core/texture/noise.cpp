@@ -29,11 +29,35 @@ constexpr std::array<int, 512> MakeDoubled() {
 }
 constexpr std::array<int, 512> kPerm2 = MakeDoubled();
 
+// Perlin's gradient for hash h: +-u +- v with (u, v) = (dx, dy), (dx, dz) or
+// (dy, dz) by h's bits (pbrt-v3's Grad). As a table of +-1 / 0 weights per
+// axis, so that the hash selects no branch (its bits are random: the
+// branches mispredicted). u precedes v in x, y, z order, so gx dx + gy dy +
+// gz dz adds the same two terms in the same order (the zero term changes
+// nothing but the sign of a zero).
+struct Gradient {
+  float x, y, z;
+};
+constexpr Gradient MakeGradient(int h) {
+  const bool uIsX = h < 8 || h == 12 || h == 13, vIsY = h < 4 || h == 12 || h == 13;
+  const float su = (h & 1) ? -1.f : 1.f, sv = (h & 2) ? -1.f : 1.f;
+  Gradient g{0, 0, 0};
+  if (uIsX) g.x = su;
+  else g.y = su;
+  if (vIsY) g.y = sv;
+  else g.z = sv;
+  return g;
+}
+constexpr std::array<Gradient, 16> MakeGradients() {
+  std::array<Gradient, 16> a{};
+  for (int h = 0; h < 16; ++h) a[size_t(h)] = MakeGradient(h);
+  return a;
+}
+constexpr std::array<Gradient, 16> kGradients = MakeGradients();
+
 inline float Grad(int x, int y, int z, float dx, float dy, float dz) {
-  int h = kPerm2[size_t(kPerm2[size_t(kPerm2[size_t(x)] + y)] + z)] & 15;
-  float u = (h < 8 || h == 12 || h == 13) ? dx : dy;
-  float v = (h < 4 || h == 12 || h == 13) ? dy : dz;
-  return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
+  const Gradient &g = kGradients[size_t(kPerm2[size_t(kPerm2[size_t(kPerm2[size_t(x)] + y)] + z)] & 15)];
+  return g.x * dx + g.y * dy + g.z * dz;
 }
 
 // Quintic fade 6t^5 - 15t^4 + 10t^3 (C2-continuous lattice blending).
