@@ -69,37 +69,6 @@ Transform Transform::operator*(const Transform &o) const {
   return Transform(Mul(m_, o.m_), Mul(o.mInv_, mInv_));
 }
 
-Vec3f Transform::ApplyPoint(const Vec3f &p) const {
-  const auto &m = m_.m;
-  float x = m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3];
-  float y = m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3];
-  float z = m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3];
-  float w = m[3][0] * p.x + m[3][1] * p.y + m[3][2] * p.z + m[3][3];
-  if (w == 1) return {x, y, z};
-  return Vec3f(x, y, z) / w;
-}
-
-Vec3f Transform::ApplyVector(const Vec3f &v) const {
-  const auto &m = m_.m;
-  return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-          m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-          m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
-}
-
-Vec3f Transform::ApplyNormal(const Vec3f &n) const {
-  const auto &mi = mInv_.m;
-  return {mi[0][0] * n.x + mi[1][0] * n.y + mi[2][0] * n.z,
-          mi[0][1] * n.x + mi[1][1] * n.y + mi[2][1] * n.z,
-          mi[0][2] * n.x + mi[1][2] * n.y + mi[2][2] * n.z};
-}
-
-Ray Transform::ApplyRay(const Ray &r) const {
-  Ray out = r;
-  out.o = ApplyPoint(r.o);
-  out.d = ApplyVector(r.d);
-  return out;
-}
-
 Bounds3f Transform::ApplyBounds(const Bounds3f &b) const {
   Bounds3f out;
   for (int i = 0; i < 8; ++i)

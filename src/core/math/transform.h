@@ -35,10 +35,33 @@ class Transform {
   bool operator!=(const Transform &o) const { return m_ != o.m_; }
   Transform operator*(const Transform &o) const;
 
-  Vec3f ApplyPoint(const Vec3f &p) const;
-  Vec3f ApplyVector(const Vec3f &v) const;
-  Vec3f ApplyNormal(const Vec3f &n) const;  // uses the inverse transpose
-  Ray ApplyRay(const Ray &r) const;
+  // Inline: every ray, hit and light sample goes through these (they were
+  // 3-5 % of the SamplerIntegrator scenes' profiles as calls).
+  Vec3f ApplyPoint(const Vec3f &p) const {
+    const auto &m = m_.m;
+    float x = m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3];
+    float y = m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3];
+    float z = m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3];
+    float w = m[3][0] * p.x + m[3][1] * p.y + m[3][2] * p.z + m[3][3];
+    if (w == 1) return {x, y, z};
+    return Vec3f(x, y, z) / w;
+  }
+  Vec3f ApplyVector(const Vec3f &v) const {
+    const auto &m = m_.m;
+    return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
+  }
+  Vec3f ApplyNormal(const Vec3f &n) const {  // uses the inverse transpose
+    const auto &mi = mInv_.m;
+    return {mi[0][0] * n.x + mi[1][0] * n.y + mi[2][0] * n.z, mi[0][1] * n.x + mi[1][1] * n.y + mi[2][1] * n.z,
+            mi[0][2] * n.x + mi[1][2] * n.y + mi[2][2] * n.z};
+  }
+  Ray ApplyRay(const Ray &r) const {
+    Ray out = r;
+    out.o = ApplyPoint(r.o);
+    out.d = ApplyVector(r.d);
+    return out;
+  }
   Bounds3f ApplyBounds(const Bounds3f &b) const;
   // True when the transform flips handedness (negative determinant of the
   // upper 3x3): triangle and quadric normals flip, as in pbrt-v3.
