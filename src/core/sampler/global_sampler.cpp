@@ -47,22 +47,13 @@ bool GlobalSampler::SetSampleNumber(int64_t sampleNum) {
   return Sampler::SetSampleNumber(sampleNum);
 }
 
-float GlobalSampler::Get1D() {
-  if (dimension_ >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
-  return SampleDimension(intervalSampleIndex_, dimension_++);
-}
+float GlobalSampler::Get1D() { return SampleDimension(intervalSampleIndex_, Next1DDim()); }
 
 Vec2f GlobalSampler::Get2D() {
-  if (dimension_ + 1 >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
-  Vec2f p(SampleDimension(intervalSampleIndex_, dimension_),
-          SampleDimension(intervalSampleIndex_, dimension_ + 1));
-  dimension_ += 2;
-  return p;
+  const int d = Next2DDim();
+  return Vec2f(SampleDimension(intervalSampleIndex_, d), SampleDimension(intervalSampleIndex_, d + 1));
 }
 
-void GlobalSampler::Skip2D() {  // Get2D's dimension bookkeeping alone
-  if (dimension_ + 1 >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
-  dimension_ += 2;
-}
+void GlobalSampler::Skip2D() { Next2DDim(); }  // Get2D's dimension bookkeeping alone
 
 }  // namespace lsc

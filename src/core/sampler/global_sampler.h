@@ -32,6 +32,22 @@ class GlobalSampler : public Sampler {
   // returned relative to the current pixel (in [0, 1)).
   virtual float SampleDimension(int64_t index, int dimension) const = 0;
 
+ protected:
+  // Get1D / Get2D's dimension bookkeeping, for a sampler that overrides them
+  // with its own SampleDimension (HaltonSampler: no virtual call per value).
+  // The dimension the next Get1D (pair: Get2D) takes, moved past the arrays.
+  int Next1DDim() {
+    if (dimension_ >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
+    return dimension_++;
+  }
+  int Next2DDim() {
+    if (dimension_ + 1 >= kArrayStartDim && dimension_ < arrayEndDim_) dimension_ = arrayEndDim_;
+    const int d = dimension_;
+    dimension_ += 2;
+    return d;
+  }
+  int64_t IntervalSampleIndex() const { return intervalSampleIndex_; }
+
  private:
   static constexpr int kArrayStartDim = 5;  // camera sample dims come first
   int dimension_ = 0;

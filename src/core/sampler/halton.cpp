@@ -99,15 +99,25 @@ class HaltonSampler final : public GlobalSampler {
     return int64_t(offsetForCurrentPixel_) + sampleNum * sampleStride_;
   }
 
-  float SampleDimension(int64_t index, int dim) const override {
-    if (sampleAtPixelCenter_ && (dim == 0 || dim == 1)) return 0.5f;
-    if (dim == 0) return RadicalInverse(0, uint64_t(index) >> baseExponents_[0]);
-    if (dim == 1) return RadicalInverse(1, uint64_t(index) / uint64_t(baseScales_[1]));
-    if (dim >= kPrimeTableSize) return HashedUniformFloat(seed_, uint64_t(index), uint64_t(dim));
-    return ScrambledRadicalInverse(dim, uint64_t(index), perms_->ForDimension(dim), perms_->PairsForDimension(dim));
+  float SampleDimension(int64_t index, int dim) const override { return Value(index, dim); }
+  // GlobalSampler's Get1D / Get2D with this class's SampleDimension inline.
+  float Get1D() override { return Value(IntervalSampleIndex(), Next1DDim()); }
+  Vec2f Get2D() override {
+    const int d = Next2DDim();
+    const int64_t index = IntervalSampleIndex();
+    return Vec2f(Value(index, d), Value(index, d + 1));
   }
 
  private:
+  float Value(int64_t index, int dim) const {
+    if (dim >= 2 && dim < kPrimeTableSize)
+      return ScrambledRadicalInverse(perms_->Dim(dim), uint64_t(index));  // the same digits, inline
+    if (sampleAtPixelCenter_ && (dim == 0 || dim == 1)) return 0.5f;
+    if (dim == 0) return RadicalInverse(0, uint64_t(index) >> baseExponents_[0]);
+    if (dim == 1) return RadicalInverse(1, uint64_t(index) / uint64_t(baseScales_[1]));
+    return HashedUniformFloat(seed_, uint64_t(index), uint64_t(dim));
+  }
+
   bool sampleAtPixelCenter_;
   uint64_t seed_;
   std::shared_ptr<const LazyRadicalInversePermutations> perms_;

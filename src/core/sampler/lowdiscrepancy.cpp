@@ -133,7 +133,8 @@ float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm) {
 }
 
 LazyRadicalInversePermutations::LazyRadicalInversePermutations(const RNG &rng)
-    : rng_(rng), perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]) {
+    : rng_(rng), perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]),
+      dims_(new RadicalInverseDim[kPrimeTableSize]) {
   for (int i = 0; i < kPrimeTableSize; ++i) offsets_[size_t(i)] = uint32_t(PrimeSum(i));
   uint32_t o = 0;
   for (int i = 0; i < kPairBaseCount; ++i) {
@@ -151,6 +152,15 @@ void LazyRadicalInversePermutations::DrawUpTo(int dim) const {
     for (int j = 0; j < b; ++j) p[j] = uint16_t(j);
     Shuffle(p, b, 1, rng_);
     if (i < kPairBaseCount) PairPermutation(b, p, &pairs_[pairOffsets_[size_t(i)]]);
+    const PrimeTables &t = Primes();
+    RadicalInverseDim &d = dims_[size_t(i)];
+    d.base = uint64_t(b);
+    d.magic = t.magic[size_t(i)];
+    d.magic2 = i < kPairBaseCount ? t.magicSquared[size_t(i)] : 0;
+    d.perm = p;
+    d.pairs = i < kPairBaseCount ? &pairs_[pairOffsets_[size_t(i)]] : nullptr;
+    d.invBase = t.invPrimes[size_t(i)];
+    d.tail = d.invBase * float(p[0]) / (1 - d.invBase);  // as ScrambledRadicalInverse's
     ready_.store(i + 1, std::memory_order_release);
   }
 }

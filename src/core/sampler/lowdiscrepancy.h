@@ -4,6 +4,7 @@
 // generation with random digital scrambling, and the inverse mapping from a
 // pixel + sample number to a global Sobol' index. Semantics follow pbrt-v3.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -42,6 +43,49 @@ uint64_t InverseRadicalInverse(uint64_t inverse, int base, int nDigits);
 // PrimeSum(i) as the offset of dimension i's table), drawn as pbrt-v3 does.
 std::vector<uint16_t> ComputeRadicalInversePermutations(RNG &rng);
 
+// What the scrambled radical inverse of one dimension needs, in one place
+// (LazyRadicalInversePermutations::Dim): its base, the magic numbers of
+// its division by base and base^2, the permutation and pair table, 1 /
+// base and the trailing digits' share perm[0] / (base - 1) ulps as
+// ScrambledRadicalInverse computes it.
+struct RadicalInverseDim {
+  uint64_t base = 0, magic = 0, magic2 = 0;
+  const uint16_t *perm = nullptr, *pairs = nullptr;
+  float invBase = 0, tail = 0;
+};
+// ScrambledRadicalInverse(dim, a, perm, pairs) from d = Dim(dim): the same
+// digit loop inline, with no table or permutation look-up per call (the
+// halton sampler's Get1D / Get2D). Bit-identical.
+inline float ScrambledRadicalInverse(const RadicalInverseDim &d, uint64_t a) {
+  auto step = [](uint64_t *x, uint64_t b, uint64_t magic) {  // lowdiscrepancy.cpp's DigitStep
+    uint64_t q;
+    if (*x <= UINT32_MAX) q = uint64_t((unsigned __int128)magic * *x >> 64);
+    else q = *x / b;
+    uint64_t digit = *x - q * b;
+    *x = q;
+    return digit;
+  };
+  const uint64_t base = d.base;
+  const float invBase = d.invBase;
+  uint64_t reversed = 0;
+  float inv = 1;
+  if (d.pairs) {
+    const uint64_t base2 = base * base;
+    while (a >= base) {
+      uint64_t r = step(&a, base2, d.magic2);
+      reversed = reversed * base2 + d.pairs[r];
+      inv *= invBase;
+      inv *= invBase;
+    }
+  }
+  while (a) {
+    uint64_t digit = step(&a, base, d.magic);
+    reversed = reversed * base + d.perm[digit];
+    inv *= invBase;
+  }
+  return std::min(inv * (float(reversed) + d.tail), OneMinusEpsilon);
+}
+
 // The same tables, drawn on demand: dimension d's permutation is the one
 // ComputeRadicalInversePermutations(rng) would give (the generator is
 // consumed base by base in the same order), but only the dimensions a
@@ -62,6 +106,12 @@ class LazyRadicalInversePermutations {
     if (dim >= ready_.load(std::memory_order_acquire)) DrawUpTo(dim);
     return dim < kPairBaseCount ? &pairs_[pairOffsets_[size_t(dim)]] : nullptr;
   }
+  // Everything ScrambledRadicalInverse(const RadicalInverseDim &, a) needs
+  // for dimension dim (drawn first like ForDimension).
+  const RadicalInverseDim &Dim(int dim) const {
+    if (dim >= ready_.load(std::memory_order_acquire)) DrawUpTo(dim);
+    return dims_[size_t(dim)];
+  }
 
  private:
   void DrawUpTo(int dim) const;
@@ -72,6 +122,7 @@ class LazyRadicalInversePermutations {
   std::array<uint32_t, kPrimeTableSize> offsets_;  // PrimeSum(dim): where dim's table starts
   mutable std::array<uint16_t, kPairTableEntries> pairs_;
   std::array<uint32_t, kPairBaseCount> pairOffsets_;
+  std::unique_ptr<RadicalInverseDim[]> dims_;  // filled as dimensions are drawn
 };
 
 // ---- Sobol' ------------------------------------------------------------------
