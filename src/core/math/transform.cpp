@@ -65,9 +65,7 @@ Transform::Transform(const Matrix4 &m) : m_(m) {
   }
 }
 
-Transform Transform::operator*(const Transform &o) const {
-  return Transform(Mul(m_, o.m_), Mul(o.mInv_, mInv_));
-}
+Transform Transform::operator*(const Transform &o) const { return Transform(Mul(m_, o.m_), Mul(o.mInv_, mInv_)); }
 
 Bounds3f Transform::ApplyBounds(const Bounds3f &b) const {
   Bounds3f out;

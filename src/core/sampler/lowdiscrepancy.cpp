@@ -133,7 +133,8 @@ float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm) {
 }
 
 LazyRadicalInversePermutations::LazyRadicalInversePermutations(const RNG &rng)
-    : rng_(rng), perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]),
+    : rng_(rng),
+      perms_(new uint16_t[size_t(PrimeSum(kPrimeTableSize - 1) + Prime(kPrimeTableSize - 1))]),
       dims_(new RadicalInverseDim[kPrimeTableSize]) {
   for (int i = 0; i < kPrimeTableSize; ++i) offsets_[size_t(i)] = uint32_t(PrimeSum(i));
   uint32_t o = 0;
