@@ -90,10 +90,20 @@ class Quadric : public AnalyticShape {
         zClipMin_(zMin > -zExtent ? double(zMin) : -std::numeric_limits<double>::infinity()),
         zClipMax_(zMax < zExtent ? double(zMax) : std::numeric_limits<double>::infinity()) {}
 
+  // Most calls are misses (Embree calls it for every ray through the
+  // shape's box, shadow rays leaving the surface): those return here, in a
+  // small frame; the candidates' tests are out of line.
   bool Intersect(const Ray &wr, float *tHit) const final {
     DRay r = ToObjectSpace(worldToObject, wr);
     double t[2];
     int n = self().Roots(r, t);
+    // Roots ascend: none in (0, tMax] when the last is <= 0 or the first > tMax.
+    if (n == 0 || t[n - 1] <= 0 || t[0] > r.tMax) return false;
+    return FirstHit(wr, r, t, n, tHit);
+  }
+
+  __attribute__((noinline)) bool FirstHit(const Ray &wr, const DRay &r, const double t[2], int n,
+                                          float *tHit) const {
     for (int i = 0; i < n; ++i) {
       if (t[i] <= 0 || t[i] > r.tMax) continue;
       if constexpr (Derived::kQuadratic)

@@ -133,6 +133,13 @@ namespace {
 constexpr uint32_t kVoxelEmpty = 0, kVoxelWriting = 1, kVoxelReady = 2;
 }
 
+namespace {
+uint64_t NextDistributionId() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
 void LightDistribution::FreeFlat::operator()(void *p) const { std::free(p); }
 
 const float *LightDistribution::FlatEntry(size_t index) const {
@@ -157,7 +164,7 @@ const float *LightDistribution::FlatEntry(size_t index) const {
 
 LightDistribution::LightDistribution(const Scene &scene, const std::string &strategy, SceneBuildContext &ctx,
                                      const SourceSpan &where)
-    : scene_(scene) {
+    : id_(NextDistributionId()), scene_(scene) {
   if (!FindLightSampleStrategy(strategy, &strategy_)) {
     ctx.Error(where, "light sample distribution type \"" + strategy + "\" unknown. Using \"spatial\".");
     strategy_ = LightSampleStrategy::Spatial;
@@ -302,6 +309,21 @@ LightDistribution::~LightDistribution() {
 }
 
 size_t LightDistribution::VoxelIndex(const Vec3f &p) const {
+  struct Last {
+    uint64_t owner = 0;  // ids start at 1
+    Vec3f p;
+    size_t index = 0;
+  };
+  thread_local Last last;
+  if (last.owner == id_ && last.p.x == p.x && last.p.y == p.y && last.p.z == p.z) return last.index;
+  const size_t index = ComputeVoxelIndex(p);
+  last.owner = id_;
+  last.p = p;
+  last.index = index;
+  return index;
+}
+
+size_t LightDistribution::ComputeVoxelIndex(const Vec3f &p) const {
   int pi[3];
   for (int i = 0; i < 3; ++i) {
     float ext = bounds_.pMax[i] - bounds_.pMin[i];

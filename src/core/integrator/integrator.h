@@ -174,7 +174,11 @@ class LightDistribution {
   // The CDF (count + 1 values) and the pmfs (count) of the voxel holding p,
   // wherever they are kept.
   void VoxelTables(const Vec3f &p, const float **cdf, const float **pmf) const;
+  // The voxel of p. Prefetch(p), then Sample(p) (and Pmf(p) at the next
+  // vertex) ask for the same point: the last answer is kept per thread.
   size_t VoxelIndex(const Vec3f &p) const;
+  size_t ComputeVoxelIndex(const Vec3f &p) const;
+  const uint64_t id_;  // unique per distribution: the per-thread answer's owner
   const VoxelDistribution &Voxel(const Vec3f &p) const;
   const VoxelDistribution *ComputeVoxel(size_t index) const;
   const Scene &scene_;
