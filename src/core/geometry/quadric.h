@@ -102,8 +102,7 @@ class Quadric : public AnalyticShape {
     return FirstHit(wr, r, t, n, tHit);
   }
 
-  __attribute__((noinline)) bool FirstHit(const Ray &wr, const DRay &r, const double t[2], int n,
-                                          float *tHit) const {
+  __attribute__((noinline)) bool FirstHit(const Ray &wr, const DRay &r, const double t[2], int n, float *tHit) const {
     for (int i = 0; i < n; ++i) {
       if (t[i] <= 0 || t[i] > r.tMax) continue;
       if constexpr (Derived::kQuadratic)
