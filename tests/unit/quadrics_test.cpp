@@ -88,3 +88,57 @@ TEST_CASE("quadrics: the hyperboloid's upper sheet shadows its own front from a 
   INFO("hits " << s.hits << ", blocked " << s.blocked);
   CHECK(double(s.blocked) / s.hits > 0.9);
 }
+
+// Light::MayBeHitBy (Shape::MayIntersect) lets next-event estimation skip
+// the scene ray of a BSDF sample that misses an area light's shape: it may
+// say false only where Scene::Intersect cannot end on the light.
+TEST_CASE("quadrics: an area light's MayBeHitBy is true wherever the scene ray ends on it") {
+  auto desc = ParseString(R"(LookAt 0 0 -5  0 0 0  0 1 0
+Camera "perspective"
+WorldBegin
+AttributeBegin
+  AreaLightSource "diffuse" "rgb L" [ 1 1 1 ]
+  Translate -0.5 0.3 0.2
+  Rotate 70 1 0 0
+  Shape "disk" "float radius" [ 0.6 ] "float innerradius" [ 0.1 ]
+AttributeEnd
+AttributeBegin
+  AreaLightSource "diffuse" "rgb L" [ 1 1 1 ] "bool twosided" "true"
+  Translate 0.6 -0.2 0.1
+  Shape "sphere" "float radius" [ 0.4 ] "float zmin" [ -0.2 ] "float phimax" [ 270 ]
+AttributeEnd
+AttributeBegin
+  AreaLightSource "diffuse" "rgb L" [ 1 1 1 ]
+  Translate 0 -0.8 0.5
+  Rotate -90 1 0 0
+  Shape "cylinder" "float radius" [ 0.3 ] "float zmin" [ -0.2 ] "float zmax" [ 0.2 ]
+AttributeEnd
+Material "matte"
+Shape "sphere" "float radius" [ 0.25 ]
+WorldEnd
+)",
+                          "maybehit.pbrt", ".");
+  BuildOptions bo;
+  bo.quiet = true;
+  auto scene = BuildScene(*desc, bo);
+  REQUIRE(scene->lights.size() == 3);
+  RNG rng(11);
+  int hits = 0, skipped = 0;
+  for (int i = 0; i < 200000; ++i) {
+    Vec3f o(4 * rng.UniformFloat() - 2, 4 * rng.UniformFloat() - 2, 4 * rng.UniformFloat() - 2);
+    Vec3f d = Normalize(Vec3f(2 * rng.UniformFloat() - 1, 2 * rng.UniformFloat() - 1, 2 * rng.UniformFloat() - 1));
+    Ray ray(o, d);
+    SurfaceInteraction si;
+    const bool found = scene->Intersect(ray, &si);
+    for (const auto &light : scene->lights) {
+      const bool may = light->MayBeHitBy(ray);
+      if (found && si.areaLight == light.get()) {
+        CHECK(may);
+        ++hits;
+      }
+      if (!may) ++skipped;
+    }
+  }
+  CHECK(hits > 1000);
+  CHECK(skipped > 100000);  // most random rays miss each light, and are told so
+}

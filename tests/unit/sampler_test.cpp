@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "sampler/global_sampler.h"
 #include "sampler/lowdiscrepancy.h"
 #include "sampler/sampler.h"
 
@@ -284,6 +285,79 @@ TEST_CASE("sampler: global samplers serve arrays and skip their dimensions") {
       ++count;
     } while (m.sampler->StartNextSample());
     CHECK(count == 4);
+  }
+}
+
+// GlobalSampler fills an array when Get1DArray / Get2DArray asks for it;
+// the values must be those of pbrt-v3's layout (StartPixel filled them all):
+// entry k of sample s's array of size n is the array's dimension of the
+// pixel's sample s * n + k. Samples taken out of order (SetSampleNumber)
+// and arrays skipped by one sample must not change another's.
+TEST_CASE("sampler: global samplers' arrays are pbrt-v3's, filled on demand") {
+  for (const char *name : {"halton", "sobol"}) {
+    CAPTURE(name);
+    auto m = Make(name, 8, 0);
+    auto *g = dynamic_cast<GlobalSampler *>(m.sampler.get());
+    REQUIRE(g != nullptr);
+    g->Request1DArray(3);
+    g->Request2DArray(2);
+    g->Request2DArray(1);
+    const int dim1 = 5, dim2a = 6, dim2b = 8;  // after the 5 camera dimensions, 1D arrays first
+    for (Point2i p : {Point2i{3, 5}, Point2i{17, 2}}) {
+      g->StartPixel(p);
+      for (int s : {5, 0, 7, 2}) {
+        CAPTURE(s);
+        g->SetSampleNumber(s);
+        const float *a = g->Get1DArray(3);
+        REQUIRE(a != nullptr);
+        for (int k = 0; k < 3; ++k) CHECK(a[k] == g->SampleDimension(g->GetIndexForSample(s * 3 + k), dim1));
+        const Vec2f *b = g->Get2DArray(2);
+        REQUIRE(b != nullptr);
+        for (int k = 0; k < 2; ++k) {
+          const int64_t idx = g->GetIndexForSample(s * 2 + k);
+          CHECK(b[k].x == g->SampleDimension(idx, dim2a));
+          CHECK(b[k].y == g->SampleDimension(idx, dim2a + 1));
+        }
+        if (s != 2) {  // sample 2 leaves its last array unread
+          const Vec2f *c = g->Get2DArray(1);
+          REQUIRE(c != nullptr);
+          const int64_t idx = g->GetIndexForSample(s);
+          CHECK(c[0].x == g->SampleDimension(idx, dim2b));
+          CHECK(c[0].y == g->SampleDimension(idx, dim2b + 1));
+          CHECK(g->Get2DArray(1) == nullptr);  // every array read
+        }
+        // Get1D / Get2D go on after the arrays' dimensions.
+        const int64_t idx = g->GetIndexForSample(s);
+        const Vec2f cam = g->Get2D();
+        CHECK(cam.x == g->SampleDimension(idx, 0));
+        CHECK(cam.y == g->SampleDimension(idx, 1));
+        CHECK(g->Get1D() == g->SampleDimension(idx, 2));
+        g->Skip2D();
+        const Vec2f after = g->Get2D();
+        CHECK(after.x == g->SampleDimension(idx, 10));
+        CHECK(after.y == g->SampleDimension(idx, 11));
+        CHECK(g->Get1D() == g->SampleDimension(idx, 12));
+      }
+    }
+  }
+}
+
+// HaltonSampler's Get1D / Get2D compute the scrambled radical inverse
+// inline from its per-dimension record: the values of
+// ScrambledRadicalInverse(dim, index, perm, pairs), in every dimension.
+TEST_CASE("sampler: halton's inline radical inverse is ScrambledRadicalInverse's") {
+  RNG rng;
+  LazyRadicalInversePermutations perms(rng);
+  for (int dim : {2, 3, 7, 17, 18, 40, 200, 999}) {
+    CAPTURE(dim);
+    const RadicalInverseDim &d = perms.Dim(dim);
+    for (uint64_t a : {uint64_t(0), uint64_t(1), uint64_t(12), uint64_t(31104), uint64_t(1990655),
+                       uint64_t(4294967295u), uint64_t(4294967296u), uint64_t(1) << 40, ~uint64_t(0) >> 12}) {
+      CAPTURE(a);
+      CHECK(ScrambledRadicalInverse(d, a) ==
+            ScrambledRadicalInverse(dim, a, perms.ForDimension(dim), perms.PairsForDimension(dim)));
+      CHECK(ScrambledRadicalInverse(d, a) == ScrambledRadicalInverse(dim, a, perms.ForDimension(dim)));
+    }
   }
 }
 
