@@ -229,13 +229,17 @@ class OrthographicCamera : public Camera {
     }
     r.hasDifferentials = true;
     r.time = SampleTime(sample.time);
-    RayToWorld(cameraToWorld.Interpolate(r.time), &r);
+    std::optional<Transform> storage;
+    RayToWorld(animated_ ? storage.emplace(cameraToWorld.Interpolate(r.time)) : c2w_, &r);
     *ray = r;
     return 1;
   }
   Transform rasterToCamera;
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
+  // A camera that does not move has one frame (as PerspectiveCamera::Frame).
+  const bool animated_ = cameraToWorld.IsAnimated();
+  const Transform c2w_ = cameraToWorld.Interpolate(0);
 };
 
 std::unique_ptr<Camera> CreateOrthographic(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
@@ -266,7 +270,8 @@ class EnvironmentCamera : public Camera {
   float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
     RayDifferential r;
     r.time = SampleTime(sample.time);
-    Transform c2w = cameraToWorld.Interpolate(r.time);
+    std::optional<Transform> storage;
+    const Transform &c2w = animated_ ? storage.emplace(cameraToWorld.Interpolate(r.time)) : c2w_;
     r.o = c2w.ApplyPoint(Vec3f(0, 0, 0));
     const Angle theta = Theta(sample.pFilm.y), phi = Phi(sample.pFilm.x);
     r.d = Direction(c2w, theta, phi);
@@ -283,6 +288,10 @@ class EnvironmentCamera : public Camera {
     return 1;
   }
   FilmGeometry film;
+  // A camera that does not move has one frame (as PerspectiveCamera::Frame):
+  // Interpolate compared the two 4x4 matrices and copied one on every ray.
+  const bool animated_ = cameraToWorld.IsAnimated();
+  const Transform c2w_ = cameraToWorld.Interpolate(0);
 };
 
 std::unique_ptr<Camera> CreateEnvironment(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
