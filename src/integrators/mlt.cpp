@@ -198,7 +198,8 @@ class MLTSampler final : public Sampler {
     } else {
       int64_t nSmall = currentIteration_ - x.lastModification;
       float normal = Sqrt2 * ErfInv(2 * rng_.UniformFloat() - 1);
-      float effSigma = sigma_ * std::sqrt(float(nSmall));
+      // (Most components are used on every iteration: sqrt(1) is 1 exactly.)
+      float effSigma = nSmall == 1 ? sigma_ : sigma_ * std::sqrt(float(nSmall));
       x.value += normal * effSigma;
       x.value -= std::floor(x.value);
       if (x.value >= 1) x.value = OneMinusEpsilon;  // floor() of values just below an integer
