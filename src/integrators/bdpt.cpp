@@ -15,8 +15,9 @@
 //
 // Work units are 16-pixel strips of the 16x16 tiles; a strip uses the
 // sampler clone of its tile (as the render driver does). Units run in
-// parallel in waves and are merged strictly in unit order, so the image is
-// bit-identical for any thread count.
+// parallel (a pipeline, as the render driver's tiles) and are merged
+// strictly in unit order, so the image is bit-identical for any thread
+// count.
 //
 // Normalisation of the light-tracing splats: pbrt-v3 divides them by spp,
 // which is exact when the film's sample bounds are the full frame (box
@@ -26,10 +27,11 @@
 // (samples taken) / (full-frame pixels). That equals pbrt-v3 where pbrt-v3
 // is exact and stays unbiased with crop windows, pixelbounds and wide
 // filters.
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <cstdio>
+#include <mutex>
 
 #include "image/image_io.h"
 #include "integrators/bdpt.h"
@@ -71,6 +73,7 @@ struct Unit {
 };
 
 struct UnitResult {
+  size_t unit = 0;  // index into the units
   LightGroupFilm::Tile tile;
   SplatList splats, strategies;
   int64_t samples = 0;
@@ -128,16 +131,43 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   SplatImage splatImage(halves, film.NumGroups(), nPixels);
   SplatImage strategyImage(1, visualize ? bufferCount : 0, visualize ? nPixels : 0);
 
+  // A pipeline (as the render driver's tiles): units are rendered in
+  // parallel and merged one after the other in unit order as they finish,
+  // with a bounded number in flight. (Waves of units with a merge between
+  // them left one thread waiting at every wave's end.)
   const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
-  const size_t waveSize = size_t(8 * concurrency);
-  std::vector<UnitResult> results(std::min(waveSize, units.size()));
+  const size_t tokens = size_t(std::max(16, 4 * concurrency));
+  std::vector<std::unique_ptr<UnitResult>> pool;
+  std::vector<UnitResult *> freeList;
+  std::mutex poolMutex;
+  size_t next = 0, merged = 0;
   int64_t totalSamples = 0;
   int lastPercent = -1;
-  for (size_t w0 = 0; w0 < units.size(); w0 += waveSize) {
-    size_t n = std::min(waveSize, units.size() - w0);
-    tbb::parallel_for(size_t(0), n, [&](size_t k) {
-      const Unit &unit = units[w0 + k];
-      UnitResult &res = results[k];
+  tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, UnitResult *>(tbb::filter_mode::serial_in_order,
+                                           [&](tbb::flow_control &fc) -> UnitResult * {
+                                             if (next >= units.size()) {
+                                               fc.stop();
+                                               return nullptr;
+                                             }
+                                             UnitResult *r;
+                                             {
+                                               std::lock_guard<std::mutex> l(poolMutex);
+                                               if (freeList.empty()) {
+                                                 pool.push_back(std::make_unique<UnitResult>());
+                                                 freeList.push_back(pool.back().get());
+                                               }
+                                               r = freeList.back();
+                                               freeList.pop_back();
+                                             }
+                                             r->unit = next++;
+                                             return r;
+                                           }) &
+          tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel,
+                                                       [&](UnitResult *r) {
+                                                         UnitResult &res = *r;
+      const Unit &unit = units[res.unit];
       film.InitTile(unit.bounds, &res.tile);
       res.splats.Clear();
       res.strategies.Clear();
@@ -193,19 +223,23 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
           ++res.samples;
         } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
       }
-    });
-    for (size_t k = 0; k < n; ++k) {  // unit order: deterministic sums
-      film.MergeTile(results[k].tile);
-      splatImage.Merge(results[k].splats);
-      strategyImage.Merge(results[k].strategies);
-      totalSamples += results[k].samples;
-    }
-    if (!opts.quiet) {
-      int percent = int(100 * (w0 + n) / units.size());
-      if (percent != lastPercent) std::fprintf(stderr, "\rRendering (bdpt): %3d%%", percent);
-      lastPercent = percent;
-    }
-  }
+                                                         return r;
+                                                       }) &
+          tbb::make_filter<UnitResult *, void>(tbb::filter_mode::serial_in_order, [&](UnitResult *r) {
+            // unit order: deterministic sums
+            film.MergeTile(r->tile);
+            splatImage.Merge(r->splats);
+            strategyImage.Merge(r->strategies);
+            totalSamples += r->samples;
+            ++merged;
+            if (!opts.quiet) {
+              int percent = int(100 * merged / units.size());
+              if (percent != lastPercent) std::fprintf(stderr, "\rRendering (bdpt): %3d%%", percent);
+              lastPercent = percent;
+            }
+            std::lock_guard<std::mutex> l(poolMutex);
+            freeList.push_back(r);
+          }));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Light subpaths per full-frame pixel, per half (see the file comment).

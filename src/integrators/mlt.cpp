@@ -56,7 +56,7 @@
 // independent). A seeded state is a random point on the one LCG cycle of
 // period 2^64, whose lattice is the designed one of the multiplier.
 //
-// Determinism: chains run in parallel (TBB) in waves and their splats are
+// Determinism: chains run in parallel (a TBB pipeline) and their splats are
 // replayed in chain order, so the image depends on the seed only. Halves:
 // chain i feeds half i mod 2.
 //
@@ -78,9 +78,11 @@
 // pixels), see bdpt.cpp: 1 for the usual full frame with a box filter.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <cstdio>
+#include <mutex>
 
 #include "integrators/bdpt.h"
 #include "integrators/splat_list.h"
@@ -360,23 +362,53 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
 
   const int64_t nTotalMutations = int64_t(mpp) * sampleBounds.Area();
   const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
-  const int waveSize = 8 * concurrency;
   SplatImage splats(halves, film.NumGroups(), cropped.Width() * cropped.Height());
-  std::vector<SplatList> lists(size_t(std::min(waveSize, nChains)));
   std::vector<int64_t> halfMutations(size_t(halves), 0);
   int lastPercent = -1;
   const int chain0 = opts.sampleRange.active ? int(opts.sampleRange.range.begin) : 0;
   const int chain1 = opts.sampleRange.active ? int(opts.sampleRange.range.end) : nChains;
-  for (int c0 = chain0; c0 < chain1; c0 += waveSize) {
-    int n = std::min(waveSize, chain1 - c0);
-    tbb::parallel_for(0, n, [&](int k) {
-      const int i = c0 + k;
-      SplatList &out = lists[size_t(k)];
+  // Chains run in a pipeline (as bdpt's units): in parallel, their splats
+  // replayed in chain order as they finish, a bounded number in flight.
+  // (Waves of chains with a merge between them left one thread waiting
+  // for the wave's longest chain.)
+  struct ChainWork {
+    int chain = 0;
+    SplatList list;
+  };
+  std::vector<std::unique_ptr<ChainWork>> pool;
+  std::vector<ChainWork *> freeList;
+  std::mutex poolMutex;
+  int next = chain0;
+  tbb::parallel_pipeline(
+      size_t(std::max(16, 8 * concurrency)),
+      tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control &fc) -> ChainWork * {
+                                            if (next >= chain1) {
+                                              fc.stop();
+                                              return nullptr;
+                                            }
+                                            ChainWork *w;
+                                            {
+                                              std::lock_guard<std::mutex> l(poolMutex);
+                                              if (freeList.empty()) {
+                                                pool.push_back(std::make_unique<ChainWork>());
+                                                freeList.push_back(pool.back().get());
+                                              }
+                                              w = freeList.back();
+                                              freeList.pop_back();
+                                            }
+                                            w->chain = next++;
+                                            return w;
+                                          }) &
+          tbb::make_filter<ChainWork *, ChainWork *>(tbb::filter_mode::parallel,
+                                                     [&](ChainWork *work) {
+      const int i = work->chain;
+      SplatList &out = work->list;
       out.Clear();
       const int half = i % halves;
       int64_t nChainMutations = std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
                                 int64_t(i) * nTotalMutations / nChains;
-      if (nChainMutations <= 0) return;
+      if (nChainMutations <= 0) return work;
       auto c = makeContext();
       RNG rng = SeededRNG(seed, kChainKind, uint64_t(i));
       int bootstrapIndex = bootstrap.SampleDiscrete(rng.UniformFloat());
@@ -408,19 +440,22 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
           sampler.Reject();
         }
       }
-    });
-    for (int k = 0; k < n; ++k) {  // chain order: deterministic sums
-      splats.Merge(lists[size_t(k)]);
-      int i = c0 + k;
-      halfMutations[size_t(i % halves)] += std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
-                                           int64_t(i) * nTotalMutations / nChains;
-    }
-    if (!opts.quiet) {
-      int percent = int(100 * int64_t(c0 + n - chain0) / std::max(1, chain1 - chain0));
-      if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
-      lastPercent = percent;
-    }
-  }
+      return work;
+                                                     }) &
+          tbb::make_filter<ChainWork *, void>(tbb::filter_mode::serial_in_order, [&](ChainWork *w) {
+            // chain order: deterministic sums
+            splats.Merge(w->list);
+            const int i = w->chain;
+            halfMutations[size_t(i % halves)] += std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
+                                                 int64_t(i) * nTotalMutations / nChains;
+            if (!opts.quiet) {
+              int percent = int(100 * int64_t(i + 1 - chain0) / std::max(1, chain1 - chain0));
+              if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
+              lastPercent = percent;
+            }
+            std::lock_guard<std::mutex> l(poolMutex);
+            freeList.push_back(w);
+          }));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Splat-only image: half h holds b/mpp * (its splats) with weight
