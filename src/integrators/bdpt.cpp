@@ -143,10 +143,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   size_t next = 0, merged = 0;
   int64_t totalSamples = 0;
   int lastPercent = -1;
-  tbb::parallel_pipeline(
-      tokens,
-      tbb::make_filter<void,
-                       UnitResult *>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control &fc) -> UnitResult * {
+  auto take = [&](tbb::flow_control &fc) -> UnitResult * {
         if (next >= units.size()) {
           fc.stop();
           return nullptr;
@@ -163,7 +160,8 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
         }
         r->unit = next++;
         return r;
-      }) & tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel, [&](UnitResult *r) {
+      };
+  auto render = [&](UnitResult *r) {
         UnitResult &res = *r;
         const Unit &unit = units[res.unit];
         film.InitTile(unit.bounds, &res.tile);
@@ -222,7 +220,8 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
           } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
         }
         return r;
-      }) & tbb::make_filter<UnitResult *, void>(tbb::filter_mode::serial_in_order, [&](UnitResult *r) {
+      };
+  auto merge = [&](UnitResult *r) {
         // unit order: deterministic sums
         film.MergeTile(r->tile);
         splatImage.Merge(r->splats);
@@ -236,7 +235,10 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
         }
         std::lock_guard<std::mutex> l(poolMutex);
         freeList.push_back(r);
-      }));
+      };
+  tbb::parallel_pipeline(tokens, tbb::make_filter<void, UnitResult *>(tbb::filter_mode::serial_in_order, take) &
+                                 tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel, render) &
+                                 tbb::make_filter<UnitResult *, void>(tbb::filter_mode::serial_in_order, merge));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Light subpaths per full-frame pixel, per half (see the file comment).

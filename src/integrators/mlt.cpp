@@ -379,9 +379,7 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   std::vector<ChainWork *> freeList;
   std::mutex poolMutex;
   int next = chain0;
-  tbb::parallel_pipeline(
-      size_t(std::max(16, 8 * concurrency)),
-      tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control &fc) -> ChainWork * {
+  auto take = [&](tbb::flow_control &fc) -> ChainWork * {
         if (next >= chain1) {
           fc.stop();
           return nullptr;
@@ -398,7 +396,8 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
         }
         w->chain = next++;
         return w;
-      }) & tbb::make_filter<ChainWork *, ChainWork *>(tbb::filter_mode::parallel, [&](ChainWork *work) {
+      };
+  auto render = [&](ChainWork *work) {
         const int i = work->chain;
         SplatList &out = work->list;
         out.Clear();
@@ -438,7 +437,8 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
           }
         }
         return work;
-      }) & tbb::make_filter<ChainWork *, void>(tbb::filter_mode::serial_in_order, [&](ChainWork *w) {
+      };
+  auto merge = [&](ChainWork *w) {
         // chain order: deterministic sums
         splats.Merge(w->list);
         const int i = w->chain;
@@ -451,7 +451,10 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
         }
         std::lock_guard<std::mutex> l(poolMutex);
         freeList.push_back(w);
-      }));
+      };
+  tbb::parallel_pipeline(size_t(std::max(16, 8 * concurrency)), tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order, take) &
+                                 tbb::make_filter<ChainWork *, ChainWork *>(tbb::filter_mode::parallel, render) &
+                                 tbb::make_filter<ChainWork *, void>(tbb::filter_mode::serial_in_order, merge));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Splat-only image: half h holds b/mpp * (its splats) with weight
