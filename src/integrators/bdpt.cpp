@@ -144,101 +144,101 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   int64_t totalSamples = 0;
   int lastPercent = -1;
   auto take = [&](tbb::flow_control &fc) -> UnitResult * {
-        if (next >= units.size()) {
-          fc.stop();
-          return nullptr;
-        }
-        UnitResult *r;
-        {
-          std::lock_guard<std::mutex> l(poolMutex);
-          if (freeList.empty()) {
-            pool.push_back(std::make_unique<UnitResult>());
-            freeList.push_back(pool.back().get());
-          }
-          r = freeList.back();
-          freeList.pop_back();
-        }
-        r->unit = next++;
-        return r;
-      };
+    if (next >= units.size()) {
+      fc.stop();
+      return nullptr;
+    }
+    UnitResult *r;
+    {
+      std::lock_guard<std::mutex> l(poolMutex);
+      if (freeList.empty()) {
+        pool.push_back(std::make_unique<UnitResult>());
+        freeList.push_back(pool.back().get());
+      }
+      r = freeList.back();
+      freeList.pop_back();
+    }
+    r->unit = next++;
+    return r;
+  };
   auto render = [&](UnitResult *r) {
-        UnitResult &res = *r;
-        const Unit &unit = units[res.unit];
-        film.InitTile(unit.bounds, &res.tile);
-        res.splats.Clear();
-        res.strategies.Clear();
-        res.samples = 0;
-        MemoryArena arena;
-        std::vector<Vertex> cameraVertices(size_t(maxDepth) + 2), lightVertices(size_t(maxDepth) + 1);
-        GroupRadiance L, Lpath;
-        std::unique_ptr<Sampler> sampler = proto.Clone(unit.cloneSeed);
-        for (int x = unit.bounds.pMin.x; x < unit.bounds.pMax.x; ++x) {
-          Point2i pixel{x, unit.bounds.pMin.y};
-          sampler->StartPixel(pixel);
-          if (range.begin >= range.end) continue;
-          if (range.begin > 0) sampler->SetSampleNumber(range.begin);
-          do {
-            const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves);
-            Vec2f j = sampler->Get2D();
-            Vec2f pFilm(float(pixel.x) + j.x, float(pixel.y) + j.y);
-            int nCamera = bdpt::GenerateCameraSubpath(scene, *sampler, arena, maxDepth + 2, camera, pFilm, raySpread,
-                                                      cameraVertices.data());
-            int nLight = bdpt::GenerateLightSubpath(scene, *sampler, arena, maxDepth + 1, cameraVertices[0].time(), ls,
-                                                    lightVertices.data());
-            L.Clear();
-            for (int t = 1; t <= nCamera; ++t) {
-              for (int s = 0; s <= nLight; ++s) {
-                int depth = t + s - 2;
-                if ((s == 1 && t == 1) || depth < 0 || depth > maxDepth) continue;
-                Vec2f pSplat = pFilm;
-                float misWeight = 0;
-                Lpath.Clear();
-                Spectrum total = bdpt::ConnectBDPT(scene, lightVertices.data(), cameraVertices.data(), s, t, ls, camera,
-                                                   sampleBounds, *sampler, &pSplat, t == 1 ? &Lpath : &L, &misWeight,
-                                                   powerHeuristic);
-                if (visualize && !total.IsBlack()) {
-                  Spectrum value = visualizeWeights ? total : (misWeight == 0 ? Spectrum(0.f) : total / misWeight);
-                  uint32_t pix;
-                  if (SplatPixel(cropped, pSplat, &pix)) res.strategies.Add(pix, BufferIndex(s, t), 0, value);
-                }
-                if (t == 1 && !total.IsBlack()) {
-                  float y = total.Luminance();
-                  if (total.HasNaN() || std::isinf(y) || y < -1e-5f) continue;
-                  float clamp = (std::isfinite(maxLum) && y > maxLum) ? maxLum / y : 1.f;
-                  uint32_t pix;
-                  if (!SplatPixel(cropped, pSplat, &pix)) continue;
-                  for (auto &e : Lpath.entries) res.splats.Add(pix, e.group, half, e.L * clamp);
-                }
-              }
+    UnitResult &res = *r;
+    const Unit &unit = units[res.unit];
+    film.InitTile(unit.bounds, &res.tile);
+    res.splats.Clear();
+    res.strategies.Clear();
+    res.samples = 0;
+    MemoryArena arena;
+    std::vector<Vertex> cameraVertices(size_t(maxDepth) + 2), lightVertices(size_t(maxDepth) + 1);
+    GroupRadiance L, Lpath;
+    std::unique_ptr<Sampler> sampler = proto.Clone(unit.cloneSeed);
+    for (int x = unit.bounds.pMin.x; x < unit.bounds.pMax.x; ++x) {
+      Point2i pixel{x, unit.bounds.pMin.y};
+      sampler->StartPixel(pixel);
+      if (range.begin >= range.end) continue;
+      if (range.begin > 0) sampler->SetSampleNumber(range.begin);
+      do {
+        const int half = SampleHalf(sampler->CurrentSampleNumber(), sampler->samplesPerPixel, halves);
+        Vec2f j = sampler->Get2D();
+        Vec2f pFilm(float(pixel.x) + j.x, float(pixel.y) + j.y);
+        int nCamera = bdpt::GenerateCameraSubpath(scene, *sampler, arena, maxDepth + 2, camera, pFilm, raySpread,
+                                                  cameraVertices.data());
+        int nLight = bdpt::GenerateLightSubpath(scene, *sampler, arena, maxDepth + 1, cameraVertices[0].time(), ls,
+                                                lightVertices.data());
+        L.Clear();
+        for (int t = 1; t <= nCamera; ++t) {
+          for (int s = 0; s <= nLight; ++s) {
+            int depth = t + s - 2;
+            if ((s == 1 && t == 1) || depth < 0 || depth > maxDepth) continue;
+            Vec2f pSplat = pFilm;
+            float misWeight = 0;
+            Lpath.Clear();
+            Spectrum total = bdpt::ConnectBDPT(scene, lightVertices.data(), cameraVertices.data(), s, t, ls, camera,
+                                               sampleBounds, *sampler, &pSplat, t == 1 ? &Lpath : &L, &misWeight,
+                                               powerHeuristic);
+            if (visualize && !total.IsBlack()) {
+              Spectrum value = visualizeWeights ? total : (misWeight == 0 ? Spectrum(0.f) : total / misWeight);
+              uint32_t pix;
+              if (SplatPixel(cropped, pSplat, &pix)) res.strategies.Add(pix, BufferIndex(s, t), 0, value);
             }
-            Spectrum total = L.Total();
-            float y = total.Luminance();
-            if (total.HasNaN() || y < -1e-5f || std::isinf(y)) L.Clear();  // as the render driver
-            res.tile.AddSample(pFilm, L, half);
-            arena.Reset();
-            ++res.samples;
-          } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
+            if (t == 1 && !total.IsBlack()) {
+              float y = total.Luminance();
+              if (total.HasNaN() || std::isinf(y) || y < -1e-5f) continue;
+              float clamp = (std::isfinite(maxLum) && y > maxLum) ? maxLum / y : 1.f;
+              uint32_t pix;
+              if (!SplatPixel(cropped, pSplat, &pix)) continue;
+              for (auto &e : Lpath.entries) res.splats.Add(pix, e.group, half, e.L * clamp);
+            }
+          }
         }
-        return r;
-      };
+        Spectrum total = L.Total();
+        float y = total.Luminance();
+        if (total.HasNaN() || y < -1e-5f || std::isinf(y)) L.Clear();  // as the render driver
+        res.tile.AddSample(pFilm, L, half);
+        arena.Reset();
+        ++res.samples;
+      } while (sampler->StartNextSample() && sampler->CurrentSampleNumber() < range.end);
+    }
+    return r;
+  };
   auto merge = [&](UnitResult *r) {
-        // unit order: deterministic sums
-        film.MergeTile(r->tile);
-        splatImage.Merge(r->splats);
-        strategyImage.Merge(r->strategies);
-        totalSamples += r->samples;
-        ++merged;
-        if (!opts.quiet) {
-          int percent = int(100 * merged / units.size());
-          if (percent != lastPercent) std::fprintf(stderr, "\rRendering (bdpt): %3d%%", percent);
-          lastPercent = percent;
-        }
-        std::lock_guard<std::mutex> l(poolMutex);
-        freeList.push_back(r);
-      };
+    // unit order: deterministic sums
+    film.MergeTile(r->tile);
+    splatImage.Merge(r->splats);
+    strategyImage.Merge(r->strategies);
+    totalSamples += r->samples;
+    ++merged;
+    if (!opts.quiet) {
+      int percent = int(100 * merged / units.size());
+      if (percent != lastPercent) std::fprintf(stderr, "\rRendering (bdpt): %3d%%", percent);
+      lastPercent = percent;
+    }
+    std::lock_guard<std::mutex> l(poolMutex);
+    freeList.push_back(r);
+  };
   tbb::parallel_pipeline(tokens, tbb::make_filter<void, UnitResult *>(tbb::filter_mode::serial_in_order, take) &
-                                 tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel, render) &
-                                 tbb::make_filter<UnitResult *, void>(tbb::filter_mode::serial_in_order, merge));
+                                     tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel, render) &
+                                     tbb::make_filter<UnitResult *, void>(tbb::filter_mode::serial_in_order, merge));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Light subpaths per full-frame pixel, per half (see the file comment).

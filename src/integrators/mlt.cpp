@@ -380,81 +380,82 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
   std::mutex poolMutex;
   int next = chain0;
   auto take = [&](tbb::flow_control &fc) -> ChainWork * {
-        if (next >= chain1) {
-          fc.stop();
-          return nullptr;
-        }
-        ChainWork *w;
-        {
-          std::lock_guard<std::mutex> l(poolMutex);
-          if (freeList.empty()) {
-            pool.push_back(std::make_unique<ChainWork>());
-            freeList.push_back(pool.back().get());
-          }
-          w = freeList.back();
-          freeList.pop_back();
-        }
-        w->chain = next++;
-        return w;
-      };
+    if (next >= chain1) {
+      fc.stop();
+      return nullptr;
+    }
+    ChainWork *w;
+    {
+      std::lock_guard<std::mutex> l(poolMutex);
+      if (freeList.empty()) {
+        pool.push_back(std::make_unique<ChainWork>());
+        freeList.push_back(pool.back().get());
+      }
+      w = freeList.back();
+      freeList.pop_back();
+    }
+    w->chain = next++;
+    return w;
+  };
   auto render = [&](ChainWork *work) {
-        const int i = work->chain;
-        SplatList &out = work->list;
-        out.Clear();
-        const int half = i % halves;
-        int64_t nChainMutations = std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
-                                  int64_t(i) * nTotalMutations / nChains;
-        if (nChainMutations <= 0) return work;
-        auto c = makeContext();
-        RNG rng = SeededRNG(seed, kChainKind, uint64_t(i));
-        int bootstrapIndex = bootstrap.SampleDiscrete(rng.UniformFloat());
-        int depth = bootstrapIndex % nDepths;
-        MLTSampler sampler(mpp, SeededRNG(seed, kBootstrapKind, uint64_t(bootstrapIndex)), sigma, largeStepProbability);
-        GroupRadiance LCurrent, LProposed;
-        Vec2f pCurrent, pProposed;
-        float ICurrent = EvaluateL(*c, sampler, depth, &pCurrent, &LCurrent).Luminance();
-        // Splats L * a / I: its luminance is a, which maxsampleluminance clamps.
-        auto splat = [&](Vec2f p, const GroupRadiance &L, float I, float a) {
-          uint32_t pix;
-          if (a <= 0 || !(I > 0) || !SplatPixel(cropped, p, &pix)) return;
-          float k = a / I;
-          if (std::isfinite(maxLum) && a > maxLum) k *= maxLum / a;
-          for (auto &e : L.entries) out.Add(pix, e.group, half, e.L * k);
-        };
-        for (int64_t j = 0; j < nChainMutations; ++j) {
-          sampler.StartIteration();
-          float IProposed = EvaluateL(*c, sampler, depth, &pProposed, &LProposed).Luminance();
-          float accept = ICurrent > 0 ? std::min(1.f, IProposed / ICurrent) : (IProposed > 0 ? 1.f : 0.f);
-          splat(pProposed, LProposed, IProposed, accept);
-          splat(pCurrent, LCurrent, ICurrent, 1 - accept);
-          if (rng.UniformFloat() < accept) {
-            pCurrent = pProposed;
-            std::swap(LCurrent, LProposed);
-            ICurrent = IProposed;
-            sampler.Accept();
-          } else {
-            sampler.Reject();
-          }
-        }
-        return work;
-      };
+    const int i = work->chain;
+    SplatList &out = work->list;
+    out.Clear();
+    const int half = i % halves;
+    int64_t nChainMutations = std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
+                              int64_t(i) * nTotalMutations / nChains;
+    if (nChainMutations <= 0) return work;
+    auto c = makeContext();
+    RNG rng = SeededRNG(seed, kChainKind, uint64_t(i));
+    int bootstrapIndex = bootstrap.SampleDiscrete(rng.UniformFloat());
+    int depth = bootstrapIndex % nDepths;
+    MLTSampler sampler(mpp, SeededRNG(seed, kBootstrapKind, uint64_t(bootstrapIndex)), sigma, largeStepProbability);
+    GroupRadiance LCurrent, LProposed;
+    Vec2f pCurrent, pProposed;
+    float ICurrent = EvaluateL(*c, sampler, depth, &pCurrent, &LCurrent).Luminance();
+    // Splats L * a / I: its luminance is a, which maxsampleluminance clamps.
+    auto splat = [&](Vec2f p, const GroupRadiance &L, float I, float a) {
+      uint32_t pix;
+      if (a <= 0 || !(I > 0) || !SplatPixel(cropped, p, &pix)) return;
+      float k = a / I;
+      if (std::isfinite(maxLum) && a > maxLum) k *= maxLum / a;
+      for (auto &e : L.entries) out.Add(pix, e.group, half, e.L * k);
+    };
+    for (int64_t j = 0; j < nChainMutations; ++j) {
+      sampler.StartIteration();
+      float IProposed = EvaluateL(*c, sampler, depth, &pProposed, &LProposed).Luminance();
+      float accept = ICurrent > 0 ? std::min(1.f, IProposed / ICurrent) : (IProposed > 0 ? 1.f : 0.f);
+      splat(pProposed, LProposed, IProposed, accept);
+      splat(pCurrent, LCurrent, ICurrent, 1 - accept);
+      if (rng.UniformFloat() < accept) {
+        pCurrent = pProposed;
+        std::swap(LCurrent, LProposed);
+        ICurrent = IProposed;
+        sampler.Accept();
+      } else {
+        sampler.Reject();
+      }
+    }
+    return work;
+  };
   auto merge = [&](ChainWork *w) {
-        // chain order: deterministic sums
-        splats.Merge(w->list);
-        const int i = w->chain;
-        halfMutations[size_t(i % halves)] += std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
-                                             int64_t(i) * nTotalMutations / nChains;
-        if (!opts.quiet) {
-          int percent = int(100 * int64_t(i + 1 - chain0) / std::max(1, chain1 - chain0));
-          if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
-          lastPercent = percent;
-        }
-        std::lock_guard<std::mutex> l(poolMutex);
-        freeList.push_back(w);
-      };
-  tbb::parallel_pipeline(size_t(std::max(16, 8 * concurrency)), tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order, take) &
-                                 tbb::make_filter<ChainWork *, ChainWork *>(tbb::filter_mode::parallel, render) &
-                                 tbb::make_filter<ChainWork *, void>(tbb::filter_mode::serial_in_order, merge));
+    // chain order: deterministic sums
+    splats.Merge(w->list);
+    const int i = w->chain;
+    halfMutations[size_t(i % halves)] += std::min(int64_t(i + 1) * nTotalMutations / nChains, nTotalMutations) -
+                                         int64_t(i) * nTotalMutations / nChains;
+    if (!opts.quiet) {
+      int percent = int(100 * int64_t(i + 1 - chain0) / std::max(1, chain1 - chain0));
+      if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
+      lastPercent = percent;
+    }
+    std::lock_guard<std::mutex> l(poolMutex);
+    freeList.push_back(w);
+  };
+  tbb::parallel_pipeline(size_t(std::max(16, 8 * concurrency)),
+                         tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order, take) &
+                             tbb::make_filter<ChainWork *, ChainWork *>(tbb::filter_mode::parallel, render) &
+                             tbb::make_filter<ChainWork *, void>(tbb::filter_mode::serial_in_order, merge));
   if (!opts.quiet) std::fprintf(stderr, "\n");
 
   // Splat-only image: half h holds b/mpp * (its splats) with weight
