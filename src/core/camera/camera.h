@@ -30,6 +30,9 @@ class Camera {
   virtual ~Camera() = default;
   // Returns the ray's weight (0 = no ray). Fills the differentials too.
   virtual float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const = 0;
+  // False when GenerateRayDifferential never reads sample.pLens (a pinhole):
+  // the renderer then consumes its dimensions without computing them.
+  virtual bool UsesLensSample() const { return true; }
 
   // Importance for light tracing (pbrt-v3's We / Pdf_We / Sample_Wi), for
   // cameras with SupportsImportance() (perspective only, as in pbrt-v3).

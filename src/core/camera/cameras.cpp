@@ -73,6 +73,7 @@ class PerspectiveCamera : public Camera {
     forward_ = Forward(c2w_);
   }
   bool SupportsImportance() const override { return true; }
+  bool UsesLensSample() const override { return lensRadius > 0; }
   // The camera frame at `time`: for a camera that does not move, the one
   // frame (Interpolate would return a copy of it, found by comparing the
   // two matrices of the animated transform, on every ray; light tracing
@@ -206,6 +207,7 @@ class OrthographicCamera : public Camera {
     dxCamera = rasterToCamera.ApplyVector(Vec3f(1, 0, 0));
     dyCamera = rasterToCamera.ApplyVector(Vec3f(0, 1, 0));
   }
+  bool UsesLensSample() const override { return lensRadius > 0; }
   float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const override {
     Vec3f pCamera = rasterToCamera.ApplyPoint(Vec3f(sample.pFilm.x, sample.pFilm.y, 0));
     RayDifferential r;
@@ -251,6 +253,7 @@ class EnvironmentCamera : public Camera {
  public:
   EnvironmentCamera(const AnimatedTransform &c2w, float so, float sc, const FilmGeometry &film)
       : Camera(c2w, so, sc), film(film) {}
+  bool UsesLensSample() const override { return false; }
   // The polar angle of film row position y and the azimuth of column x,
   // as sine and cosine.
   struct Angle {

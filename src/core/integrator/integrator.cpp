@@ -525,10 +525,21 @@ Vec3f LightHorizon(const BSDF &bsdf, const Vec3f &wo) {
 
 Vec3f LightHorizon(const SurfaceInteraction &it) { return it.bsdf ? LightHorizon(*it.bsdf, it.wo) : Vec3f(0, 0, 0); }
 
+namespace {
+// The u of LightDistribution::Sample: its dimension only when the choice
+// does not depend on it (ChoiceIgnoresU; ChooseLight returns light 0 for
+// every u in [0, 1)).
+float LightChoiceU(const LightDistribution &lights, Sampler &sampler) {
+  if (!lights.ChoiceIgnoresU()) return sampler.Get1D();
+  sampler.Skip1D();
+  return .5f;
+}
+}  // namespace
+
 void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler, const LightDistribution &lights,
                     const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
-  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
+  SampledLight s = lights.Sample(it.p, it.shading.n, LightChoiceU(lights, sampler), LightHorizon(it));
   if (!s.light || !(s.pmf > 0)) return;
   EstimateChosenLight(it, scene, sampler, *s.light, s.pmf, beta, L);
 }
@@ -536,7 +547,7 @@ void SampleOneLight(const SurfaceInteraction &it, const Scene &scene, Sampler &s
 void SampleOneLightMis(const SurfaceInteraction &it, const Scene &scene, Sampler &sampler,
                        const LightDistribution &lights, const Spectrum &beta, GroupRadiance *L) {
   if (scene.lights.empty()) return;
-  SampledLight s = lights.Sample(it.p, it.shading.n, sampler.Get1D(), LightHorizon(it));
+  SampledLight s = lights.Sample(it.p, it.shading.n, LightChoiceU(lights, sampler), LightHorizon(it));
   if (!s.light || !(s.pmf > 0)) return;
   const Light &light = *s.light;
   const bool delta = IsDeltaLight(light.flags);

@@ -137,6 +137,9 @@ class LightDistribution {
   // that follows). Reads nothing itself.
   void Prefetch(const Vec3f &p) const;
   LightSampleStrategy Strategy() const { return strategy_; }
+  // True when Sample's choice does not depend on u (one light, not the BVH):
+  // next-event estimation then consumes u's dimension without computing it.
+  bool ChoiceIgnoresU() const { return !bvh_ && scene_.lights.size() == 1; }
 
  private:
   // One voxel's distribution over the lights in a single allocation: the

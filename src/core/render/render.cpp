@@ -200,6 +200,7 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
   LightGroupFilm::Tile &tile = w->tile;
   film.InitTile(job.bounds, &tile);
   std::unique_ptr<Sampler> sampler = proto.Clone(uint64_t(job.index) + 1);
+  const bool usesLens = scene.camera->UsesLensSample();
   int64_t n = 0;
   for (int y = job.bounds.pMin.y; y < job.bounds.pMax.y; ++y)
     for (int x = job.bounds.pMin.x; x < job.bounds.pMax.x; ++x) {
@@ -212,7 +213,8 @@ void RenderTile(const Scene &scene, const Integrator &integrator, const LightGro
         Vec2f j = sampler->Get2D();
         cs.pFilm = Vec2f(float(x) + j.x, float(y) + j.y);
         cs.time = sampler->Get1D();
-        cs.pLens = sampler->Get2D();
+        if (usesLens) cs.pLens = sampler->Get2D();
+        else sampler->Skip2D();  // a pinhole: the same dimensions, not computed
         RayDifferential ray;
         float wt = scene.camera->GenerateRayDifferential(cs, &ray);
         BlameCameraRay();

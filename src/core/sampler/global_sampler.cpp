@@ -55,5 +55,6 @@ Vec2f GlobalSampler::Get2D() {
 }
 
 void GlobalSampler::Skip2D() { Next2DDim(); }  // Get2D's dimension bookkeeping alone
+void GlobalSampler::Skip1D() { Next1DDim(); }
 
 }  // namespace lsc

@@ -18,6 +18,7 @@ class GlobalSampler : public Sampler {
   float Get1D() override;
   Vec2f Get2D() override;
   void Skip2D() override;
+  void Skip1D() override;
   // Arrays are filled when the integrator asks for them, for the current
   // sample only: entry k of sample s's array is the array's dimension of
   // the pixel's sample s * n + k (pbrt-v3's layout, which fills every

@@ -39,6 +39,8 @@ class Sampler {
   // was, so the image is the same). Samplers whose values cost nothing
   // extra, or whose state must advance, keep this default.
   virtual void Skip2D() { Get2D(); }
+  // The same for one dimension (Get1D's).
+  virtual void Skip1D() { Get1D(); }
 
   // Arrays must be requested before the first StartPixel; counts may be
   // rounded (RoundCount) as pbrt-v3's samplers do.
