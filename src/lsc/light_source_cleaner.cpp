@@ -988,10 +988,11 @@ void LscRun::ChooseByObjective() {
     return bestIdx;
   };
   for (size_t i : piloted) predict(i);
-  // Two seeds pin the variance of a scene whose error is spread over many
-  // pixels; where a few fireflies carry it, its estimate (and the interval)
-  // is wide (bench_speedup: watch_extra predicted 6.8x [1.9, 24.9], 2.0x
-  // measured on its ground truth). So: more seeds of the original and of
+  // The first seeds pin the variance of a scene whose error is spread over
+  // many pixels and seeds alike; where a few fireflies carry it, or a seed's
+  // scramble moves the whole image, its estimate (and the interval) is wide
+  // (bench_speedup: watch_extra predicted 6.8x [1.9, 24.9], 2.0x measured on
+  // its ground truth). So: more seeds of the original and of
   // the leading answer, two at a time, until that answer's interval is
   // within +-pilotPrecision of its prediction, or maxPilotSeeds. Both sides
   // get seeds, as their variances enter as a ratio. The leading answer is
