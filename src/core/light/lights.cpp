@@ -231,6 +231,11 @@ class InfiniteAreaLight : public Light {
     // same call as above, so the same bits) instead of being read from a
     // second table of that size.
     if (!constantL && img.size() * sizeof(float) > (256u << 10)) distribution.DropFunc();
+    // A map of one value: when every row of the distribution holds one
+    // function value, a direction's density does not depend on its azimuth.
+    rowsUniform_ = constantL;
+    for (int v = 0; v < distH_ && rowsUniform_; ++v)
+      for (int u = 1; u < distW_ && rowsUniform_; ++u) rowsUniform_ = FuncAt(u, v) == FuncAt(0, v);
   }
   void Preprocess(const Scene &scene) override { scene.WorldBound(&worldCenter, &worldRadius); }
   Spectrum Sample_Li(const Interaction &ref, Vec2f u, Vec3f *wi, float *pdf, VisibilityTester *vis) const override {
@@ -250,7 +255,9 @@ class InfiniteAreaLight : public Light {
   }
   float Pdf_Li(const Interaction &, const Vec3f &w, const Interaction *) const override {
     Vec3f wi = worldToLight.ApplyVector(w);
-    float theta = SphericalTheta(wi), phi = SphericalPhi(wi), sinTheta = std::sin(theta);
+    // (rowsUniform_: any azimuth finds the same function value; bdpt asks
+    // this light's density for every escaped path and every s = 1 sample.)
+    float theta = SphericalTheta(wi), phi = rowsUniform_ ? 0.f : SphericalPhi(wi), sinTheta = std::sin(theta);
     if (sinTheta == 0) return 0;
     return MapPdf(Vec2f(phi * Inv2Pi, theta * InvPi)) / (2 * Pi * Pi * sinTheta);
   }
@@ -326,6 +333,7 @@ class InfiniteAreaLight : public Light {
 
   MIPMap<Spectrum> Lmap;
   const bool constantL;  // every texel equal: Le and Sample_Li skip the lookup
+  bool rowsUniform_ = false;  // every distribution row holds one value: Pdf_Li skips the azimuth
   const Spectrum L0;
   int distW_ = 1, distH_ = 1;    // the distribution's resolution (twice the map's)
   std::vector<float> sinTheta_;  // per distribution row: sin(theta) at its centre
