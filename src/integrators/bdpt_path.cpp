@@ -317,7 +317,8 @@ int GenerateCameraSubpath(const Scene &scene, Sampler &sampler, MemoryArena &are
   CameraSample cs;
   cs.pFilm = pFilm;
   cs.time = sampler.Get1D();
-  cs.pLens = sampler.Get2D();
+  if (camera.UsesLensSample()) cs.pLens = sampler.Get2D();
+  else sampler.Skip2D();  // a pinhole: the same dimensions, not computed (as the render driver)
   RayDifferential ray;
   float w = camera.GenerateRayDifferential(cs, &ray);
   BlameCameraRay();
