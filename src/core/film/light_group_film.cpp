@@ -131,6 +131,20 @@ void LightGroupFilm::Tile::AddSample(Vec2f pFilm, const GroupRadiance &Lin, int 
   // the same values. camera-env's 6x6 sinc footprint was 9 % of its
   // profile, 250 scalar read-modify-writes per sample with two groups.
   if (nx <= FilterTableWidth && scratch_.size() <= kMaxVectorGroups) {
+    if (nx == 1 && ny == 1) {
+      // One pixel (a box filter's footprint): the same addition and fused
+      // multiply-adds as the vectors below, without their set-up.
+      const float wgt = f.filterTable_[ify[0] * FilterTableWidth + ifx[0]];
+      const size_t pix = size_t(y0 - bounds_.pMin.y) * size_t(w) + size_t(x0 - bounds_.pMin.x);
+      wts[pix] += wgt;
+      for (const auto &e : scratch_) {
+        float *s = sums + (size_t(e.group) * np + pix) * 3;
+        s[0] = std::fma(e.L.r, wgt, s[0]);
+        s[1] = std::fma(e.L.g, wgt, s[1]);
+        s[2] = std::fma(e.L.b, wgt, s[2]);
+      }
+      return;
+    }
     alignas(64) int ifx16[16] = {};
     for (int x = 0; x < nx; ++x) ifx16[x] = ifx[x];
     const __m512i ifxv = _mm512_load_si512(ifx16);
