@@ -44,13 +44,15 @@ endif()
 # objective's verification adds no seeds to its first three of each scene
 # (--lsc-verify-precision 10; default +-15 %): they narrow only the measured
 # speed-up, while its verdict, which the suite judges, takes the first
-# render of each scene alone. Its pilots add seeds until +-50 % (default
-# 25 %): they choose among confirmed answers, each of which must hold. With
-# the variance's error taken over the seeds (equal_quality_time.h) the
-# defaults' added seeds made twins, hidden and caustic at seeds 1-2 cost
-# 100 -> 137 CPU s of renders; these flags, 122.
+# render of each scene alone. Its pilots add seeds only while the leading
+# answer's interval is wider than a factor 2 (--lsc-pilot-precision 1;
+# default +-25 %): they choose among confirmed answers, each of which must
+# hold. With the variance's error taken over the seeds (equal_quality_time.h)
+# the defaults' added seeds made twins, hidden and caustic at seeds 1-2 cost
+# 100 -> 137 CPU s of renders; at precision 0.5, 122 (hidden still rendered
+# 16-20 pilots a run, a clean-clone CI under load 6: truth.hidden 567 s).
 if(NOT DEFINED LSC_TRUTH_CONFIGS)
-  set(LSC_TRUTH_CONFIGS "default=--lsc-max-spp 256 --lsc-verify-precision 10 --lsc-pilot-precision 0.5|lights@1-3=--lsc-objective lights --lsc-max-spp 256")
+  set(LSC_TRUTH_CONFIGS "default=--lsc-max-spp 256 --lsc-verify-precision 10 --lsc-pilot-precision 1|lights@1-3=--lsc-objective lights --lsc-max-spp 256")
 endif()
 # Scenes (and "summary") whose coverage failure is reported as skipped
 # (exit 77) instead of failed. Empty: every scene's answers hold (issue 11).
