@@ -36,6 +36,7 @@
 #include "image/image_io.h"
 #include "integrators/bdpt.h"
 #include "integrators/splat_list.h"
+#include "util/recycling_pool.h"
 #include "render/render.h"
 
 namespace lsc {
@@ -137,9 +138,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
   // them left one thread waiting at every wave's end.)
   const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
   const size_t tokens = size_t(std::max(16, 4 * concurrency));
-  std::vector<std::unique_ptr<UnitResult>> pool;
-  std::vector<UnitResult *> freeList;
-  std::mutex poolMutex;
+  RecyclingPool<UnitResult> pool;
   size_t next = 0, merged = 0;
   int64_t totalSamples = 0;
   int lastPercent = -1;
@@ -148,16 +147,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
       fc.stop();
       return nullptr;
     }
-    UnitResult *r;
-    {
-      std::lock_guard<std::mutex> l(poolMutex);
-      if (freeList.empty()) {
-        pool.push_back(std::make_unique<UnitResult>());
-        freeList.push_back(pool.back().get());
-      }
-      r = freeList.back();
-      freeList.pop_back();
-    }
+    UnitResult *r = pool.Acquire();
     r->unit = next++;
     return r;
   };
@@ -233,8 +223,7 @@ void BDPTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rend
       if (percent != lastPercent) std::fprintf(stderr, "\rRendering (bdpt): %3d%%", percent);
       lastPercent = percent;
     }
-    std::lock_guard<std::mutex> l(poolMutex);
-    freeList.push_back(r);
+    pool.Release(r);
   };
   tbb::parallel_pipeline(tokens, tbb::make_filter<void, UnitResult *>(tbb::filter_mode::serial_in_order, take) &
                                      tbb::make_filter<UnitResult *, UnitResult *>(tbb::filter_mode::parallel, render) &

@@ -87,6 +87,7 @@
 #include "integrators/bdpt.h"
 #include "integrators/splat_list.h"
 #include "render/render.h"
+#include "util/recycling_pool.h"
 #include "sampler/rng.h"
 
 namespace lsc {
@@ -375,25 +376,14 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
     int chain = 0;
     SplatList list;
   };
-  std::vector<std::unique_ptr<ChainWork>> pool;
-  std::vector<ChainWork *> freeList;
-  std::mutex poolMutex;
+  RecyclingPool<ChainWork> pool;
   int next = chain0;
   auto take = [&](tbb::flow_control &fc) -> ChainWork * {
     if (next >= chain1) {
       fc.stop();
       return nullptr;
     }
-    ChainWork *w;
-    {
-      std::lock_guard<std::mutex> l(poolMutex);
-      if (freeList.empty()) {
-        pool.push_back(std::make_unique<ChainWork>());
-        freeList.push_back(pool.back().get());
-      }
-      w = freeList.back();
-      freeList.pop_back();
-    }
+    ChainWork *w = pool.Acquire();
     w->chain = next++;
     return w;
   };
@@ -449,8 +439,7 @@ void MLTIntegrator::Render(const Scene &scene, LightGroupFilm &film, const Rende
       if (percent != lastPercent) std::fprintf(stderr, "\rRendering (mlt): %3d%%", percent);
       lastPercent = percent;
     }
-    std::lock_guard<std::mutex> l(poolMutex);
-    freeList.push_back(w);
+    pool.Release(w);
   };
   tbb::parallel_pipeline(size_t(std::max(16, 8 * concurrency)),
                          tbb::make_filter<void, ChainWork *>(tbb::filter_mode::serial_in_order, take) &

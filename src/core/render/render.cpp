@@ -17,6 +17,7 @@
 #include "integrator/integrator.h"
 #include "scene/scene_builder.h"
 #include "util/memory_limit.h"
+#include "util/recycling_pool.h"
 
 namespace lsc {
 
@@ -267,9 +268,7 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
     ProgressBar progress(int64_t(tiles.size()), opts.progressTitle.empty() ? "Rendering" : opts.progressTitle,
                          opts.quiet);
     const int tokens = TilesInFlight();
-    std::vector<std::unique_ptr<TileWork>> pool;
-    std::vector<TileWork *> freeList;
-    std::mutex poolMutex;
+    RecyclingPool<TileWork> pool;
     size_t next = 0;
     tbb::parallel_pipeline(
         size_t(tokens),
@@ -279,16 +278,7 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
                                                fc.stop();
                                                return nullptr;
                                              }
-                                             TileWork *w;
-                                             {
-                                               std::lock_guard<std::mutex> l(poolMutex);
-                                               if (freeList.empty()) {
-                                                 pool.push_back(std::make_unique<TileWork>());
-                                                 freeList.push_back(pool.back().get());
-                                               }
-                                               w = freeList.back();
-                                               freeList.pop_back();
-                                             }
+                                             TileWork *w = pool.Acquire();
                                              w->job = tiles[next++];
                                              return w;
                                            }) &
@@ -308,16 +298,15 @@ bool RenderTiles(const Scene &scene, const Integrator &integrator, LightGroupFil
               }
               cameraSamples->fetch_add(w->samples, std::memory_order_relaxed);
               progress.Update();
-              std::lock_guard<std::mutex> l(poolMutex);
-              freeList.push_back(w);
+              pool.Release(w);
             }));
     progress.Done();
     if (stats) {
       size_t most = 0;
-      for (auto &w : pool) most = std::max(most, LightGroupImage::BytesFor(w->tile.PixelBounds().Width(),
-                                                                           w->tile.PixelBounds().Height(),
-                                                                           film.NumGroups(), film.NumHalves()));
-      stats->tileBufferBytes = most * pool.size();
+      for (auto &w : pool.Items())
+        most = std::max(most, LightGroupImage::BytesFor(w->tile.PixelBounds().Width(), w->tile.PixelBounds().Height(),
+                                                        film.NumGroups(), film.NumHalves()));
+      stats->tileBufferBytes = most * pool.Items().size();
     }
   }
   if (plan.banded) flush(H);
