@@ -6,6 +6,7 @@
 //   LSC_REGISTER_PLUGIN(CameraRegistry, "perspective", CreatePerspective);
 #pragma once
 #include <memory>
+#include <optional>
 
 #include "geometry/interaction.h"
 #include "math/animated_transform.h"
@@ -26,7 +27,11 @@ class Camera {
   // get a time in [shutterOpen, shutterClose] and the camera frame of that
   // time (pbrt-v3).
   Camera(const AnimatedTransform &cameraToWorld, float shutterOpen, float shutterClose)
-      : cameraToWorld(cameraToWorld), shutterOpen(shutterOpen), shutterClose(shutterClose) {}
+      : cameraToWorld(cameraToWorld),
+        shutterOpen(shutterOpen),
+        shutterClose(shutterClose),
+        animated_(cameraToWorld.IsAnimated()),
+        staticFrame_(cameraToWorld.Interpolate(0)) {}
   virtual ~Camera() = default;
   // Returns the ray's weight (0 = no ray). Fills the differentials too.
   virtual float GenerateRayDifferential(const CameraSample &sample, RayDifferential *ray) const = 0;
@@ -63,8 +68,22 @@ class Camera {
   // The ray time of a sample (CameraSample::time in [0,1)).
   float SampleTime(float u) const { return Lerp(u, shutterOpen, shutterClose); }
 
+  // The camera frame at `time`. A camera that does not move has one frame,
+  // kept: Interpolate would find it by comparing the animated transform's
+  // two matrices and copy it, on every ray (light tracing asks several
+  // times per path vertex). *storage holds an animated camera's frame.
+  const Transform &Frame(float time, std::optional<Transform> *storage) const {
+    if (!animated_) return staticFrame_;
+    return storage->emplace(cameraToWorld.Interpolate(time));
+  }
+  bool Animated() const { return animated_; }
+
   AnimatedTransform cameraToWorld;
   float shutterOpen, shutterClose;
+
+ private:
+  const bool animated_;
+  const Transform staticFrame_;  // cameraToWorld of a camera that does not move
 };
 
 struct FilmGeometry {

@@ -1,6 +1,4 @@
 // perspective, orthographic and environment cameras (pbrt-v3).
-#include <optional>
-
 #include "camera/camera.h"
 #include "math/warp.h"
 
@@ -67,24 +65,15 @@ class PerspectiveCamera : public Camera {
     pMin = pMin / pMin.z;
     pMax = pMax / pMax.z;
     imagePlaneArea = std::abs((pMax.x - pMin.x) * (pMax.y - pMin.y));
-    animated_ = cameraToWorld.IsAnimated();
-    c2w_ = cameraToWorld.Interpolate(0);
-    w2c_ = Inverse(c2w_);
-    forward_ = Forward(c2w_);
+    std::optional<Transform> storage;
+    w2c_ = Inverse(Frame(0, &storage));
+    forward_ = Forward(Frame(0, &storage));
   }
   bool SupportsImportance() const override { return true; }
   bool UsesLensSample() const override { return lensRadius > 0; }
-  // The camera frame at `time`: for a camera that does not move, the one
-  // frame (Interpolate would return a copy of it, found by comparing the
-  // two matrices of the animated transform, on every ray; light tracing
-  // asks for it several times per path vertex). *storage: animated frames.
-  const Transform &Frame(float time, std::optional<Transform> *storage) const {
-    if (!animated_) return c2w_;
-    return storage->emplace(cameraToWorld.Interpolate(time));
-  }
   // cos of the angle between ray.d and the camera's forward direction.
   float CosTheta(const Ray &ray) const {
-    if (!animated_) return Dot(ray.d, forward_);
+    if (!Animated()) return Dot(ray.d, forward_);
     return Dot(ray.d, Forward(cameraToWorld.Interpolate(ray.time)));
   }
   // Raster point of a ray leaving the lens (camera frame at ray.time);
@@ -92,11 +81,11 @@ class PerspectiveCamera : public Camera {
   bool RasterPoint(const Ray &ray, float *cosThetaOut, Vec2f *pRaster) const {
     std::optional<Transform> storage;
     const Transform &c2w = Frame(ray.time, &storage);
-    float cosTheta = Dot(ray.d, animated_ ? Forward(c2w) : forward_);
+    float cosTheta = Dot(ray.d, Animated() ? Forward(c2w) : forward_);
     *cosThetaOut = cosTheta;
     if (cosTheta <= 0) return false;
     Vec3f pFocus = ray((lensRadius > 0 ? focalDistance : 1) / cosTheta);
-    Vec3f pCamera = animated_ ? Inverse(c2w).ApplyPoint(pFocus) : w2c_.ApplyPoint(pFocus);
+    Vec3f pCamera = Animated() ? Inverse(c2w).ApplyPoint(pFocus) : w2c_.ApplyPoint(pFocus);
     Vec3f pr = cameraToRaster.ApplyPoint(pCamera);
     *pRaster = Vec2f(pr.x, pr.y);
     return true;
@@ -128,7 +117,7 @@ class PerspectiveCamera : public Camera {
     std::optional<Transform> storage;
     const Transform &c2w = Frame(ref.time, &storage);
     lens.p = c2w.ApplyPoint(Vec3f(pl.x, pl.y, 0));
-    lens.n = animated_ ? Forward(c2w) : forward_;
+    lens.n = Animated() ? Forward(c2w) : forward_;
     lens.time = ref.time;
     *pLensOut = lens;
     Vec3f d = lens.p - ref.p;
@@ -183,9 +172,8 @@ class PerspectiveCamera : public Camera {
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
   float imagePlaneArea = 1;
-  // The frame of a camera that does not move (Frame), its inverse and forward direction.
-  bool animated_ = true;
-  Transform c2w_, w2c_;
+  // Of a camera that does not move (Camera::Frame): its frame's inverse and forward direction.
+  Transform w2c_;
   Vec3f forward_;
 };
 
@@ -232,16 +220,13 @@ class OrthographicCamera : public Camera {
     r.hasDifferentials = true;
     r.time = SampleTime(sample.time);
     std::optional<Transform> storage;
-    RayToWorld(animated_ ? storage.emplace(cameraToWorld.Interpolate(r.time)) : c2w_, &r);
+    RayToWorld(Frame(r.time, &storage), &r);
     *ray = r;
     return 1;
   }
   Transform rasterToCamera;
   Vec3f dxCamera, dyCamera;
   float lensRadius, focalDistance;
-  // A camera that does not move has one frame (as PerspectiveCamera::Frame).
-  const bool animated_ = cameraToWorld.IsAnimated();
-  const Transform c2w_ = cameraToWorld.Interpolate(0);
 };
 
 std::unique_ptr<Camera> CreateOrthographic(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
@@ -274,7 +259,7 @@ class EnvironmentCamera : public Camera {
     RayDifferential r;
     r.time = SampleTime(sample.time);
     std::optional<Transform> storage;
-    const Transform &c2w = animated_ ? storage.emplace(cameraToWorld.Interpolate(r.time)) : c2w_;
+    const Transform &c2w = Frame(r.time, &storage);
     r.o = c2w.ApplyPoint(Vec3f(0, 0, 0));
     const Angle theta = Theta(sample.pFilm.y), phi = Phi(sample.pFilm.x);
     r.d = Direction(c2w, theta, phi);
@@ -291,10 +276,6 @@ class EnvironmentCamera : public Camera {
     return 1;
   }
   FilmGeometry film;
-  // A camera that does not move has one frame (as PerspectiveCamera::Frame):
-  // Interpolate compared the two 4x4 matrices and copied one on every ray.
-  const bool animated_ = cameraToWorld.IsAnimated();
-  const Transform c2w_ = cameraToWorld.Interpolate(0);
 };
 
 std::unique_ptr<Camera> CreateEnvironment(const AnimatedTransform &c2w, const TextureParams &tp, const FilmGeometry &film) {
