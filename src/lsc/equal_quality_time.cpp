@@ -33,12 +33,16 @@ RenderVariance VarianceFromHalves(const LightGroupImage &render, const std::vect
   return v;
 }
 
+namespace {
+constexpr double kZ95 = 1.959964;  // the two-sided 95 % normal quantile
+}  // namespace
+
 double StudentT95(int dof) {
   static constexpr double kTable[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
   if (dof < 1) return kTable[0];
   if (dof <= 10) return kTable[dof - 1];
   // Cornish-Fisher to 1 / dof^2: within 0.002 of the exact quantile from 11 on.
-  const double z = 1.959964, z3 = z * z * z, z5 = z3 * z * z, n = dof;
+  const double z = kZ95, z3 = z * z * z, z5 = z3 * z * z, n = dof;
   return z + (z3 + z) / (4 * n) + (5 * z5 + 16 * z3 + 3 * z) / (96 * n * n);
 }
 
@@ -86,7 +90,7 @@ RenderVariance VarianceOverSeeds(const std::vector<std::vector<float>> &renders,
     for (double &l : leftOut) jm += (l = std::log(std::max(l / double(n), 1e-300)));
     jm /= double(K);
     for (double l : leftOut) jv += (l - jm) * (l - jm);
-    const double jackknifeLog = std::sqrt(double(K - 1) / double(K) * jv) * StudentT95(int(K) - 1) / 1.959964;
+    const double jackknifeLog = std::sqrt(double(K - 1) / double(K) * jv) * StudentT95(int(K) - 1) / kZ95;
     se = std::max(se, jackknifeLog * mean);
   }
   v.perSample = mean * spp;

@@ -23,8 +23,7 @@ namespace {
 // Seeds rendered of each light set before its equal-quality variance is
 // judged, by the time objective's pilots and by the verification: three
 // give that variance a standard error over the seeds (equal_quality_time.h).
-constexpr int kFirstPilotSeeds = 3;
-constexpr int kFirstVerifySeeds = 3;
+constexpr int kFirstSeeds = 3;
 }  // namespace
 
 std::string DefaultLscOutputPath(const SceneDescription &scene) {
@@ -950,7 +949,7 @@ void LscRun::ChooseByObjective() {
   LscCandidate &orig = R_.candidates[0];
   std::vector<RenderVariance> variance(R_.candidates.size());
   auto upTo = [&](size_t ci, int n) { return std::max(0, n - int(pilots[ci].images.size())); };
-  for (int round = 1; round <= std::min(kFirstPilotSeeds, o_.maxPilotSeeds); ++round) {
+  for (int round = 1; round <= std::min(kFirstSeeds, o_.maxPilotSeeds); ++round) {
     variance[0] = addSeeds(0, upTo(0, round));
     for (size_t i : piloted) variance[i] = addSeeds(i, upTo(i, round));
   }
@@ -1193,7 +1192,7 @@ void LscRun::Verify() {
   };
   LscRender rv, ov;
   double firstRoundCost = addPair(&rv, &ov);
-  const int firstSeeds = std::max(2, std::min(kFirstVerifySeeds, o_.maxPilotSeeds));
+  const int firstSeeds = std::max(2, std::min(kFirstSeeds, o_.maxPilotSeeds));
   for (int k = 1; k < firstSeeds; ++k) firstRoundCost += addPair(nullptr, nullptr);
   R_.verified = true;
   const std::vector<float> ref = GroupImageView(search_, -1).Beauty();
@@ -1234,7 +1233,7 @@ void LscRun::Verify() {
   // added, as for the pilots, until the variances' share of the interval is
   // within +-verifyPrecision (the timing's share is not narrowed by seeds),
   // maxPilotSeeds, or added renders costing more than the first
-  // kFirstVerifySeeds pairs did. The precision is finer than the pilots' so
+  // kFirstSeeds pairs did. The precision is finer than the pilots' so
   // that a prediction can be told from its measurement.
   R_.reducedBias2 = R_.verifyChange.estimate.relMSE;
   const double timingSd = CpuTimingSd();
