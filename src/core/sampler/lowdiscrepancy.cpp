@@ -66,47 +66,17 @@ inline uint64_t ReverseBits64(uint64_t v) {
   return (v >> 32) | (v << 32);
 }
 
-// Splits off the lowest base-`base` digit of *a: returns it and leaves the
-// quotient in *a. Values below 2^32 use Lemire, Kaser and Kurz's exact
-// division by multiplication ("Faster Remainder by Direct Computation",
-// 2019): for 32-bit n, n / d == (ceil(2^64 / d) * n) >> 64. Larger values
-// (indices beyond 2^32) take the plain division; the digits are the same.
-inline uint64_t DigitStep(uint64_t *a, uint64_t base, uint64_t magic) {
-  uint64_t q;
-  if (*a <= UINT32_MAX) q = uint64_t((unsigned __int128)magic * *a >> 64);
-  else q = *a / base;
-  uint64_t digit = *a - q * base;
-  *a = q;
-  return digit;
-}
-
-// The digits of a in base Prime(baseIndex), each replaced by perm[digit]
-// (itself when perm is null), in reversed order as an integer; *invBaseN =
-// 1 / base^(number of digits), multiplied up digit by digit. With `pairs`
-// (PairPermutation of perm) two digits are taken per step while at least
-// two remain: the same integer and the same float products.
-inline uint64_t ReverseDigits(const PrimeTables &t, int baseIndex, uint64_t a, const uint16_t *perm,
-                              const uint16_t *pairs, float *invBaseN) {
-  const uint64_t base = uint64_t(t.primes[size_t(baseIndex)]), magic = t.magic[size_t(baseIndex)];
-  const float invBase = t.invPrimes[size_t(baseIndex)];
-  uint64_t reversed = 0;
-  float inv = 1;
-  if (pairs) {
-    const uint64_t base2 = base * base, magic2 = t.magicSquared[size_t(baseIndex)];
-    while (a >= base) {
-      uint64_t r = DigitStep(&a, base2, magic2);
-      reversed = reversed * base2 + pairs[r];
-      inv *= invBase;
-      inv *= invBase;
-    }
-  }
-  while (a) {
-    uint64_t digit = DigitStep(&a, base, magic);
-    reversed = reversed * base + (perm ? perm[digit] : digit);
-    inv *= invBase;
-  }
-  *invBaseN = inv;
-  return reversed;
+// Dimension baseIndex's entry of the digit loop (radical_inverse_detail):
+// the prime tables' base, magic numbers and 1 / base with perm and pairs.
+inline RadicalInverseDim DimOf(const PrimeTables &t, int baseIndex, const uint16_t *perm, const uint16_t *pairs) {
+  RadicalInverseDim d;
+  d.base = uint64_t(t.primes[size_t(baseIndex)]);
+  d.magic = t.magic[size_t(baseIndex)];
+  d.magic2 = baseIndex < kPairBaseCount ? t.magicSquared[size_t(baseIndex)] : 0;
+  d.perm = perm;
+  d.pairs = pairs;
+  d.invBase = t.invPrimes[size_t(baseIndex)];
+  return d;
 }
 
 }  // namespace
@@ -124,7 +94,8 @@ float RadicalInverse(int baseIndex, uint64_t a) {
   const PrimeTables &t = Primes();
   const uint16_t *pairs = baseIndex < kPairBaseCount ? &t.identityPairs[t.pairOffsets[size_t(baseIndex)]] : nullptr;
   float invBaseN;
-  uint64_t reversedDigits = ReverseDigits(t, baseIndex, a, nullptr, pairs, &invBaseN);
+  uint64_t reversedDigits =
+      radical_inverse_detail::ReverseDigits<false>(DimOf(t, baseIndex, nullptr, pairs), a, &invBaseN);
   return std::min(float(reversedDigits) * invBaseN, OneMinusEpsilon);
 }
 
@@ -153,14 +124,8 @@ void LazyRadicalInversePermutations::DrawUpTo(int dim) const {
     for (int j = 0; j < b; ++j) p[j] = uint16_t(j);
     Shuffle(p, b, 1, rng_);
     if (i < kPairBaseCount) PairPermutation(b, p, &pairs_[pairOffsets_[size_t(i)]]);
-    const PrimeTables &t = Primes();
     RadicalInverseDim &d = dims_[size_t(i)];
-    d.base = uint64_t(b);
-    d.magic = t.magic[size_t(i)];
-    d.magic2 = i < kPairBaseCount ? t.magicSquared[size_t(i)] : 0;
-    d.perm = p;
-    d.pairs = i < kPairBaseCount ? &pairs_[pairOffsets_[size_t(i)]] : nullptr;
-    d.invBase = t.invPrimes[size_t(i)];
+    d = DimOf(Primes(), i, p, i < kPairBaseCount ? &pairs_[pairOffsets_[size_t(i)]] : nullptr);
     d.tail = d.invBase * float(p[0]) / (1 - d.invBase);  // as ScrambledRadicalInverse's
     ready_.store(i + 1, std::memory_order_release);
   }
@@ -174,7 +139,8 @@ float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm, c
   const PrimeTables &t = Primes();
   const float invBase = t.invPrimes[size_t(baseIndex)];
   float invBaseN;
-  uint64_t reversedDigits = ReverseDigits(t, baseIndex, a, perm, pairPerm, &invBaseN);
+  uint64_t reversedDigits =
+      radical_inverse_detail::ReverseDigits<true>(DimOf(t, baseIndex, perm, pairPerm), a, &invBaseN);
   return std::min(invBaseN * (float(reversedDigits) + invBase * float(perm[0]) / (1 - invBase)),
                   OneMinusEpsilon);
 }

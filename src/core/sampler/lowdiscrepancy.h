@@ -53,18 +53,30 @@ struct RadicalInverseDim {
   const uint16_t *perm = nullptr, *pairs = nullptr;
   float invBase = 0, tail = 0;
 };
-// ScrambledRadicalInverse(dim, a, perm, pairs) from d = Dim(dim): the same
-// digit loop inline, with no table or permutation look-up per call (the
-// halton sampler's Get1D / Get2D). Bit-identical.
-inline float ScrambledRadicalInverse(const RadicalInverseDim &d, uint64_t a) {
-  auto step = [](uint64_t *x, uint64_t b, uint64_t magic) {  // lowdiscrepancy.cpp's DigitStep
-    uint64_t q;
-    if (*x <= UINT32_MAX) q = uint64_t((unsigned __int128)magic * *x >> 64);
-    else q = *x / b;
-    uint64_t digit = *x - q * b;
-    *x = q;
-    return digit;
-  };
+namespace radical_inverse_detail {
+
+// Splits off the lowest base-`base` digit of *a: returns it and leaves the
+// quotient in *a. Values below 2^32 use Lemire, Kaser and Kurz's exact
+// division by multiplication ("Faster Remainder by Direct Computation",
+// 2019): for 32-bit n, n / d == (ceil(2^64 / d) * n) >> 64 (magic). Larger
+// values (indices beyond 2^32) take the plain division; the digits are the
+// same.
+inline uint64_t DigitStep(uint64_t *a, uint64_t base, uint64_t magic) {
+  uint64_t q;
+  if (*a <= UINT32_MAX) q = uint64_t((unsigned __int128)magic * *a >> 64);
+  else q = *a / base;
+  uint64_t digit = *a - q * base;
+  *a = q;
+  return digit;
+}
+
+// The digits of a in base d.base, each replaced by d.perm[digit] (itself
+// when !kPermuted), in reversed order as an integer; *invBaseN = 1 /
+// base^(number of digits), multiplied up digit by digit. With d.pairs
+// (PairPermutation of the permutation) two digits are taken per step while
+// at least two remain: the same integer and the same float products.
+template <bool kPermuted>
+inline uint64_t ReverseDigits(const RadicalInverseDim &d, uint64_t a, float *invBaseN) {
   const uint64_t base = d.base;
   const float invBase = d.invBase;
   uint64_t reversed = 0;
@@ -72,17 +84,30 @@ inline float ScrambledRadicalInverse(const RadicalInverseDim &d, uint64_t a) {
   if (d.pairs) {
     const uint64_t base2 = base * base;
     while (a >= base) {
-      uint64_t r = step(&a, base2, d.magic2);
+      uint64_t r = DigitStep(&a, base2, d.magic2);
       reversed = reversed * base2 + d.pairs[r];
       inv *= invBase;
       inv *= invBase;
     }
   }
   while (a) {
-    uint64_t digit = step(&a, base, d.magic);
-    reversed = reversed * base + d.perm[digit];
+    uint64_t digit = DigitStep(&a, base, d.magic);
+    if constexpr (kPermuted) digit = d.perm[digit];
+    reversed = reversed * base + digit;
     inv *= invBase;
   }
+  *invBaseN = inv;
+  return reversed;
+}
+
+}  // namespace radical_inverse_detail
+
+// ScrambledRadicalInverse(dim, a, perm, pairs) from d = Dim(dim): the same
+// digit loop inline, with no table or permutation look-up per call (the
+// halton sampler's Get1D / Get2D). Bit-identical.
+inline float ScrambledRadicalInverse(const RadicalInverseDim &d, uint64_t a) {
+  float inv;
+  const uint64_t reversed = radical_inverse_detail::ReverseDigits<true>(d, a, &inv);
   return std::min(inv * (float(reversed) + d.tail), OneMinusEpsilon);
 }
 
