@@ -94,8 +94,8 @@ float RadicalInverse(int baseIndex, uint64_t a) {
   const PrimeTables &t = Primes();
   const uint16_t *pairs = baseIndex < kPairBaseCount ? &t.identityPairs[t.pairOffsets[size_t(baseIndex)]] : nullptr;
   float invBaseN;
-  uint64_t reversedDigits =
-      radical_inverse_detail::ReverseDigits<false>(DimOf(t, baseIndex, nullptr, pairs), a, &invBaseN);
+  uint64_t reversedDigits = radical_inverse_detail::ReverseDigits<false>(DimOf(t, baseIndex, nullptr, pairs), a,
+                                                                         &invBaseN);
   return std::min(float(reversedDigits) * invBaseN, OneMinusEpsilon);
 }
 
@@ -139,8 +139,8 @@ float ScrambledRadicalInverse(int baseIndex, uint64_t a, const uint16_t *perm, c
   const PrimeTables &t = Primes();
   const float invBase = t.invPrimes[size_t(baseIndex)];
   float invBaseN;
-  uint64_t reversedDigits =
-      radical_inverse_detail::ReverseDigits<true>(DimOf(t, baseIndex, perm, pairPerm), a, &invBaseN);
+  uint64_t reversedDigits = radical_inverse_detail::ReverseDigits<true>(DimOf(t, baseIndex, perm, pairPerm), a,
+                                                                        &invBaseN);
   return std::min(invBaseN * (float(reversedDigits) + invBase * float(perm[0]) / (1 - invBase)),
                   OneMinusEpsilon);
 }
